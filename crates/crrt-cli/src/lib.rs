@@ -1,0 +1,1 @@
+//! crrt CLI library.

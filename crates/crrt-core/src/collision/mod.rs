@@ -1,0 +1,283 @@
+//! Exact collision queries against an occupancy grid (SPEC §3).
+//!
+//! Occupied cells are merged into rectangles held as parry2d [`Cuboid`]s in a parry
+//! [`Bvh`]. Point, segment and capsule (segment + body radius) queries are exact with
+//! respect to the grid geometry: a shape collides when its closed region touches a closed
+//! obstacle cell or leaves the map rectangle. A Euclidean distance field gives a cheap,
+//! *conservative* lower bound on clearance; the exact BVH query runs only where that
+//! bound cannot prove freedom, so every answer equals the exact one.
+
+mod edt;
+mod rects;
+
+pub use edt::distance_transform;
+pub use rects::{CellRect, merge_cells};
+
+use parry2d_f64::bounding_volume::Aabb;
+use parry2d_f64::math::Vector;
+use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
+use parry2d_f64::shape::Cuboid;
+
+use crate::geom::{Vec2, point_segment_dist2, v2};
+use crate::map::GridMap;
+
+/// One obstacle rectangle: a parry cuboid and its centre.
+#[derive(Debug, Clone)]
+struct Obstacle {
+    centre: Vec2,
+    shape: Cuboid,
+}
+
+/// Collision checker for one map; cheap to share between threads (`Sync`).
+#[derive(Debug, Clone)]
+pub struct CollisionChecker {
+    lo: Vec2,
+    hi: Vec2,
+    width: usize,
+    height: usize,
+    res: f64,
+    obstacles: Vec<Obstacle>,
+    bvh: Bvh,
+    /// Distance (cells) from each cell centre to the nearest obstacle cell centre.
+    field: Vec<f32>,
+}
+
+impl CollisionChecker {
+    /// Indexes `map`: merges cells into rectangles, builds the BVH and the distance field.
+    pub fn new(map: &GridMap) -> Self {
+        let rects = merge_cells(map);
+        let (lo, hi) = map.bounds();
+        let obstacles: Vec<Obstacle> = rects
+            .iter()
+            .map(|q| {
+                let (min, _) = map.cell_rect(q.c0, q.r1 - 1);
+                let (_, max) = map.cell_rect(q.c1 - 1, q.r0);
+                let half = (max - min) * 0.5;
+                Obstacle {
+                    centre: min + half,
+                    shape: Cuboid::new(Vector::new(half.x, half.y)),
+                }
+            })
+            .collect();
+        let aabbs: Vec<Aabb> = obstacles
+            .iter()
+            .map(|o| {
+                let h = o.shape.half_extents;
+                Aabb::new(
+                    Vector::new(o.centre.x - h.x, o.centre.y - h.y),
+                    Vector::new(o.centre.x + h.x, o.centre.y + h.y),
+                )
+            })
+            .collect();
+        let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &aabbs);
+        let field = distance_transform(map.width(), map.height(), map.occupancy());
+        CollisionChecker {
+            lo,
+            hi,
+            width: map.width(),
+            height: map.height(),
+            res: map.resolution(),
+            obstacles,
+            bvh,
+            field,
+        }
+    }
+
+    /// Number of obstacle rectangles.
+    pub fn obstacle_count(&self) -> usize {
+        self.obstacles.len()
+    }
+
+    /// The obstacle rectangles as `(min, max)` world corners.
+    pub fn rectangles(&self) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
+        self.obstacles.iter().map(|o| {
+            let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
+            (o.centre - h, o.centre + h)
+        })
+    }
+
+    /// A lower bound on the distance from `p` to any obstacle or the map border
+    /// (never larger than the exact distance; `p` must lie inside the map).
+    #[inline]
+    pub fn clearance_lower_bound(&self, p: Vec2) -> f64 {
+        let border = (p.x - self.lo.x)
+            .min(self.hi.x - p.x)
+            .min(p.y - self.lo.y)
+            .min(self.hi.y - p.y);
+        let q = (p - self.lo) / self.res;
+        let col = (q.x.floor() as usize).min(self.width - 1);
+        let row_from_bottom = (q.y.floor() as usize).min(self.height - 1);
+        let row = self.height - 1 - row_from_bottom;
+        let d = self.field[row * self.width + col] as f64;
+        // |p - q| >= |c_p - c_o| - |p - c_p| - |q - c_o| >= (d - sqrt 2) res, with slack for f32.
+        let cells = d * (1.0 - 1e-6) - std::f64::consts::SQRT_2 - 1e-6;
+        border.min(cells * self.res)
+    }
+
+    /// Whether the capsule of radius `r` around `p` (a disc) is free and inside the map.
+    pub fn point_free(&self, p: Vec2, r: f64) -> bool {
+        self.segment_free(p, p, r)
+    }
+
+    /// Whether the capsule around segment `ab` with radius `r` touches no obstacle and
+    /// stays inside the map. `r = 0` checks the bare segment.
+    pub fn segment_free(&self, a: Vec2, b: Vec2, r: f64) -> bool {
+        if !(a.x.is_finite() && a.y.is_finite() && b.x.is_finite() && b.y.is_finite() && r >= 0.0) {
+            return false;
+        }
+        // The map is convex: the capsule is inside iff both end discs are.
+        if !self.disc_inside(a, r) || !self.disc_inside(b, r) {
+            return false;
+        }
+        // Fast path: walk along the segment by provably free distances.
+        let ab = b - a;
+        let len = ab.norm();
+        let min_step = 0.25 * self.res;
+        let mut t = 0.0;
+        loop {
+            let p = if len > 0.0 { a + ab * (t / len) } else { a };
+            let free = self.clearance_lower_bound(p) - r;
+            if free < min_step {
+                // Cannot prove freedom cheaply: exact test of the remainder.
+                return self.segment_free_exact(p, b, r);
+            }
+            t += free;
+            if t >= len {
+                return true;
+            }
+        }
+    }
+
+    /// Exact capsule test through the BVH only (no distance-field shortcut); the
+    /// reference the fast path must agree with.
+    pub fn segment_free_exact(&self, a: Vec2, b: Vec2, r: f64) -> bool {
+        if !self.disc_inside(a, r) || !self.disc_inside(b, r) {
+            return false;
+        }
+        let min = Vector::new(a.x.min(b.x) - r, a.y.min(b.y) - r);
+        let max = Vector::new(a.x.max(b.x) + r, a.y.max(b.y) + r);
+        let query = Aabb::new(min, max);
+        let r2 = r * r;
+        for leaf in self.bvh.intersect_aabb(&query) {
+            let o = &self.obstacles[leaf as usize];
+            let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
+            if segment_box_dist2(a, b, o.centre - h, o.centre + h) <= r2 {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Exact distance from `p` to the nearest obstacle rectangle, searching up to `max`
+    /// (returns `max` if nothing is closer). Ignores the map border.
+    pub fn obstacle_distance(&self, p: Vec2, max: f64) -> f64 {
+        let query = Aabb::new(
+            Vector::new(p.x - max, p.y - max),
+            Vector::new(p.x + max, p.y + max),
+        );
+        let mut best2 = max * max;
+        for leaf in self.bvh.intersect_aabb(&query) {
+            let o = &self.obstacles[leaf as usize];
+            let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
+            best2 = best2.min(segment_box_dist2(p, p, o.centre - h, o.centre + h));
+        }
+        best2.sqrt()
+    }
+
+    fn disc_inside(&self, p: Vec2, r: f64) -> bool {
+        p.x - r >= self.lo.x && p.x + r <= self.hi.x && p.y - r >= self.lo.y && p.y + r <= self.hi.y
+    }
+}
+
+/// Exact squared distance between segment `ab` and the closed box `[lo, hi]`
+/// (0 if they intersect).
+pub fn segment_box_dist2(a: Vec2, b: Vec2, lo: Vec2, hi: Vec2) -> f64 {
+    if segment_hits_box(a, b, lo, hi) {
+        return 0.0;
+    }
+    // Disjoint: the closest pair involves an endpoint of the segment or a box corner.
+    let point_box = |p: Vec2| {
+        let dx = (lo.x - p.x).max(0.0).max(p.x - hi.x);
+        let dy = (lo.y - p.y).max(0.0).max(p.y - hi.y);
+        dx * dx + dy * dy
+    };
+    let mut best = point_box(a).min(point_box(b));
+    for c in [lo, v2(hi.x, lo.y), hi, v2(lo.x, hi.y)] {
+        best = best.min(point_segment_dist2(c, a, b));
+    }
+    best
+}
+
+/// Liang–Barsky clip: whether segment `ab` meets the closed box.
+fn segment_hits_box(a: Vec2, b: Vec2, lo: Vec2, hi: Vec2) -> bool {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-d.x, a.x - lo.x),
+        (d.x, hi.x - a.x),
+        (-d.y, a.y - lo.y),
+        (d.y, hi.y - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return false;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+            if t0 > t1 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wall_map() -> GridMap {
+        // 20x20, a one-cell vertical wall at column 10.
+        let mut occ = vec![false; 400];
+        for r in 0..20 {
+            occ[r * 20 + 10] = true;
+        }
+        GridMap::new(20, 20, 1.0, [0.0, 0.0], occ).unwrap()
+    }
+
+    #[test]
+    fn one_cell_wall_blocks_segments() {
+        let c = CollisionChecker::new(&wall_map());
+        assert_eq!(c.obstacle_count(), 1);
+        assert!(!c.segment_free(v2(2.0, 2.0), v2(18.0, 17.0), 0.0));
+        assert!(c.segment_free(v2(2.0, 2.0), v2(9.0, 17.0), 0.0));
+        // radius reaches the wall at x = 10
+        assert!(!c.segment_free(v2(5.0, 2.0), v2(5.0, 17.0), 5.0));
+        assert!(c.segment_free(v2(5.0, 5.0), v2(5.0, 15.0), 4.9));
+    }
+
+    #[test]
+    fn leaving_the_map_collides() {
+        let c = CollisionChecker::new(
+            &GridMap::new(10, 10, 1.0, [0.0, 0.0], vec![false; 100]).unwrap(),
+        );
+        assert!(!c.segment_free(v2(1.0, 1.0), v2(11.0, 1.0), 0.0));
+        assert!(!c.point_free(v2(0.5, 5.0), 1.0));
+        assert!(c.point_free(v2(5.0, 5.0), 4.0));
+        assert!(!c.point_free(v2(f64::NAN, 5.0), 0.0));
+    }
+
+    #[test]
+    fn segment_box_distance_cases() {
+        let (lo, hi) = (v2(0.0, 0.0), v2(1.0, 1.0));
+        assert_eq!(segment_box_dist2(v2(-1.0, 0.5), v2(2.0, 0.5), lo, hi), 0.0);
+        assert_eq!(segment_box_dist2(v2(-1.0, 2.0), v2(2.0, 2.0), lo, hi), 1.0);
+        assert!((segment_box_dist2(v2(2.0, 1.0), v2(1.0, 2.0), lo, hi) - 0.5).abs() < 1e-12);
+        assert_eq!(segment_box_dist2(v2(0.5, 0.5), v2(0.5, 0.5), lo, hi), 0.0);
+    }
+}

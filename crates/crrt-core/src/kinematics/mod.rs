@@ -1,0 +1,1 @@
+//! Constant-curvature kinematics (SPEC §2). In progress.

@@ -1,0 +1,191 @@
+//! Occupancy grid maps (SPEC §1): construction, world/cell conversion, loading.
+//!
+//! Cell `(col, row)` with row 0 at the *top* of the image covers
+//! x ∈ [origin.x + col·res, origin.x + (col+1)·res) and
+//! y ∈ [origin.y + (H−1−row)·res, origin.y + (H−row)·res).
+
+mod generate;
+mod load;
+
+pub use generate::{GeneratedMap, MapGenParams, generate_map};
+pub use load::{MapSidecar, load_map, load_map_bytes};
+
+use crate::error::{CrrtError, Result};
+use crate::geom::{Vec2, v2};
+
+/// Largest number of cells a map may have (10 000 × 10 000). Larger images are
+/// refused from their header, before any pixel buffer is allocated.
+pub const MAX_CELLS: u64 = 100_000_000;
+/// Largest width or height of a map, in cells.
+pub const MAX_SIDE: u64 = 50_000;
+
+/// An occupancy grid with optional default start and goal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridMap {
+    width: usize,
+    height: usize,
+    resolution: f64,
+    origin: Vec2,
+    /// Row-major, row 0 = top of the image; `true` = obstacle.
+    occupied: Vec<bool>,
+    /// Default start from a sidecar or YAML, world mm.
+    pub start: Option<Vec2>,
+    /// Default goal from a sidecar or YAML, world mm.
+    pub goal: Option<Vec2>,
+}
+
+impl GridMap {
+    /// Builds a map from row-major occupancy (`true` = obstacle, row 0 = top).
+    ///
+    /// ```
+    /// use crrt_core::map::GridMap;
+    /// let m = GridMap::new(3, 2, 1.0, [0.0, 0.0], vec![false; 6]).unwrap();
+    /// assert_eq!(m.size_mm(), (3.0, 2.0));
+    /// ```
+    pub fn new(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: [f64; 2],
+        occupied: Vec<bool>,
+    ) -> Result<Self> {
+        crate::error::check_positive("resolution", resolution)?;
+        if !origin[0].is_finite() || !origin[1].is_finite() {
+            return Err(CrrtError::param("origin", "must be finite"));
+        }
+        if width == 0 || height == 0 {
+            return Err(CrrtError::param(
+                "occupancy",
+                format!("map must not be empty, got {width}x{height}"),
+            ));
+        }
+        check_size(width as u64, height as u64, "<memory>")?;
+        if occupied.len() != width * height {
+            return Err(CrrtError::param(
+                "occupancy",
+                format!(
+                    "expected {} cells for {width}x{height}, got {}",
+                    width * height,
+                    occupied.len()
+                ),
+            ));
+        }
+        Ok(GridMap {
+            width,
+            height,
+            resolution,
+            origin: v2(origin[0], origin[1]),
+            occupied,
+            start: None,
+            goal: None,
+        })
+    }
+
+    /// Width in cells.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    /// Height in cells.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+    /// Cell size in mm.
+    pub fn resolution(&self) -> f64 {
+        self.resolution
+    }
+    /// World position of the lower-left corner, mm.
+    pub fn origin(&self) -> Vec2 {
+        self.origin
+    }
+    /// Width and height in mm.
+    pub fn size_mm(&self) -> (f64, f64) {
+        (
+            self.width as f64 * self.resolution,
+            self.height as f64 * self.resolution,
+        )
+    }
+    /// Lower-left and upper-right corners of the map rectangle, world mm.
+    pub fn bounds(&self) -> (Vec2, Vec2) {
+        let (w, h) = self.size_mm();
+        (self.origin, self.origin + v2(w, h))
+    }
+    /// Row-major occupancy, row 0 = top.
+    pub fn occupancy(&self) -> &[bool] {
+        &self.occupied
+    }
+    /// Whether the cell in image column `col`, image row `row` is an obstacle.
+    #[inline]
+    pub fn is_occupied(&self, col: usize, row: usize) -> bool {
+        self.occupied[row * self.width + col]
+    }
+    /// Number of obstacle cells.
+    pub fn occupied_count(&self) -> usize {
+        self.occupied.iter().filter(|&&o| o).count()
+    }
+    /// The cell containing world point `p`, or `None` outside the map.
+    pub fn cell_of(&self, p: Vec2) -> Option<(usize, usize)> {
+        let q = (p - self.origin) / self.resolution;
+        if !(q.x >= 0.0 && q.y >= 0.0) {
+            return None;
+        }
+        let col = q.x.floor() as usize;
+        let from_bottom = q.y.floor() as usize;
+        if col >= self.width || from_bottom >= self.height {
+            return None;
+        }
+        Some((col, self.height - 1 - from_bottom))
+    }
+    /// World rectangle `(min, max)` of cell `(col, row)`.
+    pub fn cell_rect(&self, col: usize, row: usize) -> (Vec2, Vec2) {
+        let r = self.resolution;
+        let min = self.origin + v2(col as f64 * r, (self.height - 1 - row) as f64 * r);
+        (min, min + v2(r, r))
+    }
+    /// Whether `p` lies inside the map rectangle.
+    pub fn contains(&self, p: Vec2) -> bool {
+        let (lo, hi) = self.bounds();
+        p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y
+    }
+    /// Sets the obstacle flag of one cell.
+    pub fn set_occupied(&mut self, col: usize, row: usize, value: bool) {
+        self.occupied[row * self.width + col] = value;
+    }
+}
+
+/// Refuses map sizes above [`MAX_CELLS`] / [`MAX_SIDE`].
+pub(crate) fn check_size(width: u64, height: u64, path: &str) -> Result<()> {
+    if width > MAX_SIDE || height > MAX_SIDE || width.saturating_mul(height) > MAX_CELLS {
+        return Err(CrrtError::MapTooLarge {
+            path: path.into(),
+            width,
+            height,
+            limit: format!("{MAX_CELLS} cells (10000x10000) and {MAX_SIDE} per side"),
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cell_convention_row0_is_top() {
+        // 2x2 map, obstacle in the top-left image pixel.
+        let m = GridMap::new(2, 2, 10.0, [0.0, 0.0], vec![true, false, false, false]).unwrap();
+        assert_eq!(m.cell_of(v2(5.0, 15.0)), Some((0, 0)));
+        assert_eq!(m.cell_of(v2(5.0, 5.0)), Some((0, 1)));
+        assert_eq!(m.cell_of(v2(20.0, 5.0)), None);
+        assert_eq!(m.cell_rect(0, 0), (v2(0.0, 10.0), v2(10.0, 20.0)));
+        assert!(m.is_occupied(0, 0));
+    }
+
+    #[test]
+    fn rejects_bad_construction() {
+        assert!(GridMap::new(2, 2, 0.0, [0.0, 0.0], vec![false; 4]).is_err());
+        assert!(GridMap::new(2, 2, f64::NAN, [0.0, 0.0], vec![false; 4]).is_err());
+        assert!(GridMap::new(2, 2, 1.0, [0.0, 0.0], vec![false; 3]).is_err());
+        assert!(GridMap::new(0, 2, 1.0, [0.0, 0.0], vec![]).is_err());
+        assert!(GridMap::new(2, 2, 1.0, [f64::INFINITY, 0.0], vec![false; 4]).is_err());
+    }
+}

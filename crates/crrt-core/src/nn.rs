@@ -1,0 +1,126 @@
+//! Nearest-neighbour and radius search over tree nodes (kiddo k-d tree).
+
+use kiddo::{KdTree, SquaredEuclidean};
+
+use crate::geom::Vec2;
+
+/// An incremental 2D point index returning node ids.
+///
+/// Kiddo's fixed-size buckets cannot hold more than 32 copies of one exact point, so
+/// the index refuses exact duplicates ([`PointIndex::insert`] returns `false`); the
+/// planners never need two nodes at the same position.
+pub struct PointIndex {
+    tree: KdTree<f64, 2>,
+    len: usize,
+}
+
+impl Default for PointIndex {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl PointIndex {
+    /// An empty index.
+    pub fn new() -> Self {
+        PointIndex {
+            tree: KdTree::new(),
+            len: 0,
+        }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Adds point `p` with id `id`; returns false (and adds nothing) if `p` is already present.
+    pub fn insert(&mut self, p: Vec2, id: usize) -> bool {
+        if let Some((_, d2)) = self.nearest(p) {
+            if d2 == 0.0 {
+                return false;
+            }
+        }
+        self.tree.add(&[p.x, p.y], id as u64);
+        self.len += 1;
+        true
+    }
+
+    /// The id and squared distance of the point nearest to `p` (deterministic for a
+    /// given insertion sequence).
+    pub fn nearest(&self, p: Vec2) -> Option<(usize, f64)> {
+        if self.len == 0 {
+            return None;
+        }
+        let n = self.tree.nearest_one::<SquaredEuclidean>(&[p.x, p.y]);
+        Some((n.item as usize, n.distance))
+    }
+
+    /// Ids of all points within distance `radius` of `p` (inclusive), sorted by id so
+    /// that callers iterate deterministically.
+    pub fn within(&self, p: Vec2, radius: f64) -> Vec<usize> {
+        let mut ids: Vec<usize> = self
+            .tree
+            .within_unsorted::<SquaredEuclidean>(&[p.x, p.y], radius * radius)
+            .into_iter()
+            .map(|n| n.item as usize)
+            .collect();
+        ids.sort_unstable();
+        ids
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::v2;
+
+    #[test]
+    fn against_brute_force() {
+        let mut s = 99u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 100.0
+        };
+        let mut idx = PointIndex::new();
+        let mut pts = Vec::new();
+        for i in 0..500 {
+            let p = v2(rnd(), rnd());
+            assert!(idx.insert(p, i));
+            pts.push(p);
+        }
+        assert!(!idx.insert(pts[3], 1000), "duplicates are refused");
+        for _ in 0..200 {
+            let q = v2(rnd(), rnd());
+            let (id, d2) = idx.nearest(q).unwrap();
+            let best = pts
+                .iter()
+                .map(|p| (p - q).norm_squared())
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(d2, best);
+            assert_eq!((pts[id] - q).norm_squared(), best);
+            let r = 10.0;
+            let mut want: Vec<usize> = (0..pts.len())
+                .filter(|&i| (pts[i] - q).norm() <= r)
+                .collect();
+            want.sort_unstable();
+            assert_eq!(idx.within(q, r), want);
+        }
+    }
+
+    #[test]
+    fn many_points_on_one_line() {
+        let mut idx = PointIndex::new();
+        for i in 0..2000 {
+            assert!(idx.insert(v2(20.0, i as f64), i));
+        }
+        assert_eq!(idx.nearest(v2(21.0, 100.2)).unwrap().0, 100);
+    }
+}

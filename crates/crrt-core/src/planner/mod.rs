@@ -1,0 +1,271 @@
+//! The three planners of SPEC §4: RRT and RRT* (baselines) and continuum-RRT*.
+//!
+//! ```
+//! use crrt_core::map::GridMap;
+//! use crrt_core::planner::{plan, PlannerParams};
+//! use crrt_core::geom::v2;
+//! let map = GridMap::new(200, 200, 1.0, [0.0, 0.0], vec![false; 200 * 200]).unwrap();
+//! let res = plan(&map, v2(20.0, 20.0), v2(180.0, 180.0), &PlannerParams::default()).unwrap();
+//! assert!(res.success);
+//! // On a free map the optimised path is the straight segment.
+//! assert_eq!(res.path.len(), 2);
+//! ```
+
+mod optimize;
+mod search;
+mod tree;
+mod turn;
+
+pub use optimize::optimize_path;
+pub use search::{plan, plan_with_checker};
+pub use tree::Tree;
+pub use turn::{TurnConstraint, TurnTest, fillet_tangent};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{CrrtError, Result, check_positive};
+use crate::geom::Vec2;
+
+/// Which planner to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Plain RRT with goal bias.
+    Rrt,
+    /// RRT* (ChooseParent + rewire), stopping at the first solution unless refined.
+    RrtStar,
+    /// continuum-RRT*: Gaussian goal bias, turn-constrained parent choice and rewire,
+    /// iterated node optimisation.
+    #[default]
+    ContinuumRrtStar,
+}
+
+impl Algorithm {
+    /// All algorithms, baselines first.
+    pub const ALL: [Algorithm; 3] = [
+        Algorithm::Rrt,
+        Algorithm::RrtStar,
+        Algorithm::ContinuumRrtStar,
+    ];
+
+    /// The CLI/JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Rrt => "rrt",
+            Algorithm::RrtStar => "rrt-star",
+            Algorithm::ContinuumRrtStar => "continuum-rrt-star",
+        }
+    }
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = CrrtError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "rrt" => Ok(Algorithm::Rrt),
+            "rrt-star" | "rrt*" => Ok(Algorithm::RrtStar),
+            "continuum-rrt-star" | "continuum-rrt*" => Ok(Algorithm::ContinuumRrtStar),
+            _ => Err(CrrtError::param(
+                "algorithm",
+                format!("unknown `{s}` (expected continuum-rrt-star, rrt-star or rrt)"),
+            )),
+        }
+    }
+}
+
+/// Default maximum bend of one section, 2π/3 (the paper's θmax).
+pub const DEFAULT_MAX_TURN: f64 = 2.0 * std::f64::consts::FRAC_PI_3;
+/// Default smallest fillet radius L/θmax = 300 / (2π/3) ≈ 143.24 mm.
+pub const DEFAULT_MIN_TURN_RADIUS: f64 = 300.0 / DEFAULT_MAX_TURN;
+
+/// Planner parameters. Defaults follow SPEC §4:
+///
+/// ```
+/// use crrt_core::planner::PlannerParams;
+/// let p = PlannerParams::default();
+/// assert_eq!((p.step, p.radius, p.max_iterations), (30.0, 15.0, 20_000));
+/// assert_eq!((p.goal_bias, p.uniform_mix), (0.05, 0.1));
+/// assert!((p.max_turn - 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PlannerParams {
+    /// Which planner.
+    pub algorithm: Algorithm,
+    /// Seed of the random stream.
+    pub seed: u64,
+    /// Steering step (mm).
+    pub step: f64,
+    /// Body radius kept clear of obstacles (mm); 0 plans for a point.
+    pub radius: f64,
+    /// Samples drawn before giving up.
+    pub max_iterations: usize,
+    /// Distance from the goal at which a node may connect to it (mm; default = step).
+    pub goal_tolerance: Option<f64>,
+    /// Neighbour radius for ChooseParent and rewire (mm; default 3·step).
+    pub rewire_radius: Option<f64>,
+    /// If set, the neighbour radius follows the RRT* rule γ·(ln n / n)^½ (at least `step`,
+    /// at most the fixed radius) instead of the fixed radius.
+    pub rewire_gamma: Option<f64>,
+    /// Probability of sampling the goal (RRT, RRT*).
+    pub goal_bias: f64,
+    /// Bias coefficient ε (mm) of continuum-RRT*'s Gaussian; default half the start–goal
+    /// distance.
+    pub bias_sigma: Option<f64>,
+    /// Share of uniform samples mixed into continuum-RRT*'s Gaussian sampling.
+    pub uniform_mix: f64,
+    /// Largest turn at a node (rad), in (0, π].
+    pub max_turn: f64,
+    /// Which turn test continuum-RRT* applies.
+    pub turn_constraint: TurnConstraint,
+    /// Smallest fillet radius for the `curvature` test (mm), L/θmax.
+    pub min_turn_radius: f64,
+    /// Optional heading (rad, from +x, counter-clockwise) the first edge must respect.
+    pub start_heading: Option<f64>,
+    /// Run node optimisation (default: only for continuum-RRT*).
+    pub optimize: Option<bool>,
+    /// RRT*/continuum-RRT*: extra iterations spent improving the first solution.
+    pub refine_iterations: usize,
+    /// Record the tree's edges in the result (for pictures).
+    pub record_tree: bool,
+}
+
+impl Default for PlannerParams {
+    fn default() -> Self {
+        PlannerParams {
+            algorithm: Algorithm::ContinuumRrtStar,
+            seed: 0,
+            step: 30.0,
+            radius: 15.0,
+            max_iterations: 20_000,
+            goal_tolerance: None,
+            rewire_radius: None,
+            rewire_gamma: None,
+            goal_bias: 0.05,
+            bias_sigma: None,
+            uniform_mix: 0.1,
+            max_turn: DEFAULT_MAX_TURN,
+            turn_constraint: TurnConstraint::Angle,
+            min_turn_radius: DEFAULT_MIN_TURN_RADIUS,
+            start_heading: None,
+            optimize: None,
+            refine_iterations: 0,
+            record_tree: false,
+        }
+    }
+}
+
+impl PlannerParams {
+    /// Checks every parameter, naming the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("step", self.step)?;
+        crate::error::check_non_negative("radius", self.radius)?;
+        if self.max_iterations == 0 || self.max_iterations > 100_000_000 {
+            return Err(CrrtError::param(
+                "max_iterations",
+                "must be in 1..=100000000",
+            ));
+        }
+        if let Some(t) = self.goal_tolerance {
+            check_positive("goal_tolerance", t)?;
+        }
+        if let Some(r) = self.rewire_radius {
+            check_positive("rewire_radius", r)?;
+        }
+        if let Some(g) = self.rewire_gamma {
+            check_positive("rewire_gamma", g)?;
+        }
+        if let Some(s) = self.bias_sigma {
+            check_positive("bias_sigma", s)?;
+        }
+        for (name, v) in [
+            ("goal_bias", self.goal_bias),
+            ("uniform_mix", self.uniform_mix),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(CrrtError::param(
+                    name,
+                    format!("must be in [0, 1], got {v}"),
+                ));
+            }
+        }
+        if !(self.max_turn > 0.0 && self.max_turn <= std::f64::consts::PI) {
+            return Err(CrrtError::param(
+                "max_turn",
+                format!("must be in (0, π], got {}", self.max_turn),
+            ));
+        }
+        check_positive("min_turn_radius", self.min_turn_radius)?;
+        if let Some(h) = self.start_heading {
+            if !h.is_finite() {
+                return Err(CrrtError::param("start_heading", "must be finite"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Goal tolerance in effect.
+    pub fn goal_tolerance(&self) -> f64 {
+        self.goal_tolerance.unwrap_or(self.step)
+    }
+
+    /// Fixed neighbour radius in effect.
+    pub fn rewire_radius(&self) -> f64 {
+        self.rewire_radius.unwrap_or(3.0 * self.step)
+    }
+
+    /// Whether node optimisation runs.
+    pub fn optimize(&self) -> bool {
+        self.optimize
+            .unwrap_or(self.algorithm == Algorithm::ContinuumRrtStar)
+    }
+
+    /// The turn test continuum-RRT* applies (`None` for the baselines).
+    pub fn turn_test(&self) -> Option<TurnTest> {
+        (self.algorithm == Algorithm::ContinuumRrtStar).then_some(TurnTest {
+            kind: self.turn_constraint,
+            max_turn: self.max_turn,
+            min_radius: self.min_turn_radius,
+        })
+    }
+}
+
+/// Statistics of one planning run (SPEC §4).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PlanStats {
+    /// Loop passes (samples drawn), whether or not a node was added.
+    pub iterations: usize,
+    /// Nodes in the tree (including start and, on success, goal).
+    pub tree_nodes: usize,
+    /// Length of the optimised path (mm).
+    pub path_length_mm: f64,
+    /// Length of the raw tree path (mm).
+    pub raw_path_length_mm: f64,
+    /// Nodes of the optimised path.
+    pub path_nodes: usize,
+    /// Largest turn of the optimised path (rad).
+    pub max_turn_rad: f64,
+    /// Total planning time (s), excluding map loading and indexing.
+    pub time_s: f64,
+    /// Time spent growing the tree (s).
+    pub search_time_s: f64,
+    /// Time spent in node optimisation (s).
+    pub optimize_time_s: f64,
+}
+
+/// The result of a planning run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanResult {
+    /// Whether a path was found.
+    pub success: bool,
+    /// Why not, on failure.
+    pub reason: Option<String>,
+    /// The (optimised) path from start to goal; empty on failure.
+    pub path: Vec<Vec2>,
+    /// The tree path before optimisation; empty on failure.
+    pub raw_path: Vec<Vec2>,
+    /// Run statistics.
+    pub stats: PlanStats,
+    /// Tree edges (parent, child) when `record_tree` was set.
+    pub tree_edges: Vec<(Vec2, Vec2)>,
+}

@@ -1,0 +1,404 @@
+//! The shared tree-growing loop behind RRT, RRT* and continuum-RRT*.
+
+use std::time::Instant;
+
+use super::tree::Tree;
+use super::turn::{TurnConstraint, TurnTest};
+use super::{Algorithm, PlanResult, PlanStats, PlannerParams, optimize_path};
+use crate::collision::CollisionChecker;
+use crate::error::{CrrtError, Result};
+use crate::geom::{Vec2, max_turn, polyline_length, v2};
+use crate::map::GridMap;
+use crate::nn::PointIndex;
+use crate::rng::Rng64;
+use crate::sampling::Sampler;
+
+/// Plans from `start` to `goal` on `map` (indexes the map first).
+///
+/// Errors on bad parameters or an unusable start/goal; an unreachable goal is not an
+/// error but a result with `success = false` and a reason, after `max_iterations`.
+pub fn plan(map: &GridMap, start: Vec2, goal: Vec2, params: &PlannerParams) -> Result<PlanResult> {
+    params.validate()?;
+    let checker = CollisionChecker::new(map);
+    plan_with_checker(map, &checker, start, goal, params)
+}
+
+/// Like [`plan`], reusing a prebuilt [`CollisionChecker`] for `map`.
+pub fn plan_with_checker(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    params: &PlannerParams,
+) -> Result<PlanResult> {
+    params.validate()?;
+    check_endpoint(map, checker, "start", start, params.radius)?;
+    check_endpoint(map, checker, "goal", goal, params.radius)?;
+    if (goal - start).norm() == 0.0 {
+        return Err(CrrtError::InvalidPoint {
+            which: "goal".into(),
+            x: goal.x,
+            y: goal.y,
+            reason: "coincides with the start".into(),
+        });
+    }
+    let t0 = Instant::now();
+    let mut search = Search::new(map, checker, start, goal, params);
+    let goal_node = search.run();
+    let search_time = t0.elapsed().as_secs_f64();
+    let tree_nodes = search.tree.len();
+    let tree_edges = if params.record_tree {
+        search.tree.edges()
+    } else {
+        Vec::new()
+    };
+    let mut stats = PlanStats {
+        iterations: search.iterations,
+        tree_nodes,
+        search_time_s: search_time,
+        ..Default::default()
+    };
+    let Some(g) = goal_node else {
+        stats.time_s = t0.elapsed().as_secs_f64();
+        return Ok(PlanResult {
+            success: false,
+            reason: Some(format!(
+                "no path found within {} iterations ({} tree nodes); the goal may be unreachable for body radius {} mm",
+                params.max_iterations, tree_nodes, params.radius
+            )),
+            path: Vec::new(),
+            raw_path: Vec::new(),
+            stats,
+            tree_edges,
+        });
+    };
+    let raw_path = search.tree.path_to(g);
+    let t1 = Instant::now();
+    let path = if params.optimize() {
+        optimize_path(
+            &raw_path,
+            checker,
+            params.radius,
+            params.turn_test().as_ref(),
+            search.start_dir,
+        )
+    } else {
+        raw_path.clone()
+    };
+    stats.optimize_time_s = t1.elapsed().as_secs_f64();
+    stats.time_s = t0.elapsed().as_secs_f64();
+    stats.path_length_mm = polyline_length(&path);
+    stats.raw_path_length_mm = polyline_length(&raw_path);
+    stats.path_nodes = path.len();
+    stats.max_turn_rad = max_turn(&path);
+    Ok(PlanResult {
+        success: true,
+        reason: None,
+        path,
+        raw_path,
+        stats,
+        tree_edges,
+    })
+}
+
+/// Refuses a start or goal that is not finite, outside the map, or within the body
+/// radius of an obstacle.
+pub(crate) fn check_endpoint(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    which: &str,
+    p: Vec2,
+    r: f64,
+) -> Result<()> {
+    let bad = |reason: String| CrrtError::InvalidPoint {
+        which: which.into(),
+        x: p.x,
+        y: p.y,
+        reason,
+    };
+    if !p.x.is_finite() || !p.y.is_finite() {
+        return Err(bad("coordinates must be finite numbers".into()));
+    }
+    if !map.contains(p) {
+        let (lo, hi) = map.bounds();
+        return Err(bad(format!(
+            "outside the map [{}, {}] x [{}, {}] mm",
+            lo.x, hi.x, lo.y, hi.y
+        )));
+    }
+    if map.cell_of(p).is_some_and(|(c, r)| map.is_occupied(c, r)) {
+        return Err(bad("inside an obstacle".into()));
+    }
+    if !checker.point_free(p, r) {
+        return Err(bad(format!(
+            "within the body radius ({r} mm) of an obstacle or the map border"
+        )));
+    }
+    Ok(())
+}
+
+struct Search<'a> {
+    checker: &'a CollisionChecker,
+    params: &'a PlannerParams,
+    turn: Option<TurnTest>,
+    start_dir: Option<Vec2>,
+    sampler: Sampler,
+    rng: Rng64,
+    lo: Vec2,
+    hi: Vec2,
+    goal: Vec2,
+    tree: Tree,
+    index: PointIndex,
+    iterations: usize,
+}
+
+impl<'a> Search<'a> {
+    fn new(
+        map: &GridMap,
+        checker: &'a CollisionChecker,
+        start: Vec2,
+        goal: Vec2,
+        params: &'a PlannerParams,
+    ) -> Self {
+        let (lo, hi) = map.bounds();
+        let sampler = match params.algorithm {
+            Algorithm::ContinuumRrtStar => Sampler::GoalGaussian {
+                sigma: params.bias_sigma.unwrap_or(0.5 * (goal - start).norm()),
+                uniform_mix: params.uniform_mix,
+            },
+            _ => Sampler::Uniform {
+                goal_bias: params.goal_bias,
+            },
+        };
+        let turn = params.turn_test();
+        let start_dir = params
+            .start_heading
+            .filter(|_| turn.is_some())
+            .map(|h| v2(h.cos(), h.sin()));
+        let mut index = PointIndex::new();
+        index.insert(start, 0);
+        Search {
+            checker,
+            params,
+            turn,
+            start_dir,
+            sampler,
+            rng: Rng64::new(params.seed),
+            lo,
+            hi,
+            goal,
+            tree: Tree::new(start),
+            index,
+            iterations: 0,
+        }
+    }
+
+    fn free(&self, a: Vec2, b: Vec2) -> bool {
+        self.checker.segment_free(a, b, self.params.radius)
+    }
+
+    fn incoming(&self, n: usize) -> Option<Vec2> {
+        if n == 0 {
+            self.start_dir
+        } else {
+            self.tree.incoming(n)
+        }
+    }
+
+    /// Whether `c` may become a (leaf) child of `n` under the turn test; returns the
+    /// tangent length the new edge takes at `n`.
+    fn attach(&self, n: usize, c: Vec2) -> Option<f64> {
+        let Some(t) = self.turn else { return Some(0.0) };
+        let node = &self.tree.nodes[n];
+        let out = c - node.p;
+        let tan = t.corner(self.incoming(n), out)?;
+        if t.kind == TurnConstraint::Curvature {
+            if tan > out.norm() {
+                return None;
+            }
+            if let Some(par) = node.parent {
+                if tan + node.tan_at_parent > (node.p - self.tree.nodes[par].p).norm() {
+                    return None;
+                }
+            }
+        }
+        Some(tan)
+    }
+
+    /// Turn check for moving `j` (with its subtree) under `new`: the corner at `new`,
+    /// and the corners at `j` towards each of its children. Returns the new tangents.
+    fn rewire_turns(&self, new: usize, j: usize) -> Option<(f64, Vec<(usize, f64)>)> {
+        let Some(t) = self.turn else {
+            return Some((0.0, Vec::new()));
+        };
+        let pj = self.tree.nodes[j].p;
+        let tan_new = self.attach(new, pj)?;
+        let dir = pj - self.tree.nodes[new].p;
+        let curvature = t.kind == TurnConstraint::Curvature;
+        let mut tans = Vec::with_capacity(self.tree.nodes[j].children.len());
+        let mut max_child = 0.0f64;
+        for &g in &self.tree.nodes[j].children {
+            let pg = self.tree.nodes[g].p;
+            let tg = t.corner(Some(dir), pg - pj)?;
+            if curvature {
+                let beyond = self.tree.nodes[g]
+                    .children
+                    .iter()
+                    .map(|&h| self.tree.nodes[h].tan_at_parent)
+                    .fold(0.0, f64::max);
+                if tg + beyond > (pg - pj).norm() {
+                    return None;
+                }
+            }
+            max_child = max_child.max(tg);
+            tans.push((g, tg));
+        }
+        if curvature && tan_new + max_child > dir.norm() {
+            return None;
+        }
+        Some((tan_new, tans))
+    }
+
+    fn neighbour_radius(&self) -> f64 {
+        let fixed = self.params.rewire_radius();
+        match self.params.rewire_gamma {
+            Some(g) => {
+                let n = self.tree.len() as f64 + 1.0;
+                (g * (n.ln() / n).sqrt()).clamp(self.params.step.min(fixed), fixed)
+            }
+            None => fixed,
+        }
+    }
+
+    /// Cheapest valid parent among `cands` for a leaf at `x` (sorted by cost, then id).
+    fn choose_parent(&self, x: Vec2, cands: &[usize]) -> Option<(usize, f64)> {
+        let mut scored: Vec<(f64, usize)> = cands
+            .iter()
+            .map(|&j| {
+                (
+                    self.tree.nodes[j].cost + (x - self.tree.nodes[j].p).norm(),
+                    j,
+                )
+            })
+            .collect();
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        scored.into_iter().find_map(|(_, j)| {
+            let tan = self.attach(j, x)?;
+            self.free(self.tree.nodes[j].p, x).then_some((j, tan))
+        })
+    }
+
+    fn run(&mut self) -> Option<usize> {
+        let star = self.params.algorithm != Algorithm::Rrt;
+        let tol = self.params.goal_tolerance();
+        let mut goal_node: Option<usize> = None;
+        let mut budget = self.params.max_iterations;
+        // A start already within reach of the goal.
+        if (self.goal - self.tree.nodes[0].p).norm() <= tol {
+            if let Some(tan) = self
+                .attach(0, self.goal)
+                .filter(|_| self.free(self.tree.nodes[0].p, self.goal))
+            {
+                goal_node = Some(self.tree.add(self.goal, 0, tan));
+                if !star || self.params.refine_iterations == 0 {
+                    return goal_node;
+                }
+                budget = self.params.refine_iterations;
+            }
+        }
+        while self.iterations < budget {
+            self.iterations += 1;
+            let sample = self
+                .sampler
+                .sample(&mut self.rng, self.lo, self.hi, self.goal);
+            let Some((near, _)) = self.index.nearest(sample) else {
+                break;
+            };
+            let pn = self.tree.nodes[near].p;
+            let d = (sample - pn).norm();
+            if d == 0.0 {
+                continue;
+            }
+            let x_new = if d > self.params.step {
+                pn + (sample - pn) * (self.params.step / d)
+            } else {
+                sample
+            };
+            let at_goal = (x_new - self.goal).norm() == 0.0;
+            if !at_goal && self.index.nearest(x_new).is_some_and(|(_, d2)| d2 == 0.0) {
+                continue;
+            }
+            let neighbours = if star {
+                let mut ids = self.index.within(x_new, self.neighbour_radius());
+                if !ids.contains(&near) {
+                    ids.push(near);
+                }
+                ids
+            } else {
+                vec![near]
+            };
+            let Some((parent, tan)) = self.choose_parent(x_new, &neighbours) else {
+                continue;
+            };
+            if at_goal {
+                // The sample landed exactly on the goal: connect it (or improve it).
+                let cost =
+                    self.tree.nodes[parent].cost + (x_new - self.tree.nodes[parent].p).norm();
+                match goal_node {
+                    None => goal_node = Some(self.tree.add(self.goal, parent, tan)),
+                    Some(g) if cost < self.tree.nodes[g].cost => self.tree.reparent(g, parent, tan),
+                    _ => {}
+                }
+            } else {
+                let new = self.tree.add(x_new, parent, tan);
+                self.index.insert(x_new, new);
+                if star {
+                    self.rewire(new, &neighbours, parent);
+                }
+                if (x_new - self.goal).norm() <= tol && self.free(x_new, self.goal) {
+                    if let Some(tan) = self.attach(new, self.goal) {
+                        let cost = self.tree.nodes[new].cost + (self.goal - x_new).norm();
+                        match goal_node {
+                            None => goal_node = Some(self.tree.add(self.goal, new, tan)),
+                            Some(g) if cost < self.tree.nodes[g].cost => {
+                                self.tree.reparent(g, new, tan)
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+            }
+            if goal_node.is_some() && budget == self.params.max_iterations {
+                if !star || self.params.refine_iterations == 0 {
+                    break;
+                }
+                budget = (self.iterations + self.params.refine_iterations).min(usize::MAX);
+            }
+        }
+        goal_node
+    }
+
+    fn rewire(&mut self, new: usize, neighbours: &[usize], parent: usize) {
+        let pnew = self.tree.nodes[new].p;
+        for &j in neighbours {
+            if j == parent || j == 0 {
+                continue;
+            }
+            let pj = self.tree.nodes[j].p;
+            let via = self.tree.nodes[new].cost + (pj - pnew).norm();
+            if via >= self.tree.nodes[j].cost - 1e-9 {
+                continue;
+            }
+            let Some((tan_new, child_tans)) = self.rewire_turns(new, j) else {
+                continue;
+            };
+            if !self.free(pnew, pj) {
+                continue;
+            }
+            self.tree.reparent(j, new, tan_new);
+            for (g, tg) in child_tans {
+                self.tree.nodes[g].tan_at_parent = tg;
+            }
+        }
+    }
+}

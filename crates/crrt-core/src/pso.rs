@@ -1,0 +1,1 @@
+//! Particle swarm optimiser. In progress.

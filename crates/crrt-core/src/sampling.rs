@@ -1,0 +1,171 @@
+//! Samplers: uniform with goal bias (RRT, RRT*) and the exact O(1) truncated Gaussian
+//! heuristic bias of continuum-RRT* (Eqs. 10–11).
+
+use crate::geom::{Vec2, v2};
+use crate::rng::Rng64;
+
+/// Standard normal CDF Φ(x), accurate in both tails (via `erfc`).
+pub fn normal_cdf(x: f64) -> f64 {
+    0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
+}
+
+/// Inverse standard normal CDF Φ⁻¹(p) for p ∈ (0, 1): Acklam's rational approximation
+/// refined by one Halley step on `erfc`, giving close to full double precision.
+/// Returns ±∞ at 0 and 1.
+pub fn normal_quantile(p: f64) -> f64 {
+    if p <= 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    if p >= 1.0 {
+        return f64::INFINITY;
+    }
+    const A: [f64; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383577518672690e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    let plow = 0.02425;
+    let x = if p < plow {
+        let q = (-2.0 * p.ln()).sqrt();
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    } else if p <= 1.0 - plow {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    } else {
+        let q = (-2.0 * (1.0 - p).ln()).sqrt();
+        -(((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    // Halley refinement.
+    let e = normal_cdf(x) - p;
+    let u = e * (2.0 * std::f64::consts::PI).sqrt() * (x * x / 2.0).exp();
+    x - u / (1.0 + x * u / 2.0)
+}
+
+/// Draws from N(mu, sigma²) truncated to [lo, hi] by inverse CDF: exact and O(1).
+/// Requires `lo <= mu <= hi` is *not* needed; any `lo < hi` works while the interval
+/// keeps representable probability mass.
+pub fn truncated_normal(rng: &mut Rng64, mu: f64, sigma: f64, lo: f64, hi: f64) -> f64 {
+    let (a, b) = ((lo - mu) / sigma, (hi - mu) / sigma);
+    // Work in the lower tail where Φ is most precise.
+    let flip = a > 0.0;
+    let (a, b) = if flip { (-b, -a) } else { (a, b) };
+    let (fa, fb) = (normal_cdf(a), normal_cdf(b));
+    let u = fa + rng.uniform() * (fb - fa);
+    let z = normal_quantile(u).clamp(a, b);
+    let z = if flip { -z } else { z };
+    (mu + sigma * z).clamp(lo, hi)
+}
+
+/// How random samples are drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sampler {
+    /// Uniform over the map, returning the goal itself with probability `goal_bias`.
+    Uniform {
+        /// Probability of sampling the goal.
+        goal_bias: f64,
+    },
+    /// The heuristic bias: an isotropic Gaussian of std `sigma` centred on the goal,
+    /// truncated to the map, mixed with a share `uniform_mix` of uniform samples.
+    GoalGaussian {
+        /// Bias coefficient ε (mm).
+        sigma: f64,
+        /// Probability of a uniform sample instead.
+        uniform_mix: f64,
+    },
+}
+
+impl Sampler {
+    /// One sample in the rectangle `[lo, hi]`.
+    pub fn sample(&self, rng: &mut Rng64, lo: Vec2, hi: Vec2, goal: Vec2) -> Vec2 {
+        match *self {
+            Sampler::Uniform { goal_bias } => {
+                if rng.uniform() < goal_bias {
+                    goal
+                } else {
+                    v2(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y))
+                }
+            }
+            Sampler::GoalGaussian { sigma, uniform_mix } => {
+                if rng.uniform() < uniform_mix {
+                    v2(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y))
+                } else {
+                    v2(
+                        truncated_normal(rng, goal.x, sigma, lo.x, hi.x),
+                        truncated_normal(rng, goal.y, sigma, lo.y, hi.y),
+                    )
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantile_inverts_cdf() {
+        for &p in &[
+            1e-300,
+            1e-12,
+            0.001,
+            0.02,
+            0.3,
+            0.5,
+            0.77,
+            0.99,
+            1.0 - 1e-12,
+        ] {
+            let x = normal_quantile(p);
+            let back = normal_cdf(x);
+            assert!(((back - p) / p).abs() < 1e-9, "p={p} x={x} back={back}");
+        }
+    }
+
+    #[test]
+    fn truncated_normal_moments_and_bounds() {
+        let mut rng = Rng64::new(5);
+        let (mu, s, lo, hi) = (990.0, 300.0, 0.0, 1000.0);
+        let n = 200_000;
+        let mut sum = 0.0;
+        for _ in 0..n {
+            let x = truncated_normal(&mut rng, mu, s, lo, hi);
+            assert!((lo..=hi).contains(&x));
+            sum += x;
+        }
+        // Mean of a normal truncated to [a, b]: mu + s (φ(a) − φ(b)) / (Φ(b) − Φ(a)).
+        let (a, b) = ((lo - mu) / s, (hi - mu) / s);
+        let phi = |x: f64| (-x * x / 2.0).exp() / (2.0 * std::f64::consts::PI).sqrt();
+        let want = mu + s * (phi(a) - phi(b)) / (normal_cdf(b) - normal_cdf(a));
+        let got = sum / n as f64;
+        assert!((got - want).abs() < 2.0, "mean {got} vs {want}");
+    }
+}

@@ -1,0 +1,1 @@
+//! Clamped B-spline and fillet smoothing (SPEC §5). In progress.

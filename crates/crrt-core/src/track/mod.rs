@@ -1,0 +1,1 @@
+//! Follow-the-leader tracking (SPEC §6). In progress.
