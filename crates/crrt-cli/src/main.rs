@@ -1,1 +1,7 @@
-fn main() {}
+//! The `crrt` binary.
+
+fn main() {
+    let mut stderr = std::io::stderr();
+    let code = crrt_cli::run_cli(std::env::args_os(), &mut stderr);
+    std::process::exit(code);
+}

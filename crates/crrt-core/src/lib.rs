@@ -15,6 +15,7 @@ pub mod map;
 pub mod nn;
 pub mod planner;
 pub mod pso;
+pub mod report;
 pub mod rng;
 pub mod sampling;
 pub mod smooth;

@@ -105,22 +105,39 @@ pub enum Sampler {
 impl Sampler {
     /// One sample in the rectangle `[lo, hi]`.
     pub fn sample(&self, rng: &mut Rng64, lo: Vec2, hi: Vec2, goal: Vec2) -> Vec2 {
+        let mix = match *self {
+            Sampler::GoalGaussian { uniform_mix, .. } => uniform_mix,
+            Sampler::Uniform { .. } => 0.0,
+        };
+        self.sample_with_mix(rng, lo, hi, goal, mix).0
+    }
+
+    /// One sample, with the uniform share of `GoalGaussian` overridden by `mix`; also
+    /// returns whether the sample came from the Gaussian.
+    pub fn sample_with_mix(
+        &self,
+        rng: &mut Rng64,
+        lo: Vec2,
+        hi: Vec2,
+        goal: Vec2,
+        mix: f64,
+    ) -> (Vec2, bool) {
+        let uniform = |rng: &mut Rng64| v2(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y));
         match *self {
             Sampler::Uniform { goal_bias } => {
                 if rng.uniform() < goal_bias {
-                    goal
+                    (goal, false)
                 } else {
-                    v2(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y))
+                    (uniform(rng), false)
                 }
             }
-            Sampler::GoalGaussian { sigma, uniform_mix } => {
-                if rng.uniform() < uniform_mix {
-                    v2(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y))
+            Sampler::GoalGaussian { sigma, .. } => {
+                if rng.uniform() < mix {
+                    (uniform(rng), false)
                 } else {
-                    v2(
-                        truncated_normal(rng, goal.x, sigma, lo.x, hi.x),
-                        truncated_normal(rng, goal.y, sigma, lo.y, hi.y),
-                    )
+                    let x = truncated_normal(rng, goal.x, sigma, lo.x, hi.x);
+                    let y = truncated_normal(rng, goal.y, sigma, lo.y, hi.y);
+                    (v2(x, y), true)
                 }
             }
         }

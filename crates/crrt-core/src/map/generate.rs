@@ -3,7 +3,7 @@
 use std::collections::VecDeque;
 
 use super::GridMap;
-use crate::collision::distance_transform;
+use crate::collision::{CollisionChecker, distance_transform};
 use crate::error::{CrrtError, Result, check_non_negative, check_positive};
 use crate::geom::{Vec2, v2};
 use crate::rng::Rng64;
@@ -190,6 +190,7 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
         let mut map = GridMap::new(p.width, p.height, res, [0.0, 0.0], occ)?;
         if solvable(&map, start, goal, p.radius) {
             map.start = Some(start);
+            map.radius = Some(p.radius);
             map.goal = Some(goal);
             return Ok(GeneratedMap {
                 map,
@@ -217,14 +218,37 @@ pub fn solvable(map: &GridMap, start: Vec2, goal: Vec2, radius: f64) -> bool {
         let clear = (field[row * w + col] as f64 - 2.0 * std::f64::consts::SQRT_2) * res;
         clear.min(border) > radius
     };
-    let (Some(s), Some(g)) = (map.cell_of(start), map.cell_of(goal)) else {
+    // The endpoints themselves may sit closer to the border than the conservative cell
+    // test allows: join them to nearby cells by exact capsule checks instead.
+    let checker = CollisionChecker::new(map);
+    let reach = (4.0 * res).max(radius + 2.0 * res);
+    let centre = |col: usize, row: usize| {
+        let (min, max) = map.cell_rect(col, row);
+        (min + max) * 0.5
+    };
+    let near = |p: Vec2, col: usize, row: usize| {
+        let c = centre(col, row);
+        (c - p).norm() <= reach && checker.segment_free(c, p, radius)
+    };
+    let (Some(s), Some(_)) = (map.cell_of(start), map.cell_of(goal)) else {
         return false;
     };
+    if checker.segment_free(start, goal, radius) {
+        return true;
+    }
+    let span = (reach / res).ceil() as usize + 1;
     let mut seen = vec![false; w * h];
-    let mut queue = VecDeque::from([s]);
-    seen[s.1 * w + s.0] = true;
+    let mut queue = VecDeque::new();
+    for row in s.1.saturating_sub(span)..(s.1 + span + 1).min(h) {
+        for col in s.0.saturating_sub(span)..(s.0 + span + 1).min(w) {
+            if ok(col, row) && near(start, col, row) {
+                seen[row * w + col] = true;
+                queue.push_back((col, row));
+            }
+        }
+    }
     while let Some((c, r)) = queue.pop_front() {
-        if (c, r) == g {
+        if (centre(c, r) - goal).norm() <= reach && near(goal, c, r) {
             return true;
         }
         let nbrs = [

@@ -23,6 +23,9 @@ pub struct MapSidecar {
     /// mm per cell (default 1).
     #[serde(default)]
     pub resolution: Option<f64>,
+    /// Suggested body radius (mm) for this map, used when none is given.
+    #[serde(default)]
+    pub radius: Option<f64>,
 }
 
 /// ROS map_server YAML keys (metres), plus optional `start`/`goal` in mm.
@@ -75,8 +78,23 @@ pub fn load_map(path: &Path, resolution: Option<f64>) -> Result<GridMap> {
     if let Some(s) = sidecar {
         map.start = s.start.map(|p| v2(p[0], p[1]));
         map.goal = s.goal.map(|p| v2(p[0], p[1]));
+        map.radius = s.radius;
     }
     Ok(map)
+}
+
+/// Parses a sidecar JSON document and applies it to `map` (start, goal, radius).
+pub fn apply_sidecar(map: &mut GridMap, json: &str) -> Result<()> {
+    let s: MapSidecar = serde_json::from_str(json).map_err(|e| {
+        load_err(
+            Path::new("<sidecar>"),
+            format!("malformed sidecar JSON: {e}"),
+        )
+    })?;
+    map.start = s.start.map(|p| v2(p[0], p[1]));
+    map.goal = s.goal.map(|p| v2(p[0], p[1]));
+    map.radius = s.radius;
+    Ok(())
 }
 
 /// Decodes an in-memory PNG/PGM image as a bare map (luma < 128 = obstacle).
@@ -130,6 +148,22 @@ fn read_sidecar(image_path: &Path) -> Result<Option<MapSidecar>> {
     for p in [s.start, s.goal].into_iter().flatten() {
         if !p[0].is_finite() || !p[1].is_finite() {
             return Err(load_err(&side, "start/goal must be finite numbers"));
+        }
+    }
+    if let Some(r) = s.radius {
+        if !(r.is_finite() && r >= 0.0) {
+            return Err(load_err(
+                &side,
+                format!("radius must be a finite number >= 0, got {r}"),
+            ));
+        }
+    }
+    if let Some(r) = s.resolution {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(load_err(
+                &side,
+                format!("resolution must be a finite number > 0, got {r}"),
+            ));
         }
     }
     Ok(Some(s))

@@ -8,7 +8,7 @@ mod generate;
 mod load;
 
 pub use generate::{GeneratedMap, MapGenParams, generate_map};
-pub use load::{MapSidecar, load_map, load_map_bytes};
+pub use load::{MapSidecar, apply_sidecar, load_map, load_map_bytes};
 
 use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, v2};
@@ -32,6 +32,8 @@ pub struct GridMap {
     pub start: Option<Vec2>,
     /// Default goal from a sidecar or YAML, world mm.
     pub goal: Option<Vec2>,
+    /// Suggested body radius (mm) from a sidecar, used when none is given.
+    pub radius: Option<f64>,
 }
 
 impl GridMap {
@@ -78,6 +80,7 @@ impl GridMap {
             occupied,
             start: None,
             goal: None,
+            radius: None,
         })
     }
 

@@ -109,11 +109,14 @@ pub struct PlannerParams {
     pub rewire_gamma: Option<f64>,
     /// Probability of sampling the goal (RRT, RRT*).
     pub goal_bias: f64,
-    /// Bias coefficient ε (mm) of continuum-RRT*'s Gaussian; default half the start–goal
+    /// Bias coefficient ε (mm) of continuum-RRT*'s Gaussian; default a quarter of the start–goal
     /// distance.
     pub bias_sigma: Option<f64>,
-    /// Share of uniform samples mixed into continuum-RRT*'s Gaussian sampling.
+    /// Share of uniform samples mixed into continuum-RRT*'s Gaussian sampling (the floor
+    /// when `adaptive_mix` is on).
     pub uniform_mix: f64,
+    /// Raise the uniform share (up to 0.9) while Gaussian samples stop growing the tree.
+    pub adaptive_mix: bool,
     /// Largest turn at a node (rad), in (0, π].
     pub max_turn: f64,
     /// Which turn test continuum-RRT* applies.
@@ -144,6 +147,7 @@ impl Default for PlannerParams {
             goal_bias: 0.05,
             bias_sigma: None,
             uniform_mix: 0.1,
+            adaptive_mix: true,
             max_turn: DEFAULT_MAX_TURN,
             turn_constraint: TurnConstraint::Angle,
             min_turn_radius: DEFAULT_MIN_TURN_RADIUS,

@@ -150,6 +150,8 @@ struct Search<'a> {
     tree: Tree,
     index: PointIndex,
     iterations: usize,
+    /// Running share of Gaussian samples that grew the tree.
+    gauss_success: f64,
 }
 
 impl<'a> Search<'a> {
@@ -163,7 +165,7 @@ impl<'a> Search<'a> {
         let (lo, hi) = map.bounds();
         let sampler = match params.algorithm {
             Algorithm::ContinuumRrtStar => Sampler::GoalGaussian {
-                sigma: params.bias_sigma.unwrap_or(0.5 * (goal - start).norm()),
+                sigma: params.bias_sigma.unwrap_or(0.25 * (goal - start).norm()),
                 uniform_mix: params.uniform_mix,
             },
             _ => Sampler::Uniform {
@@ -190,6 +192,7 @@ impl<'a> Search<'a> {
             tree: Tree::new(start),
             index,
             iterations: 0,
+            gauss_success: 0.5,
         }
     }
 
@@ -288,94 +291,119 @@ impl<'a> Search<'a> {
         })
     }
 
+    /// Uniform share of the next sample: continuum-RRT*'s floor `uniform_mix`, raised
+    /// while Gaussian samples stop growing the tree (walls between tree and goal), so
+    /// mazes and bug traps stay solvable. Beyond the paper; deterministic.
+    fn mix(&self) -> f64 {
+        match self.sampler {
+            Sampler::GoalGaussian { uniform_mix, .. } if self.params.adaptive_mix => {
+                (1.0 - 2.0 * self.gauss_success).clamp(uniform_mix, uniform_mix.max(0.9))
+            }
+            Sampler::GoalGaussian { uniform_mix, .. } => uniform_mix,
+            Sampler::Uniform { .. } => 0.0,
+        }
+    }
+
     fn run(&mut self) -> Option<usize> {
         let star = self.params.algorithm != Algorithm::Rrt;
-        let tol = self.params.goal_tolerance();
         let mut goal_node: Option<usize> = None;
-        let mut budget = self.params.max_iterations;
         // A start already within reach of the goal.
-        if (self.goal - self.tree.nodes[0].p).norm() <= tol {
-            if let Some(tan) = self
-                .attach(0, self.goal)
-                .filter(|_| self.free(self.tree.nodes[0].p, self.goal))
-            {
+        if (self.goal - self.tree.nodes[0].p).norm() <= self.params.goal_tolerance()
+            && self.free(self.tree.nodes[0].p, self.goal)
+        {
+            if let Some(tan) = self.attach(0, self.goal) {
                 goal_node = Some(self.tree.add(self.goal, 0, tan));
-                if !star || self.params.refine_iterations == 0 {
-                    return goal_node;
-                }
-                budget = self.params.refine_iterations;
             }
+        }
+        let mut budget = self.params.max_iterations;
+        if goal_node.is_some() {
+            if !star || self.params.refine_iterations == 0 {
+                return goal_node;
+            }
+            budget = self.params.refine_iterations;
         }
         while self.iterations < budget {
             self.iterations += 1;
-            let sample = self
-                .sampler
-                .sample(&mut self.rng, self.lo, self.hi, self.goal);
-            let Some((near, _)) = self.index.nearest(sample) else {
-                break;
-            };
-            let pn = self.tree.nodes[near].p;
-            let d = (sample - pn).norm();
-            if d == 0.0 {
-                continue;
+            let mix = self.mix();
+            let (sample, gaussian) =
+                self.sampler
+                    .sample_with_mix(&mut self.rng, self.lo, self.hi, self.goal, mix);
+            let before = self.tree.len();
+            let had_goal = goal_node.is_some();
+            self.extend(sample, star, &mut goal_node);
+            if gaussian {
+                let grew = (self.tree.len() > before) as u8 as f64;
+                self.gauss_success += 0.02 * (grew - self.gauss_success);
             }
-            let x_new = if d > self.params.step {
-                pn + (sample - pn) * (self.params.step / d)
-            } else {
-                sample
-            };
-            let at_goal = (x_new - self.goal).norm() == 0.0;
-            if !at_goal && self.index.nearest(x_new).is_some_and(|(_, d2)| d2 == 0.0) {
-                continue;
-            }
-            let neighbours = if star {
-                let mut ids = self.index.within(x_new, self.neighbour_radius());
-                if !ids.contains(&near) {
-                    ids.push(near);
-                }
-                ids
-            } else {
-                vec![near]
-            };
-            let Some((parent, tan)) = self.choose_parent(x_new, &neighbours) else {
-                continue;
-            };
-            if at_goal {
-                // The sample landed exactly on the goal: connect it (or improve it).
-                let cost =
-                    self.tree.nodes[parent].cost + (x_new - self.tree.nodes[parent].p).norm();
-                match goal_node {
-                    None => goal_node = Some(self.tree.add(self.goal, parent, tan)),
-                    Some(g) if cost < self.tree.nodes[g].cost => self.tree.reparent(g, parent, tan),
-                    _ => {}
-                }
-            } else {
-                let new = self.tree.add(x_new, parent, tan);
-                self.index.insert(x_new, new);
-                if star {
-                    self.rewire(new, &neighbours, parent);
-                }
-                if (x_new - self.goal).norm() <= tol && self.free(x_new, self.goal) {
-                    if let Some(tan) = self.attach(new, self.goal) {
-                        let cost = self.tree.nodes[new].cost + (self.goal - x_new).norm();
-                        match goal_node {
-                            None => goal_node = Some(self.tree.add(self.goal, new, tan)),
-                            Some(g) if cost < self.tree.nodes[g].cost => {
-                                self.tree.reparent(g, new, tan)
-                            }
-                            _ => {}
-                        }
-                    }
-                }
-            }
-            if goal_node.is_some() && budget == self.params.max_iterations {
+            if !had_goal && goal_node.is_some() {
                 if !star || self.params.refine_iterations == 0 {
                     break;
                 }
-                budget = (self.iterations + self.params.refine_iterations).min(usize::MAX);
+                budget = self
+                    .iterations
+                    .saturating_add(self.params.refine_iterations);
             }
         }
         goal_node
+    }
+
+    /// One RRT/RRT* extension towards `sample`, connecting (or improving) the goal.
+    fn extend(&mut self, sample: Vec2, star: bool, goal_node: &mut Option<usize>) {
+        let Some((near, _)) = self.index.nearest(sample) else {
+            return;
+        };
+        let pn = self.tree.nodes[near].p;
+        let d = (sample - pn).norm();
+        if d == 0.0 {
+            return;
+        }
+        let x_new = if d > self.params.step {
+            pn + (sample - pn) * (self.params.step / d)
+        } else {
+            sample
+        };
+        let at_goal = (x_new - self.goal).norm() == 0.0;
+        if !at_goal && self.index.nearest(x_new).is_some_and(|(_, d2)| d2 == 0.0) {
+            return;
+        }
+        let neighbours = if star {
+            let mut ids = self.index.within(x_new, self.neighbour_radius());
+            if !ids.contains(&near) {
+                ids.push(near);
+            }
+            ids
+        } else {
+            vec![near]
+        };
+        let Some((parent, tan)) = self.choose_parent(x_new, &neighbours) else {
+            return;
+        };
+        if at_goal {
+            // The sample landed exactly on the goal: connect it there.
+            self.connect_goal(parent, tan, goal_node);
+            return;
+        }
+        let new = self.tree.add(x_new, parent, tan);
+        self.index.insert(x_new, new);
+        if star {
+            self.rewire(new, &neighbours, parent);
+        }
+        if (x_new - self.goal).norm() <= self.params.goal_tolerance() && self.free(x_new, self.goal)
+        {
+            if let Some(tan) = self.attach(new, self.goal) {
+                self.connect_goal(new, tan, goal_node);
+            }
+        }
+    }
+
+    /// Makes the goal a (leaf) child of `parent`, or moves it there if that is cheaper.
+    fn connect_goal(&mut self, parent: usize, tan: f64, goal_node: &mut Option<usize>) {
+        let cost = self.tree.nodes[parent].cost + (self.goal - self.tree.nodes[parent].p).norm();
+        match *goal_node {
+            None => *goal_node = Some(self.tree.add(self.goal, parent, tan)),
+            Some(g) if cost < self.tree.nodes[g].cost => self.tree.reparent(g, parent, tan),
+            _ => {}
+        }
     }
 
     fn rewire(&mut self, new: usize, neighbours: &[usize], parent: usize) {

@@ -1,0 +1,195 @@
+//! Command-line arguments (clap derive; doc comments are the help text).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// crrt: planning and follow-the-leader tracking for multi-section continuum robots.
+///
+/// Units are millimetres and radians. Exit codes: 0 success, 1 no path found
+/// (or another "no solution" outcome), 2 bad input.
+#[derive(Debug, Parser)]
+#[command(name = "crrt", version, about, long_about = None, max_term_width = 100)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Plan a path on a map and write plan.json (and optionally a picture).
+    Plan(PlanCmd),
+    /// Plan (and, as they land, smooth and track) on a map in one go.
+    Run(RunCmd),
+    /// Write a seeded random confined multi-obstacle map and its sidecar JSON.
+    GenMap(GenMapCmd),
+}
+
+/// Where the map comes from.
+#[derive(Debug, Args, Clone)]
+pub struct MapArgs {
+    /// Map file: PNG/PGM image (with optional NAME.json sidecar) or ROS map_server YAML.
+    #[arg(long, value_name = "FILE")]
+    pub map: Option<PathBuf>,
+    /// Map resolution in mm per cell (overrides the sidecar or YAML).
+    #[arg(long, value_name = "MM")]
+    pub resolution: Option<f64>,
+}
+
+/// Planner options shared by `plan` and `run`.
+#[derive(Debug, Args, Clone)]
+pub struct PlannerArgs {
+    /// Start X,Y in mm (default: the map's sidecar start).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    pub start: Option<[f64; 2]>,
+    /// Goal X,Y in mm (default: the map's sidecar goal).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    pub goal: Option<[f64; 2]>,
+    /// Planner: continuum-rrt-star, rrt-star or rrt.
+    #[arg(long, default_value = "continuum-rrt-star")]
+    pub algorithm: String,
+    /// Random seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Steering step in mm.
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub step: Option<f64>,
+    /// Body radius in mm kept clear of obstacles (default: the map's suggestion, else 15).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+    /// Samples drawn before giving up.
+    #[arg(long)]
+    pub max_iterations: Option<usize>,
+    /// Distance from the goal at which a node may connect to it (mm; default = step).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub goal_tolerance: Option<f64>,
+    /// Neighbour radius for parent choice and rewiring (mm; default 3 x step).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub rewire_radius: Option<f64>,
+    /// Use the RRT* rule gamma*(ln n / n)^(1/2) for the neighbour radius.
+    #[arg(long, allow_hyphen_values = true)]
+    pub rewire_gamma: Option<f64>,
+    /// Probability of sampling the goal (rrt, rrt-star).
+    #[arg(long, allow_hyphen_values = true)]
+    pub goal_bias: Option<f64>,
+    /// Bias coefficient epsilon of continuum-RRT*'s Gaussian (mm; default a quarter of the start-goal distance).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub bias_sigma: Option<f64>,
+    /// Share of uniform samples mixed into continuum-RRT*'s sampling.
+    #[arg(long, allow_hyphen_values = true)]
+    pub uniform_mix: Option<f64>,
+    /// Keep the uniform share fixed (by default it rises while the Gaussian stops growing the tree).
+    #[arg(long)]
+    pub fixed_mix: bool,
+    /// Largest turn at a node in rad, in (0, pi] (default 2*pi/3).
+    #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
+    pub max_turn: Option<f64>,
+    /// Turn test of continuum-RRT*: angle (the paper's) or curvature (exact fillet test).
+    #[arg(long, default_value = "angle")]
+    pub turn_constraint: String,
+    /// Smallest fillet radius of the curvature test in mm (default L/thetamax = 143.2).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub min_turn_radius: Option<f64>,
+    /// Heading at the start in rad (counter-clockwise from +x) that the first edge must respect.
+    #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
+    pub start_heading: Option<f64>,
+    /// Node optimisation: on or off (default: on for continuum-rrt-star only).
+    #[arg(long)]
+    pub optimize: Option<bool>,
+    /// Extra iterations spent improving the first solution (rrt-star, continuum-rrt-star).
+    #[arg(long, default_value_t = 0)]
+    pub refine_iterations: usize,
+}
+
+/// `crrt plan`.
+#[derive(Debug, Args)]
+pub struct PlanCmd {
+    #[command(flatten)]
+    /// Map.
+    pub map: MapArgs,
+    #[command(flatten)]
+    /// Planner.
+    pub planner: PlannerArgs,
+    /// Output JSON.
+    #[arg(long, default_value = "plan.json", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write a picture of the map, tree, raw and optimised paths.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// Include the tree's edges in the JSON.
+    #[arg(long)]
+    pub tree: bool,
+    /// Write 0 for every time field, so identical runs give byte-identical files.
+    #[arg(long)]
+    pub no_timings: bool,
+}
+
+/// `crrt run`.
+#[derive(Debug, Args)]
+pub struct RunCmd {
+    #[command(flatten)]
+    /// Map (default: the paper-like map built into the binary).
+    pub map: MapArgs,
+    #[command(flatten)]
+    /// Planner.
+    pub planner: PlannerArgs,
+    /// Directory for the JSON files and pictures.
+    #[arg(long, default_value = "out", value_name = "DIR")]
+    pub out_dir: PathBuf,
+    /// Write 0 for every time field.
+    #[arg(long)]
+    pub no_timings: bool,
+}
+
+/// `crrt gen-map`.
+#[derive(Debug, Args)]
+pub struct GenMapCmd {
+    /// Random seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Width in cells.
+    #[arg(long, default_value_t = 1000)]
+    pub width: usize,
+    /// Height in cells.
+    #[arg(long, default_value_t = 1000)]
+    pub height: usize,
+    /// mm per cell.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub resolution: f64,
+    /// Number of obstacles (default: 15 per square metre).
+    #[arg(long)]
+    pub obstacles: Option<usize>,
+    /// Body radius the map must be solvable for, mm.
+    #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
+    pub radius: f64,
+    /// Start X,Y in mm (default 30 mm in from the lower-left corner).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    pub start: Option<[f64; 2]>,
+    /// Goal X,Y in mm (default 30 mm in from the upper-right corner).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    pub goal: Option<[f64; 2]>,
+    /// Output PNG; the sidecar is written beside it with the extension .json.
+    #[arg(long, value_name = "FILE.png")]
+    pub out: PathBuf,
+}
+
+/// Parses `X,Y` into two finite numbers.
+pub fn parse_point(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 2 {
+        return Err(format!("expected X,Y in mm, got `{s}`"));
+    }
+    let num = |t: &str| -> Result<f64, String> {
+        let v: f64 = t
+            .parse()
+            .map_err(|_| format!("`{t}` is not a number (expected X,Y in mm)"))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("`{t}` is not a finite number"))
+        }
+    };
+    Ok([num(parts[0])?, num(parts[1])?])
+}
