@@ -1,0 +1,86 @@
+//! [`SmoothCurve`]: the one curve type behind both methods, evaluated by arc length.
+
+use super::SmoothMethod;
+use super::curve::{BsplineCurve, CurvePoint};
+use super::fillet::FilletCurve;
+
+/// A smoothed trajectory parametrised by arc length, from either method.
+///
+/// ```
+/// use crrt_core::geom::v2;
+/// use crrt_core::map::GridMap;
+/// use crrt_core::collision::CollisionChecker;
+/// use crrt_core::smooth::{smooth_path, SmoothParams};
+/// let map = GridMap::new(300, 300, 1.0, [0.0, 0.0], vec![false; 300 * 300]).unwrap();
+/// let checker = CollisionChecker::new(&map);
+/// let path = [v2(30.0, 30.0), v2(250.0, 40.0), v2(260.0, 260.0)];
+/// let (curve, _) = smooth_path(&path, &checker, &SmoothParams::default()).unwrap();
+/// let end = curve.eval(curve.length());
+/// assert!((end.pos - v2(260.0, 260.0)).norm() < 1e-9);
+/// // Samples every 10 mm by arc length, the last one exactly at the end.
+/// let pts = curve.sample(10.0);
+/// assert_eq!(pts.last().unwrap().s, curve.length());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub enum SmoothCurve {
+    /// A clamped B-spline with its arc-length table.
+    Bspline(BsplineCurve),
+    /// Lines and circular arcs.
+    Fillet(FilletCurve),
+}
+
+impl SmoothCurve {
+    /// Which method built the curve.
+    pub fn method(&self) -> SmoothMethod {
+        match self {
+            SmoothCurve::Bspline(_) => SmoothMethod::Bspline,
+            SmoothCurve::Fillet(_) => SmoothMethod::Fillet,
+        }
+    }
+
+    /// Total arc length (mm).
+    pub fn length(&self) -> f64 {
+        match self {
+            SmoothCurve::Bspline(c) => c.length(),
+            SmoothCurve::Fillet(c) => c.length(),
+        }
+    }
+
+    /// Position, heading and signed curvature at arc length `s`, clamped to
+    /// `[0, length]` (NaN gives the start). Cheap enough to call per body point.
+    #[inline]
+    pub fn eval(&self, s: f64) -> CurvePoint {
+        match self {
+            SmoothCurve::Bspline(c) => c.eval(s),
+            SmoothCurve::Fillet(c) => c.eval(s),
+        }
+    }
+
+    /// Largest |κ| found densely along the curve (exact for fillets; at the table's
+    /// nodes and mid-points for splines). At least the max over any sampling.
+    pub fn peak_curvature(&self) -> f64 {
+        match self {
+            SmoothCurve::Bspline(c) => c.peak_curvature(),
+            SmoothCurve::Fillet(c) => c.peak_curvature(),
+        }
+    }
+
+    /// The arc lengths `0, ds, 2ds, …` below the length, then the length itself
+    /// (`ds > 0`; a point closer than 1e-9·ds to the end is replaced by the end).
+    pub fn sample_positions(&self, ds: f64) -> Vec<f64> {
+        let len = self.length();
+        let n = ((len / ds) - 1e-9).ceil().max(0.0) as usize;
+        let mut v: Vec<f64> = (0..n).map(|i| i as f64 * ds).collect();
+        v.push(len);
+        v
+    }
+
+    /// Points every `ds` mm by arc length, the last one exactly at the end
+    /// (see [`Self::sample_positions`]).
+    pub fn sample(&self, ds: f64) -> Vec<CurvePoint> {
+        self.sample_positions(ds)
+            .into_iter()
+            .map(|s| self.eval(s))
+            .collect()
+    }
+}

@@ -1,0 +1,1 @@
+//! Tests of the whole smoother on planned paths.
