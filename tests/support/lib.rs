@@ -1,1 +1,134 @@
-//! Independent oracles for the integration tests (kept apart from crrt-core's own code).
+//! Independent oracles for the integration tests, written apart from crrt-core's own
+//! code paths: brute-force collision over every occupied cell, turn and fillet checks.
+
+use crrt_core::geom::Vec2;
+use crrt_core::map::GridMap;
+
+/// Squared distance between segments `ab` and `cd` (brute force over the four
+/// endpoint-to-segment distances, plus a proper-crossing test).
+pub fn seg_seg_dist2(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f64 {
+    let orient = |p: Vec2, q: Vec2, r: Vec2| (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x);
+    let (o1, o2, o3, o4) = (
+        orient(a, b, c),
+        orient(a, b, d),
+        orient(c, d, a),
+        orient(c, d, b),
+    );
+    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+        return 0.0;
+    }
+    let ps = |p: Vec2, s0: Vec2, s1: Vec2| {
+        let v = s1 - s0;
+        let l2 = v.norm_squared();
+        let t = if l2 > 0.0 {
+            ((p - s0).dot(&v) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (s0 + v * t - p).norm_squared()
+    };
+    ps(a, c, d)
+        .min(ps(b, c, d))
+        .min(ps(c, a, b))
+        .min(ps(d, a, b))
+}
+
+/// Whether the closed capsule of radius `r` around segment `ab` touches the closed
+/// rectangle `[lo, hi]`: inside test of the endpoints plus distance to the four edges.
+pub fn capsule_hits_rect(a: Vec2, b: Vec2, r: f64, lo: Vec2, hi: Vec2) -> bool {
+    let inside = |p: Vec2| p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y;
+    if inside(a) || inside(b) {
+        return true;
+    }
+    let corners = [lo, Vec2::new(hi.x, lo.y), hi, Vec2::new(lo.x, hi.y)];
+    (0..4).any(|i| seg_seg_dist2(a, b, corners[i], corners[(i + 1) % 4]) <= r * r)
+}
+
+/// Brute force: the capsule stays inside the map and misses every occupied cell.
+pub fn capsule_clear(map: &GridMap, a: Vec2, b: Vec2, r: f64) -> bool {
+    let (lo, hi) = map.bounds();
+    for p in [a, b] {
+        if p.x - r < lo.x || p.x + r > hi.x || p.y - r < lo.y || p.y + r > hi.y {
+            return false;
+        }
+    }
+    for row in 0..map.height() {
+        for col in 0..map.width() {
+            if map.is_occupied(col, row) {
+                let (clo, chi) = map.cell_rect(col, row);
+                if capsule_hits_rect(a, b, r, clo, chi) {
+                    return false;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Brute force over a path's segments, skipping cells far from the path for speed.
+pub fn path_clear(map: &GridMap, path: &[Vec2], r: f64) -> bool {
+    path.windows(2)
+        .all(|w| capsule_clear_local(map, w[0], w[1], r))
+}
+
+/// [`capsule_clear`] restricted to cells in the capsule's bounding box (same answer).
+pub fn capsule_clear_local(map: &GridMap, a: Vec2, b: Vec2, r: f64) -> bool {
+    let (lo, hi) = map.bounds();
+    for p in [a, b] {
+        if p.x - r < lo.x || p.x + r > hi.x || p.y - r < lo.y || p.y + r > hi.y {
+            return false;
+        }
+    }
+    let res = map.resolution();
+    let c0 = (((a.x.min(b.x) - r - lo.x) / res).floor() - 1.0).max(0.0) as usize;
+    let c1 = ((((a.x.max(b.x) + r - lo.x) / res).ceil() + 1.0) as usize).min(map.width());
+    let y0 = (((a.y.min(b.y) - r - lo.y) / res).floor() - 1.0).max(0.0) as usize;
+    let y1 = ((((a.y.max(b.y) + r - lo.y) / res).ceil() + 1.0) as usize).min(map.height());
+    for yb in y0..y1 {
+        let row = map.height() - 1 - yb;
+        for col in c0..c1 {
+            if map.is_occupied(col, row) {
+                let (clo, chi) = map.cell_rect(col, row);
+                if capsule_hits_rect(a, b, r, clo, chi) {
+                    return false;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Unsigned turn (rad) at each interior vertex, by the law of cosines (not atan2).
+pub fn turns(path: &[Vec2]) -> Vec<f64> {
+    path.windows(3)
+        .map(|w| {
+            let (u, v) = (w[1] - w[0], w[2] - w[1]);
+            (u.dot(&v) / (u.norm() * v.norm())).clamp(-1.0, 1.0).acos()
+        })
+        .collect()
+}
+
+/// Fillet check: every segment holds R·tan(α/2) of both its corners.
+pub fn fillets_fit(path: &[Vec2], r_min: f64) -> bool {
+    let t = turns(path);
+    let tan = |i: usize| -> f64 {
+        if i == 0 || i + 1 >= path.len() {
+            0.0
+        } else {
+            r_min * (t[i - 1] / 2.0).tan()
+        }
+    };
+    (0..path.len() - 1)
+        .all(|i| tan(i) + tan(i + 1) <= (path[i + 1] - path[i]).norm() * (1.0 + 1e-9))
+}
+
+/// A map from an ASCII picture: `#` obstacle, anything else free; row 0 is the top.
+pub fn ascii_map(rows: &[&str], resolution: f64) -> GridMap {
+    let h = rows.len();
+    let w = rows[0].len();
+    let occ = rows
+        .iter()
+        .flat_map(|r| r.bytes().map(|c| c == b'#'))
+        .collect();
+    GridMap::new(w, h, resolution, [0.0, 0.0], occ).expect("valid ascii map")
+}

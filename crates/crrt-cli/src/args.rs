@@ -71,7 +71,7 @@ pub struct PlannerArgs {
     /// Use the RRT* rule gamma*(ln n / n)^(1/2) for the neighbour radius.
     #[arg(long, allow_hyphen_values = true)]
     pub rewire_gamma: Option<f64>,
-    /// Probability of sampling the goal (rrt, rrt-star).
+    /// Probability of sampling the goal itself (all planners).
     #[arg(long, allow_hyphen_values = true)]
     pub goal_bias: Option<f64>,
     /// Bias coefficient epsilon of continuum-RRT*'s Gaussian (mm; default a quarter of the start-goal distance).

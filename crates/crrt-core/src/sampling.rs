@@ -99,6 +99,8 @@ pub enum Sampler {
         sigma: f64,
         /// Probability of a uniform sample instead.
         uniform_mix: f64,
+        /// Probability of sampling the goal itself (before the mix is drawn).
+        goal_bias: f64,
     },
 }
 
@@ -131,8 +133,12 @@ impl Sampler {
                     (uniform(rng), false)
                 }
             }
-            Sampler::GoalGaussian { sigma, .. } => {
-                if rng.uniform() < mix {
+            Sampler::GoalGaussian {
+                sigma, goal_bias, ..
+            } => {
+                if goal_bias > 0.0 && rng.uniform() < goal_bias {
+                    (goal, true)
+                } else if rng.uniform() < mix {
                     (uniform(rng), false)
                 } else {
                     let x = truncated_normal(rng, goal.x, sigma, lo.x, hi.x);

@@ -107,7 +107,8 @@ pub struct PlannerParams {
     /// If set, the neighbour radius follows the RRT* rule γ·(ln n / n)^½ (at least `step`,
     /// at most the fixed radius) instead of the fixed radius.
     pub rewire_gamma: Option<f64>,
-    /// Probability of sampling the goal (RRT, RRT*).
+    /// Probability of sampling the goal itself (all three planners; for continuum-RRT*
+    /// this is beyond the paper, which relies on the Gaussian alone).
     pub goal_bias: f64,
     /// Bias coefficient ε (mm) of continuum-RRT*'s Gaussian; default a quarter of the start–goal
     /// distance.

@@ -167,6 +167,7 @@ impl<'a> Search<'a> {
             Algorithm::ContinuumRrtStar => Sampler::GoalGaussian {
                 sigma: params.bias_sigma.unwrap_or(0.25 * (goal - start).norm()),
                 uniform_mix: params.uniform_mix,
+                goal_bias: params.goal_bias,
             },
             _ => Sampler::Uniform {
                 goal_bias: params.goal_bias,
