@@ -6,7 +6,7 @@
 //! on the bends. The planar evaluation is the hot loop of follow-the-leader tracking
 //! and needs O(1) trigonometric calls per section: along an arc the chord between
 //! consecutive points has constant length and rotates by a constant angle, so each
-//! point is one vector addition and one 2×2 rotation away from the previous one.
+//! point is one vector addition and one 2×2 rotation away from an earlier one.
 
 use nalgebra::{IsometryMatrix3, Point3, Translation3, Vector3};
 
@@ -164,16 +164,29 @@ impl BodyLayout {
             }
             let start = pos + dir * c;
             if uniform > 0 {
+                // Chord m (from point m to m + 1) has length h·sinc(δ/2) and direction
+                // ψ + (m + ½)·δ. Even and odd chords are advanced by 2δ in two
+                // independent chains, which halves the loop's dependency latency.
                 let delta = beta * (h / l);
                 let (sd, cd) = delta.sin_cos();
+                let (s2, c2) = (2.0 * delta).sin_cos();
                 let (sm, cm) = (psi + 0.5 * delta).sin_cos();
-                let mut chord = v2(cm, sm) * (h * sinc(0.5 * delta));
+                let mut even = v2(cm, sm) * (h * sinc(0.5 * delta));
+                let mut odd = rotate(even, cd, sd);
                 let mut p = start;
-                for _ in 0..uniform {
-                    p += chord;
+                for _ in 0..uniform / 2 {
+                    p += even;
+                    visit(k, p);
+                    p += odd;
+                    visit(k + 1, p);
+                    k += 2;
+                    even = rotate(even, c2, s2);
+                    odd = rotate(odd, c2, s2);
+                }
+                if uniform % 2 == 1 {
+                    p += even;
                     visit(k, p);
                     k += 1;
-                    chord = v2(cd * chord.x - sd * chord.y, sd * chord.x + cd * chord.y);
                 }
             }
             // Same operations as `planar_section_end`, so section ends match it exactly.
@@ -241,6 +254,12 @@ impl BodyLayout {
             ))
         }
     }
+}
+
+/// `v` rotated by the angle whose cosine and sine are `c`, `s`.
+#[inline(always)]
+fn rotate(v: Vec2, c: f64, s: f64) -> Vec2 {
+    v2(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// Maps a vector of a planar robot's 3D base frame into the map plane of `base`
