@@ -9,7 +9,7 @@ use crate::args::GenMapCmd;
 use crate::output::{check_writable, write_atomic};
 use crate::{Failure, common};
 
-pub fn run(c: &GenMapCmd, _err: &mut dyn Write) -> Result<(), Failure> {
+pub fn run(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
     common::check_ext(&c.out, "png", "--out")?;
     check_writable(&c.out)?;
     let params = MapGenParams {
@@ -46,7 +46,7 @@ pub fn run(c: &GenMapCmd, _err: &mut dyn Write) -> Result<(), Failure> {
     write_atomic(&c.out, &png)?;
     write_atomic(&side_path, text.as_bytes())?;
     let _ = writeln!(
-        std::io::stdout(),
+        out,
         "gen-map: {}x{} cells, {} obstacle cells, solvable for radius {} mm after {} draw(s) -> {} (+ {})",
         map.width(),
         map.height(),

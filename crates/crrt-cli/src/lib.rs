@@ -67,9 +67,9 @@ impl From<CrrtError> for Failure {
     }
 }
 
-/// Runs the CLI with `args` (including the program name); messages go to `err`.
-/// Returns the process exit code. Never panics on bad input.
-pub fn run_cli<I, T>(args: I, err: &mut dyn Write) -> i32
+/// Runs the CLI with `args` (including the program name); summaries go to `out`,
+/// errors to `err`. Returns the process exit code. Never panics on bad input.
+pub fn run_cli<I, T>(args: I, out: &mut dyn Write, err: &mut dyn Write) -> i32
 where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
@@ -79,7 +79,7 @@ where
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                let _ = write!(std::io::stdout(), "{e}");
+                let _ = write!(out, "{e}");
                 return 0;
             }
             if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
@@ -91,9 +91,9 @@ where
         }
     };
     let result = match cli.command {
-        args::Command::Plan(c) => plan::run(&c, err),
-        args::Command::Run(c) => run::run(&c, err),
-        args::Command::GenMap(c) => gen_map::run(&c, err),
+        args::Command::Plan(c) => plan::run(&c, out),
+        args::Command::Run(c) => run::run(&c, out),
+        args::Command::GenMap(c) => gen_map::run(&c, out),
     };
     match result {
         Ok(()) => 0,

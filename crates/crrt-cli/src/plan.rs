@@ -13,7 +13,7 @@ use crate::output::{check_writable, write_atomic};
 use crate::render::{Canvas, colour};
 use crate::{Failure, common};
 
-pub fn run(c: &PlanCmd, err: &mut dyn Write) -> Result<(), Failure> {
+pub fn run(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
     check_writable(&c.out)?;
     if let Some(p) = &c.png {
         common::check_ext(p, "png", "--png")?;
@@ -35,16 +35,16 @@ pub fn run(c: &PlanCmd, err: &mut dyn Write) -> Result<(), Failure> {
             &plan_picture(&map, &result, start, goal, params.radius).png_bytes()?,
         )?;
     }
-    report(&result, &c.out.display().to_string(), err)
+    report(&result, &c.out.display().to_string(), out)
 }
 
 /// One summary line on stdout; a failed plan becomes exit code 1.
-pub fn report(result: &PlanResult, out: &str, _err: &mut dyn Write) -> Result<(), Failure> {
+pub fn report(result: &PlanResult, path: &str, out: &mut dyn Write) -> Result<(), Failure> {
     let s = &result.stats;
     if result.success {
         let _ = writeln!(
-            std::io::stdout(),
-            "plan: {} nodes, {:.1} mm (raw {:.1} mm), max turn {:.3} rad, {} iterations, {} tree nodes, {:.2} ms -> {out}",
+            out,
+            "plan: {} nodes, {:.1} mm (raw {:.1} mm), max turn {:.3} rad, {} iterations, {} tree nodes, {:.2} ms -> {path}",
             s.path_nodes,
             s.path_length_mm,
             s.raw_path_length_mm,
@@ -56,7 +56,7 @@ pub fn report(result: &PlanResult, out: &str, _err: &mut dyn Write) -> Result<()
         Ok(())
     } else {
         Err(Failure::no_solution(format!(
-            "{} (wrote {out})",
+            "{} (wrote {path})",
             result.reason.as_deref().unwrap_or("no path found")
         )))
     }

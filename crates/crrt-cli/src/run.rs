@@ -11,7 +11,7 @@ use crate::output::write_atomic;
 use crate::plan::{plan_picture, report};
 use crate::{Failure, common};
 
-pub fn run(c: &RunCmd, err: &mut dyn Write) -> Result<(), Failure> {
+pub fn run(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let (map, name) = common::load(&c.map, true)?;
     let (mut params, start, goal) = common::planner_setup(&c.planner, &map)?;
     params.record_tree = true;
@@ -22,7 +22,7 @@ pub fn run(c: &RunCmd, err: &mut dyn Write) -> Result<(), Failure> {
         ))
     })?;
     let _ = writeln!(
-        std::io::stdout(),
+        out,
         "map: {name}, {}x{} cells",
         map.width(),
         map.height()
@@ -37,5 +37,5 @@ pub fn run(c: &RunCmd, err: &mut dyn Write) -> Result<(), Failure> {
         &c.out_dir.join("plan.png"),
         &plan_picture(&map, &result, start, goal, params.radius).png_bytes()?,
     )?;
-    report(&result, &plan_json.display().to_string(), err)
+    report(&result, &plan_json.display().to_string(), out)
 }

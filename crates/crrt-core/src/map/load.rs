@@ -21,10 +21,10 @@ pub struct MapSidecar {
     #[serde(default)]
     pub goal: Option<[f64; 2]>,
     /// mm per cell (default 1).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution: Option<f64>,
     /// Suggested body radius (mm) for this map, used when none is given.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
 }
 

@@ -130,7 +130,8 @@ pub struct PlannerParams {
     pub optimize: Option<bool>,
     /// RRT*/continuum-RRT*: extra iterations spent improving the first solution.
     pub refine_iterations: usize,
-    /// Record the tree's edges in the result (for pictures).
+    /// Record the tree's edges in the result (for pictures); not part of the JSON.
+    #[serde(skip)]
     pub record_tree: bool,
 }
 
