@@ -1,1 +1,27 @@
-//! Python bindings (placeholder until the Python issue).
+//! Python bindings of crrt (the `crrt._crrt` extension module, built by maturin).
+//!
+//! A thin adapter over crrt-core: conversions between numpy arrays and core types
+//! ([`convert`]), one mapping from the core's error to a small exception hierarchy
+//! ([`error`]), and the GIL released around every heavy call
+//! ([`convert::detached`]). No algorithm lives here.
+
+pub mod convert;
+pub mod error;
+pub mod map;
+pub mod plan;
+
+use pyo3::prelude::*;
+
+/// The crrt version, single-sourced from Cargo.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Native part of the `crrt` package; import `crrt` instead.
+#[pymodule]
+fn _crrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", VERSION)?;
+    error::register(m)?;
+    m.add_class::<map::PyGridMap>()?;
+    m.add_class::<plan::PyPlanResult>()?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,159 @@
+//! Conversions between Python/numpy values and crrt-core types, and the one helper that
+//! releases the GIL around heavy work.
+
+use crrt_core::geom::{Vec2, v2};
+use numpy::ndarray::Array2;
+use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArrayLike2, PyUntypedArrayMethods};
+use pyo3::marker::Ungil;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::error::{param_err, py_err};
+
+/// Runs `f` with the GIL released (so other Python threads run meanwhile, and rayon
+/// workers inside `f` never wait on the GIL), mapping the core's error. Every heavy call
+/// of the bindings goes through here.
+pub fn detached<T, F>(py: Python<'_>, f: F) -> PyResult<T>
+where
+    F: Ungil + FnOnce() -> crrt_core::Result<T>,
+    T: Send,
+{
+    py.detach(f).map_err(py_err)
+}
+
+/// Extracts a point `(x, y)` from any pair of numbers (tuple, list, numpy array).
+pub fn point(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec2> {
+    let bad = || {
+        let ty = obj
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_default();
+        param_err(
+            name,
+            format!("expected a pair (x, y) of numbers in mm, got {ty}"),
+        )
+    };
+    let xy: Vec<f64> = if obj.is_instance_of::<pyo3::types::PyString>() {
+        return Err(bad());
+    } else {
+        obj.try_iter()
+            .map_err(|_| bad())?
+            .map(|v| v.and_then(|v| v.extract::<f64>()))
+            .collect::<PyResult<_>>()
+            .map_err(|_| bad())?
+    };
+    match xy[..] {
+        [x, y] => Ok(v2(x, y)),
+        _ => Err(param_err(
+            name,
+            format!("expected a pair (x, y), got {} values", xy.len()),
+        )),
+    }
+}
+
+/// Extracts an optional point.
+pub fn opt_point(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Vec2>> {
+    match obj {
+        None => Ok(None),
+        Some(o) if o.is_none() => Ok(None),
+        Some(o) => point(o, name).map(Some),
+    }
+}
+
+/// Extracts an N×2 array of points (any array-like castable to float64).
+pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Vec2>> {
+    let arr = obj
+        .extract::<PyArrayLike2<'_, f64, AllowTypeChange>>()
+        .map_err(|e| {
+            param_err(
+                name,
+                format!("expected an N x 2 array of (x, y) points in mm ({e})"),
+            )
+        })?;
+    let shape = arr.shape();
+    if shape[1] != 2 {
+        return Err(param_err(
+            name,
+            format!("expected an N x 2 array, got shape {shape:?}"),
+        ));
+    }
+    Ok(arr
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| v2(r[0], r[1]))
+        .collect())
+}
+
+/// An N×2 float64 array from points (moves the buffer, no copy).
+pub fn points_array<'py>(py: Python<'py>, pts: &[Vec2]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = pts.iter().flat_map(|p| [p.x, p.y]).collect();
+    rows_array(py, flat, 2)
+}
+
+/// An R×`cols` float64 array from a row-major buffer.
+pub fn rows_array<'py>(py: Python<'py>, flat: Vec<f64>, cols: usize) -> Bound<'py, PyArray2<f64>> {
+    let rows = flat.len().checked_div(cols).unwrap_or(0);
+    // The shape matches the buffer by construction.
+    Array2::from_shape_vec((rows, cols), flat)
+        .unwrap_or_else(|_| Array2::zeros((0, cols)))
+        .into_pyarray(py)
+}
+
+/// Converts a JSON value into the equivalent Python object (dict, list, int, float...).
+pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Number(n) => {
+            if let Some(i) = n.as_u64() {
+                i.into_pyobject(py)?.into_any()
+            } else if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
+            }
+        }
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(json_to_py(py, item)?)?;
+            }
+            list.into_any()
+        }
+        Value::Object(map) => {
+            let dict = PyDict::new(py);
+            for (k, item) in map {
+                dict.set_item(k, json_to_py(py, item)?)?;
+            }
+            dict.into_any()
+        }
+    })
+}
+
+/// Converts the JSON form of a serialisable value (`serde_json::to_value`) to Python,
+/// for the stats and parameter dicts.
+pub fn value_to_py<'py>(
+    py: Python<'py>,
+    value: serde_json::Result<serde_json::Value>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let v = value.map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    json_to_py(py, &v)
+}
+
+/// Extracts a non-negative integer argument, naming it when it is out of range.
+pub fn uint<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<T> {
+    obj.extract::<T>().map_err(|_| {
+        let shown = obj.repr().map(|r| r.to_string()).unwrap_or_default();
+        param_err(
+            name,
+            format!("must be a non-negative integer in range, got {shown}"),
+        )
+    })
+}

@@ -1,0 +1,122 @@
+//! The Python exception hierarchy and the one mapping from [`CrrtError`].
+//!
+//! ```text
+//! CrrtError(Exception)
+//! ├── InputError(CrrtError, ValueError)   bad parameters, points, paths, documents
+//! │   └── MapError(InputError)            a map file that cannot be loaded
+//! └── NoSolutionError(CrrtError)          a computation found no valid result
+//! ```
+//! `CrrtError::Interrupted` becomes `KeyboardInterrupt`.
+
+use crrt_core::CrrtError;
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyValueError};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
+
+/// The four exception classes, created once per interpreter.
+struct Classes {
+    base: Py<PyType>,
+    input: Py<PyType>,
+    map: Py<PyType>,
+    no_solution: Py<PyType>,
+}
+
+static CLASSES: PyOnceLock<Classes> = PyOnceLock::new();
+
+/// Creates `crrt.<name>` with the given bases (through `type()`, which, unlike
+/// `create_exception!`, allows the two bases of `InputError`).
+fn new_class(
+    py: Python<'_>,
+    name: &str,
+    doc: &str,
+    bases: &[Bound<'_, PyType>],
+) -> PyResult<Py<PyType>> {
+    let ns = PyDict::new(py);
+    ns.set_item("__module__", "crrt")?;
+    ns.set_item("__doc__", doc)?;
+    let bases = PyTuple::new(py, bases)?;
+    let class = py
+        .get_type::<PyType>()
+        .call1((name, bases, ns))?
+        .cast_into::<PyType>()?;
+    Ok(class.unbind())
+}
+
+fn classes(py: Python<'_>) -> PyResult<&'static Classes> {
+    CLASSES.get_or_try_init(py, || {
+        let base = new_class(
+            py,
+            "CrrtError",
+            "Base class of every error raised by crrt.",
+            &[py.get_type::<PyException>()],
+        )?;
+        let input = new_class(
+            py,
+            "InputError",
+            "Bad input: a parameter, point, path, array or document is unusable. The \
+             message names the parameter. Also a ValueError.",
+            &[base.bind(py).clone(), py.get_type::<PyValueError>()],
+        )?;
+        let map = new_class(
+            py,
+            "MapError",
+            "A map file or buffer cannot be loaded (missing, not an image, too large, \
+             malformed YAML or sidecar).",
+            &[input.bind(py).clone()],
+        )?;
+        let no_solution = new_class(
+            py,
+            "NoSolutionError",
+            "A computation could not produce a valid result (for instance no \
+             collision-free smoothing, or a failed plan where a path is required).",
+            &[base.bind(py).clone()],
+        )?;
+        Ok(Classes {
+            base,
+            input,
+            map,
+            no_solution,
+        })
+    })
+}
+
+/// Adds the exception classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    let c = classes(py)?;
+    m.add("CrrtError", c.base.bind(py))?;
+    m.add("InputError", c.input.bind(py))?;
+    m.add("MapError", c.map.bind(py))?;
+    m.add("NoSolutionError", c.no_solution.bind(py))?;
+    Ok(())
+}
+
+/// The one mapping from the core's error to a Python exception; the message is the
+/// core's (which names the bad parameter).
+pub fn py_err(err: CrrtError) -> PyErr {
+    Python::attach(|py| {
+        let message = err.to_string();
+        let class = match classes(py) {
+            Ok(c) => c,
+            Err(e) => return e,
+        };
+        let class = match &err {
+            CrrtError::Interrupted => return PyKeyboardInterrupt::new_err(message),
+            CrrtError::MapLoad { .. } | CrrtError::MapTooLarge { .. } => &class.map,
+            _ if err.is_input_error() => &class.input,
+            _ => &class.no_solution,
+        };
+        PyErr::from_type(class.bind(py).clone(), message)
+    })
+}
+
+/// An [`InputError`](py_err) naming parameter `name`.
+pub fn param_err(name: &str, reason: impl Into<String>) -> PyErr {
+    py_err(CrrtError::param(name, reason))
+}
+
+/// A `NoSolutionError` with `message`.
+pub fn no_solution(message: impl Into<String>) -> PyErr {
+    py_err(CrrtError::Infeasible(message.into()))
+}

@@ -1,0 +1,290 @@
+//! `crrt.plan` and `crrt.PlanResult`.
+
+use crrt_core::geom::{Vec2, v2};
+use crrt_core::planner::{PlanResult, PlannerParams, plan_with_checker};
+use crrt_core::report::PlanFile;
+use numpy::PyArray2;
+use pyo3::prelude::*;
+
+use crate::convert::{detached, opt_point, points_array, rows_array, uint, value_to_py};
+use crate::error::{no_solution, param_err, py_err};
+use crate::map::PyGridMap;
+
+/// The outcome of :func:`plan`: success flag, optimised and raw paths (N×2 float64, mm),
+/// statistics and, when ``record_tree=True`` was given, the search tree.
+#[pyclass(name = "PlanResult", module = "crrt", frozen)]
+pub struct PyPlanResult {
+    /// The core result.
+    pub result: PlanResult,
+    /// Start used.
+    pub start: Vec2,
+    /// Goal used.
+    pub goal: Vec2,
+    /// Parameters used.
+    pub params: PlannerParams,
+}
+
+impl PyPlanResult {
+    /// The document the CLI writes as `plan.json`.
+    pub fn file(&self, timings: bool, tree: bool) -> PlanFile {
+        let mut f = PlanFile::new(&self.result, self.start, self.goal, &self.params, timings);
+        if !tree {
+            f.tree.clear();
+        }
+        f
+    }
+}
+
+#[pymethods]
+impl PyPlanResult {
+    /// Whether a path from start to goal was found.
+    #[getter]
+    fn success(&self) -> bool {
+        self.result.success
+    }
+
+    /// Why planning failed, or ``None`` on success.
+    #[getter]
+    fn reason(&self) -> Option<String> {
+        self.result.reason.clone()
+    }
+
+    /// The optimised path, N×2 float64 (mm), start first and goal last; 0×2 on failure.
+    #[getter]
+    fn path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_array(py, &self.result.path)
+    }
+
+    /// The tree path before node optimisation, N×2 float64 (mm).
+    #[getter]
+    fn raw_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_array(py, &self.result.raw_path)
+    }
+
+    /// Run statistics: ``iterations``, ``tree_nodes``, ``path_length_mm``,
+    /// ``raw_path_length_mm``, ``path_nodes``, ``max_turn_rad``, ``time_s``,
+    /// ``search_time_s``, ``optimize_time_s``.
+    #[getter]
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        value_to_py(py, serde_json::to_value(&self.result.stats))
+    }
+
+    /// Every planner parameter as used (the ``params`` of ``plan.json``).
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        value_to_py(py, serde_json::to_value(&self.params))
+    }
+
+    /// The planner's name (``continuum-rrt-star``, ``rrt-star`` or ``rrt``).
+    #[getter]
+    fn algorithm(&self) -> &'static str {
+        self.params.algorithm.name()
+    }
+
+    /// Start ``(x, y)`` in mm.
+    #[getter]
+    fn start(&self) -> (f64, f64) {
+        (self.start.x, self.start.y)
+    }
+
+    /// Goal ``(x, y)`` in mm.
+    #[getter]
+    fn goal(&self) -> (f64, f64) {
+        (self.goal.x, self.goal.y)
+    }
+
+    /// Body radius (mm) the path keeps clear of obstacles.
+    #[getter]
+    fn radius(&self) -> f64 {
+        self.params.radius
+    }
+
+    /// The search tree's edges as an E×4 float64 array of rows ``[x0, y0, x1, y1]``
+    /// (parent → child, mm); empty unless planned with ``record_tree=True``.
+    fn tree<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat = self
+            .result
+            .tree_edges
+            .iter()
+            .flat_map(|(a, b)| [a.x, a.y, b.x, b.y])
+            .collect();
+        rows_array(py, flat, 4)
+    }
+
+    /// The ``plan.json`` text, byte-identical to ``crrt plan`` for the same inputs.
+    /// ``timings=False`` writes 0 for every time field (like ``--no-timings``);
+    /// ``tree=False`` leaves the recorded tree out.
+    #[pyo3(signature = (timings=true, tree=true))]
+    fn to_json(&self, timings: bool, tree: bool) -> String {
+        self.file(timings, tree).to_json()
+    }
+
+    /// Reads ``plan.json`` text (as written by ``crrt plan`` or :meth:`to_json`).
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let f = PlanFile::from_json(text).map_err(py_err)?;
+        let pts = |v: &[[f64; 2]]| v.iter().map(|p| v2(p[0], p[1])).collect::<Vec<_>>();
+        Ok(PyPlanResult {
+            result: PlanResult {
+                success: f.success,
+                reason: f.reason.clone(),
+                path: pts(&f.path),
+                raw_path: pts(&f.raw_path),
+                stats: f.stats.clone(),
+                tree_edges: f
+                    .tree
+                    .iter()
+                    .map(|e| (v2(e[0], e[1]), v2(e[2], e[3])))
+                    .collect(),
+            },
+            start: v2(f.start[0], f.start[1]),
+            goal: v2(f.goal[0], f.goal[1]),
+            params: f.params,
+        })
+    }
+
+    /// Raises :class:`NoSolutionError` (with the reason) if planning failed; returns
+    /// the result itself otherwise, for chaining.
+    fn raise_if_failed(slf: Bound<'_, Self>) -> PyResult<Bound<'_, Self>> {
+        let r = &slf.get().result;
+        if r.success {
+            Ok(slf)
+        } else {
+            Err(no_solution(
+                r.reason.clone().unwrap_or_else(|| "no path found".into()),
+            ))
+        }
+    }
+
+    fn __len__(&self) -> usize {
+        self.result.path.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.result.stats;
+        if self.result.success {
+            format!(
+                "PlanResult(success=True, algorithm={:?}, nodes={}, length={:.1} mm, iterations={}, tree_nodes={})",
+                self.params.algorithm.name(),
+                s.path_nodes,
+                s.path_length_mm,
+                s.iterations,
+                s.tree_nodes
+            )
+        } else {
+            format!(
+                "PlanResult(success=False, algorithm={:?}, reason={:?})",
+                self.params.algorithm.name(),
+                self.result.reason.as_deref().unwrap_or("")
+            )
+        }
+    }
+}
+
+fn seed_arg(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+    uint(obj, "seed")
+}
+
+fn max_iterations_arg(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
+    if obj.is_none() {
+        Ok(None)
+    } else {
+        uint(obj, "max_iterations").map(Some)
+    }
+}
+
+fn refine_iterations_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    uint(obj, "refine_iterations")
+}
+
+/// Plans a collision-free path on ``map`` from ``start`` to ``goal`` (mm; default the
+/// map's sidecar start and goal). Every ``PlannerParams`` field is a keyword; ``None``
+/// means the core's default (SPEC §4): ``step`` 30 mm, ``radius`` the map's suggestion
+/// or 15 mm, ``max_iterations`` 20000, ``goal_bias`` 0.05, ``uniform_mix`` 0.1,
+/// ``max_turn`` 2π/3, ``min_turn_radius`` 300/(2π/3) mm. The GIL is released while
+/// planning. Returns a :class:`PlanResult`; an unreachable goal gives
+/// ``success=False``, not an exception.
+#[pyfunction]
+#[pyo3(signature = (
+    map, start=None, goal=None, *, algorithm="continuum-rrt-star", seed=0, step=None,
+    radius=None, max_iterations=None, goal_tolerance=None, rewire_radius=None,
+    rewire_gamma=None, goal_bias=None, bias_sigma=None, uniform_mix=None,
+    adaptive_mix=true, max_turn=None, turn_constraint="angle", min_turn_radius=None,
+    start_heading=None, optimize=None, refine_iterations=0, record_tree=false
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan(
+    py: Python<'_>,
+    map: &Bound<'_, PyGridMap>,
+    start: Option<&Bound<'_, PyAny>>,
+    goal: Option<&Bound<'_, PyAny>>,
+    algorithm: &str,
+    #[pyo3(from_py_with = seed_arg)] seed: u64,
+    step: Option<f64>,
+    radius: Option<f64>,
+    #[pyo3(from_py_with = max_iterations_arg)] max_iterations: Option<usize>,
+    goal_tolerance: Option<f64>,
+    rewire_radius: Option<f64>,
+    rewire_gamma: Option<f64>,
+    goal_bias: Option<f64>,
+    bias_sigma: Option<f64>,
+    uniform_mix: Option<f64>,
+    adaptive_mix: bool,
+    max_turn: Option<f64>,
+    turn_constraint: &str,
+    min_turn_radius: Option<f64>,
+    start_heading: Option<f64>,
+    optimize: Option<bool>,
+    #[pyo3(from_py_with = refine_iterations_arg)] refine_iterations: usize,
+    record_tree: bool,
+) -> PyResult<PyPlanResult> {
+    let grid = map.get();
+    let m = grid.map();
+    let start = opt_point(start, "start")?.or(m.start).ok_or_else(|| {
+        param_err(
+            "start",
+            "no start given (pass start=(x, y); the map has no default start)",
+        )
+    })?;
+    let goal = opt_point(goal, "goal")?.or(m.goal).ok_or_else(|| {
+        param_err(
+            "goal",
+            "no goal given (pass goal=(x, y); the map has no default goal)",
+        )
+    })?;
+    let d = PlannerParams::default();
+    let params = PlannerParams {
+        algorithm: algorithm.parse().map_err(py_err)?,
+        seed,
+        step: step.unwrap_or(d.step),
+        radius: radius.or(m.radius).unwrap_or(d.radius),
+        max_iterations: max_iterations.unwrap_or(d.max_iterations),
+        goal_tolerance,
+        rewire_radius,
+        rewire_gamma,
+        goal_bias: goal_bias.unwrap_or(d.goal_bias),
+        bias_sigma,
+        uniform_mix: uniform_mix.unwrap_or(d.uniform_mix),
+        adaptive_mix,
+        max_turn: max_turn.unwrap_or(d.max_turn),
+        turn_constraint: turn_constraint.parse().map_err(py_err)?,
+        min_turn_radius: min_turn_radius.unwrap_or(d.min_turn_radius),
+        start_heading,
+        optimize,
+        refine_iterations,
+        record_tree,
+    };
+    params.validate().map_err(py_err)?;
+    let checker = grid.checker(py);
+    let core_map = m.clone();
+    let p = params.clone();
+    let result = detached(py, move || {
+        plan_with_checker(&core_map, &checker, start, goal, &p)
+    })?;
+    Ok(PyPlanResult {
+        result,
+        start,
+        goal,
+        params,
+    })
+}

@@ -1,0 +1,55 @@
+"""crrt: planner and path-tracking simulator for multi-section tendon-driven continuum robots.
+
+Units are millimetres and radians everywhere. The world frame has x to the right and
+y up, with the origin at the lower-left corner of the map; occupancy arrays have row 0
+at the *top* of the image (like the PNG files).
+
+>>> import numpy as np, crrt
+>>> occ = np.zeros((200, 300), dtype=bool)
+>>> occ[50:150, 140:160] = True          # a wall in the middle
+>>> m = crrt.GridMap(occ, resolution=1.0)
+>>> res = crrt.plan(m, (20, 100), (280, 100), seed=1, radius=5)
+>>> res.success, res.path.shape[1]
+(True, 2)
+
+The heavy work runs in Rust with the GIL released, so plans may run from several
+threads at once. Bad input raises :class:`InputError` (a ``ValueError``) whose message
+names the bad parameter. Drawing helpers live in :mod:`crrt.plot` (``pip install
+crrt[plot]``).
+"""
+
+from __future__ import annotations
+
+from . import _crrt
+from ._crrt import (
+    CrrtError,
+    GridMap,
+    InputError,
+    MapError,
+    NoSolutionError,
+    PlanResult,
+    __version__,
+    plan,
+)
+
+__all__ = [
+    "CrrtError",
+    "GridMap",
+    "InputError",
+    "MapError",
+    "NoSolutionError",
+    "PlanResult",
+    "__version__",
+    "plan",
+]
+
+
+def __getattr__(name: str):  # PEP 562: import the optional plotting module lazily
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+del annotations
