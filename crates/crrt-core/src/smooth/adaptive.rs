@@ -68,8 +68,7 @@ impl Search<'_> {
             return true;
         }
         let poly = power_span_local(p, win, &self.knots[j..=j + 2 * p + 1]);
-        let collinear = self.poly.on_one_segment(j, j + p).is_some();
-        let ok = span_free(self.checker, &poly, win, collinear, self.radius, self.step);
+        let ok = span_free(self.checker, &poly, self.radius, self.step);
         if ok {
             self.clear[j] = Some(win.to_vec());
         }

@@ -281,6 +281,21 @@ impl SpanPoly {
         (r, d1, d2 * 2.0)
     }
 
+    /// The Bézier (Bernstein) control points of the span on `t ∈ [0, 1]`
+    /// (`b_i = Σ_{k≤i} C(i,k)/C(p,k)·c_k`); the span lies in their convex hull.
+    pub fn bezier(&self) -> [Vec2; MAX_DEGREE + 1] {
+        let p = self.degree;
+        let mut b = [Vec2::zeros(); MAX_DEGREE + 1];
+        for (i, bi) in b.iter_mut().enumerate().take(p + 1) {
+            let mut acc = Vec2::zeros();
+            for k in 0..=i {
+                acc += self.c[k] * (binomial(i, k) / binomial(p, k));
+            }
+            *bi = acc;
+        }
+        b
+    }
+
     /// `|dr/dt|` at `t`.
     #[inline]
     pub fn speed(&self, t: f64) -> f64 {
@@ -291,6 +306,11 @@ impl SpanPoly {
         }
         d1.norm()
     }
+}
+
+/// The binomial coefficient as a float (small arguments).
+fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
 /// Signed curvature `(x'y'' − y'x'')/|r'|³` (0 where the speed vanishes).
@@ -359,6 +379,18 @@ mod tests {
                         assert!((sp.speed(t) - e1.norm()).abs() < 1e-9);
                     }
                     assert!((sp.point(t) - q).norm() < 1e-12);
+                }
+                // The Bézier form reproduces the span (de Casteljau at a few t).
+                let b = sp.bezier();
+                for k in 0..=4 {
+                    let t = k as f64 / 4.0;
+                    let mut d = b;
+                    for r in 1..=p {
+                        for i in 0..=p - r {
+                            d[i] = d[i] * (1.0 - t) + d[i + 1] * t;
+                        }
+                    }
+                    assert!((d[0] - sp.point(t)).norm() < 1e-9);
                 }
             }
         }

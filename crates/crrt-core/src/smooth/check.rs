@@ -1,35 +1,22 @@
 //! Conservative collision tests of curve pieces with the exact [`CollisionChecker`].
 //!
-//! A curve piece of arc length `ℓ` between points `a` and `b` (chord `c = |b − a|`)
-//! lies in the ellipse with foci `a`, `b` and major axis `ℓ` (every point `q` on it has
-//! `|q − a| + |q − b| ≤ ℓ`), so within `h = √(ℓ² − c²)/2` of the chord. The capsule of
-//! radius `r + h` around the chord therefore contains every disc of radius `r` centred
-//! on the piece: "free" answers are never wrong, whatever the chord length.
+//! A polynomial piece lies in the convex hull of its Bézier control points, so within
+//! `h` (the farthest inner control point's distance) of the chord between its end
+//! points: the capsule of radius `r + h` around that chord contains every disc of
+//! radius `r` centred on the piece. A circular arc of angle `Δ ≤ π` lies within its
+//! sagitta `R(1 − cos(Δ/2))` of its chord. Pieces whose capsule is not free are halved
+//! (de Casteljau, or at the mid-angle) until they are shorter than `step`, and only a
+//! short piece whose capsule still touches an obstacle counts as a collision. So "free"
+//! is never wrong, whatever `step`; `step` only bounds how conservative a "not free" is.
 
-use super::bspline::SpanPoly;
-use super::curve::{Piece, for_each_piece};
+use super::bspline::{MAX_DEGREE, SpanPoly};
 use crate::collision::CollisionChecker;
-use crate::geom::Vec2;
+use crate::geom::{Vec2, point_segment_dist2, v2};
 
-/// Relative safety on Gauss–Legendre lengths before they enter the ellipse bound.
-const LEN_SAFETY: f64 = 1e-7;
+/// Recursion limit (a piece is halved at most this many times).
+const MAX_DEPTH: u32 = 48;
 
-/// Half the minor axis of the ellipse bounding a piece of length `len` over `chord`.
-#[inline]
-pub(crate) fn chord_deviation(len: f64, chord: f64) -> f64 {
-    let l = len * (1.0 + LEN_SAFETY) + 1e-12;
-    ((l * l - chord * chord).max(0.0)).sqrt() * 0.5
-}
-
-/// Whether the disc of radius `r` around every point of the piece from `p0` to `p1`
-/// (arc length `len`) is free.
-#[inline]
-pub(crate) fn piece_free(checker: &CollisionChecker, p0: Vec2, p1: Vec2, len: f64, r: f64) -> bool {
-    let h = chord_deviation(len, (p1 - p0).norm());
-    checker.segment_free(p0, p1, r + h)
-}
-
-/// Slack for the on-segment shortcut (rounding in the control points).
+/// Slack covering rounding in the control points (mm).
 fn slack(pts: &[Vec2]) -> f64 {
     let scale = pts
         .iter()
@@ -37,71 +24,142 @@ fn slack(pts: &[Vec2]) -> f64 {
     1e-9 + 1e-12 * scale
 }
 
-/// Whether a spline span keeps radius `r` clear. `ctrl` are the span's `p + 1`
-/// control points (the span lies in their convex hull), `collinear` says they lie on
-/// one path segment by construction.
-///
-/// Three conservative tests in turn: a collinear span is inside the capsule around its
-/// extreme control points; any span is inside the disc around the centroid of its
-/// control points reaching the farthest one (accepted when the distance field proves
-/// that disc plus `r` clear); otherwise each sub-interval of the dense table is checked
-/// by [`piece_free`].
-pub(crate) fn span_free(
+/// Whether a spline span keeps radius `r` clear (see the module docs).
+pub(crate) fn span_free(checker: &CollisionChecker, poly: &SpanPoly, r: f64, step: f64) -> bool {
+    let p = poly.degree;
+    let b = poly.bezier();
+    let eps = slack(&b[..=p]);
+    bezier_free(checker, &b, p, r + eps, step, 0)
+}
+
+fn bezier_free(
     checker: &CollisionChecker,
-    poly: &SpanPoly,
-    ctrl: &[Vec2],
-    collinear: bool,
+    b: &[Vec2; MAX_DEGREE + 1],
+    p: usize,
     r: f64,
     step: f64,
+    depth: u32,
 ) -> bool {
-    let eps = slack(ctrl);
-    if collinear {
-        let (a, b) = (ctrl[0], ctrl[ctrl.len() - 1]);
-        let d = b - a;
-        let (mut lo, mut hi) = (0.0f64, 0.0f64);
-        let mut pl = a;
-        let mut ph = a;
-        for &q in ctrl {
-            let x = (q - a).dot(&d);
-            if x < lo {
-                (lo, pl) = (x, q);
-            }
-            if x > hi {
-                (hi, ph) = (x, q);
-            }
-        }
-        if checker.segment_free(pl, ph, r + eps) {
-            return true;
-        }
-    }
-    let n = ctrl.len() as f64;
-    let centre = ctrl.iter().fold(Vec2::zeros(), |acc, q| acc + q) / n;
-    let reach = ctrl.iter().map(|q| (q - centre).norm()).fold(0.0, f64::max);
-    if checker.clearance_lower_bound(centre) >= reach + r + eps {
+    let (a, e) = (b[0], b[p]);
+    let h2 = (1..p)
+        .map(|i| point_segment_dist2(b[i], a, e))
+        .fold(0.0, f64::max);
+    if checker.segment_free(a, e, r + h2.sqrt()) {
         return true;
     }
-    for_each_piece(poly, step, |pc: &Piece| {
-        piece_free(checker, pc.p0, pc.p1, pc.len, r)
-    })
+    let polygon: f64 = (0..p).map(|i| (b[i + 1] - b[i]).norm()).sum();
+    if polygon <= step || depth >= MAX_DEPTH {
+        return false;
+    }
+    // de Casteljau at t = 1/2.
+    let mut left = [Vec2::zeros(); MAX_DEGREE + 1];
+    let mut right = *b;
+    left[0] = b[0];
+    for (k, l) in left.iter_mut().enumerate().take(p + 1).skip(1) {
+        for i in 0..=p - k {
+            right[i] = (right[i] + right[i + 1]) * 0.5;
+        }
+        *l = right[0];
+    }
+    bezier_free(checker, &left, p, r, step, depth + 1)
+        && bezier_free(checker, &right, p, r, step, depth + 1)
+}
+
+/// A circular arc: `centre + radius·(cos φ, sin φ)` for φ from `phi0` to
+/// `phi0 + sweep` (signed, |sweep| ≤ π).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Arc {
+    pub centre: Vec2,
+    pub radius: f64,
+    pub phi0: f64,
+    pub sweep: f64,
+}
+
+/// Whether an arc keeps radius `r` clear (see the module docs).
+pub(crate) fn arc_free(checker: &CollisionChecker, arc: &Arc, r: f64, step: f64) -> bool {
+    let eps = slack(&[arc.centre]) + 1e-12 * arc.radius;
+    arc_part_free(
+        checker,
+        arc,
+        arc.phi0,
+        arc.phi0 + arc.sweep,
+        r + eps,
+        step,
+        0,
+    )
+}
+
+fn arc_part_free(
+    checker: &CollisionChecker,
+    arc: &Arc,
+    fa: f64,
+    fb: f64,
+    r: f64,
+    step: f64,
+    depth: u32,
+) -> bool {
+    let at = |f: f64| arc.centre + v2(f.cos(), f.sin()) * arc.radius;
+    let d = (fb - fa).abs();
+    let sagitta = arc.radius * (1.0 - (0.5 * d).cos());
+    if checker.segment_free(at(fa), at(fb), r + sagitta) {
+        return true;
+    }
+    if arc.radius * d <= step || depth >= MAX_DEPTH {
+        return false;
+    }
+    let fm = 0.5 * (fa + fb);
+    arc_part_free(checker, arc, fa, fm, r, step, depth + 1)
+        && arc_part_free(checker, arc, fm, fb, r, step, depth + 1)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geom::v2;
+    use crate::map::GridMap;
+    use crate::smooth::BSpline;
+
+    /// A 200×200 map with one obstacle cell at (50, 50)–(51, 51).
+    fn dot_map() -> CollisionChecker {
+        let (w, h) = (200, 200);
+        let mut occ = vec![false; w * h];
+        occ[(h - 1 - 50) * w + 50] = true;
+        CollisionChecker::new(&GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap())
+    }
 
     #[test]
-    fn deviation_bound_covers_a_circular_arc() {
-        // Arc of radius 10 over 60°: sagitta R(1 − cos 30°).
-        let r: f64 = 10.0;
-        let a = std::f64::consts::FRAC_PI_3;
-        let len = r * a;
-        let chord = 2.0 * r * (a / 2.0).sin();
-        let sagitta = r * (1.0 - (a / 2.0).cos());
-        let h = chord_deviation(len, chord);
-        assert!(h >= sagitta && h < 1.3 * sagitta, "{h} vs {sagitta}");
-        // A straight piece gets (almost) no inflation.
-        assert!(chord_deviation(1.0, 1.0) < 1e-3);
-        let _ = v2(0.0, 0.0);
+    fn spans_near_an_obstacle_are_judged_finely() {
+        let c = dot_map();
+        // A quarter-circle-like span passing the obstacle cell at a known distance.
+        let ctrl = vec![v2(30.0, 150.0), v2(30.0, 30.0), v2(150.0, 30.0)];
+        let s = BSpline::clamped_uniform(ctrl, 2);
+        let poly = s.power_spans()[0];
+        // Closest approach of the curve to the cell, by dense sampling.
+        let mut dmin = f64::INFINITY;
+        for k in 0..=20_000 {
+            let q = poly.point(k as f64 / 20_000.0);
+            let dx = (50.0 - q.x).max(0.0).max(q.x - 51.0);
+            let dy = (50.0 - q.y).max(0.0).max(q.y - 51.0);
+            dmin = dmin.min((dx * dx + dy * dy).sqrt());
+        }
+        assert!(span_free(&c, &poly, dmin - 0.05, 1.0));
+        assert!(!span_free(&c, &poly, dmin + 0.01, 1.0));
+        // A tiny step judges within a hair of the truth.
+        assert!(span_free(&c, &poly, dmin - 0.002, 0.05));
+    }
+
+    #[test]
+    fn arcs_near_an_obstacle_are_judged_finely() {
+        let c = dot_map();
+        // Circle of radius 30 about (20, 20): the cell's nearest corner (50, 50) is
+        // 30·√2 from the centre, so the arc is 30(√2 − 1) from it.
+        let arc = Arc {
+            centre: v2(20.0, 20.0),
+            radius: 30.0,
+            phi0: 0.0,
+            sweep: std::f64::consts::FRAC_PI_2,
+        };
+        let d = 30.0 * (std::f64::consts::SQRT_2 - 1.0);
+        assert!(arc_free(&c, &arc, d - 0.01, 1.0));
+        assert!(!arc_free(&c, &arc, d + 1e-6, 1.0));
     }
 }

@@ -12,9 +12,6 @@ pub struct ControlPolygon {
     pub points: Vec<Vec2>,
     /// For each control point, the path node `k` it is (`Some(k)` for `A_k`).
     pub node: Vec<Option<usize>>,
-    /// For each control point, the path segments `lo..=hi` it lies on by construction
-    /// (segment `k` runs from `A_k` to `A_{k+1}`; an interior `A_k` is on `k − 1` and `k`).
-    pub segments: Vec<(usize, usize)>,
     /// Index in `points` of each path node `A_k`.
     pub node_index: Vec<usize>,
 }
@@ -42,22 +39,18 @@ impl ControlPolygon {
         let mut c = ControlPolygon {
             points: Vec::with_capacity(3 * n),
             node: Vec::with_capacity(3 * n),
-            segments: Vec::with_capacity(3 * n),
             node_index: Vec::with_capacity(n),
         };
-        c.push(path[0], Some(0), (0, 0));
+        c.push(path[0], Some(0));
         for k in 1..n {
             let (a, b) = (path[k - 1], path[k]);
-            let s = k - 1;
             if k >= 2 {
-                c.push(a + (b - a) / m[k - 2], None, (s, s));
+                c.push(a + (b - a) / m[k - 2], None);
             }
             if k + 1 < n {
-                c.push(b + (a - b) / m[k - 1], None, (s, s));
-                c.push(b, Some(k), (s, k));
-            } else {
-                c.push(b, Some(k), (s, s));
+                c.push(b + (a - b) / m[k - 1], None);
             }
+            c.push(b, Some(k));
         }
         // Pad (collinear midpoints) until there are degree + 1 points.
         while c.points.len() <= degree {
@@ -69,10 +62,8 @@ impl ControlPolygon {
                 })
                 .expect("at least two points");
             let mid = (c.points[i] + c.points[i + 1]) * 0.5;
-            let (a, b) = (c.segments[i], c.segments[i + 1]);
             c.points.insert(i + 1, mid);
             c.node.insert(i + 1, None);
-            c.segments.insert(i + 1, (a.0.max(b.0), a.1.min(b.1)));
         }
         c.node_index = (0..c.points.len())
             .filter(|&i| c.node[i].is_some())
@@ -80,10 +71,9 @@ impl ControlPolygon {
         c
     }
 
-    fn push(&mut self, p: Vec2, node: Option<usize>, segments: (usize, usize)) {
+    fn push(&mut self, p: Vec2, node: Option<usize>) {
         self.points.push(p);
         self.node.push(node);
-        self.segments.push(segments);
     }
 
     /// The interior path nodes (corners `k`, 1 ≤ k ≤ n − 2) among control points
@@ -99,17 +89,6 @@ impl ControlPolygon {
             .flatten()
             .copied()
             .filter(move |&k| k >= 1 && k + 1 < path_len)
-    }
-
-    /// The path segment that control points `lo..=hi` all lie on by construction, if
-    /// any (then the span they carry lies on that segment, by the convex hull property).
-    pub fn on_one_segment(&self, lo: usize, hi: usize) -> Option<usize> {
-        let (mut a, mut b) = (0, usize::MAX);
-        for &(s0, s1) in &self.segments[lo..=hi] {
-            a = a.max(s0);
-            b = b.min(s1);
-        }
-        (a <= b).then_some(a)
     }
 }
 
@@ -156,9 +135,6 @@ mod tests {
             ]
         );
         assert_eq!(c.node_index, vec![0, 2, 5, 7]);
-        assert_eq!(c.on_one_segment(2, 5), Some(1));
-        assert_eq!(c.on_one_segment(1, 4), None);
-        assert_eq!(c.on_one_segment(0, 2), Some(0));
         assert_eq!(c.corners_in(1, 4, 4).collect::<Vec<_>>(), vec![1]);
         assert_eq!(c.corners_in(2, 5, 4).collect::<Vec<_>>(), vec![1, 2]);
     }
@@ -168,7 +144,6 @@ mod tests {
         let c = ControlPolygon::build(&[v2(0.0, 0.0), v2(30.0, 0.0)], &[], 3);
         assert_eq!(c.points.len(), 4);
         assert!(c.points.iter().all(|p| p.y == 0.0));
-        assert_eq!(c.on_one_segment(0, 3), Some(0));
         let c = ControlPolygon::build(&[v2(0.0, 0.0), v2(30.0, 0.0), v2(30.0, 30.0)], &[2.0], 5);
         assert_eq!(c.points.len(), 6);
     }

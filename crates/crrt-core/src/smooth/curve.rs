@@ -18,6 +18,9 @@ pub struct CurvePoint {
     pub curvature: f64,
 }
 
+/// Sub-interval length of the arc-length table built by the smoother (mm).
+pub const TABLE_STEP: f64 = 2.0;
+
 /// 4-point Gauss–Legendre nodes and weights on [0, 1].
 const GL4: [(f64, f64); 4] = [
     (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
@@ -28,7 +31,7 @@ const GL4: [(f64, f64); 4] = [
 
 /// Arc length of `poly` over `t ∈ [a, b]` by 4-point Gauss–Legendre.
 #[inline]
-pub(crate) fn gl_length(poly: &SpanPoly, a: f64, b: f64) -> f64 {
+fn gl_length(poly: &SpanPoly, a: f64, b: f64) -> f64 {
     let h = b - a;
     GL4.iter()
         .map(|&(x, w)| w * poly.speed(a + h * x))
@@ -39,55 +42,23 @@ pub(crate) fn gl_length(poly: &SpanPoly, a: f64, b: f64) -> f64 {
 /// One sub-interval of a span: `t ∈ [t0, t1]`, arc length `len`, speeds `|dr/dt|` at
 /// both ends and the end points.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Piece {
-    pub t0: f64,
-    pub t1: f64,
-    pub len: f64,
-    pub v0: f64,
-    pub v1: f64,
-    pub p0: Vec2,
-    pub p1: Vec2,
+struct Piece {
+    t0: f64,
+    t1: f64,
+    len: f64,
+    v0: f64,
+    v1: f64,
+    p0: Vec2,
+    p1: Vec2,
 }
 
-/// Number of uniform sub-intervals of a span so that chords are about `step` long
-/// (from the largest of 9 sampled speeds, with 10 % slack; at least 4).
-pub(crate) fn subdivisions(poly: &SpanPoly, step: f64) -> usize {
+/// Number of uniform sub-intervals of a span so that pieces are about `step` long
+/// (from the largest of 9 sampled speeds, with 10 % slack; at least 2).
+fn subdivisions(poly: &SpanPoly, step: f64) -> usize {
     let vmax = (0..=8)
         .map(|k| poly.speed(k as f64 / 8.0))
         .fold(0.0, f64::max);
-    ((vmax * 1.1 / step).ceil() as usize).clamp(4, 1 << 20)
-}
-
-/// Walks the sub-intervals of `poly` (see [`subdivisions`]), stopping early when `f`
-/// returns `false`; returns whether every call returned `true`.
-pub(crate) fn for_each_piece(
-    poly: &SpanPoly,
-    step: f64,
-    mut f: impl FnMut(&Piece) -> bool,
-) -> bool {
-    let n = subdivisions(poly, step);
-    let mut t0 = 0.0;
-    let mut p0 = poly.point(0.0);
-    let mut v0 = poly.speed(0.0);
-    for i in 1..=n {
-        let t1 = if i == n { 1.0 } else { i as f64 / n as f64 };
-        let p1 = poly.point(t1);
-        let v1 = poly.speed(t1);
-        let piece = Piece {
-            t0,
-            t1,
-            len: gl_length(poly, t0, t1),
-            v0,
-            v1,
-            p0,
-            p1,
-        };
-        if !f(&piece) {
-            return false;
-        }
-        (t0, p0, v0) = (t1, p1, v1);
-    }
-    true
+    ((vmax * 1.1 / step).ceil() as usize).clamp(2, 1 << 20)
 }
 
 /// One row of the arc-length table.
@@ -110,27 +81,41 @@ pub struct BsplineCurve {
 }
 
 impl BsplineCurve {
-    /// Tabulates `spline` with sub-intervals about `step` mm long.
+    /// Tabulates `spline` with sub-intervals about `step` mm long (uniform in the
+    /// parameter within each span; [`TABLE_STEP`] is the smoother's choice).
     pub fn new(spline: BSpline, step: f64) -> Self {
         let spans = spline.power_spans();
         let mut rows = Vec::new();
         let mut s = 0.0;
         let mut peak: f64 = 0.0;
         for (j, poly) in spans.iter().enumerate() {
-            for_each_piece(poly, step, |piece| {
+            let n = subdivisions(poly, step);
+            let (mut t0, mut p0, mut v0) = (0.0, poly.point(0.0), poly.speed(0.0));
+            for i in 1..=n {
+                let t1 = if i == n { 1.0 } else { i as f64 / n as f64 };
+                let (p1, v1) = (poly.point(t1), poly.speed(t1));
+                let piece = Piece {
+                    t0,
+                    t1,
+                    len: gl_length(poly, t0, t1),
+                    v0,
+                    v1,
+                    p0,
+                    p1,
+                };
                 rows.push(Row {
                     span: j as u32,
                     s0: s,
-                    piece: *piece,
+                    piece,
                 });
                 s += piece.len;
-                let (_, d1, d2) = poly.derivs(piece.t0);
-                let (_, e1, e2) = poly.derivs(0.5 * (piece.t0 + piece.t1));
+                let (_, d1, d2) = poly.derivs(t0);
+                let (_, e1, e2) = poly.derivs(0.5 * (t0 + t1));
                 peak = peak
                     .max(curvature(d1, d2).abs())
                     .max(curvature(e1, e2).abs());
-                true
-            });
+                (t0, p0, v0) = (t1, p1, v1);
+            }
             let (_, d1, d2) = poly.derivs(1.0);
             peak = peak.max(curvature(d1, d2).abs());
         }

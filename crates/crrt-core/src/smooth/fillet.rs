@@ -1,7 +1,7 @@
 //! `method = fillet`: straight lines joined by circular arcs, the shapes
 //! constant-curvature sections make (SPEC §5).
 
-use super::check::piece_free;
+use super::check::{Arc, arc_free};
 use super::curve::CurvePoint;
 use crate::collision::CollisionChecker;
 use crate::geom::{Vec2, signed_turn, turn_angle, v2};
@@ -214,8 +214,8 @@ impl FilletCurve {
 
     /// The first corner (path index) whose arc, or the path segment (reported by its
     /// end corner, or the last node) whose line, does not keep radius `r` clear;
-    /// `None` if the whole curve is clear. Arcs are checked chord by chord every
-    /// `step` mm with the chords' exact deviation bound.
+    /// `None` if the whole curve is clear. Conservative: arcs are judged by capsules
+    /// around chords inflated by their sagitta, refined down to `step` mm.
     pub fn first_collision(&self, checker: &CollisionChecker, r: f64, step: f64) -> Option<usize> {
         for p in &self.pieces {
             match *p {
@@ -230,21 +230,22 @@ impl FilletCurve {
                     }
                 }
                 FilletPiece::Arc {
+                    centre,
                     radius,
+                    phi0,
+                    sign,
                     sweep,
                     corner,
                     ..
                 } => {
-                    let len = radius * sweep;
-                    let n = ((len / step).ceil() as usize).clamp(1, 1 << 20);
-                    let h = len / n as f64;
-                    let mut a = p.at(0.0).0;
-                    for i in 1..=n {
-                        let b = p.at(if i == n { len } else { i as f64 * h }).0;
-                        if !piece_free(checker, a, b, h, r) {
-                            return Some(corner);
-                        }
-                        a = b;
+                    let arc = Arc {
+                        centre,
+                        radius,
+                        phi0,
+                        sweep: sign * sweep,
+                    };
+                    if !arc_free(checker, &arc, r, step) {
+                        return Some(corner);
                     }
                 }
             }

@@ -31,7 +31,7 @@ mod tests;
 
 pub use bspline::{BSpline, MAX_DEGREE, SpanPoly, curvature};
 pub use control::{ControlPolygon, m_candidates};
-pub use curve::{BsplineCurve, CurvePoint};
+pub use curve::{BsplineCurve, CurvePoint, TABLE_STEP};
 pub use fillet::{FilletCurve, FilletPiece};
 pub use params::{SmoothMethod, SmoothParams};
 pub use result::SmoothResult;
@@ -105,7 +105,7 @@ pub fn smooth_path(
                 )));
             }
             let spline = BSpline::clamped_uniform(out.polygon.points.clone(), params.degree);
-            let curve = SmoothCurve::Bspline(BsplineCurve::new(spline, params.check_step));
+            let curve = SmoothCurve::Bspline(BsplineCurve::new(spline, curve::TABLE_STEP));
             let result = ResultParts {
                 curve: &curve,
                 control_points: out.polygon.points.iter().map(|p| [p.x, p.y]).collect(),

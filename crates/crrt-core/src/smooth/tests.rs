@@ -1,1 +1,463 @@
-//! Tests of the whole smoother on planned paths.
+//! Tests of the whole smoother on planned paths, against independent oracles.
+
+use super::*;
+use crate::geom::{polyline_length, v2};
+use crate::map::{GridMap, MapGenParams, generate_map};
+use crate::planner::{DEFAULT_MIN_TURN_RADIUS, PlannerParams, plan};
+
+/// Brute force: distance from `p` to the nearest occupied cell rectangle or the map
+/// border (looking at cells within `reach` only; returns `reach` if none is closer).
+fn clearance_brute(map: &GridMap, p: Vec2, reach: f64) -> f64 {
+    let (lo, hi) = map.bounds();
+    let mut best = reach
+        .min(p.x - lo.x)
+        .min(hi.x - p.x)
+        .min(p.y - lo.y)
+        .min(hi.y - p.y);
+    let res = map.resolution();
+    let c0 = (((p.x - reach - lo.x) / res).floor().max(0.0)) as usize;
+    let c1 = (((p.x + reach - lo.x) / res).ceil() as usize).min(map.width());
+    let b0 = (((p.y - reach - lo.y) / res).floor().max(0.0)) as usize;
+    let b1 = (((p.y + reach - lo.y) / res).ceil() as usize).min(map.height());
+    for from_bottom in b0..b1 {
+        let row = map.height() - 1 - from_bottom;
+        for col in c0..c1 {
+            if map.is_occupied(col, row) {
+                let (mn, mx) = map.cell_rect(col, row);
+                let dx = (mn.x - p.x).max(0.0).max(p.x - mx.x);
+                let dy = (mn.y - p.y).max(0.0).max(p.y - mx.y);
+                best = best.min((dx * dx + dy * dy).sqrt());
+            }
+        }
+    }
+    best
+}
+
+/// Checks the invariants every result must satisfy; returns the densely-checked
+/// minimum clearance.
+fn check_result(map: &GridMap, curve: &SmoothCurve, res: &SmoothResult) -> f64 {
+    let s: Vec<f64> = res.samples.iter().map(|q| q[0]).collect();
+    assert!(s.windows(2).all(|w| w[1] > w[0]), "arc length not monotone");
+    assert_eq!(s[0], 0.0);
+    assert_eq!(*s.last().unwrap(), res.length);
+    assert_eq!(res.length, curve.length());
+    let pts: Vec<Vec2> = res.samples.iter().map(|q| v2(q[1], q[2])).collect();
+    let chords = polyline_length(&pts);
+    assert!(
+        (chords - res.length).abs() <= 0.005 * res.length,
+        "sample polyline {chords} vs arc length {}",
+        res.length
+    );
+    let max = res.samples.iter().map(|q| q[4].abs()).fold(0.0, f64::max);
+    assert_eq!(res.max_curvature, max);
+    assert!(res.peak_curvature >= res.max_curvature);
+    // Independent clearance check every 0.5 mm (and at every sample).
+    let reach = res.radius + 5.0;
+    let mut min_clear = f64::INFINITY;
+    let n = (curve.length() / 0.5).ceil() as usize;
+    for k in 0..=n {
+        let p = curve.eval(curve.length() * k as f64 / n as f64).pos;
+        min_clear = min_clear.min(clearance_brute(map, p, reach));
+    }
+    for p in &pts {
+        min_clear = min_clear.min(clearance_brute(map, *p, reach));
+    }
+    if res.collision_free {
+        assert!(
+            min_clear > res.radius,
+            "clearance {min_clear} < radius {}",
+            res.radius
+        );
+    }
+    min_clear
+}
+
+/// A seeded 400×400 map and its optimised continuum-RRT* path.
+fn planned(seed: u64, planner: &PlannerParams) -> Option<(GridMap, Vec<Vec2>)> {
+    let g = generate_map(&MapGenParams {
+        width: 400,
+        height: 400,
+        seed,
+        ..MapGenParams::default()
+    })
+    .ok()?;
+    let map = g.map;
+    let (start, goal) = (map.start?, map.goal?);
+    let res = plan(
+        &map,
+        start,
+        goal,
+        &PlannerParams {
+            seed,
+            ..planner.clone()
+        },
+    )
+    .ok()?;
+    res.success.then_some((map, res.path))
+}
+
+#[test]
+fn planned_paths_smooth_clear_with_consistent_samples() {
+    let mut smoothed = 0;
+    for seed in 0..8 {
+        let Some((map, path)) = planned(seed, &PlannerParams::default()) else {
+            continue;
+        };
+        let checker = CollisionChecker::new(&map);
+        let adaptive = smooth_path(&path, &checker, &SmoothParams::default());
+        let fixed = smooth_path(
+            &path,
+            &checker,
+            &SmoothParams {
+                m: Some(17.0),
+                require_collision_free: false,
+                ..SmoothParams::default()
+            },
+        )
+        .unwrap();
+        check_result(&map, &fixed.0, &fixed.1);
+        match adaptive {
+            Ok((curve, res)) => {
+                assert!(res.collision_free);
+                assert_eq!(res.m.len(), path.len() - 2);
+                assert!(res.m.iter().all(|&m| (2.0..=64.0).contains(&m)));
+                check_result(&map, &curve, &res);
+                smoothed += 1;
+            }
+            Err(e) => {
+                assert!(matches!(e, CrrtError::Infeasible(_)), "{e}");
+                // Never fails where the paper's fixed m = 17 is clear.
+                assert!(!fixed.1.collision_free, "seed {seed}: {e}");
+            }
+        }
+    }
+    assert!(smoothed >= 5, "only {smoothed} paths smoothed");
+}
+
+fn free_map(w: usize, h: usize) -> GridMap {
+    GridMap::new(w, h, 1.0, [0.0, 0.0], vec![false; w * h]).unwrap()
+}
+
+#[test]
+fn adaptive_m_rounds_more_than_fixed_17_in_open_space() {
+    let map = free_map(600, 400);
+    let checker = CollisionChecker::new(&map);
+    let path: Vec<Vec2> = (0..6)
+        .map(|i| {
+            v2(
+                40.0 + 100.0 * i as f64,
+                if i % 2 == 0 { 60.0 } else { 340.0 },
+            )
+        })
+        .collect();
+    let (ca, ra) = smooth_path(&path, &checker, &SmoothParams::default()).unwrap();
+    let fixed = SmoothParams {
+        m: Some(17.0),
+        ..SmoothParams::default()
+    };
+    let (cf, rf) = smooth_path(&path, &checker, &fixed).unwrap();
+    assert!(ra.m.iter().all(|&m| m == 2.0));
+    assert!(rf.m.iter().all(|&m| m == 17.0));
+    assert!(
+        ra.max_curvature < 0.5 * rf.max_curvature,
+        "{} vs {}",
+        ra.max_curvature,
+        rf.max_curvature
+    );
+    check_result(&map, &ca, &ra);
+    check_result(&map, &cf, &rf);
+}
+
+/// A map with a 100×100 block whose top-right corner is at (200, 200).
+fn block_map() -> GridMap {
+    let (w, h) = (400, 400);
+    let mut occ = vec![false; w * h];
+    for from_bottom in 100..200 {
+        for col in 100..200 {
+            occ[(h - 1 - from_bottom) * w + col] = true;
+        }
+    }
+    GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap()
+}
+
+#[test]
+fn tight_corner_raises_m_only_where_needed() {
+    let map = block_map();
+    let checker = CollisionChecker::new(&map);
+    // Around the block's top-right corner with 17 mm clearance, then an open corner.
+    let path = [
+        v2(30.0, 217.0),
+        v2(217.0, 217.0),
+        v2(217.0, 30.0),
+        v2(370.0, 30.0),
+    ];
+    let (curve, res) = smooth_path(&path, &checker, &SmoothParams::default()).unwrap();
+    assert!(res.m[0] >= 5.0, "tight corner got m = {}", res.m[0]);
+    assert!(res.m[1] <= 3.0, "open corner got m = {}", res.m[1]);
+    let clear = check_result(&map, &curve, &res);
+    assert!(clear > 15.0);
+    // The smallest clear value: one less at the tight corner collides.
+    let below = SmoothParams {
+        m: Some(res.m[0] - 1.0),
+        require_collision_free: false,
+        ..SmoothParams::default()
+    };
+    assert!(
+        !smooth_path(&path, &checker, &below)
+            .unwrap()
+            .1
+            .collision_free
+    );
+    // The same corner with m capped low cannot be cleared.
+    let capped = SmoothParams {
+        m_max: 3.0,
+        ..SmoothParams::default()
+    };
+    let err = smooth_path(&path, &checker, &capped).unwrap_err();
+    assert!(
+        matches!(&err, CrrtError::Infeasible(m) if m.contains("node 1")),
+        "{err}"
+    );
+    // Unless a colliding curve is acceptable, flagged as such.
+    let lax = SmoothParams {
+        require_collision_free: false,
+        ..capped
+    };
+    let (curve, res) = smooth_path(&path, &checker, &lax).unwrap();
+    assert!(!res.collision_free);
+    assert!(check_result(&map, &curve, &res) < 15.0);
+}
+
+#[test]
+fn fillet_follows_curvature_feasible_plans() {
+    let planner = PlannerParams {
+        turn_constraint: crate::planner::TurnConstraint::Curvature,
+        ..PlannerParams::default()
+    };
+    let params = SmoothParams {
+        method: SmoothMethod::Fillet,
+        ..SmoothParams::default()
+    };
+    let mut done = 0;
+    for seed in 0..6 {
+        let Some((map, path)) = planned(seed, &planner) else {
+            continue;
+        };
+        let checker = CollisionChecker::new(&map);
+        let (curve, res) = match smooth_path(&path, &checker, &params) {
+            Ok(x) => x,
+            Err(CrrtError::Infeasible(_)) => continue,
+            Err(e) => panic!("seed {seed}: {e}"),
+        };
+        done += 1;
+        assert!(res.collision_free);
+        check_result(&map, &curve, &res);
+        assert!(res.arc_radii.iter().all(|&r| r >= DEFAULT_MIN_TURN_RADIUS));
+        let SmoothCurve::Fillet(fc) = &curve else {
+            panic!("fillet expected")
+        };
+        assert_fillet_joints(fc);
+        assert!(res.max_curvature <= 1.0 / DEFAULT_MIN_TURN_RADIUS + 1e-15);
+        assert!(res.exceeds_limit.is_empty());
+    }
+    assert!(done >= 3, "only {done} fillets");
+}
+
+/// Positions and headings agree at every joint.
+fn assert_fillet_joints(fc: &FilletCurve) {
+    let mut s = 0.0;
+    for w in fc.pieces().windows(2) {
+        s += w[0].length();
+        let (a, b) = (fc.eval(s - 1e-7), fc.eval(s + 1e-7));
+        assert!((a.pos - b.pos).norm() < 1e-6);
+        let dh = (b.heading - a.heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(dh.abs() < 1e-6, "heading jump {dh} at s = {s}");
+    }
+}
+
+#[test]
+fn fillet_rounds_a_square_corner_exactly() {
+    let map = free_map(500, 500);
+    let checker = CollisionChecker::new(&map);
+    let params = SmoothParams {
+        method: SmoothMethod::Fillet,
+        ..SmoothParams::default()
+    };
+    let path = [v2(30.0, 30.0), v2(300.0, 30.0), v2(300.0, 400.0)];
+    let (curve, res) = smooth_path(&path, &checker, &params).unwrap();
+    let r = DEFAULT_MIN_TURN_RADIUS;
+    // Lines of 270 − r and 370 − r plus a quarter circle.
+    let expect = (270.0 - r) + (370.0 - r) + r * std::f64::consts::FRAC_PI_2;
+    assert!((curve.length() - expect).abs() < 1e-9);
+    assert_eq!(res.arc_radii, vec![r]);
+    let mid = curve.eval(270.0 - r + r * std::f64::consts::FRAC_PI_4);
+    let centre = v2(300.0 - r, 30.0 + r);
+    assert!(((mid.pos - centre).norm() - r).abs() < 1e-9);
+    assert!((mid.curvature - 1.0 / r).abs() < 1e-15);
+    assert!((mid.heading - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
+    // A corner too tight for R_min is an input error.
+    let tight = [v2(30.0, 30.0), v2(100.0, 30.0), v2(100.0, 400.0)];
+    let err = smooth_path(&tight, &checker, &params).unwrap_err();
+    assert!(
+        matches!(&err, CrrtError::InvalidInput { what, .. } if what == "path"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("segment 0–1"), "{err}");
+}
+
+#[test]
+fn bad_paths_are_input_errors() {
+    let map = block_map();
+    let checker = CollisionChecker::new(&map);
+    let p = SmoothParams::default();
+    let cases: Vec<(Vec<Vec2>, &str)> = vec![
+        (vec![], "at least 2"),
+        (vec![v2(30.0, 30.0)], "at least 2"),
+        (vec![v2(30.0, 30.0), v2(f64::NAN, 50.0)], "not finite"),
+        (vec![v2(30.0, 30.0), v2(f64::INFINITY, 50.0)], "not finite"),
+        (
+            vec![v2(30.0, 30.0), v2(30.0, 30.0), v2(60.0, 30.0)],
+            "coincide",
+        ),
+        (vec![v2(30.0, 30.0), v2(450.0, 30.0)], "outside the map"),
+        (vec![v2(30.0, 30.0), v2(150.0, 150.0)], "obstacle"),
+        (vec![v2(30.0, 30.0), v2(380.0, 380.0)], "segment 0–1"),
+        (
+            vec![v2(30.0, 30.0), v2(80.0, 30.0), v2(50.0, 30.0)],
+            "reverses",
+        ),
+    ];
+    for (path, what) in cases {
+        let err = smooth_path(&path, &checker, &p).unwrap_err();
+        assert!(err.is_input_error());
+        assert!(
+            matches!(&err, CrrtError::InvalidInput { what, .. } if what == "path"),
+            "{err}"
+        );
+        assert!(
+            err.to_string().contains(what),
+            "`{err}` should mention `{what}`"
+        );
+    }
+    let bad = SmoothParams {
+        ds: -1.0,
+        ..SmoothParams::default()
+    };
+    let err = smooth_path(&[v2(30.0, 30.0), v2(60.0, 30.0)], &checker, &bad).unwrap_err();
+    assert!(matches!(err, CrrtError::InvalidParameter { name, .. } if name == "ds"));
+}
+
+#[test]
+fn straight_paths_and_other_degrees() {
+    let map = free_map(300, 300);
+    let checker = CollisionChecker::new(&map);
+    let (curve, res) = smooth_path(
+        &[v2(20.0, 20.0), v2(280.0, 200.0)],
+        &checker,
+        &SmoothParams::default(),
+    )
+    .unwrap();
+    assert!((curve.length() - (v2(260.0, 180.0)).norm()).abs() < 1e-9);
+    assert!(res.max_curvature < 1e-12);
+    let path = [v2(20.0, 20.0), v2(150.0, 280.0), v2(280.0, 20.0)];
+    for degree in 2..=MAX_DEGREE {
+        let params = SmoothParams {
+            degree,
+            ..SmoothParams::default()
+        };
+        let (curve, res) = smooth_path(&path, &checker, &params).unwrap();
+        check_result(&map, &curve, &res);
+        assert_eq!(res.degree, degree);
+        assert!((curve.eval(curve.length()).pos - path[2]).norm() < 1e-9);
+    }
+}
+
+#[test]
+fn results_serialise_with_the_spec_keys() {
+    let map = free_map(300, 300);
+    let checker = CollisionChecker::new(&map);
+    let path = [v2(20.0, 20.0), v2(150.0, 280.0), v2(280.0, 20.0)];
+    let (_, res) = smooth_path(&path, &checker, &SmoothParams::default()).unwrap();
+    let json = serde_json::to_value(&res).unwrap();
+    for key in [
+        "samples",
+        "control_points",
+        "max_curvature",
+        "curvature_limit",
+        "collision_free",
+        "exceeds_limit",
+        "radius",
+        "method",
+        "m",
+        "length",
+    ] {
+        assert!(json.get(key).is_some(), "missing key {key}");
+    }
+    assert_eq!(json["method"], "bspline");
+    assert_eq!(json["samples"][0].as_array().unwrap().len(), 5);
+    let back: SmoothResult = serde_json::from_value(json).unwrap();
+    assert_eq!(back, res);
+    // This sharp corner at m = 2 bends harder than the robot can.
+    assert!(!res.exceeds_limit.is_empty());
+    for iv in &res.exceeds_limit {
+        assert!(iv[0] <= iv[1] && iv[0] >= 0.0 && iv[1] <= res.length);
+    }
+}
+
+#[test]
+#[ignore = "timing probe: cargo test --release -- --ignored --nocapture"]
+fn timing_probe_1000() {
+    let mut total = std::time::Duration::ZERO;
+    let mut count = 0;
+    for seed in 0..10 {
+        let g = generate_map(&MapGenParams {
+            seed,
+            ..MapGenParams::default()
+        })
+        .unwrap();
+        let map = g.map;
+        let res = plan(
+            &map,
+            map.start.unwrap(),
+            map.goal.unwrap(),
+            &PlannerParams {
+                seed,
+                ..PlannerParams::default()
+            },
+        )
+        .unwrap();
+        if !res.success {
+            continue;
+        }
+        let checker = CollisionChecker::new(&map);
+        let t = std::time::Instant::now();
+        let reps = 50;
+        match smooth_path(&res.raw_path, &checker, &SmoothParams::default()) {
+            Ok((_, r)) => println!("  raw {} nodes: {:?} m {:?}", res.raw_path.len(), t.elapsed(), r.m),
+            Err(e) => println!("  raw {} nodes: {:?} {e}", res.raw_path.len(), t.elapsed()),
+        }
+        let t = std::time::Instant::now();
+        let mut out = None;
+        for _ in 0..reps {
+            out = Some(smooth_path(&res.path, &checker, &SmoothParams::default()));
+        }
+        let dt = t.elapsed() / reps;
+        match out.unwrap() {
+            Ok((c, r)) => {
+                total += dt;
+                count += 1;
+                println!(
+                    "seed {seed}: {} nodes, len {:.0}, {:?}, m {:?}, kmax {:.4}",
+                    res.path.len(),
+                    c.length(),
+                    dt,
+                    r.m,
+                    r.max_curvature
+                );
+            }
+            Err(e) => println!("seed {seed}: {} nodes: {e} ({dt:?})", res.path.len()),
+        }
+    }
+    println!("mean {:?}", total / count.max(1));
+}
