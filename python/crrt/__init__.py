@@ -20,7 +20,7 @@ crrt[plot]``).
 
 from __future__ import annotations
 
-from . import _crrt
+from . import _crrt, kinematics
 from ._crrt import (
     CrrtError,
     GridMap,
@@ -28,8 +28,11 @@ from ._crrt import (
     MapError,
     NoSolutionError,
     PlanResult,
+    Robot,
+    SmoothResult,
     __version__,
     plan,
+    smooth,
 )
 
 __all__ = [
@@ -39,8 +42,12 @@ __all__ = [
     "MapError",
     "NoSolutionError",
     "PlanResult",
+    "Robot",
+    "SmoothResult",
     "__version__",
+    "kinematics",
     "plan",
+    "smooth",
 ]
 
 

@@ -7,8 +7,10 @@
 
 pub mod convert;
 pub mod error;
+pub mod kinematics;
 pub mod map;
 pub mod plan;
+pub mod smooth;
 
 use pyo3::prelude::*;
 
@@ -22,6 +24,9 @@ fn _crrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     error::register(m)?;
     m.add_class::<map::PyGridMap>()?;
     m.add_class::<plan::PyPlanResult>()?;
+    m.add_class::<smooth::PySmoothResult>()?;
+    kinematics::register(m)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(smooth::smooth, m)?)?;
     Ok(())
 }

@@ -1,0 +1,257 @@
+//! `crrt.smooth` and `crrt.SmoothResult`.
+
+use crrt_core::geom::Vec2;
+use crrt_core::smooth::{SmoothCurve, SmoothParams, SmoothResult, smooth_path};
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLikeDyn,
+    PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+
+use crate::convert::{detached, points, rows_array};
+use crate::error::{param_err, py_err};
+use crate::map::PyGridMap;
+use crate::plan::PyPlanResult;
+
+/// A smoothed trajectory (SPEC §5): samples by arc length with heading and signed
+/// curvature, the curvature check against the robot's limit, and the collision flag.
+/// :meth:`eval` evaluates the curve itself at any arc length.
+#[pyclass(name = "SmoothResult", module = "crrt", frozen)]
+pub struct PySmoothResult {
+    /// The curve (for `eval` and tracking).
+    pub curve: SmoothCurve,
+    /// The `smooth.json` document.
+    pub result: SmoothResult,
+}
+
+/// The `smooth.json` text of a result (pretty JSON with a final newline, like `plan.json`).
+pub fn smooth_json(result: &SmoothResult) -> String {
+    let mut s = serde_json::to_string_pretty(result).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+fn pairs<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyArray2<f64>> {
+    rows_array(py, v.iter().flatten().copied().collect(), 2)
+}
+
+#[pymethods]
+impl PySmoothResult {
+    /// Samples every ``ds`` mm of arc length, M×5 float64 rows ``[s, x, y, heading,
+    /// curvature]`` (mm, rad, 1/mm; curvature positive turning left); the last row is
+    /// exactly at the end.
+    #[getter]
+    fn samples<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_array(
+            py,
+            self.result.samples.iter().flatten().copied().collect(),
+            5,
+        )
+    }
+
+    /// The control points (K×2): the spline's control polygon, or the path nodes for
+    /// ``fillet``.
+    #[getter]
+    fn control_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        pairs(py, &self.result.control_points)
+    }
+
+    /// Largest |κ| over the samples (1/mm).
+    #[getter]
+    fn max_curvature(&self) -> f64 {
+        self.result.max_curvature
+    }
+
+    /// Largest |κ| found densely along the curve (1/mm), at least ``max_curvature``.
+    #[getter]
+    fn peak_curvature(&self) -> f64 {
+        self.result.peak_curvature
+    }
+
+    /// The robot's curvature limit κmax = θmax / L (1/mm).
+    #[getter]
+    fn curvature_limit(&self) -> f64 {
+        self.result.curvature_limit
+    }
+
+    /// Whether the curve keeps ``radius`` clear of obstacles.
+    #[getter]
+    fn collision_free(&self) -> bool {
+        self.result.collision_free
+    }
+
+    /// Whether the sampled curvature stays within the limit everywhere.
+    #[getter]
+    fn within_limit(&self) -> bool {
+        self.result.exceeds_limit.is_empty()
+    }
+
+    /// Arc-length intervals ``[s0, s1]`` (J×2, mm) where |κ| exceeds the limit.
+    #[getter]
+    fn exceeds_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        pairs(py, &self.result.exceeds_limit)
+    }
+
+    /// Body radius kept clear (mm).
+    #[getter]
+    fn radius(&self) -> f64 {
+        self.result.radius
+    }
+
+    /// ``m_k`` used at each interior path node (empty for ``fillet``).
+    #[getter]
+    fn m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.result.m.clone().into_pyarray(py)
+    }
+
+    /// Arc radius at each rounded corner (mm; empty for ``bspline``).
+    #[getter]
+    fn arc_radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.result.arc_radii.clone().into_pyarray(py)
+    }
+
+    /// Spline degree (0 for ``fillet``).
+    #[getter]
+    fn degree(&self) -> usize {
+        self.result.degree
+    }
+
+    /// Sample spacing (mm).
+    #[getter]
+    fn ds(&self) -> f64 {
+        self.result.ds
+    }
+
+    /// Arc length of the curve (mm).
+    #[getter]
+    fn length(&self) -> f64 {
+        self.result.length
+    }
+
+    /// ``bspline`` or ``fillet``.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.result.method.name()
+    }
+
+    /// Evaluates the curve at arc length(s) ``s`` (mm, clamped to ``[0, length]``):
+    /// an array of shape ``s.shape + (5,)`` with rows ``[s, x, y, heading, curvature]``
+    /// like :attr:`samples` (a float gives shape ``(5,)``).
+    fn eval<'py>(
+        &self,
+        py: Python<'py>,
+        s: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let mut shape = s.shape().to_vec();
+        let values: Vec<f64> = s.as_array().iter().copied().collect();
+        if let Some(bad) = values.iter().find(|v| v.is_nan()) {
+            return Err(param_err(
+                "s",
+                format!("arc lengths must be numbers, got {bad}"),
+            ));
+        }
+        let curve = &self.curve;
+        let flat = py.detach(|| {
+            values
+                .iter()
+                .flat_map(|&v| {
+                    let p = curve.eval(v);
+                    [p.s, p.pos.x, p.pos.y, p.heading, p.curvature]
+                })
+                .collect::<Vec<f64>>()
+        });
+        shape.push(5);
+        Ok(ArrayD::from_shape_vec(IxDyn(&shape), flat)
+            .map_err(|e| param_err("s", e.to_string()))?
+            .into_pyarray(py))
+    }
+
+    /// The ``smooth.json`` text (stable keys of SPEC §7).
+    fn to_json(&self) -> String {
+        smooth_json(&self.result)
+    }
+
+    fn __repr__(&self) -> String {
+        let r = &self.result;
+        format!(
+            "SmoothResult(method={:?}, length={:.1} mm, samples={}, max_curvature={:.5}/mm, curvature_limit={:.5}/mm, collision_free={})",
+            r.method.name(),
+            r.length,
+            r.samples.len(),
+            r.max_curvature,
+            r.curvature_limit,
+            if r.collision_free { "True" } else { "False" }
+        )
+    }
+}
+
+/// The path to smooth: a :class:`PlanResult` (its optimised path; a failed plan is an
+/// input error) or any N×2 array of points.
+fn path_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec2>, Option<f64>)> {
+    if let Ok(plan) = obj.cast::<PyPlanResult>() {
+        let p = plan.get();
+        let path = p.file(false, false).usable_path().map_err(py_err)?;
+        return Ok((path, Some(p.params.radius)));
+    }
+    Ok((points(obj, "path")?, None))
+}
+
+/// Smooths a planned path into a clamped B-spline (``method="bspline"``, the paper's,
+/// with adaptive local nodes) or lines and arcs of radius ``min_turn_radius``
+/// (``method="fillet"``, for paths planned with ``turn_constraint="curvature"``).
+///
+/// ``plan_or_path`` is a :class:`PlanResult` or an N×2 array. ``radius`` defaults to
+/// the plan's body radius, else the map's suggestion, else 15 mm. ``None`` for the
+/// other keywords means the core's default (SPEC §5): ``degree`` 3, ``ds`` 5 mm,
+/// ``m_min`` 2, ``m_max`` 64, adaptive ``m``, ``curvature_limit`` (2π/3)/300 1/mm,
+/// ``min_turn_radius`` 300/(2π/3) mm, ``check_step`` 1 mm. With
+/// ``require_collision_free=True`` a curve that cannot be proven clear raises
+/// :class:`NoSolutionError`; with ``False`` it is returned with ``collision_free=False``.
+#[pyfunction]
+#[pyo3(signature = (
+    map, plan_or_path, radius=None, method="bspline", *, degree=None, ds=None, m_min=None,
+    m_max=None, m=None, curvature_limit=None, min_turn_radius=None, check_step=None,
+    require_collision_free=true
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn smooth(
+    py: Python<'_>,
+    map: &Bound<'_, PyGridMap>,
+    plan_or_path: &Bound<'_, PyAny>,
+    radius: Option<f64>,
+    method: &str,
+    degree: Option<usize>,
+    ds: Option<f64>,
+    m_min: Option<f64>,
+    m_max: Option<f64>,
+    m: Option<f64>,
+    curvature_limit: Option<f64>,
+    min_turn_radius: Option<f64>,
+    check_step: Option<f64>,
+    require_collision_free: bool,
+) -> PyResult<PySmoothResult> {
+    let grid = map.get();
+    let (path, plan_radius) = path_of(plan_or_path)?;
+    let d = SmoothParams::default();
+    let params = SmoothParams {
+        method: method.parse().map_err(py_err)?,
+        degree: degree.unwrap_or(d.degree),
+        ds: ds.unwrap_or(d.ds),
+        m_min: m_min.unwrap_or(d.m_min),
+        m_max: m_max.unwrap_or(d.m_max),
+        m,
+        radius: radius
+            .or(plan_radius)
+            .or(grid.map().radius)
+            .unwrap_or(d.radius),
+        curvature_limit: curvature_limit.unwrap_or(d.curvature_limit),
+        min_turn_radius: min_turn_radius.unwrap_or(d.min_turn_radius),
+        check_step: check_step.unwrap_or(d.check_step),
+        require_collision_free,
+    };
+    params.validate().map_err(py_err)?;
+    let checker = grid.checker(py);
+    let (curve, result) = detached(py, move || smooth_path(&path, &checker, &params))?;
+    Ok(PySmoothResult { curve, result })
+}
