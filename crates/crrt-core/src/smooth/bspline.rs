@@ -181,7 +181,7 @@ impl BSpline {
 
     /// Knot interval `l` (with `t_l < t_{l+1}`) in power form. Computed locally from
     /// the `p + 1` control points and `2p + 2` knots it depends on (see
-    /// [`power_span_local`]).
+    /// `power_span_local`).
     pub fn power_span(&self, l: usize) -> SpanPoly {
         let p = self.degree;
         power_span_local(p, &self.ctrl[l - p..=l], &self.knots[l - p..=l + p + 1])

@@ -154,15 +154,6 @@ impl BsplineCurve {
         self.peak_curvature
     }
 
-    /// The table's points, start to end (every sub-interval's start, then the end).
-    pub fn dense_points(&self) -> Vec<Vec2> {
-        let mut v: Vec<Vec2> = self.rows.iter().map(|r| r.piece.p0).collect();
-        if let Some(r) = self.rows.last() {
-            v.push(r.piece.p1);
-        }
-        v
-    }
-
     /// Position, heading and curvature at arc length `s` (clamped to `[0, length]`;
     /// NaN gives the start). Accurate to about 1e-9 mm in `s`; O(log n) for the
     /// table look-up plus a few polynomial evaluations.

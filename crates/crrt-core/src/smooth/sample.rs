@@ -1,8 +1,11 @@
 //! [`SmoothCurve`]: the one curve type behind both methods, evaluated by arc length.
 
-use super::SmoothMethod;
-use super::curve::{BsplineCurve, CurvePoint};
+use super::bspline::{BSpline, MAX_DEGREE};
+use super::curve::{BsplineCurve, CurvePoint, TABLE_STEP};
 use super::fillet::FilletCurve;
+use super::{SmoothMethod, SmoothResult};
+use crate::error::{CrrtError, Result};
+use crate::geom::v2;
 
 /// A smoothed trajectory parametrised by arc length, from either method.
 ///
@@ -30,6 +33,51 @@ pub enum SmoothCurve {
 }
 
 impl SmoothCurve {
+    /// Rebuilds the exact curve a [`SmoothResult`] describes (e.g. read back from
+    /// `smooth.json`): the clamped spline of `degree` over `control_points`, or the
+    /// fillet of the path `control_points` with its `arc_radii`. Refuses documents that
+    /// are inconsistent (bad degree or point count, non-finite points, unequal radii,
+    /// or a rebuilt length that differs from `length`) with
+    /// `CrrtError::InvalidInput { what: "smooth", .. }`.
+    pub fn from_result(res: &SmoothResult) -> Result<SmoothCurve> {
+        let bad = |reason: String| Err(CrrtError::input("smooth", reason));
+        let pts: Vec<_> = res.control_points.iter().map(|p| v2(p[0], p[1])).collect();
+        if pts.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+            return bad("control points must be finite".into());
+        }
+        let curve = match res.method {
+            SmoothMethod::Bspline => {
+                if !(2..=MAX_DEGREE).contains(&res.degree) || pts.len() <= res.degree {
+                    return bad(format!(
+                        "a degree-{} spline over {} control points is not supported",
+                        res.degree,
+                        pts.len()
+                    ));
+                }
+                let spline = BSpline::clamped_uniform(pts, res.degree);
+                SmoothCurve::Bspline(BsplineCurve::new(spline, TABLE_STEP))
+            }
+            SmoothMethod::Fillet => {
+                if pts.len() < 2 || pts.windows(2).any(|w| w[0] == w[1]) {
+                    return bad("a fillet needs at least 2 distinct consecutive points".into());
+                }
+                let r = res.arc_radii.first().copied().unwrap_or(1.0);
+                if !(r.is_finite() && r > 0.0) || res.arc_radii.iter().any(|&q| q != r) {
+                    return bad("arc_radii must be one positive radius repeated".into());
+                }
+                SmoothCurve::Fillet(FilletCurve::new(&pts, r))
+            }
+        };
+        let len = curve.length();
+        if (len - res.length).abs() > 1e-6 * (1.0 + len) || res.length.is_nan() {
+            return bad(format!(
+                "the control points give a curve of length {len:.3} mm, not {:.3}",
+                res.length
+            ));
+        }
+        Ok(curve)
+    }
+
     /// Which method built the curve.
     pub fn method(&self) -> SmoothMethod {
         match self {

@@ -43,11 +43,36 @@ fn check_result(map: &GridMap, curve: &SmoothCurve, res: &SmoothResult) -> f64 {
     assert_eq!(res.length, curve.length());
     let pts: Vec<Vec2> = res.samples.iter().map(|q| v2(q[1], q[2])).collect();
     let chords = polyline_length(&pts);
-    assert!(
-        (chords - res.length).abs() <= 0.005 * res.length,
-        "sample polyline {chords} vs arc length {}",
-        res.length
-    );
+    assert!(chords <= res.length * (1.0 + 1e-12));
+    // The sampled polyline matches the arc length within 0.5 % unless the curve bends
+    // sharply between samples (random test paths with near-reversals).
+    if res.peak_curvature * res.ds < 0.5 {
+        assert!(
+            (chords - res.length).abs() <= 0.005 * res.length,
+            "sample polyline {chords} vs arc length {}",
+            res.length
+        );
+    }
+    // Arc length itself is accurate: an independent integral of |r'(u)| (composite
+    // Simpson on de Boor's hodograph) agrees to 1e-6.
+    if let SmoothCurve::Bspline(b) = curve {
+        let d1 = b.spline().derivative();
+        let (u0, u1) = b.spline().domain();
+        let spans = (u1 - u0).round() as usize;
+        let per = 2000;
+        let h = (u1 - u0) / (spans * per) as f64;
+        let f = |u: f64| d1.eval(u).norm();
+        let mut total = 0.0;
+        for i in 0..spans * per {
+            let a = u0 + i as f64 * h;
+            total += h / 6.0 * (f(a) + 4.0 * f(a + 0.5 * h) + f(a + h));
+        }
+        assert!(
+            (total - res.length).abs() <= 1e-6 * res.length,
+            "Simpson {total} vs arc length {}",
+            res.length
+        );
+    }
     let max = res.samples.iter().map(|q| q[4].abs()).fold(0.0, f64::max);
     assert_eq!(res.max_curvature, max);
     assert!(res.peak_curvature >= res.max_curvature);
@@ -180,6 +205,18 @@ fn block_map() -> GridMap {
     GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap()
 }
 
+/// A 500×500 map with a 100×100 block in the middle.
+fn centre_block_map() -> GridMap {
+    let (w, h) = (500, 500);
+    let mut occ = vec![false; w * h];
+    for from_bottom in 200..300 {
+        for col in 200..300 {
+            occ[(h - 1 - from_bottom) * w + col] = true;
+        }
+    }
+    GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap()
+}
+
 #[test]
 fn tight_corner_raises_m_only_where_needed() {
     let map = block_map();
@@ -286,6 +323,7 @@ fn fillet_rounds_a_square_corner_exactly() {
     };
     let path = [v2(30.0, 30.0), v2(300.0, 30.0), v2(300.0, 400.0)];
     let (curve, res) = smooth_path(&path, &checker, &params).unwrap();
+    assert_eq!(SmoothCurve::from_result(&res).unwrap(), curve);
     let r = DEFAULT_MIN_TURN_RADIUS;
     // Lines of 270 − r and 370 − r plus a quarter circle.
     let expect = (270.0 - r) + (370.0 - r) + r * std::f64::consts::FRAC_PI_2;
@@ -398,6 +436,18 @@ fn results_serialise_with_the_spec_keys() {
     assert_eq!(json["samples"][0].as_array().unwrap().len(), 5);
     let back: SmoothResult = serde_json::from_value(json).unwrap();
     assert_eq!(back, res);
+    // The document rebuilds the exact curve.
+    let again = SmoothCurve::from_result(&back).unwrap();
+    for q in &res.samples {
+        let p = again.eval(q[0]);
+        assert!((p.pos - v2(q[1], q[2])).norm() < 1e-9);
+        assert!((p.curvature - q[4]).abs() < 1e-12);
+    }
+    let mut broken = back.clone();
+    broken.length += 1.0;
+    assert!(SmoothCurve::from_result(&broken).is_err());
+    broken.degree = 9;
+    assert!(SmoothCurve::from_result(&broken).is_err());
     // This sharp corner at m = 2 bends harder than the robot can.
     assert!(!res.exceeds_limit.is_empty());
     for iv in &res.exceeds_limit {
@@ -405,59 +455,42 @@ fn results_serialise_with_the_spec_keys() {
     }
 }
 
-#[test]
-#[ignore = "timing probe: cargo test --release -- --ignored --nocapture"]
-fn timing_probe_1000() {
-    let mut total = std::time::Duration::ZERO;
-    let mut count = 0;
-    for seed in 0..10 {
-        let g = generate_map(&MapGenParams {
-            seed,
-            ..MapGenParams::default()
-        })
-        .unwrap();
-        let map = g.map;
-        let res = plan(
-            &map,
-            map.start.unwrap(),
-            map.goal.unwrap(),
-            &PlannerParams {
-                seed,
-                ..PlannerParams::default()
-            },
-        )
-        .unwrap();
-        if !res.success {
-            continue;
-        }
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 24,
+        failure_persistence: None,
+        ..Default::default()
+    })]
+
+    /// Random paths winding around a central block (so most are valid input):
+    /// whatever the outcome, a curve marked collision-free is clear by brute force,
+    /// and the samples are consistent.
+    #[test]
+    fn random_paths_are_clear_or_refused(
+        a0 in 0.0f64..std::f64::consts::TAU,
+        steps in proptest::collection::vec((0.3f64..1.0, 88.0f64..170.0), 2..7),
+        m in proptest::option::weighted(0.3, 2.0f64..40.0),
+    ) {
+        let map = centre_block_map();
         let checker = CollisionChecker::new(&map);
-        let t = std::time::Instant::now();
-        let reps = 50;
-        match smooth_path(&res.raw_path, &checker, &SmoothParams::default()) {
-            Ok((_, r)) => println!("  raw {} nodes: {:?} m {:?}", res.raw_path.len(), t.elapsed(), r.m),
-            Err(e) => println!("  raw {} nodes: {:?} {e}", res.raw_path.len(), t.elapsed()),
-        }
-        let t = std::time::Instant::now();
-        let mut out = None;
-        for _ in 0..reps {
-            out = Some(smooth_path(&res.path, &checker, &SmoothParams::default()));
-        }
-        let dt = t.elapsed() / reps;
-        match out.unwrap() {
-            Ok((c, r)) => {
-                total += dt;
-                count += 1;
-                println!(
-                    "seed {seed}: {} nodes, len {:.0}, {:?}, m {:?}, kmax {:.4}",
-                    res.path.len(),
-                    c.length(),
-                    dt,
-                    r.m,
-                    r.max_curvature
-                );
+        let mut a = a0;
+        let path: Vec<Vec2> = steps
+            .iter()
+            .map(|&(da, rho)| {
+                a += da;
+                v2(250.0 + rho * a.cos(), 250.0 + rho * a.sin())
+            })
+            .collect();
+        let params = SmoothParams { m, ..SmoothParams::default() };
+        match smooth_path(&path, &checker, &params) {
+            Ok((curve, res)) => {
+                proptest::prop_assert!(res.collision_free);
+                check_result(&map, &curve, &res);
             }
-            Err(e) => println!("seed {seed}: {} nodes: {e} ({dt:?})", res.path.len()),
+            Err(e) => proptest::prop_assert!(
+                matches!(e, CrrtError::InvalidInput { .. } | CrrtError::Infeasible(_)),
+                "{}", e
+            ),
         }
     }
-    println!("mean {:?}", total / count.max(1));
 }
