@@ -26,24 +26,66 @@ fn map(name: &str) -> String {
 fn plan_writes_json_and_png_and_is_byte_identical_across_runs() {
     let dir = tempfile::tempdir().unwrap();
     let out = |n: &str| dir.path().join(n).display().to_string();
-    let (code, err) = cli(&["plan", "--map", &map("lab.png"), "--seed", "3", "--no-timings", "--out", &out("a.json"), "--png", &out("a.png")]);
+    let (code, err) = cli(&[
+        "plan",
+        "--map",
+        &map("lab.png"),
+        "--seed",
+        "3",
+        "--no-timings",
+        "--out",
+        &out("a.json"),
+        "--png",
+        &out("a.png"),
+    ]);
     assert_eq!(code, 0, "{err}");
-    let (code, _) = cli(&["plan", "--map", &map("lab.png"), "--seed", "3", "--no-timings", "--out", &out("b.json")]);
+    let (code, _) = cli(&[
+        "plan",
+        "--map",
+        &map("lab.png"),
+        "--seed",
+        "3",
+        "--no-timings",
+        "--out",
+        &out("b.json"),
+    ]);
     assert_eq!(code, 0);
     let a = std::fs::read_to_string(out("a.json")).unwrap();
-    assert!(a == std::fs::read_to_string(out("b.json")).unwrap(), "plan.json differs between identical runs");
+    assert!(
+        a == std::fs::read_to_string(out("b.json")).unwrap(),
+        "plan.json differs between identical runs"
+    );
     let v: serde_json::Value = serde_json::from_str(&a).unwrap();
-    for key in ["success", "algorithm", "start", "goal", "path", "raw_path", "stats", "params"] {
+    for key in [
+        "success",
+        "algorithm",
+        "start",
+        "goal",
+        "path",
+        "raw_path",
+        "stats",
+        "params",
+    ] {
         assert!(v.get(key).is_some(), "plan.json lacks {key}");
     }
-    for key in ["iterations", "tree_nodes", "path_length_mm", "raw_path_length_mm", "max_turn_rad", "time_s"] {
+    for key in [
+        "iterations",
+        "tree_nodes",
+        "path_length_mm",
+        "raw_path_length_mm",
+        "max_turn_rad",
+        "time_s",
+    ] {
         assert!(v["stats"].get(key).is_some(), "stats lacks {key}");
     }
     assert_eq!(v["start"], serde_json::json!([70.0, 70.0]));
     let png = image::open(out("a.png")).unwrap();
     assert_eq!((png.width(), png.height()), (1000, 800));
     // No temporary files left behind.
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names.len(), 3, "{names:?}");
 }
 
@@ -52,11 +94,25 @@ fn every_algorithm_and_turn_test_runs_from_the_cli() {
     let dir = tempfile::tempdir().unwrap();
     for alg in ["rrt", "rrt-star", "continuum-rrt-star"] {
         for turn in ["angle", "curvature"] {
-            let out = dir.path().join(format!("{alg}-{turn}.json")).display().to_string();
-            let (code, err) =
-                cli(&["plan", "--map", &map("paper.png"), "--algorithm", alg, "--turn-constraint", turn, "--out", &out]);
+            let out = dir
+                .path()
+                .join(format!("{alg}-{turn}.json"))
+                .display()
+                .to_string();
+            let (code, err) = cli(&[
+                "plan",
+                "--map",
+                &map("paper.png"),
+                "--algorithm",
+                alg,
+                "--turn-constraint",
+                turn,
+                "--out",
+                &out,
+            ]);
             assert_eq!(code, 0, "{alg} {turn}: {err}");
-            let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
             assert_eq!(v["algorithm"], alg);
             assert_eq!(v["success"], true);
         }
@@ -77,23 +133,59 @@ fn unreachable_goal_exits_1_and_records_the_failure() {
     img.save(&m).unwrap();
     let out = dir.path().join("plan.json");
     let (code, err) = cli(&[
-        "plan", "--map", m.to_str().unwrap(), "--start", "30,30", "--goal", "150,150", "--radius", "5",
-        "--max-iterations", "2000", "--out", out.to_str().unwrap(),
+        "plan",
+        "--map",
+        m.to_str().unwrap(),
+        "--start",
+        "30,30",
+        "--goal",
+        "150,150",
+        "--radius",
+        "5",
+        "--max-iterations",
+        "2000",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "goal (150, 150) is outside the box: {err}");
     let (code, err) = cli(&[
-        "plan", "--map", m.to_str().unwrap(), "--start", "30,30", "--goal", "150,50", "--radius", "5",
-        "--goal", "150,60", "--max-iterations", "2000", "--out", out.to_str().unwrap(),
+        "plan",
+        "--map",
+        m.to_str().unwrap(),
+        "--start",
+        "30,30",
+        "--goal",
+        "150,50",
+        "--radius",
+        "5",
+        "--goal",
+        "150,60",
+        "--max-iterations",
+        "2000",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 2, "repeated --goal is a usage error: {err}");
     let (code, err) = cli(&[
-        "plan", "--map", m.to_str().unwrap(), "--start", "30,30", "--goal", "150,50", "--radius", "5",
-        "--max-iterations", "2000", "--out", out.to_str().unwrap(),
+        "plan",
+        "--map",
+        m.to_str().unwrap(),
+        "--start",
+        "30,30",
+        "--goal",
+        "150,50",
+        "--radius",
+        "5",
+        "--max-iterations",
+        "2000",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("no path found"), "{err}");
     assert_eq!(err.trim().lines().count(), 1);
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["success"], false);
     assert_eq!(v["stats"]["iterations"], 2000);
 }
@@ -102,16 +194,42 @@ fn unreachable_goal_exits_1_and_records_the_failure() {
 fn gen_map_writes_a_solvable_map_and_sidecar() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("g.png");
-    let (code, err) = cli(&["gen-map", "--seed", "5", "--width", "400", "--height", "300", "--out", out.to_str().unwrap()]);
+    let (code, err) = cli(&[
+        "gen-map",
+        "--seed",
+        "5",
+        "--width",
+        "400",
+        "--height",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let side: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("g.json")).unwrap()).unwrap();
     assert!(side["start"].is_array() && side["goal"].is_array());
     let plan_out = dir.path().join("p.json");
-    let (code, err) = cli(&["plan", "--map", out.to_str().unwrap(), "--out", plan_out.to_str().unwrap()]);
+    let (code, err) = cli(&[
+        "plan",
+        "--map",
+        out.to_str().unwrap(),
+        "--out",
+        plan_out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "the generated map is solvable: {err}");
     let first = std::fs::read(&out).unwrap();
-    let (code, _) = cli(&["gen-map", "--seed", "5", "--width", "400", "--height", "300", "--out", out.to_str().unwrap()]);
+    let (code, _) = cli(&[
+        "gen-map",
+        "--seed",
+        "5",
+        "--width",
+        "400",
+        "--height",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0);
     assert_eq!(first, std::fs::read(&out).unwrap(), "same seed, same map");
 }
@@ -143,12 +261,21 @@ fn bad_input_corpus() {
     let huge = write("huge.pgm", b"P5\n20000 20000\n255\n");
     let narrow_copy = write("narrow.png", &full);
     let yaml_no_image = write("noimg.yaml", b"resolution: 0.001\norigin: [0, 0, 0]\n");
-    let yaml_missing = write("missing.yaml", b"image: nowhere.png\nresolution: 0.001\norigin: [0, 0, 0]\n");
-    let yaml_yaw = write("yaw.yaml", b"image: narrow.png\nresolution: 0.001\norigin: [0, 0, 0.5]\n");
+    let yaml_missing = write(
+        "missing.yaml",
+        b"image: nowhere.png\nresolution: 0.001\norigin: [0, 0, 0]\n",
+    );
+    let yaml_yaw = write(
+        "yaw.yaml",
+        b"image: narrow.png\nresolution: 0.001\norigin: [0, 0, 0.5]\n",
+    );
     let yaml_bad = write("bad.yaml", b"image: [unclosed\n");
     let lab = map("lab.png");
     let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec!["--map".into(), d.join("nope.png").display().to_string()], "No such file"),
+        (
+            vec!["--map".into(), d.join("nope.png").display().to_string()],
+            "No such file",
+        ),
         (vec!["--map".into(), empty], "empty"),
         (vec!["--map".into(), text], "not a PNG"),
         (vec!["--map".into(), truncated], "decode"),
@@ -157,25 +284,134 @@ fn bad_input_corpus() {
         (vec!["--map".into(), yaml_missing], "nowhere.png"),
         (vec!["--map".into(), yaml_yaw], "yaw"),
         (vec!["--map".into(), yaml_bad], "YAML"),
-        (vec!["--map".into(), narrow_copy.clone(), "--start".into(), "-5,60".into(), "--goal".into(), "700,400".into()], "outside the map"),
-        (vec!["--map".into(), lab.clone(), "--start".into(), "500,450".into()], "inside an obstacle"),
-        (vec!["--map".into(), lab.clone(), "--start".into(), "20,450".into()], "body radius"),
-        (vec!["--map".into(), lab.clone(), "--goal".into(), "1,2,3".into()], "X,Y"),
-        (vec!["--map".into(), lab.clone(), "--goal".into(), "nan,3".into()], "finite"),
-        (vec!["--map".into(), lab.clone(), "--goal".into(), "abc".into()], "X,Y"),
-        (vec!["--map".into(), lab.clone(), "--step".into(), "0".into()], "step"),
-        (vec!["--map".into(), lab.clone(), "--step".into(), "-3".into()], "step"),
-        (vec!["--map".into(), lab.clone(), "--step".into(), "nan".into()], "step"),
-        (vec!["--map".into(), lab.clone(), "--radius".into(), "-1".into()], "radius"),
-        (vec!["--map".into(), lab.clone(), "--radius".into(), "NaN".into()], "radius"),
-        (vec!["--map".into(), lab.clone(), "--max-turn".into(), "0".into()], "max_turn"),
-        (vec!["--map".into(), lab.clone(), "--max-turn".into(), "3.5".into()], "max_turn"),
-        (vec!["--map".into(), lab.clone(), "--algorithm".into(), "dijkstra".into()], "algorithm"),
-        (vec!["--map".into(), lab.clone(), "--turn-constraint".into(), "wiggle".into()], "turn_constraint"),
-        (vec!["--map".into(), lab.clone(), "--goal-bias".into(), "1.5".into()], "goal_bias"),
-        (vec!["--map".into(), lab.clone(), "--resolution".into(), "0".into()], "resolution"),
-        (vec!["--map".into(), lab.clone(), "--png".into(), d.join("x.jpg").display().to_string()], ".png"),
-        (vec!["--map".into(), lab.clone(), "--out".into(), d.join("no/such/dir/p.json").display().to_string()], "does not exist"),
+        (
+            vec![
+                "--map".into(),
+                narrow_copy.clone(),
+                "--start".into(),
+                "-5,60".into(),
+                "--goal".into(),
+                "700,400".into(),
+            ],
+            "outside the map",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--start".into(),
+                "500,450".into(),
+            ],
+            "inside an obstacle",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--start".into(),
+                "20,450".into(),
+            ],
+            "body radius",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--goal".into(), "1,2,3".into()],
+            "X,Y",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--goal".into(), "nan,3".into()],
+            "finite",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--goal".into(), "abc".into()],
+            "X,Y",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--step".into(), "0".into()],
+            "step",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--step".into(), "-3".into()],
+            "step",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--step".into(), "nan".into()],
+            "step",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--radius".into(), "-1".into()],
+            "radius",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--radius".into(), "NaN".into()],
+            "radius",
+        ),
+        (
+            vec!["--map".into(), lab.clone(), "--max-turn".into(), "0".into()],
+            "max_turn",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--max-turn".into(),
+                "3.5".into(),
+            ],
+            "max_turn",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--algorithm".into(),
+                "dijkstra".into(),
+            ],
+            "algorithm",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--turn-constraint".into(),
+                "wiggle".into(),
+            ],
+            "turn_constraint",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--goal-bias".into(),
+                "1.5".into(),
+            ],
+            "goal_bias",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--resolution".into(),
+                "0".into(),
+            ],
+            "resolution",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--png".into(),
+                d.join("x.jpg").display().to_string(),
+            ],
+            ".png",
+        ),
+        (
+            vec![
+                "--map".into(),
+                lab.clone(),
+                "--out".into(),
+                d.join("no/such/dir/p.json").display().to_string(),
+            ],
+            "does not exist",
+        ),
         (vec![], "--map"),
     ];
     for (extra, needle) in cases {
@@ -188,8 +424,16 @@ fn bad_input_corpus() {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         let (code, err) = cli(&refs);
         assert_eq!(code, 2, "{extra:?}: exit {code}, {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: not one line: {err}");
-        assert!(err.contains(needle), "{extra:?}: message `{}` lacks `{needle}`", err.trim());
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{extra:?}: not one line: {err}"
+        );
+        assert!(
+            err.contains(needle),
+            "{extra:?}: message `{}` lacks `{needle}`",
+            err.trim()
+        );
         assert!(!out.exists(), "{extra:?}: wrote an output file");
     }
 }

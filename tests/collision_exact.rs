@@ -1,4 +1,4 @@
-//! The collision checker's fast path (distance field) and exact path (BVH) agree with a
+//! The collision checker (rectangles in a BVH, closed-form narrow phase) agrees with a
 //! brute-force check over every occupied cell, on random maps and 1-cell walls.
 
 use crrt_core::collision::CollisionChecker;
@@ -20,7 +20,7 @@ fn random_map(rng: &mut Rng64, w: usize, h: usize, density: f64, res: f64) -> Gr
 }
 
 #[test]
-fn fast_and_exact_agree_with_brute_force_on_random_maps() {
+fn checker_agrees_with_brute_force_on_random_maps() {
     let mut rng = Rng64::new(11);
     let mut disagreements = 0;
     let mut collisions = 0;
@@ -41,12 +41,11 @@ fn fast_and_exact_agree_with_brute_force_on_random_maps() {
             };
             let r = [0.0, 0.3, 1.0, 3.0][(rng.next_u64() % 4) as usize] * res;
             let want = capsule_clear(&map, a, b, r);
-            let fast = checker.segment_free(a, b, r);
-            let exact = checker.segment_free_exact(a, b, r);
+            let got = checker.segment_free(a, b, r);
             collisions += (!want) as usize;
-            if fast != want || exact != want {
+            if got != want {
                 disagreements += 1;
-                eprintln!("map {k}: a={a:?} b={b:?} r={r} brute={want} fast={fast} exact={exact}");
+                eprintln!("map {k}: a={a:?} b={b:?} r={r} brute={want} checker={got}");
             }
         }
     }

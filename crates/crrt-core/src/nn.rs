@@ -41,10 +41,10 @@ impl PointIndex {
 
     /// Adds point `p` with id `id`; returns false (and adds nothing) if `p` is already present.
     pub fn insert(&mut self, p: Vec2, id: usize) -> bool {
-        if let Some((_, d2)) = self.nearest(p) {
-            if d2 == 0.0 {
-                return false;
-            }
+        if let Some((_, d2)) = self.nearest(p)
+            && d2 == 0.0
+        {
+            return false;
         }
         self.tree.add(&[p.x, p.y], id as u64);
         self.len += 1;

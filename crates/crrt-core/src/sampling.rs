@@ -11,7 +11,9 @@ pub fn normal_cdf(x: f64) -> f64 {
 
 /// Inverse standard normal CDF Φ⁻¹(p) for p ∈ (0, 1): Acklam's rational approximation
 /// refined by one Halley step on `erfc`, giving close to full double precision.
+/// (Coefficients as published, hence the allowed excess precision.)
 /// Returns ±∞ at 0 and 1.
+#[allow(clippy::excessive_precision)]
 pub fn normal_quantile(p: f64) -> f64 {
     if p <= 0.0 {
         return f64::NEG_INFINITY;

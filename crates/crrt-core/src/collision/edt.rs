@@ -98,7 +98,7 @@ mod tests {
         let occ: Vec<bool> = (0..w * h)
             .map(|_| {
                 s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
-                (s >> 40) % 29 == 0
+                (s >> 40).is_multiple_of(29)
             })
             .collect();
         let dt = distance_transform(w, h, &occ);

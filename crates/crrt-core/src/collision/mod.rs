@@ -3,9 +3,12 @@
 //! Occupied cells are merged into rectangles held as parry2d [`Cuboid`]s in a parry
 //! [`Bvh`]. Point, segment and capsule (segment + body radius) queries are exact with
 //! respect to the grid geometry: a shape collides when its closed region touches a closed
-//! obstacle cell or leaves the map rectangle. A Euclidean distance field gives a cheap,
-//! *conservative* lower bound on clearance; the exact BVH query runs only where that
-//! bound cannot prove freedom, so every answer equals the exact one.
+//! obstacle cell or leaves the map rectangle. The narrow phase (segment vs. box) is a
+//! closed-form test written here, exact up to floating-point rounding.
+//!
+//! A distance-field fast path was measured and dropped: on the shipped maps the BVH
+//! query alone was faster (see BENCHMARKS.md). The distance transform remains for the map
+//! generator's solvability check.
 
 mod edt;
 mod rects;
@@ -33,17 +36,12 @@ struct Obstacle {
 pub struct CollisionChecker {
     lo: Vec2,
     hi: Vec2,
-    width: usize,
-    height: usize,
-    res: f64,
     obstacles: Vec<Obstacle>,
     bvh: Bvh,
-    /// Distance (cells) from each cell centre to the nearest obstacle cell centre.
-    field: Vec<f32>,
 }
 
 impl CollisionChecker {
-    /// Indexes `map`: merges cells into rectangles, builds the BVH and the distance field.
+    /// Indexes `map`: merges cells into rectangles, builds the BVH.
     pub fn new(map: &GridMap) -> Self {
         let rects = merge_cells(map);
         let (lo, hi) = map.bounds();
@@ -70,16 +68,11 @@ impl CollisionChecker {
             })
             .collect();
         let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &aabbs);
-        let field = distance_transform(map.width(), map.height(), map.occupancy());
         CollisionChecker {
             lo,
             hi,
-            width: map.width(),
-            height: map.height(),
-            res: map.resolution(),
             obstacles,
             bvh,
-            field,
         }
     }
 
@@ -94,24 +87,6 @@ impl CollisionChecker {
             let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
             (o.centre - h, o.centre + h)
         })
-    }
-
-    /// A lower bound on the distance from `p` to any obstacle or the map border
-    /// (never larger than the exact distance; `p` must lie inside the map).
-    #[inline]
-    pub fn clearance_lower_bound(&self, p: Vec2) -> f64 {
-        let border = (p.x - self.lo.x)
-            .min(self.hi.x - p.x)
-            .min(p.y - self.lo.y)
-            .min(self.hi.y - p.y);
-        let q = (p - self.lo) / self.res;
-        let col = (q.x.floor() as usize).min(self.width - 1);
-        let row_from_bottom = (q.y.floor() as usize).min(self.height - 1);
-        let row = self.height - 1 - row_from_bottom;
-        let d = self.field[row * self.width + col] as f64;
-        // |p - q| >= |c_p - c_o| - |p - c_p| - |q - c_o| >= (d - sqrt 2) res, with slack for f32.
-        let cells = d * (1.0 - 1e-6) - std::f64::consts::SQRT_2 - 1e-6;
-        border.min(cells * self.res)
     }
 
     /// Whether the capsule of radius `r` around `p` (a disc) is free and inside the map.
@@ -129,31 +104,10 @@ impl CollisionChecker {
         if !self.disc_inside(a, r) || !self.disc_inside(b, r) {
             return false;
         }
-        // Fast path: walk along the segment by provably free distances.
-        let ab = b - a;
-        let len = ab.norm();
-        let min_step = 0.25 * self.res;
-        let mut t = 0.0;
-        loop {
-            let p = if len > 0.0 { a + ab * (t / len) } else { a };
-            let free = self.clearance_lower_bound(p) - r;
-            if free < min_step {
-                // Cannot prove freedom cheaply: exact test of the remainder.
-                return self.segment_free_exact(p, b, r);
-            }
-            t += free;
-            if t >= len {
-                return true;
-            }
-        }
+        self.bvh_clear(a, b, r)
     }
 
-    /// Exact capsule test through the BVH only (no distance-field shortcut); the
-    /// reference the fast path must agree with.
-    pub fn segment_free_exact(&self, a: Vec2, b: Vec2, r: f64) -> bool {
-        if !self.disc_inside(a, r) || !self.disc_inside(b, r) {
-            return false;
-        }
+    fn bvh_clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
         let min = Vector::new(a.x.min(b.x) - r, a.y.min(b.y) - r);
         let max = Vector::new(a.x.max(b.x) + r, a.y.max(b.y) + r);
         let query = Aabb::new(min, max);

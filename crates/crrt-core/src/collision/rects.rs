@@ -68,7 +68,7 @@ mod tests {
                     state = state
                         .wrapping_mul(6364136223846793005)
                         .wrapping_add(1442695040888963407);
-                    (state >> 33) % 3 == 0
+                    (state >> 33).is_multiple_of(3)
                 })
                 .collect();
             let m = GridMap::new(w, h, 1.0, [0.0, 0.0], occ.clone()).unwrap();

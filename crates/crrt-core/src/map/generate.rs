@@ -119,7 +119,7 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
             && q.y - p.radius >= 0.0
             && q.x + p.radius <= wmm
             && q.y + p.radius <= hmm;
-        if !(q.x.is_finite() && q.y.is_finite()) || !inside {
+        if !(q.x.is_finite() && q.y.is_finite() && inside) {
             return Err(CrrtError::InvalidPoint {
                 which: which.into(),
                 x: q.x,

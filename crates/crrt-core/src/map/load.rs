@@ -150,21 +150,21 @@ fn read_sidecar(image_path: &Path) -> Result<Option<MapSidecar>> {
             return Err(load_err(&side, "start/goal must be finite numbers"));
         }
     }
-    if let Some(r) = s.radius {
-        if !(r.is_finite() && r >= 0.0) {
-            return Err(load_err(
-                &side,
-                format!("radius must be a finite number >= 0, got {r}"),
-            ));
-        }
+    if let Some(r) = s.radius
+        && !(r.is_finite() && r >= 0.0)
+    {
+        return Err(load_err(
+            &side,
+            format!("radius must be a finite number >= 0, got {r}"),
+        ));
     }
-    if let Some(r) = s.resolution {
-        if !(r.is_finite() && r > 0.0) {
-            return Err(load_err(
-                &side,
-                format!("resolution must be a finite number > 0, got {r}"),
-            ));
-        }
+    if let Some(r) = s.resolution
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(load_err(
+            &side,
+            format!("resolution must be a finite number > 0, got {r}"),
+        ));
     }
     Ok(Some(s))
 }

@@ -202,10 +202,10 @@ impl PlannerParams {
             ));
         }
         check_positive("min_turn_radius", self.min_turn_radius)?;
-        if let Some(h) = self.start_heading {
-            if !h.is_finite() {
-                return Err(CrrtError::param("start_heading", "must be finite"));
-            }
+        if let Some(h) = self.start_heading
+            && !h.is_finite()
+        {
+            return Err(CrrtError::param("start_heading", "must be finite"));
         }
         Ok(())
     }

@@ -50,10 +50,10 @@ fn pass(
         };
         let mut chosen = None;
         for j in (i + 2..n).rev() {
-            if let Some(t) = turn {
-                if shortcut_turns(a, i, j, incoming, prev_tan, out.len(), t).is_none() {
-                    continue;
-                }
+            if let Some(t) = turn
+                && shortcut_turns(a, i, j, incoming, prev_tan, out.len(), t).is_none()
+            {
+                continue;
             }
             if checker.segment_free(a[i], a[j], radius) {
                 chosen = Some(j);

@@ -220,10 +220,10 @@ impl<'a> Search<'a> {
             if tan > out.norm() {
                 return None;
             }
-            if let Some(par) = node.parent {
-                if tan + node.tan_at_parent > (node.p - self.tree.nodes[par].p).norm() {
-                    return None;
-                }
+            if let Some(par) = node.parent
+                && tan + node.tan_at_parent > (node.p - self.tree.nodes[par].p).norm()
+            {
+                return None;
             }
         }
         Some(tan)
@@ -311,10 +311,9 @@ impl<'a> Search<'a> {
         // A start already within reach of the goal.
         if (self.goal - self.tree.nodes[0].p).norm() <= self.params.goal_tolerance()
             && self.free(self.tree.nodes[0].p, self.goal)
+            && let Some(tan) = self.attach(0, self.goal)
         {
-            if let Some(tan) = self.attach(0, self.goal) {
-                goal_node = Some(self.tree.add(self.goal, 0, tan));
-            }
+            goal_node = Some(self.tree.add(self.goal, 0, tan));
         }
         let mut budget = self.params.max_iterations;
         if goal_node.is_some() {
@@ -389,11 +388,11 @@ impl<'a> Search<'a> {
         if star {
             self.rewire(new, &neighbours, parent);
         }
-        if (x_new - self.goal).norm() <= self.params.goal_tolerance() && self.free(x_new, self.goal)
+        if (x_new - self.goal).norm() <= self.params.goal_tolerance()
+            && self.free(x_new, self.goal)
+            && let Some(tan) = self.attach(new, self.goal)
         {
-            if let Some(tan) = self.attach(new, self.goal) {
-                self.connect_goal(new, tan, goal_node);
-            }
+            self.connect_goal(new, tan, goal_node);
         }
     }
 
