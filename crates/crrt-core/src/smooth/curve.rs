@@ -39,8 +39,8 @@ fn gl_length(poly: &SpanPoly, a: f64, b: f64) -> f64 {
         * h
 }
 
-/// One sub-interval of a span: `t ∈ [t0, t1]`, arc length `len`, speeds `|dr/dt|` at
-/// both ends and the end points.
+/// One sub-interval of a span: `t ∈ [t0, t1]`, arc length `len` and the speeds
+/// `|dr/dt|` at both ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Piece {
     t0: f64,
@@ -48,8 +48,6 @@ struct Piece {
     len: f64,
     v0: f64,
     v1: f64,
-    p0: Vec2,
-    p1: Vec2,
 }
 
 /// Number of uniform sub-intervals of a span so that pieces are about `step` long
@@ -90,18 +88,16 @@ impl BsplineCurve {
         let mut peak: f64 = 0.0;
         for (j, poly) in spans.iter().enumerate() {
             let n = subdivisions(poly, step);
-            let (mut t0, mut p0, mut v0) = (0.0, poly.point(0.0), poly.speed(0.0));
+            let (mut t0, mut v0) = (0.0, poly.speed(0.0));
             for i in 1..=n {
                 let t1 = if i == n { 1.0 } else { i as f64 / n as f64 };
-                let (p1, v1) = (poly.point(t1), poly.speed(t1));
+                let v1 = poly.speed(t1);
                 let piece = Piece {
                     t0,
                     t1,
                     len: gl_length(poly, t0, t1),
                     v0,
                     v1,
-                    p0,
-                    p1,
                 };
                 rows.push(Row {
                     span: j as u32,
@@ -114,7 +110,7 @@ impl BsplineCurve {
                 peak = peak
                     .max(curvature(d1, d2).abs())
                     .max(curvature(e1, e2).abs());
-                (t0, p0, v0) = (t1, p1, v1);
+                (t0, v0) = (t1, v1);
             }
             let (_, d1, d2) = poly.derivs(1.0);
             peak = peak.max(curvature(d1, d2).abs());
@@ -185,7 +181,6 @@ fn solve_t(poly: &SpanPoly, piece: &Piece, ds: f64) -> f64 {
         len,
         v0,
         v1,
-        ..
     } = *piece;
     if len <= 0.0 || ds <= 0.0 {
         return t0;

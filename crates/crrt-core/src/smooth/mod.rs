@@ -12,9 +12,15 @@
 //!   circular arcs of radius `R_min`, the shapes constant-curvature sections make.
 //!
 //! Both are checked against obstacles conservatively with the exact
-//! [`CollisionChecker`] (capsules around dense chords, inflated by the chords' bound on
-//! how far the curve can stray from them), and sampled every `ds` mm of arc length
-//! with heading and signed curvature into a [`SmoothResult`] (`smooth.json`).
+//! [`CollisionChecker`]: each piece is tested as the capsule around its chord,
+//! inflated by how far the piece can stray from the chord (the Bézier hull's width, or
+//! an arc's sagitta), halving pieces near obstacles down to `check_step` mm. A curve
+//! reported collision-free is clear; one reported colliding may, at worst, be clear by
+//! less than that inflation (hundredths of a mm at the default step). Curves are
+//! sampled every `ds` mm of arc length with heading and signed curvature into a
+//! [`SmoothResult`] (`smooth.json`), and evaluated at any arc length by
+//! [`SmoothCurve::eval`] (≈ 0.1 µs per call for splines: table look-up, Hermite guess
+//! and a Newton step).
 
 mod adaptive;
 mod bspline;
@@ -54,7 +60,9 @@ use result::ResultParts;
 ///   the last node along the last segment; with the default
 ///   `require_collision_free = true` it is returned only if the conservative dense test
 ///   proves it clear (`collision_free = true`), otherwise `CrrtError::Infeasible`
-///   names the corner that cannot be cleared with `m ≤ m_max`;
+///   names the corner that cannot be cleared with `m ≤ m_max`; `m_k` is the smallest
+///   candidate (`m_min`, the integers between, `m_max`) found by bisection per corner,
+///   which assumes clearance does not get worse as `m` grows;
 /// - `fillet`: the path must pass the `curvature` turn test for `min_turn_radius`
 ///   (else `InvalidInput`); arcs have exactly that radius; collision as above;
 /// - with `require_collision_free = false` a colliding curve is returned with

@@ -75,8 +75,9 @@ pub struct SmoothParams {
     pub curvature_limit: f64,
     /// Arc radius of `fillet` and the radius of its turn test, R_min = L / θmax (mm).
     pub min_turn_radius: f64,
-    /// Chord length of the dense collision check and of the arc-length table (mm).
-    /// The check is conservative at any value; smaller is tighter and slower.
+    /// Length (mm) below which the collision check stops halving a curve piece whose
+    /// inflated capsule touches an obstacle and calls it a collision. The check is
+    /// conservative at any value; smaller is tighter and slower near obstacles.
     pub check_step: f64,
     /// Return an `Infeasible` error rather than a curve that is not proven clear.
     pub require_collision_free: bool,
