@@ -207,7 +207,7 @@ fn de_boor(q: usize, pts: &[Vec2], kts: &[f64], u: f64) -> Vec2 {
 /// `kts` the `2p + 2` knots of the interval `[kts[p], kts[p+1]]` (non-empty). The
 /// coefficients are `c_k = r^(k)(t_l)·h^k / k!`, the exact derivatives at the span start
 /// (right limits) from the repeated hodograph construction.
-pub fn power_span_local(p: usize, pts: &[Vec2], kts: &[f64]) -> SpanPoly {
+pub(crate) fn power_span_local(p: usize, pts: &[Vec2], kts: &[f64]) -> SpanPoly {
     debug_assert_eq!(pts.len(), p + 1);
     debug_assert_eq!(kts.len(), 2 * p + 2);
     let (a, b) = (kts[p], kts[p + 1]);
