@@ -1,0 +1,334 @@
+"""Type stubs of the native module ``crrt._crrt`` (built from crates/crrt-py).
+
+Import from :mod:`crrt` instead. Units: mm and rad. Arrays are float64 unless noted.
+"""
+
+import os
+from typing import Any, Optional, Sequence, Tuple, Union
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__version__: str
+
+Point = Union[Tuple[float, float], Sequence[float], NDArray[np.floating[Any]]]
+Pose = Tuple[float, float, float]
+FloatArray = NDArray[np.float64]
+
+class CrrtError(Exception):
+    """Base class of every error raised by crrt."""
+
+class InputError(CrrtError, ValueError):
+    """Bad input: a parameter, point, path, array or document is unusable; the message
+    names the parameter."""
+
+class MapError(InputError):
+    """A map file or buffer cannot be loaded."""
+
+class NoSolutionError(CrrtError):
+    """A computation could not produce a valid result."""
+
+class GridMap:
+    """An occupancy grid (True = obstacle, row 0 = top of the image, world origin at the
+    lower-left corner). The collision index is built once, on first use."""
+
+    def __init__(
+        self,
+        occupancy: ArrayLike,
+        resolution: float = 1.0,
+        origin: Optional[Point] = None,
+        *,
+        start: Optional[Point] = None,
+        goal: Optional[Point] = None,
+        radius: Optional[float] = None,
+    ) -> None: ...
+    @staticmethod
+    def from_file(
+        path: Union[str, os.PathLike[str]], resolution: Optional[float] = None
+    ) -> GridMap:
+        """Loads a PNG/PGM image (with its sidecar JSON) or a ROS map_server YAML file."""
+    @staticmethod
+    def from_bytes(
+        data: bytes, resolution: float = 1.0, sidecar: Optional[str] = None
+    ) -> GridMap:
+        """Decodes an in-memory PNG/PGM image, with optional sidecar JSON text."""
+    @staticmethod
+    def generate(
+        seed: int = 0,
+        width: int = 1000,
+        height: int = 1000,
+        *,
+        resolution: float = 1.0,
+        obstacles: Optional[int] = None,
+        radius: float = 15.0,
+        start: Optional[Point] = None,
+        goal: Optional[Point] = None,
+    ) -> GridMap:
+        """A seeded random confined multi-obstacle map, solvable for ``radius``."""
+    @property
+    def shape(self) -> Tuple[int, int]:
+        """(height, width) in cells."""
+    @property
+    def width(self) -> int:
+        """Width in cells."""
+    @property
+    def height(self) -> int:
+        """Height in cells."""
+    @property
+    def resolution(self) -> float:
+        """Cell size in mm."""
+    @property
+    def origin(self) -> Tuple[float, float]:
+        """World position (mm) of the lower-left corner."""
+    @property
+    def bounds(self) -> Tuple[Tuple[float, float], Tuple[float, float]]:
+        """((x_min, y_min), (x_max, y_max)) in mm."""
+    @property
+    def start(self) -> Optional[Tuple[float, float]]:
+        """Default start (mm) or None."""
+    @property
+    def goal(self) -> Optional[Tuple[float, float]]:
+        """Default goal (mm) or None."""
+    @property
+    def radius(self) -> Optional[float]:
+        """Suggested body radius (mm) or None."""
+    @property
+    def occupancy(self) -> NDArray[np.bool_]:
+        """A (height, width) bool copy, row 0 = top."""
+    @property
+    def occupied_count(self) -> int:
+        """Number of obstacle cells."""
+    @property
+    def obstacle_count(self) -> int:
+        """Number of merged obstacle rectangles in the collision index."""
+    def cell_of(self, x: float, y: float) -> Optional[Tuple[int, int]]:
+        """(column, row) of the cell holding (x, y), or None outside the map."""
+    def is_free(self, x: float, y: float, radius: float = 0.0) -> bool:
+        """Whether a disc of ``radius`` at (x, y) is clear and inside the map."""
+    def segment_free(self, a: Point, b: Point, radius: float = 0.0) -> bool:
+        """Whether the capsule of ``radius`` around segment a-b is clear and inside."""
+    def points_free(self, points: ArrayLike, radius: float = 0.0) -> NDArray[np.bool_]:
+        """Vectorised is_free over an N x 2 array."""
+    def __eq__(self, other: object) -> bool: ...
+    __hash__: None  # type: ignore[assignment]
+
+class PlanResult:
+    """The outcome of :func:`plan`."""
+
+    @property
+    def success(self) -> bool:
+        """Whether a path was found."""
+    @property
+    def reason(self) -> Optional[str]:
+        """Why planning failed, or None."""
+    @property
+    def path(self) -> FloatArray:
+        """Optimised path, N x 2 (mm)."""
+    @property
+    def raw_path(self) -> FloatArray:
+        """Tree path before optimisation, N x 2 (mm)."""
+    @property
+    def stats(self) -> dict[str, Any]:
+        """iterations, tree_nodes, path_length_mm, raw_path_length_mm, path_nodes,
+        max_turn_rad, time_s, search_time_s, optimize_time_s."""
+    @property
+    def params(self) -> dict[str, Any]:
+        """Every planner parameter as used."""
+    @property
+    def algorithm(self) -> str:
+        """continuum-rrt-star, rrt-star or rrt."""
+    @property
+    def start(self) -> Tuple[float, float]:
+        """Start (mm)."""
+    @property
+    def goal(self) -> Tuple[float, float]:
+        """Goal (mm)."""
+    @property
+    def radius(self) -> float:
+        """Body radius (mm)."""
+    def tree(self) -> FloatArray:
+        """Tree edges, E x 4 rows [x0, y0, x1, y1]; empty unless record_tree=True."""
+    def to_json(self, timings: bool = True, tree: bool = True) -> str:
+        """The plan.json text, byte-identical to ``crrt plan``."""
+    @staticmethod
+    def from_json(text: str) -> PlanResult:
+        """Reads plan.json text."""
+    def raise_if_failed(self) -> PlanResult:
+        """Raises NoSolutionError if planning failed; returns self otherwise."""
+    def __len__(self) -> int: ...
+
+class SmoothResult:
+    """A smoothed trajectory with its curvature profile."""
+
+    @property
+    def samples(self) -> FloatArray:
+        """M x 5 rows [s, x, y, heading, curvature]."""
+    @property
+    def control_points(self) -> FloatArray:
+        """K x 2 control points."""
+    @property
+    def max_curvature(self) -> float:
+        """Largest sampled |curvature| (1/mm)."""
+    @property
+    def peak_curvature(self) -> float:
+        """Largest |curvature| found densely (1/mm)."""
+    @property
+    def curvature_limit(self) -> float:
+        """The robot's curvature limit (1/mm)."""
+    @property
+    def collision_free(self) -> bool:
+        """Whether the curve keeps ``radius`` clear of obstacles."""
+    @property
+    def within_limit(self) -> bool:
+        """Whether the sampled curvature stays within the limit."""
+    @property
+    def exceeds_limit(self) -> FloatArray:
+        """J x 2 arc-length intervals where |curvature| exceeds the limit."""
+    @property
+    def radius(self) -> float:
+        """Body radius kept clear (mm)."""
+    @property
+    def m(self) -> FloatArray:
+        """m_k per interior path node (bspline)."""
+    @property
+    def arc_radii(self) -> FloatArray:
+        """Arc radius per corner (fillet)."""
+    @property
+    def degree(self) -> int:
+        """Spline degree (0 for fillet)."""
+    @property
+    def ds(self) -> float:
+        """Sample spacing (mm)."""
+    @property
+    def length(self) -> float:
+        """Arc length (mm)."""
+    @property
+    def method(self) -> str:
+        """bspline or fillet."""
+    def eval(self, s: ArrayLike) -> FloatArray:
+        """Rows [s, x, y, heading, curvature] at arc lengths s, shape s.shape + (5,)."""
+    def to_json(self) -> str:
+        """The smooth.json text."""
+
+class Robot:
+    """Geometry of a multi-section tendon-driven continuum robot (paper defaults)."""
+
+    def __init__(
+        self,
+        sections: Optional[int] = None,
+        arc_length: Optional[float] = None,
+        connector_length: Optional[float] = None,
+        max_bend: Optional[float] = None,
+        tendon_radius: Optional[float] = None,
+        body_radius: Optional[float] = None,
+        spacing: Optional[float] = None,
+    ) -> None: ...
+    @property
+    def sections(self) -> int:
+        """Number of sections (default 4)."""
+    @property
+    def arc_length(self) -> float:
+        """Arc length of a section (mm, default 300)."""
+    @property
+    def connector_length(self) -> float:
+        """Connector length (mm, default 15)."""
+    @property
+    def max_bend(self) -> float:
+        """Largest bend of a section (rad, default 2*pi/3)."""
+    @property
+    def tendon_radius(self) -> float:
+        """Tendon distance from the backbone (mm, default 8)."""
+    @property
+    def body_radius(self) -> float:
+        """Body radius (mm, default 15)."""
+    @property
+    def spacing(self) -> float:
+        """Body point spacing (mm, default 5)."""
+    @property
+    def length(self) -> float:
+        """Robot length n*(c + L) (mm)."""
+    @property
+    def section_length(self) -> float:
+        """c + L (mm)."""
+    @property
+    def curvature_limit(self) -> float:
+        """max_bend / arc_length (1/mm)."""
+    @property
+    def min_turn_radius(self) -> float:
+        """arc_length / max_bend (mm)."""
+    @property
+    def body_d(self) -> FloatArray:
+        """Arc-length position of each body point (mm)."""
+    @property
+    def section_ends(self) -> NDArray[np.uintp]:
+        """Index of the body point at the end of each section."""
+    def to_dict(self) -> dict[str, Any]:
+        """The configuration as a dict."""
+    def check_bends(self, bends: ArrayLike) -> None:
+        """Raises InputError unless every bend is finite and within max_bend."""
+    def planar_forward(self, bends: ArrayLike, base: Pose = (0.0, 0.0, 0.0)) -> FloatArray:
+        """Section end poses [x, y, heading], shape (..., sections, 3)."""
+    def body(self, bends: ArrayLike, base: Pose = (0.0, 0.0, 0.0)) -> FloatArray:
+        """Body points, shape (..., K, 2)."""
+    def tendon_lengths(self, bends: ArrayLike) -> FloatArray:
+        """Tendon lengths, shape (..., sections, 3)."""
+    def bends_from_tendons(self, lengths: ArrayLike) -> FloatArray:
+        """Planar bends from tendon lengths (..., sections, 3) -> (..., sections)."""
+    def __eq__(self, other: object) -> bool: ...
+    __hash__: None  # type: ignore[assignment]
+
+def plan(
+    map: GridMap,
+    start: Optional[Point] = None,
+    goal: Optional[Point] = None,
+    *,
+    algorithm: str = "continuum-rrt-star",
+    seed: int = 0,
+    step: Optional[float] = None,
+    radius: Optional[float] = None,
+    max_iterations: Optional[int] = None,
+    goal_tolerance: Optional[float] = None,
+    rewire_radius: Optional[float] = None,
+    rewire_gamma: Optional[float] = None,
+    goal_bias: Optional[float] = None,
+    bias_sigma: Optional[float] = None,
+    uniform_mix: Optional[float] = None,
+    adaptive_mix: bool = True,
+    max_turn: Optional[float] = None,
+    turn_constraint: str = "angle",
+    min_turn_radius: Optional[float] = None,
+    start_heading: Optional[float] = None,
+    optimize: Optional[bool] = None,
+    refine_iterations: int = 0,
+    record_tree: bool = False,
+) -> PlanResult:
+    """Plans a collision-free path (None = the core's default for each keyword)."""
+
+def smooth(
+    map: GridMap,
+    plan_or_path: Union[PlanResult, ArrayLike],
+    radius: Optional[float] = None,
+    method: str = "bspline",
+    *,
+    degree: Optional[int] = None,
+    ds: Optional[float] = None,
+    m_min: Optional[float] = None,
+    m_max: Optional[float] = None,
+    m: Optional[float] = None,
+    curvature_limit: Optional[float] = None,
+    min_turn_radius: Optional[float] = None,
+    check_step: Optional[float] = None,
+    require_collision_free: bool = True,
+) -> SmoothResult:
+    """Smooths a planned path into a B-spline or a line-and-arc curve."""
+
+# Flat kernels behind crrt.kinematics (equal-length 1-D arrays in, rows out).
+def _kin_section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> FloatArray: ...
+def _kin_arc_point(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike, s: ArrayLike) -> FloatArray: ...
+def _kin_tendon_lengths(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike, tendon_radius: ArrayLike) -> FloatArray: ...
+def _kin_bend_from_tendons(lengths: ArrayLike, tendon_radius: ArrayLike) -> FloatArray: ...
+def _kin_bend_from_transform(transform: ArrayLike) -> FloatArray: ...
+def _kin_planar_section_end(pose: ArrayLike, connector_length: ArrayLike, arc_length: ArrayLike, beta: ArrayLike) -> FloatArray: ...
+def _kin_from_planar(beta: ArrayLike) -> FloatArray: ...
+def _kin_to_planar(theta: ArrayLike, phi: ArrayLike) -> FloatArray: ...
+def _kin_wrap_angle(angle: ArrayLike) -> FloatArray: ...

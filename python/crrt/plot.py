@@ -1,0 +1,155 @@
+"""Drawing helpers (optional extra: ``pip install crrt[plot]``, which brings matplotlib).
+
+matplotlib is imported only when a function is called, so ``import crrt.plot`` works
+without it. Every function draws into ``ax`` (a new figure and axes when ``None``) in
+world millimetres with equal aspect, and returns the axes.
+
+>>> import crrt, crrt.plot                                  # doctest: +SKIP
+>>> m = crrt.GridMap.from_file("maps/lab.png")              # doctest: +SKIP
+>>> res = crrt.plan(m, record_tree=True)                    # doctest: +SKIP
+>>> ax = crrt.plot.plan(m, res)                             # doctest: +SKIP
+>>> ax.figure.savefig("plan.png")                           # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = ["map", "path", "plan", "postures", "smooth", "tree", "trajectory"]
+
+
+def _plt():
+    try:
+        import matplotlib.pyplot as plt
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "crrt.plot needs matplotlib: pip install 'crrt[plot]' (or pip install matplotlib)"
+        ) from e
+    return plt
+
+
+def _axes(ax):
+    if ax is None:
+        _, ax = _plt().subplots(figsize=(7, 6))
+    ax.set_aspect("equal")
+    return ax
+
+
+def map(grid, ax=None, *, cmap: str = "Greys", alpha: float = 1.0):  # noqa: A001
+    """Draws the occupancy of a :class:`crrt.GridMap` (obstacles dark) at its world
+    position, with x to the right and y up."""
+    ax = _axes(ax)
+    (x0, y0), (x1, y1) = grid.bounds
+    ax.imshow(
+        grid.occupancy,
+        cmap=cmap,
+        vmin=0,
+        vmax=1,
+        origin="upper",
+        extent=(x0, x1, y0, y1),
+        interpolation="nearest",
+        alpha=alpha,
+    )
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    return ax
+
+
+def tree(result, ax=None, *, color: str = "tab:cyan", linewidth: float = 0.5, **kw: Any):
+    """Draws the search tree of a :class:`crrt.PlanResult` planned with
+    ``record_tree=True`` (nothing otherwise)."""
+    ax = _axes(ax)
+    edges = result.tree()
+    if len(edges):
+        from matplotlib.collections import LineCollection
+
+        segs = edges.reshape(-1, 2, 2)
+        ax.add_collection(LineCollection(segs, colors=color, linewidths=linewidth, **kw))
+    return ax
+
+
+def path(points, ax=None, *, color: str = "tab:red", linewidth: float = 2.0,
+         markers: bool = True, **kw: Any):
+    """Draws an N×2 polyline (mm), with its nodes marked."""
+    ax = _axes(ax)
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(pts):
+        ax.plot(pts[:, 0], pts[:, 1], color=color, linewidth=linewidth,
+                marker="o" if markers else None, markersize=3, **kw)
+    return ax
+
+
+def plan(grid, result, ax=None, *, show_tree: bool = True, show_raw: bool = True):
+    """Map, tree, raw path, optimised path, start and goal of a plan."""
+    ax = map(grid, ax)
+    if show_tree:
+        tree(result, ax)
+    if show_raw and len(result.raw_path):
+        path(result.raw_path, ax, color="tab:orange", linewidth=1.0, markers=False,
+             label="raw path")
+    if len(result.path):
+        path(result.path, ax, label="path")
+    (sx, sy), (gx, gy) = result.start, result.goal
+    ax.plot([sx], [sy], "o", color="tab:green", markersize=8, label="start")
+    ax.plot([gx], [gy], "*", color="tab:purple", markersize=12, label="goal")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def trajectory(samples, ax=None, *, curvature_limit: float | None = None,
+               cmap: str = "viridis", linewidth: float = 3.0, colorbar: bool = True):
+    """Draws M×5 trajectory samples ``[s, x, y, heading, curvature]`` coloured by
+    |curvature| (1/mm); with ``curvature_limit`` the colour scale ends at the limit."""
+    from matplotlib.collections import LineCollection
+
+    ax = _axes(ax)
+    s = np.asarray(samples, dtype=float).reshape(-1, 5)
+    if len(s) < 2:
+        return ax
+    pts = s[:, 1:3]
+    segs = np.stack([pts[:-1], pts[1:]], axis=1)
+    k = np.abs(0.5 * (s[:-1, 4] + s[1:, 4]))
+    vmax = curvature_limit if curvature_limit else max(float(k.max()), 1e-12)
+    lc = LineCollection(segs, cmap=cmap, linewidths=linewidth)
+    lc.set_array(k)
+    lc.set_clim(0.0, vmax)
+    ax.add_collection(lc)
+    if colorbar:
+        ax.figure.colorbar(lc, ax=ax, label="|curvature| (1/mm)")
+    return ax
+
+
+def smooth(grid, result, ax=None, *, plan_result=None):
+    """Map, (optionally) the planned path and the smoothed trajectory of a
+    :class:`crrt.SmoothResult` coloured by curvature against its limit."""
+    ax = map(grid, ax)
+    if plan_result is not None and len(plan_result.path):
+        path(plan_result.path, ax, color="tab:red", linewidth=1.0, label="path")
+    cp = result.control_points
+    if len(cp):
+        ax.plot(cp[:, 0], cp[:, 1], ".", color="tab:gray", markersize=3,
+                label="control points")
+    trajectory(result.samples, ax, curvature_limit=result.curvature_limit)
+    return ax
+
+
+def postures(bodies, ax=None, *, every: int = 1, cmap: str = "plasma",
+             linewidth: float = 1.5, tips: bool = True):
+    """Draws robot postures: an array of shape ``(T, K, 2)`` (or ``(K, 2)``) of body
+    points, e.g. from :meth:`crrt.Robot.body`, coloured from first to last."""
+    plt = _plt()
+    ax = _axes(ax)
+    b = np.asarray(bodies, dtype=float)
+    if b.ndim == 2:
+        b = b[None]
+    b = b[::max(1, int(every))]
+    colours = plt.get_cmap(cmap)(np.linspace(0.0, 1.0, max(len(b), 1)))
+    for body, c in zip(b, colours):
+        ax.plot(body[:, 0], body[:, 1], color=c, linewidth=linewidth)
+        if tips:
+            ax.plot(body[-1, 0], body[-1, 1], "o", color=c, markersize=2)
+    return ax
