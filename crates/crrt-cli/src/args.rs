@@ -21,7 +21,9 @@ pub struct Cli {
 pub enum Command {
     /// Plan a path on a map and write plan.json (and optionally a picture).
     Plan(PlanCmd),
-    /// Plan (and, as they land, smooth and track) on a map in one go.
+    /// Smooth a planned path into a clamped B-spline (or fillet) trajectory: smooth.json.
+    Smooth(SmoothCmd),
+    /// Plan, smooth (and, as it lands, track) on a map in one go.
     Run(RunCmd),
     /// Write a seeded random confined multi-obstacle map and its sidecar JSON.
     GenMap(GenMapCmd),
@@ -98,6 +100,10 @@ pub struct PlannerArgs {
     /// Node optimisation: on or off (default: on for continuum-rrt-star only).
     #[arg(long)]
     pub optimize: Option<bool>,
+    /// Extra clearance in mm that node-optimisation shortcuts keep beyond the body radius
+    /// (room for the smoother to round corners; default 2).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub optimize_margin: Option<f64>,
     /// Extra iterations spent improving the first solution (rrt-star, continuum-rrt-star).
     #[arg(long, default_value_t = 0)]
     pub refine_iterations: usize,
@@ -126,6 +132,56 @@ pub struct PlanCmd {
     pub no_timings: bool,
 }
 
+/// Smoothing options shared by `smooth` and `run`.
+#[derive(Debug, Args, Clone)]
+pub struct SmoothArgs {
+    /// Smoother: bspline (adaptive local nodes) or fillet (lines + arcs of radius >= R_min;
+    /// needs a path planned with --turn-constraint curvature).
+    #[arg(long, default_value = "bspline")]
+    pub method: String,
+    /// A fixed m for every corner instead of the adaptive search (the paper used 17).
+    #[arg(long, allow_hyphen_values = true)]
+    pub m: Option<f64>,
+    /// Smallest adaptive m.
+    #[arg(long, allow_hyphen_values = true)]
+    pub m_min: Option<f64>,
+    /// Largest adaptive m.
+    #[arg(long, allow_hyphen_values = true)]
+    pub m_max: Option<f64>,
+    /// B-spline degree.
+    #[arg(long)]
+    pub degree: Option<usize>,
+    /// Sample spacing by arc length in mm.
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub ds: Option<f64>,
+    /// Curvature limit in 1/mm reported against (default thetamax/L = 0.00698).
+    #[arg(long, allow_hyphen_values = true)]
+    pub curvature_limit: Option<f64>,
+}
+
+/// `crrt smooth`.
+#[derive(Debug, Args)]
+pub struct SmoothCmd {
+    #[command(flatten)]
+    /// Map.
+    pub map: MapArgs,
+    /// The plan.json written by `crrt plan`.
+    #[arg(long, value_name = "FILE")]
+    pub plan: PathBuf,
+    /// Body radius in mm (default: the radius recorded in plan.json).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+    #[command(flatten)]
+    /// Smoother.
+    pub smooth: SmoothArgs,
+    /// Output JSON.
+    #[arg(long, default_value = "smooth.json", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write a picture: polyline, control points, curve coloured by |curvature|.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+}
+
 /// `crrt run`.
 #[derive(Debug, Args)]
 pub struct RunCmd {
@@ -135,6 +191,9 @@ pub struct RunCmd {
     #[command(flatten)]
     /// Planner.
     pub planner: PlannerArgs,
+    #[command(flatten)]
+    /// Smoother.
+    pub smooth: SmoothArgs,
     /// Directory for the JSON files and pictures.
     #[arg(long, default_value = "out", value_name = "DIR")]
     pub out_dir: PathBuf,

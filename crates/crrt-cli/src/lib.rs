@@ -9,6 +9,7 @@ pub mod output;
 mod plan;
 pub mod render;
 mod run;
+mod smooth;
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -92,6 +93,7 @@ where
     };
     let result = match cli.command {
         args::Command::Plan(c) => plan::run(&c, out),
+        args::Command::Smooth(c) => smooth::run(&c, out),
         args::Command::Run(c) => run::run(&c, out),
         args::Command::GenMap(c) => gen_map::run(&c, out),
     };

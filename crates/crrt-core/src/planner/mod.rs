@@ -128,6 +128,9 @@ pub struct PlannerParams {
     pub start_heading: Option<f64>,
     /// Run node optimisation (default: only for continuum-RRT*).
     pub optimize: Option<bool>,
+    /// Extra clearance (mm) that node-optimisation shortcuts keep beyond `radius`, so
+    /// the smoother has room to round the corners they create (beyond the paper).
+    pub optimize_margin: f64,
     /// RRT*/continuum-RRT*: extra iterations spent improving the first solution.
     pub refine_iterations: usize,
     /// Record the tree's edges in the result (for pictures); not part of the JSON.
@@ -155,6 +158,7 @@ impl Default for PlannerParams {
             min_turn_radius: DEFAULT_MIN_TURN_RADIUS,
             start_heading: None,
             optimize: None,
+            optimize_margin: 2.0,
             refine_iterations: 0,
             record_tree: false,
         }
@@ -202,6 +206,7 @@ impl PlannerParams {
             ));
         }
         check_positive("min_turn_radius", self.min_turn_radius)?;
+        crate::error::check_non_negative("optimize_margin", self.optimize_margin)?;
         if let Some(h) = self.start_heading
             && !h.is_finite()
         {

@@ -78,7 +78,7 @@ pub fn plan_with_checker(
         optimize_path(
             &raw_path,
             checker,
-            params.radius,
+            params.radius + params.optimize_margin,
             params.turn_test().as_ref(),
             search.start_dir,
         )
