@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""Plan → smooth → (track) → plot from Python, saving a PNG.
+
+    pip install '.[plot]'           # from the repository root
+    python examples/plan_smooth_track.py [--map maps/lab.png] [--seed 3] [--out out.png]
+
+Tracking (follow-the-leader by particle swarm) runs when this build of crrt has
+``crrt.track``; otherwise the picture shows the plan and the smoothed trajectory.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+import crrt
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--map", type=Path, default=ROOT / "maps" / "lab.png")
+    ap.add_argument("--seed", type=int, default=3)
+    ap.add_argument("--out", type=Path, default=Path("plan_smooth_track.png"))
+    args = ap.parse_args()
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    import crrt.plot
+
+    grid = crrt.GridMap.from_file(args.map)
+    robot = crrt.Robot()
+    res = crrt.plan(grid, seed=args.seed, record_tree=True).raise_if_failed()
+    s = res.stats
+    print(f"plan: {s['path_nodes']} nodes, {s['path_length_mm']:.1f} mm, "
+          f"{s['iterations']} iterations, {s['tree_nodes']} tree nodes")
+
+    sm = crrt.smooth(grid, res, curvature_limit=robot.curvature_limit,
+                     min_turn_radius=robot.min_turn_radius)
+    print(f"smooth: {sm.length:.1f} mm, max curvature {sm.max_curvature:.5f}/mm "
+          f"(limit {sm.curvature_limit:.5f}), collision-free {sm.collision_free}")
+
+    fig, axes = plt.subplots(1, 3, figsize=(18, 5.5), constrained_layout=True)
+    crrt.plot.plan(grid, res, axes[0])
+    axes[0].set_title(f"{res.algorithm}, seed {args.seed}")
+    crrt.plot.smooth(grid, sm, axes[1], plan_result=res)
+    axes[1].set_title("B-spline trajectory, coloured by |curvature|")
+    # TODO(track): once crrt-core's follow-the-leader tracker is wrapped as crrt.track,
+    # draw its postures here. Until then the third panel shows the robot's kinematics:
+    # a fan of constant-bend postures from the start, along the trajectory's heading.
+    x0, y0, heading0 = sm.samples[0, 1], sm.samples[0, 2], sm.samples[0, 3]
+    base = (x0, y0, heading0)
+    bends = np.linspace(-robot.max_bend, robot.max_bend, 9)[:, None] * np.ones(robot.sections) / 2
+    crrt.plot.map(grid, axes[2])
+    crrt.plot.postures(robot.body(bends, base=base), axes[2])
+    axes[2].set_title(f"{robot.sections}-section robot ({robot.length:.0f} mm): postures")
+    print("track: not in this build of crrt yet (the tracking core is pending)")
+
+    inset = axes[1].inset_axes([0.55, 0.05, 0.42, 0.25])
+    samples = sm.samples
+    inset.plot(samples[:, 0], np.abs(samples[:, 4]), lw=1)
+    inset.axhline(sm.curvature_limit, color="tab:red", lw=1, ls="--")
+    inset.set_xlabel("s (mm)", fontsize=7)
+    inset.set_ylabel("|κ| (1/mm)", fontsize=7)
+    inset.tick_params(labelsize=6)
+
+    fig.savefig(args.out, dpi=90)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

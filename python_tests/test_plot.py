@@ -1,0 +1,48 @@
+"""crrt.plot draws maps, trees, paths, trajectories and postures (needs matplotlib)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import crrt
+
+matplotlib = pytest.importorskip("matplotlib")
+matplotlib.use("Agg")
+import crrt.plot  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def close_figures():
+    yield
+    plt.close("all")
+
+
+def test_plan_smooth_and_postures_pictures(lab, tmp_path):
+    res = crrt.plan(lab, seed=3, record_tree=True)
+    ax = crrt.plot.plan(lab, res)
+    assert len(ax.collections) >= 1  # the tree
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert (x0, x1, y0, y1) == (0.0, 1100.0, 0.0, 880.0)
+    out = tmp_path / "plan.png"
+    ax.figure.savefig(out, dpi=50)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    sm = crrt.smooth(lab, res)
+    ax = crrt.plot.smooth(lab, sm, plan_result=res)
+    ax.figure.savefig(tmp_path / "smooth.png", dpi=50)
+
+    robot = crrt.Robot()
+    bodies = robot.body(np.linspace(0, 0.5, 20)[:, None] * np.ones(4))
+    ax = crrt.plot.postures(bodies, every=2)
+    assert len(ax.lines) == 2 * 10
+    ax.figure.savefig(tmp_path / "postures.png", dpi=50)
+
+
+def test_helpers_draw_into_given_axes():
+    fig, ax = plt.subplots()
+    assert crrt.plot.path([[0, 0], [1, 1]], ax) is ax
+    assert crrt.plot.trajectory(np.zeros((1, 5)), ax) is ax  # too short: nothing drawn
+    m = crrt.GridMap(np.eye(10, dtype=bool), resolution=2.0, origin=(5.0, 5.0))
+    assert crrt.plot.map(m, ax).get_xlim() == (5.0, 25.0)
