@@ -2,24 +2,19 @@
 //! exit codes, and the bad-input corpus (exit code 2, one line naming the problem, no
 //! output file).
 
-use std::path::{Path, PathBuf};
-
-use crrt_cli::run_cli;
+use std::path::PathBuf;
 
 fn cli(args: &[&str]) -> (i32, String) {
-    let (mut out, mut err) = (Vec::new(), Vec::new());
-    let mut full = vec!["crrt"];
-    full.extend_from_slice(args);
-    let code = run_cli(full, &mut out, &mut err);
-    (code, String::from_utf8(err).unwrap())
+    let (code, _, err) = crrt_suite::cli(args);
+    (code, err)
 }
 
 fn maps() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("maps")
+    crrt_suite::shipped_map("")
 }
 
 fn map(name: &str) -> String {
-    maps().join(name).display().to_string()
+    crrt_suite::shipped_map(name).display().to_string()
 }
 
 #[test]
@@ -422,18 +417,11 @@ fn bad_input_corpus() {
             args.extend(["--out".into(), out.display().to_string()]);
         }
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-        let (code, err) = cli(&refs);
-        assert_eq!(code, 2, "{extra:?}: exit {code}, {err}");
-        assert_eq!(
-            err.trim_end().lines().count(),
-            1,
-            "{extra:?}: not one line: {err}"
-        );
-        assert!(
-            err.contains(needle),
-            "{extra:?}: message `{}` lacks `{needle}`",
-            err.trim()
-        );
-        assert!(!out.exists(), "{extra:?}: wrote an output file");
+        let target = if extra.iter().any(|a| a == "--out") {
+            d.join("no/such/dir/p.json")
+        } else {
+            out.clone()
+        };
+        crrt_suite::assert_bad_input(&refs, needle, &target);
     }
 }

@@ -1,6 +1,8 @@
 //! Independent oracles for the integration tests, written apart from crrt-core's own
 //! code paths: brute-force collision over every occupied cell, turn and fillet checks.
 
+use std::path::{Path, PathBuf};
+
 use crrt_core::geom::Vec2;
 use crrt_core::map::GridMap;
 
@@ -131,4 +133,43 @@ pub fn ascii_map(rows: &[&str], resolution: f64) -> GridMap {
         .flat_map(|r| r.bytes().map(|c| c == b'#'))
         .collect();
     GridMap::new(w, h, resolution, [0.0, 0.0], occ).expect("valid ascii map")
+}
+
+/// Runs the `crrt` CLI in-process; returns (exit code, stdout, stderr).
+pub fn cli(args: &[&str]) -> (i32, String, String) {
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let mut full = vec!["crrt"];
+    full.extend_from_slice(args);
+    let code = crrt_cli::run_cli(full, &mut out, &mut err);
+    (
+        code,
+        String::from_utf8_lossy(&out).into_owned(),
+        String::from_utf8_lossy(&err).into_owned(),
+    )
+}
+
+/// Path of a shipped example map.
+pub fn shipped_map(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("maps")
+        .join(name)
+}
+
+/// Asserts a bad-input outcome: exit code 2, one line on stderr containing `needle`,
+/// and no file at `out`.
+pub fn assert_bad_input(args: &[&str], needle: &str, out: &Path) {
+    let (code, _, err) = cli(args);
+    assert_eq!(code, 2, "{args:?}: exit {code}, {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
+    assert!(
+        err.contains(needle),
+        "{args:?}: message `{}` lacks `{needle}`",
+        err.trim()
+    );
+    assert!(!err.contains("panicked"), "{args:?}: panic: {err}");
+    assert!(!out.exists(), "{args:?}: wrote an output file");
 }
