@@ -72,3 +72,22 @@ def test_plan_json_round_trips(cli, tmp_path, maps_dir):
     assert _close(json.loads(res.to_json()), json.loads(cli_json))
     assert res.tree().shape[1] == 4 and len(res.tree()) > 0
     assert res.success and res.algorithm == "continuum-rrt-star"
+
+
+@pytest.mark.parametrize("extra", [[], ["--m", "17", "--ds", "2.5"]])
+def test_smooth_json_equals_cli(cli, tmp_path, maps_dir, extra):
+    plan_json = run_plan(cli, tmp_path, maps_dir / "lab.png", "--seed", "3")
+    plan_file = tmp_path / "plan.json"
+    out = tmp_path / "smooth.json"
+    proc = subprocess.run(
+        [str(cli), "smooth", "--map", str(maps_dir / "lab.png"), "--plan", str(plan_file),
+         "--out", str(out), *extra],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    m = crrt.GridMap.from_file(maps_dir / "lab.png")
+    kwargs = dict(m=17.0, ds=2.5) if extra else {}
+    # The same parsed plan as the CLI's (serde_json reads floats the same way).
+    res = crrt.PlanResult.from_json(plan_json.decode())
+    assert crrt.smooth(m, res, **kwargs).to_json().encode() == out.read_bytes()

@@ -88,3 +88,11 @@ def test_free_map_gives_the_straight_segment():
     m = crrt.GridMap(np.zeros((200, 200), dtype=bool))
     res = crrt.plan(m, (20, 20), (180, 180))
     np.testing.assert_array_equal(res.path, [[20.0, 20.0], [180.0, 180.0]])
+
+
+def test_every_planner_parameter_is_a_keyword(lab):
+    import inspect
+
+    keywords = set(inspect.signature(crrt.plan).parameters)
+    params = set(crrt.plan(lab, seed=0).params)
+    assert params <= keywords, f"PlannerParams fields missing from crrt.plan: {params - keywords}"

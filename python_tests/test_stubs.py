@@ -52,6 +52,48 @@ def test_stub_class_members_match():
         assert _members(node) == public, node.name
 
 
+def _stub_params(fn):
+    a = fn.args
+    names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
+    return [n for n in names if n not in ("self", "cls")]
+
+
+def _runtime_params(obj):
+    try:
+        sig = inspect.signature(obj)
+    except (TypeError, ValueError):
+        return None
+    return [n for n in sig.parameters if n not in ("self", "cls", "slf")]
+
+
+def test_stub_signatures_match():
+    checked = 0
+    for node in _stub_tree().body:
+        if isinstance(node, ast.FunctionDef):
+            pairs = [(node, getattr(_crrt, node.name))]
+        elif isinstance(node, ast.ClassDef) and not issubclass(
+            getattr(_crrt, node.name), BaseException
+        ):
+            cls = getattr(_crrt, node.name)
+            pairs = [
+                (f, cls if f.name == "__init__" else getattr(cls, f.name))
+                for f in node.body
+                if isinstance(f, ast.FunctionDef)
+                and not any(isinstance(d, ast.Name) and d.id == "property"
+                            for d in f.decorator_list)
+                and f.name != "__eq__"
+            ]
+        else:
+            continue
+        for fn, obj in pairs:
+            runtime = _runtime_params(obj)
+            if runtime is None:
+                continue
+            assert _stub_params(fn) == runtime, fn.name
+            checked += 1
+    assert checked > 20
+
+
 def test_package_all_is_exported():
     for name in crrt.__all__:
         assert hasattr(crrt, name), name

@@ -299,6 +299,7 @@ def plan(
     min_turn_radius: Optional[float] = None,
     start_heading: Optional[float] = None,
     optimize: Optional[bool] = None,
+    optimize_margin: Optional[float] = None,
     refine_iterations: int = 0,
     record_tree: bool = False,
 ) -> PlanResult:

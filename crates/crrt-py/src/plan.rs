@@ -201,7 +201,8 @@ fn refine_iterations_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
 /// map's sidecar start and goal). Every ``PlannerParams`` field is a keyword; ``None``
 /// means the core's default (SPEC §4): ``step`` 30 mm, ``radius`` the map's suggestion
 /// or 15 mm, ``max_iterations`` 20000, ``goal_bias`` 0.05, ``uniform_mix`` 0.1,
-/// ``max_turn`` 2π/3, ``min_turn_radius`` 300/(2π/3) mm. The GIL is released while
+/// ``max_turn`` 2π/3, ``min_turn_radius`` 300/(2π/3) mm, ``optimize_margin`` 2 mm (extra
+/// clearance node optimisation keeps for the smoother). The GIL is released while
 /// planning. Returns a :class:`PlanResult`; an unreachable goal gives
 /// ``success=False``, not an exception.
 #[pyfunction]
@@ -210,9 +211,10 @@ fn refine_iterations_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
     radius=None, max_iterations=None, goal_tolerance=None, rewire_radius=None,
     rewire_gamma=None, goal_bias=None, bias_sigma=None, uniform_mix=None,
     adaptive_mix=true, max_turn=None, turn_constraint="angle", min_turn_radius=None,
-    start_heading=None, optimize=None, refine_iterations=0, record_tree=false
+    start_heading=None, optimize=None, optimize_margin=None, refine_iterations=0,
+    record_tree=false
 ))]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn plan(
     py: Python<'_>,
     map: &Bound<'_, PyGridMap>,
@@ -235,6 +237,7 @@ pub fn plan(
     min_turn_radius: Option<f64>,
     start_heading: Option<f64>,
     optimize: Option<bool>,
+    optimize_margin: Option<f64>,
     #[pyo3(from_py_with = refine_iterations_arg)] refine_iterations: usize,
     record_tree: bool,
 ) -> PyResult<PyPlanResult> {
@@ -271,8 +274,12 @@ pub fn plan(
         min_turn_radius: min_turn_radius.unwrap_or(d.min_turn_radius),
         start_heading,
         optimize,
+        optimize_margin: optimize_margin.unwrap_or(d.optimize_margin),
         refine_iterations,
         record_tree,
+        // Fields added to the core later keep their defaults until exposed here
+        // (python_tests/test_plan.py checks that every field is a keyword).
+        ..PlannerParams::default()
     };
     params.validate().map_err(py_err)?;
     let checker = grid.checker(py);

@@ -214,7 +214,7 @@ fn path_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec2>, Option<f64>)> {
     m_max=None, m=None, curvature_limit=None, min_turn_radius=None, check_step=None,
     require_collision_free=true
 ))]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn smooth(
     py: Python<'_>,
     map: &Bound<'_, PyGridMap>,
@@ -249,6 +249,8 @@ pub fn smooth(
         min_turn_radius: min_turn_radius.unwrap_or(d.min_turn_radius),
         check_step: check_step.unwrap_or(d.check_step),
         require_collision_free,
+        // Fields added to the core later keep their defaults until exposed here.
+        ..SmoothParams::default()
     };
     params.validate().map_err(py_err)?;
     let checker = grid.checker(py);
