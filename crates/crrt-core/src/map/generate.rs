@@ -135,7 +135,9 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
     let count = p
         .obstacles
         .unwrap_or(((area / 1e6) * 15.0).round().max(3.0) as usize);
-    let side = wmm.min(hmm);
+    // Obstacle sizes scale with the area each obstacle has (1000 mm for the default
+    // density of 15 per m²), not with the map, so large maps get many small obstacles.
+    let side = (15.0 * area / count.max(1) as f64).sqrt().min(wmm.min(hmm));
     let keep_free = (3.0 * p.radius).max(40.0).max(2.0 * res);
     let mut rng = Rng64::new(p.seed);
     for attempt in 1..=200 {
