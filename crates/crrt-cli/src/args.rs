@@ -27,6 +27,8 @@ pub enum Command {
     Run(RunCmd),
     /// Write a seeded random confined multi-obstacle map and its sidecar JSON.
     GenMap(GenMapCmd),
+    /// Reproduce the paper's experiments (Table II, Table III, the bias trade-off).
+    Bench(crate::bench::BenchCmd),
 }
 
 /// Where the map comes from.

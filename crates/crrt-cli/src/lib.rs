@@ -3,6 +3,7 @@
 //! integration tests can run it in-process).
 
 pub mod args;
+mod bench;
 mod common;
 mod gen_map;
 pub mod output;
@@ -96,6 +97,7 @@ where
         args::Command::Smooth(c) => smooth::run(&c, out),
         args::Command::Run(c) => run::run(&c, out),
         args::Command::GenMap(c) => gen_map::run(&c, out),
+        args::Command::Bench(c) => bench::run(&c, out),
     };
     match result {
         Ok(()) => 0,
