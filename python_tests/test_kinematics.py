@@ -136,3 +136,33 @@ def test_planar_helpers():
     assert math.isnan(beta[3])
     np.testing.assert_allclose(kin.wrap_angle([-math.pi, 3 * math.pi / 2]), [math.pi, -math.pi / 2])
     assert kin.wrap_angle(0.5).shape == ()
+
+
+def test_3d_forward_matches_planar_forward_in_the_plane():
+    r = crrt.Robot()
+    rng = np.random.default_rng(3)
+    beta = rng.uniform(-THETA_MAX, THETA_MAX, size=(7, 4))
+    theta, phi = kin.from_planar(beta)
+    frames = r.forward(theta, phi)
+    assert frames.shape == (7, 4, 4, 4)
+    planar = r.planar_forward(beta)
+    # Base frame: local z = heading (+x of the map), local x = left normal (+y).
+    np.testing.assert_allclose(frames[..., 2, 3], planar[..., 0], atol=1e-9)
+    np.testing.assert_allclose(frames[..., 0, 3], planar[..., 1], atol=1e-9)
+    np.testing.assert_allclose(frames[..., 1, 3], 0.0, atol=1e-9)
+    with pytest.raises(crrt.InputError, match="`phi`"):
+        r.forward(np.zeros(4), np.zeros((2, 4)))
+    with pytest.raises(crrt.InputError, match="`theta`"):
+        r.forward(np.zeros(3), np.zeros(3))
+
+
+def test_robot_pickles_by_value():
+    import pickle
+
+    r = crrt.Robot(sections=3, arc_length=250.0, body_radius=10.0)
+    assert pickle.loads(pickle.dumps(r)) == r
+
+
+def test_negative_sections_names_the_argument():
+    with pytest.raises(crrt.InputError, match="`sections`.*non-negative integer"):
+        crrt.Robot(sections=-1)

@@ -96,3 +96,19 @@ def test_generate_is_seeded():
     assert a == b and a.shape == (200, 300)
     assert a.start is not None and a.goal is not None and a.radius == 5.0
     assert crrt.plan(a, seed=0).success
+
+
+def test_gridmap_pickles_with_its_defaults(lab):
+    import pickle
+
+    assert pickle.loads(pickle.dumps(lab)) == lab
+    m = crrt.GridMap(np.eye(5, dtype=bool), 2.0, (1.0, 2.0))
+    back = pickle.loads(pickle.dumps(m))
+    assert back == m and back.start is None and back.origin == (1.0, 2.0)
+
+
+def test_generate_rejects_negative_sizes():
+    with pytest.raises(crrt.InputError, match="`width`"):
+        crrt.GridMap.generate(0, -5, 100)
+    with pytest.raises(crrt.InputError, match="`seed`"):
+        crrt.GridMap.generate(-1)

@@ -89,6 +89,7 @@ def test_fixed_m_and_fillet(lab):
         (dict(radius=-1.0), r"`radius`"),
         (dict(curvature_limit=0.0), r"`curvature_limit`"),
         (dict(check_step=0.0), r"`check_step`"),
+        (dict(degree=-2), r"`degree`.*non-negative integer"),
     ],
 )
 def test_bad_parameters(lab, planned, kwargs, match):

@@ -274,6 +274,8 @@ class Robot:
         """Tendon lengths, shape (..., sections, 3)."""
     def bends_from_tendons(self, lengths: ArrayLike) -> FloatArray:
         """Planar bends from tendon lengths (..., sections, 3) -> (..., sections)."""
+    def forward(self, theta: ArrayLike, phi: ArrayLike) -> FloatArray:
+        """3D section end frames, shape (..., sections, 4, 4)."""
     def __eq__(self, other: object) -> bool: ...
     __hash__: None  # type: ignore[assignment]
 

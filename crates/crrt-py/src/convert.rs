@@ -157,3 +157,25 @@ pub fn uint<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(
         )
     })
 }
+
+/// Defines `fn $fn(&Bound<PyAny>) -> PyResult<$t>` (or `Option<$t>` with `opt`) for
+/// `#[pyo3(from_py_with = ...)]`, so a negative or oversized integer argument raises an
+/// `InputError` naming the argument instead of a bare `OverflowError`.
+#[macro_export]
+macro_rules! uint_arg {
+    ($fn:ident, $name:literal, $t:ty) => {
+        fn $fn(obj: &pyo3::Bound<'_, pyo3::PyAny>) -> pyo3::PyResult<$t> {
+            $crate::convert::uint(obj, $name)
+        }
+    };
+    (opt $fn:ident, $name:literal, $t:ty) => {
+        fn $fn(obj: &pyo3::Bound<'_, pyo3::PyAny>) -> pyo3::PyResult<Option<$t>> {
+            use pyo3::types::PyAnyMethods;
+            if obj.is_none() {
+                Ok(None)
+            } else {
+                $crate::convert::uint(obj, $name).map(Some)
+            }
+        }
+    };
+}

@@ -71,6 +71,8 @@ fn with_last_axis(
     }
 }
 
+crate::uint_arg!(opt sections_arg, "sections", usize);
+
 fn pose_of(base: (f64, f64, f64)) -> Pose2 {
     Pose2::new(base.0, base.1, base.2)
 }
@@ -100,7 +102,15 @@ impl PyRobot {
         &self,
         bends: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
     ) -> PyResult<(Vec<usize>, Vec<f64>)> {
-        with_last_axis(bends, self.robot.sections, "bends", "one bend per section")
+        self.bends_named(bends, "bends")
+    }
+
+    fn bends_named(
+        &self,
+        bends: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        name: &str,
+    ) -> PyResult<(Vec<usize>, Vec<f64>)> {
+        with_last_axis(bends, self.robot.sections, name, "one value per section")
     }
 }
 
@@ -109,7 +119,7 @@ impl PyRobot {
     #[new]
     #[pyo3(signature = (sections=None, arc_length=None, connector_length=None, max_bend=None, tendon_radius=None, body_radius=None, spacing=None))]
     fn new(
-        sections: Option<usize>,
+        #[pyo3(from_py_with = sections_arg)] sections: Option<usize>,
         arc_length: Option<f64>,
         connector_length: Option<f64>,
         max_bend: Option<f64>,
@@ -328,6 +338,66 @@ impl PyRobot {
             Ok(out)
         })?;
         shaped(py, &lead, &[n], out)
+    }
+
+    /// Multi-section forward kinematics (Eq. 6) in 3D: the homogeneous frame at the end
+    /// of each section relative to the base frame (whose z axis is the base heading),
+    /// for bends θ and φ of equal shape ``(..., sections)``; shape
+    /// ``(..., sections, 4, 4)``, the last frame is the tip.
+    fn forward<'py>(
+        &self,
+        py: Python<'py>,
+        theta: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        phi: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (lead, t) = self.bends_named(&theta, "theta")?;
+        let (_, p) = self.bends_named(&phi, "phi")?;
+        if theta.shape() != phi.shape() {
+            return Err(param_err(
+                "phi",
+                format!(
+                    "must have the shape of theta {:?}, got {:?}",
+                    theta.shape(),
+                    phi.shape()
+                ),
+            ));
+        }
+        let (robot, n) = (&self.robot, self.robot.sections);
+        let out = detached(py, || {
+            let mut out = Vec::with_capacity(t.len() * 16);
+            for (tr, pr) in t.chunks(n).zip(p.chunks(n)) {
+                let bends: Vec<Bend> = tr.iter().zip(pr).map(|(&a, &b)| Bend::new(a, b)).collect();
+                for f in robot.forward(&bends)? {
+                    let m = f.to_homogeneous();
+                    for r in 0..4 {
+                        for c in 0..4 {
+                            out.push(m[(r, c)]);
+                        }
+                    }
+                }
+            }
+            Ok(out)
+        })?;
+        shaped(py, &lead, &[n, 4, 4], out)
+    }
+
+    /// Pickles by value.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let r = &slf.get().robot;
+        let args = (
+            r.sections,
+            r.arc_length,
+            r.connector_length,
+            r.max_bend,
+            r.tendon_radius,
+            r.body_radius,
+            r.spacing,
+        )
+            .into_pyobject(py)?;
+        Ok((slf.get_type().into_any(), args.into_any()))
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {

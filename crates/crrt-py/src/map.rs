@@ -57,6 +57,11 @@ impl PyGridMap {
     }
 }
 
+crate::uint_arg!(seed_arg, "seed", u64);
+crate::uint_arg!(width_arg, "width", usize);
+crate::uint_arg!(height_arg, "height", usize);
+crate::uint_arg!(opt obstacles_arg, "obstacles", usize);
+
 fn radius_arg(radius: f64) -> PyResult<f64> {
     check_non_negative("radius", radius).map_err(py_err)
 }
@@ -177,11 +182,11 @@ impl PyGridMap {
     #[allow(clippy::too_many_arguments)]
     fn generate(
         py: Python<'_>,
-        seed: u64,
-        width: usize,
-        height: usize,
+        #[pyo3(from_py_with = seed_arg)] seed: u64,
+        #[pyo3(from_py_with = width_arg)] width: usize,
+        #[pyo3(from_py_with = height_arg)] height: usize,
         resolution: f64,
-        obstacles: Option<usize>,
+        #[pyo3(from_py_with = obstacles_arg)] obstacles: Option<usize>,
         radius: f64,
         start: Option<&Bound<'_, PyAny>>,
         goal: Option<&Bound<'_, PyAny>>,
@@ -332,6 +337,25 @@ impl PyGridMap {
         other
             .cast::<PyGridMap>()
             .is_ok_and(|o| *o.get().map == *self.map)
+    }
+
+    /// Pickles as ``functools.partial(GridMap, start=…, goal=…, radius=…)`` applied to
+    /// (occupancy, resolution, origin).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let me = slf.get();
+        let kwargs = pyo3::types::PyDict::new(py);
+        kwargs.set_item("start", me.start())?;
+        kwargs.set_item("goal", me.goal())?;
+        kwargs.set_item("radius", me.radius())?;
+        let ctor = py
+            .import("functools")?
+            .getattr("partial")?
+            .call((slf.get_type(),), Some(&kwargs))?;
+        let args = (me.occupancy(py), me.resolution(), me.origin()).into_pyobject(py)?;
+        Ok((ctor, args.into_any()))
     }
 
     fn __repr__(&self) -> String {

@@ -6,7 +6,7 @@ use crrt_core::report::PlanFile;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use crate::convert::{detached, opt_point, points_array, rows_array, uint, value_to_py};
+use crate::convert::{detached, opt_point, points_array, rows_array, value_to_py};
 use crate::error::{no_solution, param_err, py_err};
 use crate::map::PyGridMap;
 
@@ -181,21 +181,9 @@ impl PyPlanResult {
     }
 }
 
-fn seed_arg(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
-    uint(obj, "seed")
-}
-
-fn max_iterations_arg(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
-    if obj.is_none() {
-        Ok(None)
-    } else {
-        uint(obj, "max_iterations").map(Some)
-    }
-}
-
-fn refine_iterations_arg(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
-    uint(obj, "refine_iterations")
-}
+crate::uint_arg!(seed_arg, "seed", u64);
+crate::uint_arg!(opt max_iterations_arg, "max_iterations", usize);
+crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
 
 /// Plans a collision-free path on ``map`` from ``start`` to ``goal`` (mm; default the
 /// map's sidecar start and goal). Every ``PlannerParams`` field is a keyword; ``None``

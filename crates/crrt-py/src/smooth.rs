@@ -186,6 +186,8 @@ impl PySmoothResult {
     }
 }
 
+crate::uint_arg!(opt degree_arg, "degree", usize);
+
 /// The path to smooth: a :class:`PlanResult` (its optimised path; a failed plan is an
 /// input error) or any N×2 array of points.
 fn path_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec2>, Option<f64>)> {
@@ -221,7 +223,7 @@ pub fn smooth(
     plan_or_path: &Bound<'_, PyAny>,
     radius: Option<f64>,
     method: &str,
-    degree: Option<usize>,
+    #[pyo3(from_py_with = degree_arg)] degree: Option<usize>,
     ds: Option<f64>,
     m_min: Option<f64>,
     m_max: Option<f64>,
