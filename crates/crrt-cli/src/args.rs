@@ -23,7 +23,9 @@ pub enum Command {
     Plan(PlanCmd),
     /// Smooth a planned path into a clamped B-spline (or fillet) trajectory: smooth.json.
     Smooth(SmoothCmd),
-    /// Plan, smooth (and, as it lands, track) on a map in one go.
+    /// Follow-the-leader tracking of a smoothed trajectory: postures and tendon lengths.
+    Track(TrackCmd),
+    /// Plan, smooth and track on a map in one go (the main job).
     Run(RunCmd),
     /// Write a seeded random confined multi-obstacle map and its sidecar JSON.
     GenMap(GenMapCmd),
@@ -184,6 +186,76 @@ pub struct SmoothCmd {
     pub png: Option<PathBuf>,
 }
 
+/// Robot and tracking options shared by `track` and `run`.
+#[derive(Debug, Args, Clone)]
+pub struct TrackArgs {
+    /// Number of sections.
+    #[arg(long)]
+    pub sections: Option<usize>,
+    /// Arc length L of one section in mm.
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub arc_length: Option<f64>,
+    /// Length of the rigid connector before each section in mm.
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub connector_length: Option<f64>,
+    /// Largest bend of one section in rad, in (0, pi].
+    #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
+    pub max_bend: Option<f64>,
+    /// Distance of the tendons from the backbone in mm.
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub tendon_radius: Option<f64>,
+    /// Spacing of the discretised body points in mm.
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub spacing: Option<f64>,
+    /// Tip advance per step in mm.
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub feed_step: Option<f64>,
+    /// Weight of the tip error in the cost F = E_path + lambda * E_tip.
+    #[arg(long, allow_hyphen_values = true)]
+    pub lambda: Option<f64>,
+    /// Particles of the swarm.
+    #[arg(long)]
+    pub particles: Option<usize>,
+    /// Iterations of the swarm per step.
+    #[arg(long)]
+    pub pso_iterations: Option<usize>,
+    /// Leave the body points out of track.json.
+    #[arg(long)]
+    pub no_body: bool,
+}
+
+/// `crrt track`.
+#[derive(Debug, Args)]
+pub struct TrackCmd {
+    #[command(flatten)]
+    /// Map.
+    pub map: MapArgs,
+    /// The smooth.json written by `crrt smooth`.
+    #[arg(long, value_name = "FILE")]
+    pub smooth: PathBuf,
+    /// Body radius in mm (default: the radius recorded in smooth.json).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+    #[command(flatten)]
+    /// Robot and tracking.
+    pub track: TrackArgs,
+    /// Random seed of the swarm.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output JSON.
+    #[arg(long, default_value = "track.json", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write a picture with a few postures over the map and curve.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// Also write an animation of the robot feeding along the path.
+    #[arg(long, value_name = "FILE")]
+    pub gif: Option<PathBuf>,
+    /// Write 0 for every time field.
+    #[arg(long)]
+    pub no_timings: bool,
+}
+
 /// `crrt run`.
 #[derive(Debug, Args)]
 pub struct RunCmd {
@@ -196,6 +268,12 @@ pub struct RunCmd {
     #[command(flatten)]
     /// Smoother.
     pub smooth: SmoothArgs,
+    #[command(flatten)]
+    /// Robot and tracking.
+    pub track: TrackArgs,
+    /// Also write out-dir/track.gif, an animation of the robot feeding along the path.
+    #[arg(long)]
+    pub gif: bool,
     /// Directory for the JSON files and pictures.
     #[arg(long, default_value = "out", value_name = "DIR")]
     pub out_dir: PathBuf,

@@ -6,11 +6,13 @@ pub mod args;
 mod bench;
 mod common;
 mod gen_map;
+mod interrupt;
 pub mod output;
 mod plan;
 pub mod render;
 mod run;
 mod smooth;
+mod track;
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -27,6 +29,8 @@ pub enum ExitStatus {
     NoSolution = 1,
     /// Usage or input error; nothing is written.
     BadInput = 2,
+    /// Interrupted by Ctrl-C; nothing half-done is written.
+    Interrupted = 130,
 }
 
 /// A failure of a subcommand: its exit status and a one-line message.
@@ -46,6 +50,13 @@ impl Failure {
             message: message.into(),
         }
     }
+    /// Interrupted by Ctrl-C (exit code 130).
+    pub fn interrupted() -> Self {
+        Failure {
+            status: ExitStatus::Interrupted,
+            message: "interrupted".into(),
+        }
+    }
     /// A no-solution outcome (exit code 1).
     pub fn no_solution(message: impl Into<String>) -> Self {
         Failure {
@@ -57,7 +68,9 @@ impl Failure {
 
 impl From<CrrtError> for Failure {
     fn from(e: CrrtError) -> Self {
-        let status = if e.is_input_error() {
+        let status = if matches!(e, CrrtError::Interrupted) {
+            ExitStatus::Interrupted
+        } else if e.is_input_error() {
             ExitStatus::BadInput
         } else {
             ExitStatus::NoSolution
@@ -95,6 +108,7 @@ where
     let result = match cli.command {
         args::Command::Plan(c) => plan::run(&c, out),
         args::Command::Smooth(c) => smooth::run(&c, out),
+        args::Command::Track(c) => track::run(&c, out),
         args::Command::Run(c) => run::run(&c, out),
         args::Command::GenMap(c) => gen_map::run(&c, out),
         args::Command::Bench(c) => bench::run(&c, out),

@@ -46,8 +46,13 @@ impl Canvas {
     /// Draws `map` (obstacles dark, free space light), scaled so the longer side is
     /// 1000 px.
     pub fn new(map: &GridMap) -> Self {
+        Self::with_side(map, TARGET_SIDE_PX)
+    }
+
+    /// Like [`Canvas::new`] with the longer side `side_px` pixels.
+    pub fn with_side(map: &GridMap, side_px: f64) -> Self {
         let (wmm, hmm) = map.size_mm();
-        let px_per_mm = TARGET_SIDE_PX / wmm.max(hmm);
+        let px_per_mm = side_px / wmm.max(hmm);
         let (w, h) = (
             (wmm * px_per_mm).round().max(1.0) as u32,
             (hmm * px_per_mm).round().max(1.0) as u32,
