@@ -1,0 +1,272 @@
+//! `crrt track` and the full `crrt run`: track.json contents checked against the
+//! kinematics (tendon sums, θ/φ from β, tip = last body point), pictures, determinism and
+//! bad inputs (exit code 2, one line, no output file).
+
+use crrt_suite::{assert_bad_input, cli, shipped_map};
+
+/// Plans and smooths on `map`, returning the smooth.json path.
+fn smoothed(dir: &std::path::Path, map: &str) -> String {
+    let m = shipped_map(map).display().to_string();
+    let plan = dir.join("plan.json").display().to_string();
+    let smooth = dir.join("smooth.json").display().to_string();
+    let (code, _, err) = cli(&[
+        "plan",
+        "--map",
+        &m,
+        "--out",
+        &plan,
+        "--turn-constraint",
+        "curvature",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = cli(&["smooth", "--map", &m, "--plan", &plan, "--out", &smooth]);
+    assert_eq!(code, 0, "{err}");
+    smooth
+}
+
+const FAST: [&str; 6] = [
+    "--feed-step",
+    "40",
+    "--particles",
+    "12",
+    "--pso-iterations",
+    "25",
+];
+
+#[test]
+fn track_json_is_consistent_with_the_kinematics() {
+    let dir = tempfile::tempdir().unwrap();
+    let smooth = smoothed(dir.path(), "lab.png");
+    let m = shipped_map("lab.png").display().to_string();
+    let out = dir.path().join("track.json");
+    let (png, gif) = (dir.path().join("t.png"), dir.path().join("t.gif"));
+    let mut args = vec![
+        "track",
+        "--map",
+        &m,
+        "--smooth",
+        &smooth,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend([
+        "--png",
+        png.to_str().unwrap(),
+        "--gif",
+        gif.to_str().unwrap(),
+        "--no-timings",
+    ]);
+    args.extend(FAST);
+    let (code, stdout, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("track:"));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let robot = &v["robot"];
+    for key in [
+        "sections",
+        "arc_length",
+        "connector_length",
+        "max_bend",
+        "tendon_radius",
+        "body_radius",
+        "spacing",
+    ] {
+        assert!(robot.get(key).is_some(), "robot lacks {key}");
+    }
+    let l = robot["arc_length"].as_f64().unwrap();
+    let n = robot["sections"].as_u64().unwrap() as usize;
+    let smooth_v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&smooth).unwrap()).unwrap();
+    let length = smooth_v["length"].as_f64().unwrap();
+    let steps = v["steps"].as_array().unwrap();
+    assert!(steps.len() >= 2);
+    let mut last_s = -1.0;
+    for st in steps {
+        for key in [
+            "s",
+            "base",
+            "bend",
+            "theta",
+            "phi",
+            "tendon_lengths",
+            "tip",
+            "e_path",
+            "e_tip",
+            "collision",
+            "body",
+        ] {
+            assert!(st.get(key).is_some(), "step lacks {key}");
+        }
+        let s = st["s"].as_f64().unwrap();
+        assert!(s > last_s);
+        last_s = s;
+        let bend: Vec<f64> = serde_json::from_value(st["bend"].clone()).unwrap();
+        let theta: Vec<f64> = serde_json::from_value(st["theta"].clone()).unwrap();
+        let phi: Vec<f64> = serde_json::from_value(st["phi"].clone()).unwrap();
+        let tendons: Vec<[f64; 3]> = serde_json::from_value(st["tendon_lengths"].clone()).unwrap();
+        assert_eq!(
+            (bend.len(), theta.len(), phi.len(), tendons.len()),
+            (n, n, n, n)
+        );
+        for j in 0..n {
+            assert!((theta[j] - bend[j].abs()).abs() < 1e-12);
+            assert!(bend[j].abs() <= robot["max_bend"].as_f64().unwrap() + 1e-12);
+            let want_phi = if bend[j] >= 0.0 {
+                0.0
+            } else {
+                std::f64::consts::PI
+            };
+            assert!((phi[j] - want_phi).abs() < 1e-12 || theta[j] == 0.0);
+            // The three tendon changes sum to zero.
+            assert!((tendons[j].iter().sum::<f64>() - 3.0 * l).abs() < 1e-9);
+        }
+        let body: Vec<[f64; 2]> = serde_json::from_value(st["body"].clone()).unwrap();
+        let tip: [f64; 2] = serde_json::from_value(st["tip"].clone()).unwrap();
+        let end = body.last().unwrap();
+        assert!((end[0] - tip[0]).abs() < 1e-9 && (end[1] - tip[1]).abs() < 1e-9);
+    }
+    assert!(
+        (last_s - length).abs() < 1e-9,
+        "the last step reaches the end of the trajectory"
+    );
+    let summary = &v["summary"];
+    for key in [
+        "max_e_path_mm",
+        "max_e_tip_mm",
+        "max_e_path_pct",
+        "max_e_tip_pct",
+        "colliding_steps",
+        "time_s",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(summary["time_s"], 0.0);
+    assert!(image::open(&png).is_ok());
+    let frames = {
+        use image::AnimationDecoder;
+        let f = std::fs::File::open(&gif).unwrap();
+        image::codecs::gif::GifDecoder::new(std::io::BufReader::new(f))
+            .unwrap()
+            .into_frames()
+            .count()
+    };
+    assert!(frames >= 2, "{frames} GIF frames");
+    // Same inputs, same seed: byte-identical output.
+    let out2 = dir.path().join("track2.json");
+    let mut args2 = vec![
+        "track",
+        "--map",
+        &m,
+        "--smooth",
+        &smooth,
+        "--out",
+        out2.to_str().unwrap(),
+        "--no-timings",
+    ];
+    args2.extend(FAST);
+    assert_eq!(cli(&args2).0, 0);
+    assert!(
+        text == std::fs::read_to_string(&out2).unwrap(),
+        "track.json differs between identical runs"
+    );
+}
+
+#[test]
+fn run_writes_all_three_stages() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let narrow = shipped_map("narrow.png").display().to_string();
+    let mut args = vec!["run", "--map", &narrow, "--out-dir", d];
+    args.extend(FAST);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("plan:") && out.contains("smooth:") && out.contains("track:"),
+        "{out}"
+    );
+    for f in [
+        "plan.json",
+        "plan.png",
+        "smooth.json",
+        "smooth.png",
+        "track.json",
+        "track.png",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f} missing");
+    }
+}
+
+#[test]
+fn bad_track_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let smooth = smoothed(d, "lab.png");
+    let good = std::fs::read_to_string(&smooth).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let empty = write("empty.json", "");
+    let malformed = write("bad.json", "[1, 2");
+    let truncated = write("trunc.json", &good[..good.len() / 2]);
+    v["samples"] = serde_json::json!([[0.0, 70.0, 70.0, 0.5, 0.0]]);
+    let one = write("one.json", &v.to_string());
+    v["samples"] = serde_json::json!([]);
+    let none = write("none.json", &v.to_string());
+    let m = shipped_map("lab.png").display().to_string();
+    let out = d.join("track.json");
+    let o = out.to_str().unwrap();
+    for (file, needle) in [
+        (empty.as_str(), "malformed"),
+        (malformed.as_str(), "malformed"),
+        (truncated.as_str(), "malformed"),
+        (one.as_str(), "trajectory"),
+        (none.as_str(), "trajectory"),
+        ("/no/such/smooth.json", "cannot read"),
+    ] {
+        assert_bad_input(
+            &["track", "--map", &m, "--smooth", file, "--out", o],
+            needle,
+            &out,
+        );
+    }
+    for (flag, val, needle) in [
+        ("--sections", "0", "sections"),
+        ("--arc-length", "-1", "arc_length"),
+        ("--arc-length", "nan", "arc_length"),
+        ("--connector-length", "-1", "connector_length"),
+        ("--max-bend", "4", "max_bend"),
+        ("--max-bend", "0", "max_bend"),
+        ("--tendon-radius", "-1", "tendon_radius"),
+        ("--radius", "-1", "body_radius"),
+        ("--lambda", "-1", "lambda"),
+        ("--feed-step", "0", "feed_step"),
+        ("--particles", "0", "particles"),
+    ] {
+        assert_bad_input(
+            &[
+                "track", "--map", &m, "--smooth", &smooth, flag, val, "--out", o,
+            ],
+            needle,
+            &out,
+        );
+    }
+    assert_bad_input(
+        &[
+            "track",
+            "--map",
+            &m,
+            "--smooth",
+            &smooth,
+            "--gif",
+            d.join("x.png").to_str().unwrap(),
+            "--out",
+            o,
+        ],
+        ".gif",
+        &out,
+    );
+}
