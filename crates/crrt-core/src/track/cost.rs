@@ -1,0 +1,132 @@
+//! One feed step's optimisation problem: the targets Q_k and the cost of Eqs. 16–18.
+
+use super::trajectory::Trajectory;
+use crate::geom::Vec2;
+use crate::kinematics::{BodyLayout, Pose2, Robot};
+
+/// The targets of one step, computed once and shared (read-only) by every particle.
+#[derive(Debug, Clone)]
+pub(crate) struct StepProblem<'a> {
+    layout: &'a BodyLayout,
+    /// Arc length of the base along the trajectory, `s_t − ℓ`.
+    base_s: f64,
+    /// Base pose: the trajectory's pose at `base_s`.
+    base: Pose2,
+    /// Q_k = Q(base_s + d_k) for every body point k (the last one is Q(s_t)).
+    targets: Vec<Vec2>,
+    lambda: f64,
+}
+
+/// The errors of one posture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Errors {
+    /// E_path (mm).
+    pub e_path: f64,
+    /// E_tip (mm).
+    pub e_tip: f64,
+    /// F = E_path + λ·E_tip (mm).
+    pub cost: f64,
+}
+
+impl<'a> StepProblem<'a> {
+    /// The problem for the tip at arc length `s_t` of `traj`.
+    pub fn new(
+        layout: &'a BodyLayout,
+        traj: &Trajectory,
+        s_t: f64,
+        robot_length: f64,
+        lambda: f64,
+    ) -> Self {
+        let base_s = s_t - robot_length;
+        let d = layout.d();
+        let mut targets: Vec<Vec2> = d.iter().map(|&dk| traj.eval(base_s + dk).0).collect();
+        // d_tip = ℓ exactly, but (s_t − ℓ) + ℓ may round away from s_t.
+        if let Some(tip) = targets.last_mut() {
+            *tip = traj.eval(s_t).0;
+        }
+        StepProblem {
+            layout,
+            base_s,
+            base: traj.pose(base_s),
+            targets,
+            lambda,
+        }
+    }
+
+    /// The base pose.
+    pub fn base(&self) -> Pose2 {
+        self.base
+    }
+
+    /// Arc length along the trajectory of body point k's target.
+    pub fn target_s(&self, k: usize) -> f64 {
+        self.base_s + self.layout.d()[k]
+    }
+
+    /// E_path, E_tip and F of the planar bends `betas` (Eqs. 16–18). A wrong number of
+    /// bends gives infinite errors. Pure and allocation-free.
+    #[inline]
+    pub fn errors(&self, betas: &[f64]) -> Errors {
+        let targets = &self.targets;
+        let mut sum = 0.0;
+        let tip = self
+            .layout
+            .planar_visit(self.base, betas, |k, p| {
+                sum += (p - targets[k]).norm_squared();
+            })
+            .map(|t| t.position());
+        match tip {
+            Ok(tip) => {
+                let e_path = (sum / targets.len() as f64).sqrt();
+                let e_tip = (tip - targets[targets.len() - 1]).norm();
+                Errors {
+                    e_path,
+                    e_tip,
+                    cost: e_path + self.lambda * e_tip,
+                }
+            }
+            Err(_) => Errors {
+                e_path: f64::INFINITY,
+                e_tip: f64::INFINITY,
+                cost: f64::INFINITY,
+            },
+        }
+    }
+
+    /// Number of body points N.
+    pub fn points(&self) -> usize {
+        self.targets.len()
+    }
+
+    /// Writes the residuals `P_k − Q_k` of `betas` into `out` (length N, base to tip;
+    /// the last one is the tip's) and returns false for a wrong number of bends.
+    pub fn residuals(&self, betas: &[f64], out: &mut [Vec2]) -> bool {
+        let targets = &self.targets;
+        self.layout
+            .planar_visit(self.base, betas, |k, p| out[k] = p - targets[k])
+            .is_ok()
+    }
+
+    /// F of `betas`, the swarm's objective.
+    #[inline]
+    pub fn cost(&self, betas: &[f64]) -> f64 {
+        self.errors(betas).cost
+    }
+
+    /// The bends read off the trajectory: for each section, the trajectory's heading
+    /// change over its arc's target span, clamped to ±θmax. Exact when the trajectory is
+    /// made of the sections' arcs.
+    pub fn heading_guess(&self, traj: &Trajectory, robot: &Robot) -> Vec<f64> {
+        let d = self.layout.d();
+        self.layout
+            .section_ends()
+            .iter()
+            .map(|&end| {
+                let s1 = self.base_s + d[end];
+                let s0 = s1 - robot.arc_length;
+                let beta = traj.eval(s1).1 - traj.eval(s0).1;
+                beta.clamp(-robot.max_bend, robot.max_bend)
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,105 @@
+//! [`TrackParams`]: the parameters of follow-the-leader tracking.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{CrrtError, Result, check_non_negative, check_positive};
+use crate::pso::PsoConfig;
+
+/// Upper bound on the number of feed steps of one run (guards against a tiny
+/// `feed_step` asking for an absurd amount of work and memory).
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// Parameters of [`track`](super::track). The defaults are the paper's set-up (10 mm
+/// feed, λ = 1, a 40-particle swarm run for 100 iterations) plus the warm start and the
+/// local refinement, which are beyond the paper:
+///
+/// ```
+/// use crrt_core::pso::PsoConfig;
+/// use crrt_core::track::TrackParams;
+/// let p = TrackParams::default();
+/// assert_eq!((p.feed_step, p.lambda, p.seed), (10.0, 1.0, 0));
+/// assert_eq!(p.pso, PsoConfig::default());
+/// assert_eq!((p.pso.particles, p.pso.iterations), (40, 100));
+/// assert!(p.include_body && p.warm_start && p.parallel && p.refine && p.timings);
+/// assert!(!p.check_feeder);
+/// p.validate().unwrap();
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrackParams {
+    /// Distance the tip advances along the trajectory per step (mm, > 0). The first step
+    /// is at the trajectory's start, the last exactly at its end. Default 10.
+    pub feed_step: f64,
+    /// Weight λ of the tip error in the cost `F = E_path + λ·E_tip` (Eq. 18; ≥ 0).
+    /// Default 1.
+    pub lambda: f64,
+    /// The particle swarm run at every step (validated; its `seed` is not used, each
+    /// step's swarm seed derives from [`TrackParams::seed`], and its `parallel` is
+    /// replaced by [`TrackParams::parallel`]). Default: [`PsoConfig::default`].
+    pub pso: PsoConfig,
+    /// Seed of the run: step `i`'s swarm is seeded from `(seed, i)`. Default 0.
+    pub seed: u64,
+    /// Store the body points of every step in the result (for plotting). Default true.
+    pub include_body: bool,
+    /// Start each step's swarm with two informed particles besides the random ones: the
+    /// previous step's bends and the bends read off the trajectory (each section's
+    /// heading change over its arc's target span). Off gives the paper's plain swarm.
+    /// Default true.
+    pub warm_start: bool,
+    /// Evaluate the swarm in parallel with rayon. The result is bit-identical either
+    /// way and for any thread count. Default true.
+    pub parallel: bool,
+    /// Polish the swarm's best bends with a short deterministic pattern search
+    /// (coordinate steps halving from 10⁻³ rad, at most 48 cost evaluations per section).
+    /// Default true.
+    pub refine: bool,
+    /// Also check the part of the body that is still on the feeder line (whose targets
+    /// lie before the trajectory's start) against obstacles and the map border. It is
+    /// the insertion channel, usually outside the map, so it is not checked by default.
+    /// Default false.
+    pub check_feeder: bool,
+    /// Measure the run time (`summary.time_s`); false writes 0 so that identical runs
+    /// give byte-identical output. Default true.
+    pub timings: bool,
+}
+
+impl Default for TrackParams {
+    fn default() -> Self {
+        TrackParams {
+            feed_step: 10.0,
+            lambda: 1.0,
+            pso: PsoConfig::default(),
+            seed: 0,
+            include_body: true,
+            warm_start: true,
+            parallel: true,
+            refine: true,
+            check_feeder: false,
+            timings: true,
+        }
+    }
+}
+
+impl TrackParams {
+    /// Checks every field; the error names the first bad one (swarm fields as
+    /// `pso.<field>`).
+    ///
+    /// ```
+    /// use crrt_core::track::TrackParams;
+    /// let bad = TrackParams { feed_step: 0.0, ..TrackParams::default() };
+    /// assert!(bad.validate().unwrap_err().to_string().contains("`feed_step`"));
+    /// let mut bad = TrackParams::default();
+    /// bad.pso.particles = 0;
+    /// assert!(bad.validate().unwrap_err().to_string().contains("`pso.particles`"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        check_positive("feed_step", self.feed_step)?;
+        check_non_negative("lambda", self.lambda)?;
+        self.pso.validate().map_err(|e| match e {
+            CrrtError::InvalidParameter { name, reason } => {
+                CrrtError::param(&format!("pso.{name}"), reason)
+            }
+            other => other,
+        })
+    }
+}

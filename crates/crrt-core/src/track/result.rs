@@ -1,0 +1,84 @@
+//! [`TrackResult`]: the `track.json` document (SPEC §7).
+
+use serde::{Deserialize, Serialize};
+
+use super::params::TrackParams;
+use crate::kinematics::Robot;
+
+/// The outcome of [`track`](super::track), serialised as `track.json`: the stable keys
+/// of SPEC §7 plus the extra keys documented here.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackResult {
+    /// The robot tracked (`sections`, `arc_length`, `connector_length`, `max_bend`,
+    /// `tendon_radius`, `body_radius`, `spacing`).
+    pub robot: Robot,
+    /// One entry per feed step, from the trajectory's start to its end.
+    pub steps: Vec<TrackStep>,
+    /// Errors and collisions over all steps.
+    pub summary: TrackSummary,
+    /// Every tracking parameter, as used.
+    pub params: TrackParams,
+}
+
+/// The robot's posture at one feed step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackStep {
+    /// Arc length of the tip's target Q(s) along the trajectory (mm).
+    pub s: f64,
+    /// Base pose `[x, y, heading]` (mm, rad; heading in (−π, π]): the trajectory's pose
+    /// at `s − ℓ`, on the feeder line while `s < ℓ`.
+    pub base: [f64; 3],
+    /// Signed planar bend β_j of each section, base to tip (rad, |β| ≤ θmax).
+    pub bend: Vec<f64>,
+    /// Bending angle θ_j = |β_j| of each section (rad).
+    pub theta: Vec<f64>,
+    /// Bending-plane angle φ_j of each section: 0 for β ≥ 0, π for β < 0 (rad).
+    pub phi: Vec<f64>,
+    /// Tendon lengths `L_ji` (Eq. 8) of each section's three tendons (mm): the commands
+    /// for the servos.
+    pub tendon_lengths: Vec<[f64; 3]>,
+    /// Tip position `[x, y]` (mm).
+    pub tip: [f64; 2],
+    /// Path error E_path: RMS distance of the body points from their targets (mm, Eq. 16).
+    pub e_path: f64,
+    /// Tip error E_tip: distance of the tip from Q(s) (mm, Eq. 17).
+    pub e_tip: f64,
+    /// The minimised cost `F = E_path + λ·E_tip` (mm, Eq. 18).
+    pub cost: f64,
+    /// Whether the body (capsules of `body_radius` between consecutive body points)
+    /// touches an obstacle or leaves the map, the feeder part excepted unless
+    /// `check_feeder` is set.
+    pub collision: bool,
+    /// The body points `[x, y]`, base to tip (mm); absent when `include_body` is off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<Vec<[f64; 2]>>,
+}
+
+/// Summary of a tracking run (Table III's form: errors relative to the robot length ℓ).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackSummary {
+    /// Largest E_path over the steps (mm).
+    pub max_e_path_mm: f64,
+    /// Largest E_tip over the steps (mm).
+    pub max_e_tip_mm: f64,
+    /// Mean E_path over the steps (mm).
+    pub mean_e_path_mm: f64,
+    /// Mean E_tip over the steps (mm).
+    pub mean_e_tip_mm: f64,
+    /// `max_e_path_mm` as a percentage of ℓ.
+    pub max_e_path_pct: f64,
+    /// `max_e_tip_mm` as a percentage of ℓ.
+    pub max_e_tip_pct: f64,
+    /// Number of steps whose `collision` flag is set.
+    pub colliding_steps: usize,
+    /// Number of steps.
+    pub steps: usize,
+    /// Robot length ℓ (mm).
+    pub robot_length_mm: f64,
+    /// Length of the tracked trajectory (mm).
+    pub trajectory_length_mm: f64,
+    /// Cost evaluations made (swarm and refinement).
+    pub evaluations: usize,
+    /// Wall-clock time of the run (s); 0 when `timings` is off.
+    pub time_s: f64,
+}

@@ -1,0 +1,553 @@
+//! Tests of the tracking loop (trajectory tests live in `trajectory.rs`).
+
+use super::tracker::stations;
+use super::*;
+use crate::collision::CollisionChecker;
+use crate::error::CrrtError;
+use crate::geom::v2;
+use crate::kinematics::{Pose2, Robot, wrap_angle};
+use crate::map::GridMap;
+use crate::pso::PsoConfig;
+
+/// Exact samples every `ds` mm of a curve made of pieces `(length, curvature)` (lines
+/// and circular arcs) from `start`.
+fn piecewise(start: Pose2, pieces: &[(f64, f64)], ds: f64) -> Vec<[f64; 5]> {
+    let mut out = vec![[
+        0.0,
+        start.x,
+        start.y,
+        wrap_angle(start.heading),
+        pieces[0].1,
+    ]];
+    let (mut pose, mut s0) = (start, 0.0);
+    for &(len, kappa) in pieces {
+        let n = (len / ds - 1e-9).ceil() as usize;
+        for i in 1..=n {
+            let u = (i as f64 * ds).min(len);
+            let p = crate::kinematics::planar_arc_point(pose, len, kappa * len, u);
+            let h = pose.heading + kappa * u;
+            out.push([s0 + u, p.x, p.y, wrap_angle(h), kappa]);
+        }
+        pose = crate::kinematics::planar_arc_end(pose, len, kappa * len);
+        s0 += len;
+    }
+    out
+}
+
+/// Samples of the body of `robot` with bends `betas` from `base` (s = d_k, exact
+/// headings): a trajectory the robot fits exactly once fully inserted.
+fn body_samples(robot: &Robot, base: Pose2, betas: &[f64]) -> Vec<[f64; 5]> {
+    let layout = robot.body_layout().unwrap();
+    let points = layout.planar(base, betas).unwrap();
+    let sec = robot.section_length();
+    layout
+        .d()
+        .iter()
+        .zip(&points)
+        .map(|(&d, p)| {
+            let j = ((d / sec).floor() as usize).min(robot.sections - 1);
+            let before: f64 = betas[..j].iter().sum();
+            let local = d - j as f64 * sec - robot.connector_length;
+            let (h, k) = if local <= 0.0 {
+                (base.heading + before, 0.0)
+            } else {
+                let kappa = betas[j] / robot.arc_length;
+                (base.heading + before + kappa * local, kappa)
+            };
+            [d, p.x, p.y, wrap_angle(h), k]
+        })
+        .collect()
+}
+
+fn free_map(width_mm: usize, height_mm: usize) -> GridMap {
+    let (w, h) = (width_mm / 5, height_mm / 5);
+    GridMap::new(w, h, 5.0, [0.0, 0.0], vec![false; w * h]).unwrap()
+}
+
+/// A map of 5 mm cells with the given obstacle rectangles (world mm, multiples of 5).
+fn map_with(width_mm: usize, height_mm: usize, blocks: &[[usize; 4]]) -> GridMap {
+    let mut map = free_map(width_mm, height_mm);
+    let rows = height_mm / 5;
+    for &[x0, y0, x1, y1] in blocks {
+        for c in x0 / 5..x1 / 5 {
+            for r in y0 / 5..y1 / 5 {
+                map.set_occupied(c, rows - 1 - r, true);
+            }
+        }
+    }
+    map
+}
+
+fn fast(feed_step: f64) -> TrackParams {
+    TrackParams {
+        feed_step,
+        pso: PsoConfig {
+            particles: 20,
+            iterations: 40,
+            ..PsoConfig::default()
+        },
+        timings: false,
+        ..TrackParams::default()
+    }
+}
+
+fn run(traj: &Trajectory, map: &GridMap, robot: &Robot, params: &TrackParams) -> TrackResult {
+    track(traj, &CollisionChecker::new(map), robot, params, &|_, _| {
+        true
+    })
+    .unwrap()
+}
+
+const BENDS: [f64; 4] = [0.9, -1.4, 0.5, 2.0];
+
+fn reachable() -> (Robot, Trajectory) {
+    let robot = Robot::default();
+    let samples = body_samples(&robot, Pose2::new(1500.0, 300.0, 0.4), &BENDS);
+    (robot, Trajectory::from_samples(&samples).unwrap())
+}
+
+#[test]
+fn an_exactly_reachable_trajectory_is_tracked_to_zero_error_at_the_end() {
+    let (robot, traj) = reachable();
+    let map = free_map(3000, 2000);
+    let r = run(&traj, &map, &robot, &fast(30.0));
+    let last = r.steps.last().unwrap();
+    assert_eq!(last.s, traj.end());
+    assert_eq!(last.s, robot.length());
+    assert!(
+        last.e_path < 1e-6 && last.e_tip < 1e-6,
+        "{} {}",
+        last.e_path,
+        last.e_tip
+    );
+    for (b, want) in last.bend.iter().zip(BENDS) {
+        assert!((b - want).abs() < 1e-6, "{:?}", last.bend);
+    }
+    // Along the way the robot straddles the feeder line and curves it cannot fit with
+    // constant curvature (sections spanning bends of 0.9, −1.4 and 2 rad): the errors
+    // are those of the best postures (a 400 × 2000 swarm started from ours finds no
+    // better one at the worst steps), below the paper's experimental 2.5–3.9 % of ℓ.
+    assert!(r.summary.max_e_path_mm < 28.7, "{:?}", r.summary);
+    assert!(r.summary.max_e_tip_mm < 0.6, "{:?}", r.summary);
+    // Regression: the warm-start chain stayed in a worse basin (F = 40.0 mm at s = 870,
+    // with the previous step's bends as the swarm's best start); the locally fitted
+    // heading guess reaches the big swarm's 13.933 mm.
+    let s870 = r.steps.iter().find(|s| s.s == 870.0).unwrap();
+    assert!(s870.cost < 13.934, "{}", s870.cost);
+    assert_eq!(r.summary.colliding_steps, 0);
+}
+
+#[test]
+fn a_straight_line_gives_straight_bends_and_no_error() {
+    let robot = Robot::default();
+    let traj = Trajectory::from_polyline(&[v2(100.0, 100.0), v2(700.0, 500.0)]).unwrap();
+    let r = run(&traj, &free_map(1000, 1000), &robot, &fast(50.0));
+    assert_eq!(r.steps.len(), 1 + (traj.length() / 50.0).ceil() as usize);
+    for step in &r.steps {
+        assert!(step.bend.iter().all(|b| b.abs() < 1e-9), "{:?}", step.bend);
+        assert!(step.e_path < 1e-9 && step.e_tip < 1e-9);
+        for l in step.tendon_lengths.iter().flatten() {
+            assert!((l - robot.arc_length).abs() < 1e-6);
+        }
+    }
+    let last = r.steps.last().unwrap();
+    assert_eq!(last.s, traj.end());
+    assert!((v2(last.tip[0], last.tip[1]) - v2(700.0, 500.0)).norm() < 1e-9);
+}
+
+#[test]
+fn a_curved_trajectory_is_followed_to_its_end() {
+    let robot = Robot::default();
+    let samples = piecewise(
+        Pose2::new(200.0, 200.0, 0.0),
+        &[
+            (200.0, 0.0),
+            (300.0, 1.0 / 250.0),
+            (150.0, 0.0),
+            (350.0, -1.0 / 180.0),
+        ],
+        5.0,
+    );
+    let traj = Trajectory::from_samples(&samples).unwrap();
+    let r = run(&traj, &free_map(1500, 1500), &robot, &fast(25.0));
+    let last = r.steps.last().unwrap();
+    assert_eq!(last.s, 1000.0);
+    let (end, _) = traj.eval(1000.0);
+    assert!((v2(last.tip[0], last.tip[1]) - end).norm() == last.e_tip);
+    assert!(last.e_tip < 1.0, "{}", last.e_tip);
+    assert!(r.summary.max_e_path_pct < 1.5, "{:?}", r.summary);
+    assert!(r.summary.max_e_tip_mm < 1.0, "{:?}", r.summary);
+    for step in &r.steps {
+        let body = step.body.as_ref().unwrap();
+        assert_eq!(body.len(), 253);
+        assert_eq!(body[252], step.tip);
+        assert_eq!(&body[0][..], &step.base[..2]);
+        assert!(step.bend.iter().all(|b| b.abs() <= robot.max_bend));
+        assert_eq!(step.tendon_lengths, robot.planar_tendon_lengths(&step.bend));
+        for ((b, t), p) in step.bend.iter().zip(&step.theta).zip(&step.phi) {
+            assert_eq!(*t, b.abs());
+            assert_eq!(*p, if *b < 0.0 { std::f64::consts::PI } else { 0.0 });
+        }
+    }
+}
+
+#[test]
+fn the_warm_start_and_refinement_never_do_worse_than_the_heading_guess() {
+    // Costs are monotone through the pipeline: every step's cost is at most that of
+    // the trajectory's heading-change guess (it is one of the swarm's particles).
+    let robot = Robot::default();
+    let samples = piecewise(
+        Pose2::new(0.0, 0.0, 0.0),
+        &[(100.0, 0.0), (200.0, 1.0 / 150.0), (200.0, -1.0 / 300.0)],
+        5.0,
+    );
+    let traj = Trajectory::from_samples(&samples).unwrap();
+    let params = fast(50.0);
+    let layout = robot.body_layout().unwrap();
+    let r = track(
+        &traj,
+        &CollisionChecker::new(&free_map(10, 10)),
+        &robot,
+        &params,
+        &|_, _| true,
+    )
+    .unwrap();
+    for step in &r.steps {
+        let problem = super::cost::StepProblem::new(&layout, &traj, step.s, 1260.0, 1.0);
+        let guess = problem.cost(&problem.heading_guess(&traj, &robot));
+        assert!(
+            step.cost <= guess,
+            "s = {}: {} > {guess}",
+            step.s,
+            step.cost
+        );
+        assert_eq!(step.cost, step.e_path + step.e_tip);
+    }
+}
+
+#[test]
+fn obstacles_near_the_body_set_the_collision_flag() {
+    let robot = Robot::default();
+    // Straight along y = 200 from x = 100 to 1900 (s = x − 100).
+    let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1900.0, 200.0)]).unwrap();
+    let params = TrackParams {
+        include_body: false,
+        ..fast(50.0)
+    };
+    // 5 mm from the backbone, inside the 15 mm body radius: the tip's disc reaches
+    // x = 1000 at s = 885, and the body stays across it from then on.
+    let near = map_with(2000, 400, &[[1000, 205, 1010, 215]]);
+    let r = run(&traj, &near, &robot, &params);
+    for step in &r.steps {
+        assert_eq!(step.collision, step.s >= 885.0, "s = {}", step.s);
+        assert!(step.body.is_none());
+    }
+    assert_eq!(r.summary.colliding_steps, 19); // s = 900, 950, …, 1800
+    // 20 mm from the backbone: clear.
+    let clear = map_with(2000, 400, &[[1000, 220, 1010, 230]]);
+    assert_eq!(
+        run(&traj, &clear, &robot, &params).summary.colliding_steps,
+        0
+    );
+}
+
+#[test]
+fn the_feeder_line_is_checked_only_on_request() {
+    let robot = Robot::default();
+    // The trajectory starts at x = 1400; its feeder line runs back through an obstacle
+    // at x = 900 and leaves the map at x = 140 − 1260 < 0 for the first steps.
+    let traj = Trajectory::from_polyline(&[v2(1400.0, 200.0), v2(1900.0, 200.0)]).unwrap();
+    let map = map_with(2000, 400, &[[900, 195, 910, 205]]);
+    let params = fast(100.0);
+    assert_eq!(run(&traj, &map, &robot, &params).summary.colliding_steps, 0);
+    let checked = TrackParams {
+        check_feeder: true,
+        ..params
+    };
+    let r = run(&traj, &map, &robot, &checked);
+    assert_eq!(r.summary.colliding_steps, r.steps.len());
+    // Without the obstacle the feeder still leaves nothing to flag here (x ≥ 140).
+    let r = run(&traj, &free_map(2000, 400), &robot, &checked);
+    assert_eq!(r.summary.colliding_steps, 0);
+}
+
+#[test]
+fn identical_for_one_and_two_threads_and_serial() {
+    let (robot, traj) = reachable();
+    let checker = CollisionChecker::new(&free_map(3000, 2000));
+    let params = TrackParams {
+        feed_step: 120.0,
+        ..fast(0.0)
+    };
+    let json = |threads: usize, parallel: bool| {
+        let p = TrackParams {
+            parallel,
+            ..params.clone()
+        };
+        let r = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| track(&traj, &checker, &robot, &p, &|_, _| true).unwrap());
+        assert_eq!(r.summary.time_s, 0.0);
+        serde_json::to_string(&r).unwrap()
+    };
+    let one = json(1, true);
+    let two = json(2, true);
+    let serial = json(2, false);
+    assert_eq!(one, two);
+    // Only the echoed `parallel` parameter differs.
+    assert_eq!(
+        one,
+        serial.replace("\"parallel\":false", "\"parallel\":true")
+    );
+    // And the seed matters.
+    let other = TrackParams {
+        seed: 1,
+        refine: false,
+        warm_start: false,
+        ..params.clone()
+    };
+    let a = track(&traj, &checker, &robot, &other, &|_, _| true).unwrap();
+    let b = track(
+        &traj,
+        &checker,
+        &robot,
+        &TrackParams { seed: 2, ..other },
+        &|_, _| true,
+    )
+    .unwrap();
+    assert_ne!(a.steps[3].bend, b.steps[3].bend);
+}
+
+#[test]
+fn bad_parameters_are_named() {
+    let traj = Trajectory::from_polyline(&[v2(0.0, 0.0), v2(100.0, 0.0)]).unwrap();
+    let checker = CollisionChecker::new(&free_map(100, 100));
+    let err = |robot: &Robot, p: &TrackParams| {
+        let e = track(&traj, &checker, robot, p, &|_, _| true).unwrap_err();
+        assert!(matches!(e, CrrtError::InvalidParameter { .. }), "{e}");
+        e.to_string()
+    };
+    let robot = Robot::default();
+    let d = TrackParams::default();
+    for feed in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let p = TrackParams {
+            feed_step: feed,
+            ..d.clone()
+        };
+        assert!(err(&robot, &p).contains("`feed_step`"));
+    }
+    for lambda in [-0.5, f64::NAN] {
+        let p = TrackParams {
+            lambda,
+            ..d.clone()
+        };
+        assert!(err(&robot, &p).contains("`lambda`"));
+    }
+    let mut p = d.clone();
+    p.pso.max_velocity = 0.0;
+    assert!(err(&robot, &p).contains("`pso.max_velocity`"));
+    let mut p = d.clone();
+    p.pso.patience = Some(0);
+    assert!(err(&robot, &p).contains("`pso.patience`"));
+    let bad = Robot {
+        max_bend: 4.0,
+        ..Robot::default()
+    };
+    assert!(err(&bad, &d).contains("`max_bend`"));
+    let bad = Robot {
+        sections: 0,
+        ..Robot::default()
+    };
+    assert!(err(&bad, &d).contains("`sections`"));
+    let p = TrackParams {
+        feed_step: 1e-5,
+        ..d.clone()
+    };
+    assert!(err(&robot, &p).contains("above the limit"));
+    // λ = 0 is allowed (path error only).
+    assert!(TrackParams { lambda: 0.0, ..d }.validate().is_ok());
+}
+
+#[test]
+fn progress_is_reported_and_can_cancel() {
+    let traj = Trajectory::from_polyline(&[v2(50.0, 50.0), v2(250.0, 50.0)]).unwrap();
+    let checker = CollisionChecker::new(&free_map(300, 100));
+    let robot = Robot {
+        sections: 1,
+        ..Robot::default()
+    };
+    let params = fast(50.0);
+    let seen = std::cell::RefCell::new(Vec::new());
+    track(&traj, &checker, &robot, &params, &|done, total| {
+        seen.borrow_mut().push((done, total));
+        true
+    })
+    .unwrap();
+    assert_eq!(*seen.borrow(), (0..=5).map(|i| (i, 5)).collect::<Vec<_>>());
+    let calls = std::cell::Cell::new(0);
+    let e = track(&traj, &checker, &robot, &params, &|done, _| {
+        calls.set(calls.get() + 1);
+        done < 2
+    })
+    .unwrap_err();
+    assert!(matches!(e, CrrtError::Interrupted));
+    assert_eq!(calls.get(), 3);
+    let e = track(&traj, &checker, &robot, &params, &|_, _| false).unwrap_err();
+    assert!(matches!(e, CrrtError::Interrupted));
+}
+
+#[test]
+fn steps_end_exactly_at_the_end() {
+    let line = |len: f64| Trajectory::from_polyline(&[v2(0.0, 0.0), v2(len, 0.0)]).unwrap();
+    let s = stations(&line(1500.0), 10.0).unwrap();
+    assert_eq!((s.len(), s[1], s[149], s[150]), (151, 10.0, 1490.0, 1500.0));
+    let s = stations(&line(1505.0), 10.0).unwrap();
+    assert_eq!((s.len(), s[150], s[151]), (152, 1500.0, 1505.0));
+    let s = stations(&line(1_500.000_000_1), 10.0).unwrap();
+    assert_eq!((s.len(), s[149], s[150]), (151, 1490.0, 1_500.000_000_1));
+    assert_eq!(stations(&line(2.0), 10.0).unwrap(), vec![0.0, 2.0]);
+}
+
+#[test]
+fn track_json_has_the_spec_keys() {
+    let traj = Trajectory::from_polyline(&[v2(50.0, 50.0), v2(150.0, 50.0)]).unwrap();
+    let robot = Robot {
+        sections: 2,
+        ..Robot::default()
+    };
+    let r = run(&traj, &free_map(200, 100), &robot, &fast(100.0));
+    let v: serde_json::Value = serde_json::to_value(&r).unwrap();
+    for k in [
+        "sections",
+        "arc_length",
+        "connector_length",
+        "max_bend",
+        "tendon_radius",
+        "body_radius",
+        "spacing",
+    ] {
+        assert!(v["robot"].get(k).is_some(), "robot.{k}");
+    }
+    let step = &v["steps"][0];
+    for k in [
+        "s",
+        "base",
+        "bend",
+        "theta",
+        "phi",
+        "tendon_lengths",
+        "tip",
+        "e_path",
+        "e_tip",
+        "collision",
+        "body",
+    ] {
+        assert!(step.get(k).is_some(), "steps[].{k}");
+    }
+    assert_eq!(step["base"].as_array().unwrap().len(), 3);
+    assert_eq!(step["tendon_lengths"][1].as_array().unwrap().len(), 3);
+    for k in [
+        "max_e_path_mm",
+        "max_e_tip_mm",
+        "mean_e_path_mm",
+        "mean_e_tip_mm",
+        "max_e_path_pct",
+        "max_e_tip_pct",
+        "colliding_steps",
+        "steps",
+        "time_s",
+    ] {
+        assert!(v["summary"].get(k).is_some(), "summary.{k}");
+    }
+    let back: TrackResult = serde_json::from_value(v).unwrap();
+    assert_eq!(back, r);
+}
+
+/// Not a test: prints the errors on a 1500 mm lines-and-arcs trajectory for each
+/// solver variant (`cargo test -p crrt-core --release track::tests::report -- --ignored
+/// --nocapture`).
+#[test]
+#[ignore]
+fn report_errors_on_a_sample_trajectory() {
+    let robot = Robot::default();
+    let traj = Trajectory::from_samples(&sample_trajectory()).unwrap();
+    let checker = CollisionChecker::new(&free_map(10, 10));
+    for (name, warm_start, refine) in [
+        ("paper (cold swarm)", false, false),
+        ("cold swarm + refine", false, true),
+        ("warm swarm", true, false),
+        ("warm swarm + refine", true, true),
+    ] {
+        let params = TrackParams {
+            warm_start,
+            refine,
+            ..TrackParams::default()
+        };
+        let r = track(&traj, &checker, &robot, &params, &|_, _| true).unwrap();
+        let s = &r.summary;
+        println!(
+            "{name:22} max E_path {:.4} mm ({:.4} %), max E_tip {:.4} mm ({:.4} %), \
+             mean E_path {:.4}, mean E_tip {:.4}, evals {}, {:.3} s",
+            s.max_e_path_mm,
+            s.max_e_path_pct,
+            s.max_e_tip_mm,
+            s.max_e_tip_pct,
+            s.mean_e_path_mm,
+            s.mean_e_tip_mm,
+            s.evaluations,
+            s.time_s
+        );
+    }
+}
+
+/// The benchmark's trajectory: 1500 mm of lines and arcs (radii 180–400 mm).
+fn sample_trajectory() -> Vec<[f64; 5]> {
+    piecewise(
+        Pose2::new(100.0, 100.0, 0.3),
+        &[
+            (200.0, 0.0),
+            (300.0, 1.0 / 250.0),
+            (150.0, 0.0),
+            (350.0, -1.0 / 180.0),
+            (100.0, 0.0),
+            (400.0, 1.0 / 400.0),
+        ],
+        5.0,
+    )
+}
+
+/// Slow oracle (`--ignored`, run it with `--release`): at the five worst steps of the
+/// sample trajectory, a 400-particle swarm run for 2000 iterations from our bends
+/// lowers F by less than 0.01 mm.
+#[test]
+#[ignore]
+fn worst_steps_are_not_improved_by_a_big_swarm() {
+    let robot = Robot::default();
+    let traj = Trajectory::from_samples(&sample_trajectory()).unwrap();
+    let checker = CollisionChecker::new(&free_map(10, 10));
+    let params = TrackParams {
+        timings: false,
+        ..TrackParams::default()
+    };
+    let r = track(&traj, &checker, &robot, &params, &|_, _| true).unwrap();
+    let layout = robot.body_layout().unwrap();
+    let mut worst: Vec<_> = r.steps.iter().collect();
+    worst.sort_by(|a, b| b.cost.total_cmp(&a.cost));
+    let big = PsoConfig {
+        particles: 400,
+        iterations: 2000,
+        ..PsoConfig::default()
+    };
+    let bounds = vec![(-robot.max_bend, robot.max_bend); robot.sections];
+    for step in worst.iter().take(5) {
+        let problem = super::cost::StepProblem::new(&layout, &traj, step.s, 1260.0, 1.0);
+        let best = crate::pso::minimize(&big, &bounds, &[&step.bend], |x| problem.cost(x)).unwrap();
+        println!(
+            "s = {}: F = {} mm, big swarm {} mm",
+            step.s, step.cost, best.best_cost
+        );
+        assert!(best.best_cost > step.cost - 0.01, "s = {}", step.s);
+    }
+}
