@@ -317,3 +317,40 @@ fn bad_parameters_and_endpoints_are_named() {
             .contains("algorithm")
     );
 }
+
+#[test]
+fn refinement_never_lengthens_the_first_solution() {
+    let map = &random_maps(1, 600)[0];
+    let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+    for alg in [Algorithm::RrtStar, Algorithm::ContinuumRrtStar] {
+        let first = plan(
+            map,
+            s,
+            g,
+            &PlannerParams {
+                optimize: Some(false),
+                ..params(alg, 4)
+            },
+        )
+        .unwrap();
+        let refined = plan(
+            map,
+            s,
+            g,
+            &PlannerParams {
+                optimize: Some(false),
+                refine_iterations: 1500,
+                ..params(alg, 4)
+            },
+        )
+        .unwrap();
+        assert!(first.success && refined.success);
+        assert_eq!(refined.stats.iterations, first.stats.iterations + 1500);
+        assert!(refined.stats.raw_path_length_mm <= first.stats.raw_path_length_mm + 1e-9);
+        let p = PlannerParams {
+            radius: 15.0,
+            ..params(alg, 4)
+        };
+        check_valid(map, &refined.raw_path, &p, s, g);
+    }
+}

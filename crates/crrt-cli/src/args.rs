@@ -111,6 +111,9 @@ pub struct PlannerArgs {
     /// Extra iterations spent improving the first solution (rrt-star, continuum-rrt-star).
     #[arg(long, default_value_t = 0)]
     pub refine_iterations: usize,
+    /// Time budget in seconds for improving the first solution (not reproducible).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub refine_seconds: Option<f64>,
 }
 
 /// `crrt plan`.

@@ -64,6 +64,7 @@ pub fn planner_setup(
         start_heading: a.start_heading,
         optimize: a.optimize,
         refine_iterations: a.refine_iterations,
+        refine_time_s: a.refine_seconds,
         optimize_margin: a.optimize_margin.unwrap_or(d.optimize_margin),
         record_tree: false,
     };

@@ -133,6 +133,10 @@ pub struct PlannerParams {
     pub optimize_margin: f64,
     /// RRT*/continuum-RRT*: extra iterations spent improving the first solution.
     pub refine_iterations: usize,
+    /// RRT*/continuum-RRT*: a time budget (s) for improving the first solution (alone
+    /// or together with `refine_iterations`, whichever ends first). Results then
+    /// depend on the machine's speed, so runs are no longer reproducible.
+    pub refine_time_s: Option<f64>,
     /// Record the tree's edges in the result (for pictures); not part of the JSON.
     #[serde(skip)]
     pub record_tree: bool,
@@ -160,6 +164,7 @@ impl Default for PlannerParams {
             optimize: None,
             optimize_margin: 2.0,
             refine_iterations: 0,
+            refine_time_s: None,
             record_tree: false,
         }
     }
@@ -207,6 +212,9 @@ impl PlannerParams {
         }
         check_positive("min_turn_radius", self.min_turn_radius)?;
         crate::error::check_non_negative("optimize_margin", self.optimize_margin)?;
+        if let Some(t) = self.refine_time_s {
+            crate::error::check_non_negative("refine_time_s", t)?;
+        }
         if let Some(h) = self.start_heading
             && !h.is_finite()
         {

@@ -315,14 +315,29 @@ impl<'a> Search<'a> {
         {
             goal_node = Some(self.tree.add(self.goal, 0, tan));
         }
+        let refine =
+            star && (self.params.refine_iterations > 0 || self.params.refine_time_s.is_some());
+        let refine_budget =
+            if self.params.refine_time_s.is_some() && self.params.refine_iterations == 0 {
+                self.params.max_iterations
+            } else {
+                self.params.refine_iterations
+            };
         let mut budget = self.params.max_iterations;
+        let mut refine_started: Option<Instant> = None;
         if goal_node.is_some() {
-            if !star || self.params.refine_iterations == 0 {
+            if !refine {
                 return goal_node;
             }
-            budget = self.params.refine_iterations;
+            budget = refine_budget;
+            refine_started = Some(Instant::now());
         }
         while self.iterations < budget {
+            if let (Some(t0), Some(limit)) = (refine_started, self.params.refine_time_s)
+                && t0.elapsed().as_secs_f64() >= limit
+            {
+                break;
+            }
             self.iterations += 1;
             let mix = self.mix();
             let (sample, gaussian) =
@@ -336,12 +351,11 @@ impl<'a> Search<'a> {
                 self.gauss_success += 0.02 * (grew - self.gauss_success);
             }
             if !had_goal && goal_node.is_some() {
-                if !star || self.params.refine_iterations == 0 {
+                if !refine {
                     break;
                 }
-                budget = self
-                    .iterations
-                    .saturating_add(self.params.refine_iterations);
+                budget = self.iterations.saturating_add(refine_budget);
+                refine_started = Some(Instant::now());
             }
         }
         goal_node
