@@ -4,8 +4,8 @@
     pip install '.[plot]'           # from the repository root
     python examples/plan_smooth_track.py [--map maps/lab.png] [--seed 3] [--out out.png]
 
-Tracking (follow-the-leader by particle swarm) runs when this build of crrt has
-``crrt.track``; otherwise the picture shows the plan and the smoothed trajectory.
+Panels: the plan (tree, raw and optimised paths), the B-spline trajectory coloured by
+curvature (with its profile against the robot's limit), and the tracked postures.
 """
 
 from __future__ import annotations
@@ -51,16 +51,14 @@ def main() -> None:
     axes[0].set_title(f"{res.algorithm}, seed {args.seed}")
     crrt.plot.smooth(grid, sm, axes[1], plan_result=res)
     axes[1].set_title("B-spline trajectory, coloured by |curvature|")
-    # TODO(track): once crrt-core's follow-the-leader tracker is wrapped as crrt.track,
-    # draw its postures here. Until then the third panel shows the robot's kinematics:
-    # a fan of constant-bend postures from the start, along the trajectory's heading.
-    x0, y0, heading0 = sm.samples[0, 1], sm.samples[0, 2], sm.samples[0, 3]
-    base = (x0, y0, heading0)
-    bends = np.linspace(-robot.max_bend, robot.max_bend, 9)[:, None] * np.ones(robot.sections) / 2
-    crrt.plot.map(grid, axes[2])
-    crrt.plot.postures(robot.body(bends, base=base), axes[2])
-    axes[2].set_title(f"{robot.sections}-section robot ({robot.length:.0f} mm): postures")
-    print("track: not in this build of crrt yet (the tracking core is pending)")
+    tr = crrt.track(grid, sm, robot, seed=args.seed)
+    summ = tr.summary
+    print(f"track: {summ['steps']} steps, max path error {summ['max_e_path_mm']:.2f} mm "
+          f"({summ['max_e_path_pct']:.2f} %), max tip error {summ['max_e_tip_mm']:.2f} mm, "
+          f"{summ['colliding_steps']} colliding step(s)")
+    print(f"tendon-length commands: {tr.tendon_lengths.shape} (steps x sections x tendons)")
+    crrt.plot.tracking(grid, tr, axes[2], smooth_result=sm)
+    axes[2].set_title(f"follow-the-leader, {robot.sections} sections, {robot.length:.0f} mm")
 
     inset = axes[1].inset_axes([0.55, 0.05, 0.42, 0.25])
     samples = sm.samples

@@ -33,6 +33,11 @@ def test_plan_smooth_and_postures_pictures(lab, tmp_path):
     ax = crrt.plot.smooth(lab, sm, plan_result=res)
     ax.figure.savefig(tmp_path / "smooth.png", dpi=50)
 
+    tr = crrt.track(lab, sm, feed_step=100.0, particles=8, pso_iterations=10)
+    ax = crrt.plot.tracking(lab, tr, smooth_result=sm)
+    ax.figure.savefig(tmp_path / "track.png", dpi=50)
+    crrt.plot.errors(tr)
+
     robot = crrt.Robot()
     bodies = robot.body(np.linspace(0, 0.5, 20)[:, None] * np.ones(4))
     ax = crrt.plot.postures(bodies, every=2)

@@ -30,9 +30,11 @@ from ._crrt import (
     PlanResult,
     Robot,
     SmoothResult,
+    TrackResult,
     __version__,
     plan,
     smooth,
+    track,
 )
 
 __all__ = [
@@ -44,10 +46,12 @@ __all__ = [
     "PlanResult",
     "Robot",
     "SmoothResult",
+    "TrackResult",
     "__version__",
     "kinematics",
     "plan",
     "smooth",
+    "track",
 ]
 
 

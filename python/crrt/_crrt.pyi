@@ -4,7 +4,7 @@ Import from :mod:`crrt` instead. Units: mm and rad. Arrays are float64 unless no
 """
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -209,6 +209,61 @@ class SmoothResult:
         """Rows [s, x, y, heading, curvature] at arc lengths s, shape s.shape + (5,)."""
     def to_json(self) -> str:
         """The smooth.json text."""
+    @staticmethod
+    def from_json(text: str) -> SmoothResult:
+        """Reads smooth.json text (samples only: no eval)."""
+
+class TrackResult:
+    """The outcome of :func:`track`, one row per feed step."""
+
+    def __len__(self) -> int: ...
+    @property
+    def s(self) -> FloatArray:
+        """Tip position along the trajectory, (T,) mm."""
+    @property
+    def base(self) -> FloatArray:
+        """Base pose [x, y, heading], (T, 3)."""
+    @property
+    def bends(self) -> FloatArray:
+        """Signed bends, (T, n) rad."""
+    @property
+    def theta(self) -> FloatArray:
+        """Bending angles, (T, n) rad."""
+    @property
+    def phi(self) -> FloatArray:
+        """Bending-plane angles, (T, n) rad."""
+    @property
+    def tendon_lengths(self) -> FloatArray:
+        """Tendon-length commands, (T, n, 3) mm."""
+    @property
+    def tip(self) -> FloatArray:
+        """Tip position, (T, 2) mm."""
+    @property
+    def e_path(self) -> FloatArray:
+        """Path error, (T,) mm."""
+    @property
+    def e_tip(self) -> FloatArray:
+        """Tip error, (T,) mm."""
+    @property
+    def cost(self) -> FloatArray:
+        """Cost E_path + lambda * E_tip, (T,)."""
+    @property
+    def collision(self) -> NDArray[np.bool_]:
+        """Body collision flag, (T,)."""
+    @property
+    def bodies(self) -> Optional[FloatArray]:
+        """Body points, (T, K, 2) mm, or None without include_body."""
+    @property
+    def summary(self) -> dict[str, Any]:
+        """Error and collision summary (SPEC 6)."""
+    @property
+    def params(self) -> dict[str, Any]:
+        """Every tracking parameter as used."""
+    @property
+    def robot(self) -> Robot:
+        """The robot that was tracked."""
+    def to_json(self) -> str:
+        """The track.json text, byte-identical to ``crrt track``."""
 
 class Robot:
     """Geometry of a multi-section tendon-driven continuum robot (paper defaults)."""
@@ -324,6 +379,32 @@ def smooth(
     require_collision_free: bool = True,
 ) -> SmoothResult:
     """Smooths a planned path into a B-spline or a line-and-arc curve."""
+
+def track(
+    map: GridMap,
+    trajectory: Union[SmoothResult, ArrayLike],
+    robot: Optional[Robot] = None,
+    *,
+    radius: Optional[float] = None,
+    seed: int = 0,
+    feed_step: Optional[float] = None,
+    lambda_: Optional[float] = None,
+    particles: Optional[int] = None,
+    pso_iterations: Optional[int] = None,
+    inertia: Optional[float] = None,
+    cognitive: Optional[float] = None,
+    social: Optional[float] = None,
+    max_velocity: Optional[float] = None,
+    patience: Optional[int] = None,
+    include_body: bool = True,
+    warm_start: Optional[bool] = None,
+    parallel: Optional[bool] = None,
+    refine: Optional[bool] = None,
+    check_feeder: Optional[bool] = None,
+    timings: bool = True,
+    progress: Optional[Callable[[int, int], Any]] = None,
+) -> TrackResult:
+    """Tracks a smoothed trajectory follow-the-leader with a particle swarm."""
 
 # Flat kernels behind crrt.kinematics (equal-length 1-D arrays in, rows out).
 def _kin_section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> FloatArray: ...

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["map", "path", "plan", "postures", "smooth", "tree", "trajectory"]
+__all__ = ["errors", "map", "path", "plan", "postures", "smooth", "tracking", "tree", "trajectory"]
 
 
 def _plt():
@@ -152,4 +152,36 @@ def postures(bodies, ax=None, *, every: int = 1, cmap: str = "plasma",
         ax.plot(body[:, 0], body[:, 1], color=c, linewidth=linewidth)
         if tips:
             ax.plot(body[-1, 0], body[-1, 1], "o", color=c, markersize=2)
+    return ax
+
+
+def tracking(grid, result, ax=None, *, smooth_result=None, every: int | None = None):
+    """Map, (optionally) the trajectory, and the robot postures of a
+    :class:`crrt.TrackResult` (tracked with ``include_body=True``) with their tips;
+    colliding steps are drawn in red. ``every`` thins the postures (default: about 20)."""
+    ax = map(grid, ax)
+    if smooth_result is not None:
+        trajectory(smooth_result.samples, ax, curvature_limit=smooth_result.curvature_limit,
+                   colorbar=False, linewidth=1.5)
+    bodies = result.bodies
+    if bodies is None:
+        raise ValueError("the result holds no bodies: track with include_body=True")
+    step = every or max(1, len(bodies) // 20)
+    postures(bodies, ax, every=step)
+    hit = np.flatnonzero(result.collision)[::step]
+    for i in hit:
+        ax.plot(bodies[i, :, 0], bodies[i, :, 1], color="tab:red", linewidth=1.0)
+    ax.plot(result.tip[:, 0], result.tip[:, 1], ".", color="k", markersize=2)
+    return ax
+
+
+def errors(result, ax=None):
+    """Path and tip errors (mm) of a :class:`crrt.TrackResult` against the tip position."""
+    if ax is None:
+        _, ax = _plt().subplots(figsize=(7, 3))
+    ax.plot(result.s, result.e_path, label="E_path (RMS)")
+    ax.plot(result.s, result.e_tip, label="E_tip")
+    ax.set_xlabel("tip position s (mm)")
+    ax.set_ylabel("error (mm)")
+    ax.legend(loc="best", fontsize="small")
     return ax

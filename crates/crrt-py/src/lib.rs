@@ -11,6 +11,7 @@ pub mod kinematics;
 pub mod map;
 pub mod plan;
 pub mod smooth;
+pub mod track;
 
 use pyo3::prelude::*;
 
@@ -26,6 +27,8 @@ fn _crrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::PyPlanResult>()?;
     m.add_class::<smooth::PySmoothResult>()?;
     kinematics::register(m)?;
+    m.add_class::<track::PyTrackResult>()?;
+    m.add_function(wrap_pyfunction!(track::track, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(smooth::smooth, m)?)?;
     Ok(())

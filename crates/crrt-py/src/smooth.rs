@@ -19,8 +19,8 @@ use crate::plan::PyPlanResult;
 /// :meth:`eval` evaluates the curve itself at any arc length.
 #[pyclass(name = "SmoothResult", module = "crrt", frozen)]
 pub struct PySmoothResult {
-    /// The curve (for `eval` and tracking).
-    pub curve: SmoothCurve,
+    /// The curve (for `eval`); `None` for a result read from JSON.
+    pub curve: Option<SmoothCurve>,
     /// The `smooth.json` document.
     pub result: SmoothResult,
 }
@@ -151,7 +151,13 @@ impl PySmoothResult {
                 format!("arc lengths must be numbers, got {bad}"),
             ));
         }
-        let curve = &self.curve;
+        let Some(curve) = &self.curve else {
+            return Err(param_err(
+                "s",
+                "this result was read from JSON and holds samples only; eval needs the curve \
+                 (smooth the path again, or interpolate `samples`)",
+            ));
+        };
         let flat = py.detach(|| {
             values
                 .iter()
@@ -167,9 +173,27 @@ impl PySmoothResult {
             .into_pyarray(py))
     }
 
-    /// The ``smooth.json`` text (stable keys of SPEC §7).
+    /// The ``smooth.json`` text (stable keys of SPEC §7), byte-identical to
+    /// ``crrt smooth`` for the same inputs.
     fn to_json(&self) -> String {
         smooth_json(&self.result)
+    }
+
+    /// Reads ``smooth.json`` text (as written by ``crrt smooth`` or :meth:`to_json`).
+    /// The result holds the samples and checks but not the curve: :meth:`eval` is not
+    /// available; :func:`track` works.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let result: SmoothResult = serde_json::from_str(text).map_err(|e| {
+            py_err(crrt_core::CrrtError::input(
+                "trajectory",
+                format!("malformed smooth JSON: {e}"),
+            ))
+        })?;
+        Ok(PySmoothResult {
+            curve: None,
+            result,
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -257,5 +281,8 @@ pub fn smooth(
     params.validate().map_err(py_err)?;
     let checker = grid.checker(py);
     let (curve, result) = detached(py, move || smooth_path(&path, &checker, &params))?;
-    Ok(PySmoothResult { curve, result })
+    Ok(PySmoothResult {
+        curve: Some(curve),
+        result,
+    })
 }

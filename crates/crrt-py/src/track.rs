@@ -1,0 +1,364 @@
+//! `crrt.track` and `crrt.TrackResult`.
+
+use std::sync::Mutex;
+
+use crrt_core::kinematics::Robot;
+use crrt_core::pso::PsoConfig;
+use crrt_core::track::{TrackParams, TrackResult, Trajectory, track as core_track};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLike2};
+use numpy::{PyUntypedArrayMethods, ndarray::ArrayD, ndarray::IxDyn};
+use pyo3::prelude::*;
+
+use crate::convert::{detached, rows_array, value_to_py};
+use crate::error::{param_err, py_err};
+use crate::kinematics::PyRobot;
+use crate::map::PyGridMap;
+use crate::smooth::PySmoothResult;
+
+/// The outcome of :func:`track`: per feed step the tip position ``s``, the base pose,
+/// the section bends (β, and the equivalent θ, φ), the tendon-length commands, the
+/// errors, the collision flag and (unless ``include_body=False``) the body points, as
+/// numpy arrays with one row per step; plus the summary of SPEC §6.
+#[pyclass(name = "TrackResult", module = "crrt", frozen)]
+pub struct PyTrackResult {
+    /// The `track.json` document.
+    pub result: TrackResult,
+}
+
+/// The `track.json` text (pretty JSON with a final newline, like the CLI's).
+pub fn track_json(result: &TrackResult) -> String {
+    let mut s = serde_json::to_string_pretty(result).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+impl PyTrackResult {
+    fn column<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&crrt_core::track::TrackStep) -> f64,
+    ) -> Bound<'py, PyArray1<f64>> {
+        self.result
+            .steps
+            .iter()
+            .map(f)
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
+    }
+
+    fn per_section<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&crrt_core::track::TrackStep) -> &Vec<f64>,
+    ) -> Bound<'py, PyArray2<f64>> {
+        let flat = self
+            .result
+            .steps
+            .iter()
+            .flat_map(|s| f(s).iter().copied())
+            .collect();
+        rows_array(py, flat, self.result.robot.sections)
+    }
+}
+
+#[pymethods]
+impl PyTrackResult {
+    /// Number of steps T.
+    fn __len__(&self) -> usize {
+        self.result.steps.len()
+    }
+
+    /// Tip position along the trajectory at each step, (T,) mm.
+    #[getter]
+    fn s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.s)
+    }
+
+    /// Base pose ``[x, y, heading]`` at each step, (T, 3).
+    #[getter]
+    fn base<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat = self.result.steps.iter().flat_map(|s| s.base).collect();
+        rows_array(py, flat, 3)
+    }
+
+    /// Signed planar bend β of each section, (T, n) rad.
+    #[getter]
+    fn bends<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.per_section(py, |s| &s.bend)
+    }
+
+    /// Bending angle θ of each section, (T, n) rad.
+    #[getter]
+    fn theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.per_section(py, |s| &s.theta)
+    }
+
+    /// Bending-plane angle φ of each section (0 or π), (T, n) rad.
+    #[getter]
+    fn phi<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.per_section(py, |s| &s.phi)
+    }
+
+    /// Tendon-length commands L_ji (Eq. 8), (T, n, 3) mm.
+    #[getter]
+    fn tendon_lengths<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.result.robot.sections;
+        let flat: Vec<f64> = self
+            .result
+            .steps
+            .iter()
+            .flat_map(|s| s.tendon_lengths.iter().flatten().copied())
+            .collect();
+        let t = self.result.steps.len();
+        Ok(ArrayD::from_shape_vec(IxDyn(&[t, n, 3]), flat)
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+            .into_pyarray(py))
+    }
+
+    /// Tip position ``[x, y]`` at each step, (T, 2) mm.
+    #[getter]
+    fn tip<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat = self.result.steps.iter().flat_map(|s| s.tip).collect();
+        rows_array(py, flat, 2)
+    }
+
+    /// Path error E_path (RMS over body points, Eq. 16) at each step, (T,) mm.
+    #[getter]
+    fn e_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.e_path)
+    }
+
+    /// Tip error E_tip (Eq. 17) at each step, (T,) mm.
+    #[getter]
+    fn e_tip<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.e_tip)
+    }
+
+    /// Cost F = E_path + λ·E_tip (Eq. 18) at each step, (T,).
+    #[getter]
+    fn cost<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.cost)
+    }
+
+    /// Whether the body (with its radius) collides at each step, (T,) bool.
+    #[getter]
+    fn collision<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        self.result
+            .steps
+            .iter()
+            .map(|s| s.collision)
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
+    }
+
+    /// The body points of every step, (T, K, 2) mm, or ``None`` if tracked with
+    /// ``include_body=False``.
+    #[getter]
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArrayDyn<f64>>>> {
+        let steps = &self.result.steps;
+        let Some(k) = steps.first().and_then(|s| s.body.as_ref()).map(Vec::len) else {
+            return Ok(None);
+        };
+        let mut flat = Vec::with_capacity(steps.len() * k * 2);
+        for s in steps {
+            match &s.body {
+                Some(b) if b.len() == k => flat.extend(b.iter().flatten()),
+                _ => return Ok(None),
+            }
+        }
+        Ok(Some(
+            ArrayD::from_shape_vec(IxDyn(&[steps.len(), k, 2]), flat)
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+                .into_pyarray(py),
+        ))
+    }
+
+    /// ``max_e_path_mm``, ``max_e_tip_mm``, ``mean_e_path_mm``, ``mean_e_tip_mm``,
+    /// ``max_e_path_pct``, ``max_e_tip_pct`` (% of the robot length), ``colliding_steps``,
+    /// ``steps``, ``robot_length_mm``, ``trajectory_length_mm``, ``evaluations``,
+    /// ``time_s``.
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        value_to_py(py, serde_json::to_value(&self.result.summary))
+    }
+
+    /// Every tracking parameter as used.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        value_to_py(py, serde_json::to_value(&self.result.params))
+    }
+
+    /// The robot that was tracked.
+    #[getter]
+    fn robot(&self) -> PyResult<PyRobot> {
+        PyRobot::wrap(self.result.robot.clone())
+    }
+
+    /// The ``track.json`` text, byte-identical to ``crrt track`` for the same inputs
+    /// (track with ``timings=False`` for ``--no-timings``).
+    fn to_json(&self) -> String {
+        track_json(&self.result)
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.result.summary;
+        format!(
+            "TrackResult(steps={}, max_e_path={:.3} mm ({:.2} %), max_e_tip={:.3} mm ({:.2} %), colliding_steps={})",
+            s.steps,
+            s.max_e_path_mm,
+            s.max_e_path_pct,
+            s.max_e_tip_mm,
+            s.max_e_tip_pct,
+            s.colliding_steps
+        )
+    }
+}
+
+/// The trajectory to track and the body radius it was smoothed for.
+fn trajectory_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<[f64; 5]>, Option<f64>)> {
+    if let Ok(sm) = obj.cast::<PySmoothResult>() {
+        let r = &sm.get().result;
+        return Ok((r.samples.clone(), Some(r.radius)));
+    }
+    let arr = obj
+        .extract::<PyArrayLike2<'_, f64, AllowTypeChange>>()
+        .map_err(|e| {
+            param_err(
+                "trajectory",
+                format!("expected a SmoothResult or an M x 5 array of samples [s, x, y, heading, curvature] ({e})"),
+            )
+        })?;
+    if arr.shape()[1] != 5 {
+        return Err(param_err(
+            "trajectory",
+            format!(
+                "expected an M x 5 array [s, x, y, heading, curvature], got shape {:?}",
+                arr.shape()
+            ),
+        ));
+    }
+    let rows = arr
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| [r[0], r[1], r[2], r[3], r[4]])
+        .collect();
+    Ok((rows, None))
+}
+
+crate::uint_arg!(seed_arg, "seed", u64);
+crate::uint_arg!(opt particles_arg, "particles", usize);
+crate::uint_arg!(opt pso_iterations_arg, "pso_iterations", usize);
+crate::uint_arg!(opt patience_arg, "patience", usize);
+
+/// Tracks a smoothed trajectory follow-the-leader (SPEC §6): the tip advances by
+/// ``feed_step`` mm from the start to the end; at each step a particle swarm (evaluated
+/// in parallel, with the GIL released) picks the section bends that keep the body on the
+/// trajectory, and the body is checked for collisions.
+///
+/// ``trajectory`` is a :class:`SmoothResult` or an M×5 array of samples. ``robot``
+/// defaults to :class:`Robot` ``()`` with the trajectory's body radius; ``radius``
+/// overrides the body radius of either. ``None`` keywords take the core's defaults:
+/// ``feed_step`` 10 mm, ``lambda_`` (λ) 1, ``particles`` 40, ``pso_iterations`` 100 and
+/// the standard swarm constants. ``timings=False`` writes 0 for the time (byte-stable
+/// JSON). ``progress(done, total)`` is called after every step; a falsy return value
+/// stops the run with ``KeyboardInterrupt``, as does Ctrl-C. Results are identical for
+/// any thread count.
+#[pyfunction]
+#[pyo3(signature = (
+    map, trajectory, robot=None, *, radius=None, seed=0, feed_step=None, lambda_=None,
+    particles=None, pso_iterations=None, inertia=None, cognitive=None, social=None,
+    max_velocity=None, patience=None, include_body=true, warm_start=None, parallel=None,
+    refine=None, check_feeder=None, timings=true, progress=None
+))]
+#[allow(clippy::too_many_arguments, clippy::needless_update)]
+pub fn track(
+    py: Python<'_>,
+    map: &Bound<'_, PyGridMap>,
+    trajectory: &Bound<'_, PyAny>,
+    robot: Option<&Bound<'_, PyRobot>>,
+    radius: Option<f64>,
+    #[pyo3(from_py_with = seed_arg)] seed: u64,
+    feed_step: Option<f64>,
+    lambda_: Option<f64>,
+    #[pyo3(from_py_with = particles_arg)] particles: Option<usize>,
+    #[pyo3(from_py_with = pso_iterations_arg)] pso_iterations: Option<usize>,
+    inertia: Option<f64>,
+    cognitive: Option<f64>,
+    social: Option<f64>,
+    max_velocity: Option<f64>,
+    #[pyo3(from_py_with = patience_arg)] patience: Option<usize>,
+    include_body: bool,
+    warm_start: Option<bool>,
+    parallel: Option<bool>,
+    refine: Option<bool>,
+    check_feeder: Option<bool>,
+    timings: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<PyTrackResult> {
+    let (samples, smooth_radius) = trajectory_of(trajectory)?;
+    let mut robot: Robot = match robot {
+        Some(r) => r.get().robot.clone(),
+        None => Robot {
+            body_radius: smooth_radius.unwrap_or(Robot::default().body_radius),
+            ..Robot::default()
+        },
+    };
+    if let Some(r) = radius {
+        robot.body_radius = r;
+    }
+    robot.validate().map_err(py_err)?;
+    let d = TrackParams::default();
+    let params = TrackParams {
+        feed_step: feed_step.unwrap_or(d.feed_step),
+        lambda: lambda_.unwrap_or(d.lambda),
+        pso: PsoConfig {
+            particles: particles.unwrap_or(d.pso.particles),
+            iterations: pso_iterations.unwrap_or(d.pso.iterations),
+            inertia: inertia.unwrap_or(d.pso.inertia),
+            cognitive: cognitive.unwrap_or(d.pso.cognitive),
+            social: social.unwrap_or(d.pso.social),
+            max_velocity: max_velocity.unwrap_or(d.pso.max_velocity),
+            patience: patience.or(d.pso.patience),
+            ..d.pso.clone()
+        },
+        seed,
+        include_body,
+        warm_start: warm_start.unwrap_or(d.warm_start),
+        parallel: parallel.unwrap_or(d.parallel),
+        refine: refine.unwrap_or(d.refine),
+        check_feeder: check_feeder.unwrap_or(d.check_feeder),
+        timings,
+        // Fields added to the core later keep their defaults until exposed here.
+        ..TrackParams::default()
+    };
+    params.validate().map_err(py_err)?;
+    let traj = Trajectory::from_samples(&samples).map_err(py_err)?;
+    let checker = map.get().checker(py);
+    // Errors raised by the progress callback (or a pending Ctrl-C), re-raised after.
+    let failure: Mutex<Option<PyErr>> = Mutex::new(None);
+    let outcome = detached(py, || {
+        let on_step = |done: usize, total: usize| -> bool {
+            Python::attach(|py| {
+                let verdict = py.check_signals().and_then(|()| match &progress {
+                    Some(cb) => cb.call1(py, (done, total))?.bind(py).is_truthy(),
+                    None => Ok(true),
+                });
+                match verdict {
+                    Ok(go_on) => go_on,
+                    Err(e) => {
+                        if let Ok(mut f) = failure.lock() {
+                            *f = Some(e);
+                        }
+                        false
+                    }
+                }
+            })
+        };
+        core_track(&traj, &checker, &robot, &params, &on_step)
+    });
+    if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
+        return Err(e);
+    }
+    outcome.map(|result| PyTrackResult { result })
+}

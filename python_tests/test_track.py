@@ -1,0 +1,171 @@
+"""track(): shapes, kinematic consistency, CLI byte equality, progress, threads."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import crrt
+
+FAST = dict(feed_step=40.0, particles=12, pso_iterations=25)
+
+
+@pytest.fixture(scope="module")
+def corridor():
+    """A free 800 x 300 mm map and a gentle S-shaped trajectory through it."""
+    m = crrt.GridMap(np.zeros((60, 160), dtype=bool), resolution=5.0)
+    sm = crrt.smooth(m, [[40.0, 150.0], [400.0, 100.0], [760.0, 150.0]], radius=10.0)
+    return m, sm
+
+
+@pytest.fixture(scope="module")
+def tracked(corridor):
+    m, sm = corridor
+    return crrt.track(m, sm, crrt.Robot(sections=2, body_radius=10.0), **FAST)
+
+
+def test_shapes_and_dtypes(tracked, corridor):
+    _, sm = corridor
+    t = len(tracked)
+    assert t == int(np.ceil(sm.length / FAST["feed_step"] - 1e-9)) + 1
+    for name, shape in [("s", (t,)), ("base", (t, 3)), ("bends", (t, 2)), ("theta", (t, 2)),
+                        ("phi", (t, 2)), ("tendon_lengths", (t, 2, 3)), ("tip", (t, 2)),
+                        ("e_path", (t,)), ("e_tip", (t,)), ("cost", (t,))]:
+        arr = getattr(tracked, name)
+        assert arr.shape == shape and arr.dtype == np.float64, name
+    assert tracked.collision.dtype == np.bool_ and tracked.collision.shape == (t,)
+    robot = tracked.robot
+    assert tracked.bodies.shape == (t, len(robot.body_d), 2)
+    assert tracked.s[0] == 0.0 and tracked.s[-1] == pytest.approx(sm.length)
+    summary = tracked.summary
+    assert summary["steps"] == t and summary["robot_length_mm"] == robot.length
+    assert summary["max_e_tip_mm"] == pytest.approx(tracked.e_tip.max())
+    assert tracked.params["feed_step"] == 40.0
+    assert "steps=" in repr(tracked)
+
+
+def test_steps_are_kinematically_consistent(tracked):
+    robot = tracked.robot
+    for i in range(len(tracked)):
+        base = tuple(tracked.base[i])
+        body = robot.body(tracked.bends[i], base=base)
+        np.testing.assert_allclose(body, tracked.bodies[i], atol=1e-9)
+        np.testing.assert_allclose(body[-1], tracked.tip[i], atol=1e-9)
+    np.testing.assert_allclose(robot.tendon_lengths(tracked.bends), tracked.tendon_lengths,
+                               atol=1e-12)
+    np.testing.assert_allclose(np.abs(tracked.bends), tracked.theta, atol=0)
+    assert np.all((tracked.bends >= 0) == (tracked.phi == 0.0))
+    np.testing.assert_allclose(tracked.cost, tracked.e_path + tracked.e_tip, rtol=1e-12)
+
+
+def test_deterministic_and_thread_count_independent(corridor, tracked):
+    m, sm = corridor
+    robot = crrt.Robot(sections=2, body_radius=10.0)
+    serial = crrt.track(m, sm, robot, parallel=False, timings=False, **FAST)
+    again = crrt.track(m, sm, robot, timings=False, **FAST)
+    doc = [json.loads(r.to_json()) for r in (serial, again)]
+    assert doc[0]["params"].pop("parallel") is False and doc[1]["params"].pop("parallel")
+    assert doc[0] == doc[1]
+    np.testing.assert_array_equal(serial.bends, tracked.bends)
+
+
+def test_samples_array_and_json_inputs(corridor, tracked):
+    m, sm = corridor
+    robot = crrt.Robot(sections=2, body_radius=10.0)
+    a = crrt.track(m, sm.samples, robot, timings=False, **FAST)
+    b = crrt.track(m, crrt.SmoothResult.from_json(sm.to_json()), robot, timings=False, **FAST)
+    np.testing.assert_allclose(a.bends, tracked.bends, atol=1e-9)
+    np.testing.assert_allclose(b.bends, tracked.bends, atol=1e-6)
+    with pytest.raises(crrt.InputError, match="`s`.*read from JSON"):
+        crrt.SmoothResult.from_json(sm.to_json()).eval(1.0)
+
+
+def test_robot_and_radius_defaults(corridor):
+    m, sm = corridor
+    res = crrt.track(m, sm, include_body=False, feed_step=200.0, particles=5, pso_iterations=5)
+    assert res.robot == crrt.Robot(body_radius=sm.radius)
+    assert res.bodies is None
+    res = crrt.track(m, sm, crrt.Robot(sections=2), radius=3.0, feed_step=200.0, particles=5,
+                     pso_iterations=5)
+    assert res.robot.body_radius == 3.0 and res.robot.sections == 2
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(feed_step=0.0), "`feed_step`"),
+        (dict(lambda_=-1.0), "`lambda`"),
+        (dict(particles=0), "`pso.particles`"),
+        (dict(particles=-1), "`particles`.*non-negative integer"),
+        (dict(seed=-1), "`seed`"),
+        (dict(radius=-1.0), "`body_radius`"),
+    ],
+)
+def test_bad_parameters(corridor, kwargs, match):
+    m, sm = corridor
+    with pytest.raises(crrt.InputError, match=match):
+        crrt.track(m, sm, **kwargs)
+
+
+def test_bad_trajectories(corridor):
+    m, _ = corridor
+    with pytest.raises(crrt.InputError, match="`trajectory`.*M x 5"):
+        crrt.track(m, np.zeros((4, 3)))
+    with pytest.raises(crrt.InputError, match="invalid trajectory: need at least 2 samples"):
+        crrt.track(m, np.zeros((1, 5)))
+    with pytest.raises(crrt.InputError, match="invalid trajectory.*malformed smooth JSON"):
+        crrt.SmoothResult.from_json("[]")
+
+
+def test_progress_callback_and_stopping(corridor):
+    m, sm = corridor
+    calls = []
+    res = crrt.track(m, sm, progress=lambda d, t: calls.append((d, t)) or True, **FAST)
+    assert calls[0] == (0, len(res)) and calls[-1] == (len(res), len(res))
+    with pytest.raises(KeyboardInterrupt):
+        crrt.track(m, sm, progress=lambda d, t: d < 2, **FAST)
+
+    def boom(done, total):
+        if done == 1:
+            raise RuntimeError("stop here")
+        return True
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        crrt.track(m, sm, progress=boom, **FAST)
+
+
+def test_rayon_calls_from_threads_do_not_deadlock(corridor):
+    m, sm = corridor
+    robot = crrt.Robot(sections=2, body_radius=10.0)
+
+    def run(seed):
+        return crrt.track(m, sm, robot, seed=seed, timings=False, **FAST).to_json()
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        parallel = list(pool.map(run, [0, 1, 2, 0]))
+    assert parallel == [run(s) for s in [0, 1, 2, 0]]
+    assert parallel[0] == parallel[3]
+
+
+def test_track_json_equals_cli(cli, tmp_path, maps_dir):
+    lab = maps_dir / "lab.png"
+    plan_json, smooth_json, track_json = (tmp_path / f for f in
+                                          ("plan.json", "smooth.json", "track.json"))
+    for args in (
+        ["plan", "--map", lab, "--seed", "3", "--no-timings", "--out", plan_json],
+        ["smooth", "--map", lab, "--plan", plan_json, "--out", smooth_json],
+        ["track", "--map", lab, "--smooth", smooth_json, "--seed", "2", "--no-timings",
+         "--feed-step", "60", "--particles", "10", "--pso-iterations", "20", "--sections", "3",
+         "--out", track_json],
+    ):
+        proc = subprocess.run([str(cli), *map(str, args)], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+    m = crrt.GridMap.from_file(lab)
+    sm = crrt.SmoothResult.from_json(smooth_json.read_text())
+    res = crrt.track(m, sm, crrt.Robot(sections=3, body_radius=sm.radius), seed=2,
+                     timings=False, feed_step=60.0, particles=10, pso_iterations=20)
+    assert res.to_json().encode() == track_json.read_bytes()
