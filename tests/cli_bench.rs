@@ -1,0 +1,675 @@
+//! `crrt bench` in-process: table2's JSON keys and thread-count independence, the OMPL
+//! benchmark log checked against the format's grammar by an independent parser, the
+//! bias sweep's JSON, and bad arguments (exit code 2, one line, no output file).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crrt_suite::{assert_bad_input, cli};
+use serde_json::Value;
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+/// `crrt bench table2 --maps 3 --no-timings ...` with `extra` arguments.
+fn table2(extra: &[&str]) -> (i32, String, String) {
+    let mut args = vec![
+        "bench",
+        "table2",
+        "--maps",
+        "3",
+        "--seed",
+        "5",
+        "--no-timings",
+    ];
+    args.extend_from_slice(extra);
+    cli(&args)
+}
+
+#[test]
+fn table2_json_has_the_rows_and_is_identical_for_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
+    let (code, out, err) = table2(&["--threads", "1", "--out", &s(&a)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("Table II") && out.contains("paper"), "{out}");
+    let (code, _, err) = table2(&["--threads", "2", "--out", &s(&b)]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&a).unwrap();
+    assert!(
+        text == std::fs::read_to_string(&b).unwrap(),
+        "table2 JSON differs between 1 and 2 threads"
+    );
+    let v: Value = serde_json::from_str(&text).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["algorithm"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["continuum-rrt-star", "rrt-star", "rrt"]);
+    for r in rows {
+        for key in [
+            "mean_path_length_mm",
+            "mean_iterations",
+            "mean_tree_nodes",
+            "mean_time_s",
+            "median_time_s",
+            "success_rate",
+            "mean_max_turn_rad",
+        ] {
+            assert!(r.get(key).is_some(), "row lacks {key}: {r}");
+        }
+        assert_eq!(r["mean_time_s"], 0.0, "--no-timings keeps a time");
+        let rate = r["success_rate"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&rate));
+    }
+    let cuts = v["cuts"].as_array().unwrap();
+    assert_eq!(cuts.len(), 2);
+    assert_eq!(cuts[0]["against"], "rrt-star");
+    assert_eq!(cuts[0]["paper_length_pct"], -2.21);
+    assert_eq!(cuts[0]["paper_iterations_pct"], -67.76);
+    assert_eq!(cuts[1]["paper_length_pct"], -11.27);
+    assert_eq!(cuts[1]["paper_iterations_pct"], -69.75);
+    assert_eq!(v["paper"].as_array().unwrap().len(), 3);
+    assert_eq!(v["paper"][0]["path_length_mm"], 1506.56);
+    // 3 maps x 3 planners, in map order; map i from seed 5 + i.
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 9);
+    for (k, r) in runs.iter().enumerate() {
+        assert_eq!(r["map"], (k / 3) as u64);
+        assert_eq!(r["map_seed"], (5 + k / 3) as u64);
+    }
+    // The cut is recomputed from the rows.
+    let mean_it = |i: usize| rows[i]["mean_iterations"].as_f64().unwrap();
+    let cut = (mean_it(0) - mean_it(1)) / mean_it(1) * 100.0;
+    assert!((cuts[0]["iterations_pct"].as_f64().unwrap() - cut).abs() < 1e-9);
+}
+
+#[test]
+fn table2_rejects_bad_arguments_without_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.json");
+    let o = s(&out);
+    let base = ["bench", "table2", "--out", &o];
+    let with = |extra: &[&'static str]| {
+        let mut v: Vec<&str> = base.to_vec();
+        v.extend_from_slice(extra);
+        v.iter().map(|x| x.to_string()).collect::<Vec<String>>()
+    };
+    for (extra, needle) in [
+        (&["--maps", "0"][..], "--maps"),
+        (&["--maps", "1", "--step", "NaN"][..], "step"),
+        (&["--maps", "1", "--step", "-3"][..], "step"),
+        (&["--maps", "1", "--radius", "-1"][..], "radius"),
+        (
+            &["--maps", "1", "--max-iterations", "0"][..],
+            "max_iterations",
+        ),
+        (&["--maps", "1", "--threads", "0"][..], "--threads"),
+        (&["--maps", "x"][..], "--maps"),
+    ] {
+        let args = with(extra);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_bad_input(&refs, needle, &out);
+    }
+    // An infeasible radius fails on the first map, also before writing.
+    assert_bad_input(
+        &[
+            "bench", "table2", "--maps", "1", "--radius", "12", "--out", &o,
+        ],
+        "goal",
+        &out,
+    );
+    // Bad output paths fail up front.
+    let missing = dir.path().join("no/such/dir/t.json");
+    assert_bad_input(
+        &["bench", "table2", "--maps", "1", "--out", &s(&missing)],
+        "does not exist",
+        &missing,
+    );
+    let log = dir.path().join("t.txt");
+    assert_bad_input(
+        &["bench", "table2", "--maps", "1", "--ompl-log", &s(&log)],
+        ".log",
+        &log,
+    );
+}
+
+// ---------------------------------------------------------------------------------
+// An independent parser of OMPL's benchmark log format, following the EBNF of OMPL's
+// doc/markdown/benchmark.md ("The benchmark logfile format") rule by rule.
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Ty {
+    Boolean,
+    Integer,
+    Real,
+}
+
+#[derive(Debug)]
+struct Planner {
+    name: String,
+    common: BTreeMap<String, String>,
+    properties: Vec<(String, Ty)>,
+    runs: Vec<Vec<Option<f64>>>,
+    progress_properties: Vec<(String, Ty)>,
+    progress: Vec<Vec<Vec<Option<f64>>>>,
+}
+
+#[derive(Debug)]
+struct Log {
+    version: Option<(String, String)>,
+    experiment: String,
+    host: String,
+    setup: Vec<String>,
+    cpuinfo: Option<Vec<String>>,
+    seed: u64,
+    time_limit: f64,
+    memory_limit: f64,
+    runs_per_planner: Option<usize>,
+    total_time: f64,
+    planners: Vec<Planner>,
+}
+
+struct Lines<'a> {
+    lines: Vec<&'a str>,
+    at: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn peek(&self) -> Option<&'a str> {
+        self.lines.get(self.at).copied()
+    }
+    fn next(&mut self, what: &str) -> Result<&'a str, String> {
+        let l = self
+            .peek()
+            .ok_or_else(|| format!("end of file, expected {what}"))?;
+        self.at += 1;
+        Ok(l)
+    }
+    fn err(&self, what: &str) -> String {
+        format!("line {}: expected {what}: {:?}", self.at, self.peek())
+    }
+}
+
+/// `int`: optional sign and digits.
+fn int(t: &str) -> Option<i128> {
+    let d = t.strip_prefix('-').unwrap_or(t);
+    (!d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+        .then(|| t.parse().ok())
+        .flatten()
+}
+
+/// `float`: a decimal number (optional exponent) or inf/nan.
+fn float(t: &str) -> Option<f64> {
+    let body = t.strip_prefix('-').unwrap_or(t);
+    let ok = matches!(body, "inf" | "nan")
+        || (!body.is_empty()
+            && body.chars().next().is_some_and(|c| c.is_ascii_digit())
+            && body
+                .chars()
+                .all(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '-' | '+')));
+    if ok { t.parse().ok() } else { None }
+}
+
+/// `<value> <suffix>` with the value a single token.
+fn suffixed<'a>(line: &'a str, suffix: &str) -> Option<&'a str> {
+    let v = line.strip_suffix(suffix)?.strip_suffix(' ')?;
+    (!v.is_empty() && !v.contains(char::is_whitespace)).then_some(v)
+}
+
+/// A string without whitespace characters (the grammar's undefined symbols).
+fn word(t: &str) -> bool {
+    !t.is_empty() && !t.contains(char::is_whitespace)
+}
+
+fn multi_line(l: &mut Lines) -> Result<Vec<String>, String> {
+    if l.next("<<<|")? != "<<<|" {
+        return Err(l.err("<<<|"));
+    }
+    let mut out = Vec::new();
+    loop {
+        let line = l.next("|>>>")?;
+        if line == "|>>>" {
+            break;
+        }
+        out.push(line.to_string());
+    }
+    if out.is_empty() {
+        return Err("a multi-line string needs at least one string".into());
+    }
+    Ok(out)
+}
+
+fn property(line: &str) -> Result<(String, Ty), String> {
+    let (name, ty) = line
+        .rsplit_once(' ')
+        .ok_or_else(|| format!("property without a type: {line:?}"))?;
+    let ty = match ty {
+        "BOOLEAN" => Ty::Boolean,
+        "INTEGER" => Ty::Integer,
+        "REAL" => Ty::Real,
+        _ => return Err(format!("bad property type in {line:?}")),
+    };
+    if name.trim().is_empty() {
+        return Err(format!("empty property name: {line:?}"));
+    }
+    Ok((name.to_string(), ty))
+}
+
+fn properties(l: &mut Lines, n: usize) -> Result<Vec<(String, Ty)>, String> {
+    let props = (0..n)
+        .map(|_| property(l.next("a property")?))
+        .collect::<Result<Vec<_>, String>>()?;
+    if props.is_empty() {
+        return Err("at least one property is required".into());
+    }
+    Ok(props)
+}
+
+/// `data ::= num | "inf" | "nan" | ""`, checked against the declared type.
+fn data(t: &str, ty: Ty) -> Result<Option<f64>, String> {
+    if t.is_empty() {
+        return Ok(None);
+    }
+    let v = match ty {
+        Ty::Boolean => matches!(t, "0" | "1").then(|| if t == "1" { 1.0 } else { 0.0 }),
+        Ty::Integer => int(t).map(|i| i as f64),
+        Ty::Real => float(t),
+    };
+    v.map(Some)
+        .ok_or_else(|| format!("`{t}` is not a valid {ty:?}"))
+}
+
+fn count(l: &mut Lines, suffix: &str) -> Result<usize, String> {
+    let line = l.next(suffix)?;
+    suffixed(line, suffix)
+        .and_then(int)
+        .and_then(|i| usize::try_from(i).ok())
+        .ok_or_else(|| format!("expected `<int> {suffix}`, got {line:?}"))
+}
+
+fn parse_log(text: &str) -> Result<Log, String> {
+    if !text.ends_with('\n') {
+        return Err("the last line lacks its EOL".into());
+    }
+    let mut l = Lines {
+        lines: text.strip_suffix('\n').unwrap().split('\n').collect(),
+        at: 0,
+    };
+    // [version]
+    let mut version = None;
+    if let Some(line) = l.peek()
+        && let Some((lib, v)) = line.split_once(" version ")
+        && word(lib)
+        && word(v)
+    {
+        version = Some((lib.to_string(), v.to_string()));
+        l.at += 1;
+    }
+    let experiment = l
+        .next("Experiment")?
+        .strip_prefix("Experiment ")
+        .filter(|n| word(n))
+        .ok_or("bad experiment line")?
+        .to_string();
+    // [exp_property_count exp_properties]
+    if let Some(n) = l.peek().and_then(|x| suffixed(x, "experiment properties")) {
+        let n = int(n).ok_or("bad experiment property count")?;
+        l.at += 1;
+        for _ in 0..n {
+            let line = l.next("an experiment property")?;
+            let (lhs, num) = line
+                .split_once('=')
+                .ok_or("experiment property without =")?;
+            property(lhs)?;
+            float(num).ok_or("experiment property value is not a number")?;
+        }
+    }
+    let host = l
+        .next("Running on")?
+        .strip_prefix("Running on ")
+        .filter(|h| word(h))
+        .ok_or("bad hostname line")?
+        .to_string();
+    l.next("Starting at")?
+        .strip_prefix("Starting at ")
+        .filter(|d| word(d))
+        .ok_or("bad date line")?;
+    let setup = multi_line(&mut l)?;
+    let cpuinfo = if l.peek() == Some("<<<|") {
+        Some(multi_line(&mut l)?)
+    } else {
+        None
+    };
+    let seed = suffixed(l.next("seed")?, "is the random seed")
+        .and_then(|t| t.parse().ok())
+        .ok_or("bad random seed line")?;
+    let time_limit = suffixed(l.next("time limit")?, "seconds per run")
+        .and_then(float)
+        .ok_or("bad time limit line")?;
+    let memory_limit = suffixed(l.next("memory limit")?, "MB per run")
+        .and_then(float)
+        .ok_or("bad memory limit line")?;
+    let mut runs_per_planner = None;
+    if let Some(n) = l.peek().and_then(|x| suffixed(x, "runs per planner")) {
+        runs_per_planner = Some(int(n).ok_or("bad run count")? as usize);
+        l.at += 1;
+    }
+    let total_time = suffixed(l.next("total time")?, "seconds spent to collect the data")
+        .and_then(float)
+        .ok_or("bad total time line")?;
+    // [num_enums enums]
+    if let Some(n) = l.peek().and_then(|x| suffixed(x, "enum type")) {
+        let n = float(n).ok_or("bad enum count")? as usize;
+        l.at += 1;
+        for _ in 0..n {
+            let e = l.next("an enum")?;
+            if e.split('|').count() < 2 {
+                return Err(format!("bad enum {e:?}"));
+            }
+        }
+    }
+    let n_planners = count(&mut l, "planners")?;
+    let mut planners = Vec::new();
+    for _ in 0..n_planners {
+        let name = l.next("planner name")?.to_string();
+        if !word(&name) {
+            return Err(format!("bad planner name {name:?}"));
+        }
+        let n_common = count(&mut l, "common properties")?;
+        let mut common = BTreeMap::new();
+        for _ in 0..n_common {
+            let line = l.next("a common property")?;
+            let (k, v) = line
+                .split_once(" = ")
+                .ok_or_else(|| format!("bad planner property {line:?}"))?;
+            if k.is_empty() || !word(v) {
+                return Err(format!("bad planner property {line:?}"));
+            }
+            common.insert(k.to_string(), v.to_string());
+        }
+        let n_props = count(&mut l, "properties for each run")?;
+        let props = properties(&mut l, n_props)?;
+        let n_runs = count(&mut l, "runs")?;
+        let mut runs = Vec::new();
+        for _ in 0..n_runs {
+            let line = l.next("a run")?;
+            let body = line
+                .strip_suffix("; ")
+                .ok_or_else(|| format!("run line must end in `; `: {line:?}"))?;
+            let fields: Vec<&str> = body.split("; ").collect();
+            if fields.len() != props.len() {
+                return Err(format!(
+                    "run has {} values for {} properties",
+                    fields.len(),
+                    props.len()
+                ));
+            }
+            runs.push(
+                fields
+                    .iter()
+                    .zip(&props)
+                    .map(|(t, (_, ty))| data(t, *ty))
+                    .collect::<Result<Vec<_>, String>>()?,
+            );
+        }
+        let mut progress_properties = Vec::new();
+        let mut progress = Vec::new();
+        if l.peek() != Some(".") {
+            let n = count(&mut l, "progress properties for each run")?;
+            progress_properties = properties(&mut l, n)?;
+            let n_runs = count(&mut l, "runs")?;
+            for _ in 0..n_runs {
+                let line = l.next("progress of a run")?;
+                let body = line
+                    .strip_suffix(";")
+                    .ok_or_else(|| format!("progress line must end in `;`: {line:?}"))?;
+                let mut samples = Vec::new();
+                for sample in body.split(';') {
+                    let sample = sample
+                        .strip_suffix(',')
+                        .ok_or_else(|| format!("progress sample must end in `,`: {sample:?}"))?;
+                    let vals: Vec<&str> = sample.split(',').collect();
+                    if vals.len() != progress_properties.len() {
+                        return Err(format!("progress sample {sample:?} has the wrong arity"));
+                    }
+                    samples.push(
+                        vals.iter()
+                            .zip(&progress_properties)
+                            .map(|(t, (_, ty))| data(t, *ty))
+                            .collect::<Result<Vec<_>, String>>()?,
+                    );
+                }
+                progress.push(samples);
+            }
+        }
+        if l.next(".")? != "." {
+            return Err(l.err("`.` ending the planner block"));
+        }
+        planners.push(Planner {
+            name,
+            common,
+            properties: props,
+            runs,
+            progress_properties,
+            progress,
+        });
+    }
+    if l.peek().is_some() {
+        return Err(l.err("end of file"));
+    }
+    Ok(Log {
+        version,
+        experiment,
+        host,
+        setup,
+        cpuinfo,
+        seed,
+        time_limit,
+        memory_limit,
+        runs_per_planner,
+        total_time,
+        planners,
+    })
+}
+
+fn column(p: &Planner, name: &str) -> Vec<Option<f64>> {
+    let i = p
+        .properties
+        .iter()
+        .position(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("{} lacks property {name}", p.name));
+    p.runs.iter().map(|r| r[i]).collect()
+}
+
+/// Equal up to JSON's float parsing (serde_json without `float_roundtrip` may be off
+/// by an ulp).
+fn close(a: Option<f64>, b: Option<f64>) {
+    let (a, b) = (a.unwrap(), b.unwrap());
+    assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} != {b}");
+}
+
+#[test]
+fn the_ompl_log_follows_the_format_and_matches_the_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let (json, log) = (dir.path().join("t.json"), dir.path().join("t.log"));
+    // With timings, so that the progress section has its three samples.
+    let (code, _, err) = cli(&[
+        "bench",
+        "table2",
+        "--maps",
+        "3",
+        "--seed",
+        "11",
+        "--out",
+        &s(&json),
+        "--ompl-log",
+        &s(&log),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&log).unwrap();
+    let parsed = parse_log(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(parsed.version.as_ref().unwrap().0, "crrt");
+    assert_eq!(parsed.experiment, "crrt_table2");
+    assert!(!parsed.host.is_empty());
+    assert!(parsed.setup[0].contains("table2"));
+    assert!(parsed.cpuinfo.is_some());
+    assert_eq!(parsed.seed, 11);
+    assert!(parsed.time_limit.is_infinite() && parsed.memory_limit.is_infinite());
+    assert_eq!(parsed.runs_per_planner, Some(3));
+    assert!(parsed.total_time > 0.0);
+    let names: Vec<&str> = parsed.planners.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["crrt_RRT", "crrt_RRTstar", "crrt_continuum_RRTstar"]
+    );
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let runs = v["runs"].as_array().unwrap();
+    for (p, alg) in parsed
+        .planners
+        .iter()
+        .zip(["rrt", "rrt-star", "continuum-rrt-star"])
+    {
+        assert_eq!(p.common["range"], "30");
+        assert_eq!(p.runs.len(), 3);
+        let mine: Vec<&Value> = runs.iter().filter(|r| r["algorithm"] == alg).collect();
+        let solved = column(p, "solved");
+        let length = column(p, "simplified solution length");
+        let iters = column(p, "iterations");
+        let seeds = column(p, "map seed");
+        for (k, r) in mine.iter().enumerate() {
+            let ok = r["success"].as_bool().unwrap();
+            assert_eq!(solved[k], Some(if ok { 1.0 } else { 0.0 }));
+            assert_eq!(iters[k], r["stats"]["iterations"].as_f64());
+            assert_eq!(seeds[k], Some(11.0 + k as f64));
+            if ok {
+                close(length[k], r["stats"]["path_length_mm"].as_f64());
+            } else {
+                assert_eq!(length[k], None);
+            }
+        }
+        // Progress: time, iterations, best cost; times increase within a run and the
+        // last cost is the returned path's length.
+        let names: Vec<&str> = p
+            .progress_properties
+            .iter()
+            .map(|(n, _)| n.as_str())
+            .collect();
+        assert_eq!(names, ["time", "iterations", "best cost"]);
+        assert_eq!(p.progress.len(), 3);
+        for (k, samples) in p.progress.iter().enumerate() {
+            assert!(samples.len() >= 2, "{samples:?}");
+            assert!(samples.windows(2).all(|w| w[0][0] < w[1][0]));
+            let last = samples.last().unwrap();
+            if mine[k]["success"].as_bool().unwrap() {
+                close(last[2], mine[k]["stats"]["path_length_mm"].as_f64());
+            }
+        }
+    }
+    if let Some(p) = parsed.planners.last() {
+        assert_eq!(p.common["turn_constraint"], "angle");
+    }
+}
+
+#[test]
+fn the_log_parser_rejects_what_the_grammar_rejects() {
+    let good = "Experiment x\nRunning on h\nStarting at d\n<<<|\ns\n|>>>\n1 is the random seed\n\
+                1 seconds per run\n10 MB per run\n1 seconds spent to collect the data\n1 planners\n\
+                p\n0 common properties\n1 properties for each run\ntime REAL\n1 runs\n0.5; \n.\n";
+    let parsed = parse_log(good).unwrap();
+    assert_eq!(parsed.planners[0].runs, vec![vec![Some(0.5)]]);
+    for bad in [
+        good.replace("0.5; ", "0.5"),             // a run must end in "; "
+        good.replace("time REAL", "time TEXT"),   // unknown type
+        good.replace("1 planners", "2 planners"), // missing planner
+        good.replace("\n.\n", "\n"),              // unterminated block
+        good.replace("Running on h", "Running on two words"),
+        good.replace("0.5; ", "abc; "),
+    ] {
+        assert!(parse_log(&bad).is_err(), "accepted:\n{bad}");
+    }
+}
+
+#[test]
+fn bias_sweep_writes_cells_for_every_group_variant_and_turn() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bias.json");
+    let (code, stdout, err) = cli(&[
+        "bench",
+        "bias",
+        "--maps",
+        "2",
+        "--repeats",
+        "1",
+        "--sigmas",
+        "0.25",
+        "--turns-deg",
+        "60,120",
+        "--max-iterations",
+        "1500",
+        "--no-timings",
+        "--out",
+        &s(&out),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("bugtrap") && stdout.contains("maze"),
+        "{stdout}"
+    );
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let groups: Vec<&str> = v["groups"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(groups, ["random", "maze", "bugtrap"]);
+    let variants: Vec<&str> = v["variants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(variants, ["uniform", "eps=0.25", "eps=0.25 pure"]);
+    let cells = v["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 3 * 3 * 2);
+    for c in cells {
+        for key in [
+            "mean_iterations",
+            "mean_path_length_mm",
+            "success_rate",
+            "max_turn_rad",
+        ] {
+            assert!(c.get(key).is_some(), "{c}");
+        }
+        let runs = c["runs"].as_u64().unwrap();
+        assert_eq!(runs, if c["group"] == "random" { 2 } else { 1 });
+        assert!(c["mean_iterations"].as_f64().unwrap() <= 1500.0);
+    }
+    assert_bad_input(
+        &[
+            "bench",
+            "bias",
+            "--turns-deg",
+            "200",
+            "--out",
+            &s(&out.with_extension("x.json")),
+        ],
+        "max_turn",
+        &out.with_extension("x.json"),
+    );
+    assert_bad_input(
+        &[
+            "bench",
+            "bias",
+            "--sigmas",
+            "0.2,nan",
+            "--out",
+            &s(&out.with_extension("y.json")),
+        ],
+        "--sigmas",
+        &out.with_extension("y.json"),
+    );
+}
