@@ -68,13 +68,15 @@ impl<'a> StepProblem<'a> {
     #[inline]
     pub fn errors(&self, betas: &[f64]) -> Errors {
         let targets = &self.targets;
-        let mut sum = 0.0;
+        // Two accumulators (even and odd points) halve the dependency chain of the sum.
+        let mut sum = [0.0; 2];
         let tip = self
             .layout
             .planar_visit(self.base, betas, |k, p| {
-                sum += (p - targets[k]).norm_squared();
+                sum[k & 1] += (p - targets[k]).norm_squared();
             })
             .map(|t| t.position());
+        let sum = sum[0] + sum[1];
         match tip {
             Ok(tip) => {
                 let e_path = (sum / targets.len() as f64).sqrt();

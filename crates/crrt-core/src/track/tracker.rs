@@ -1,5 +1,7 @@
 //! The follow-the-leader loop: one swarm per feed step.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 use std::time::Instant;
 
 use super::cost::StepProblem;
@@ -42,8 +44,10 @@ const STEP_SLACK: f64 = 1e-6;
 ///   thread count and with `parallel` on or off (only `summary.time_s` varies; it is 0
 ///   with `timings` off).
 /// - Planar only: the robot bends in the map plane (3D postures are out of scope).
-/// - `progress(done, total)` is called with `(0, total)` before the first step and after
-///   every step; returning false stops the run with [`CrrtError::Interrupted`].
+/// - `progress(done, total)` is called on the calling thread with `(0, total)` before
+///   the first step and after every step; returning false stops the run (at the next
+///   step at the latest) with [`CrrtError::Interrupted`]. With `parallel` on and called
+///   from outside the rayon pool, the loop itself runs on a pool worker.
 ///
 /// Errors: an invalid robot or parameter (named), or more than
 /// [`MAX_STEPS`](super::MAX_STEPS) steps.
@@ -81,8 +85,48 @@ pub fn track(
     progress: &dyn Fn(usize, usize) -> bool,
 ) -> Result<TrackResult> {
     params.validate()?;
-    let layout = robot.body_layout()?;
+    robot.validate()?;
     let stations = stations(traj, params.feed_step)?;
+    if !params.parallel || rayon::current_thread_index().is_some() {
+        return run(traj, checker, robot, params, &stations, progress);
+    }
+    // Called from outside the thread pool: run the loop on a pool worker, so that each
+    // swarm iteration's parallel evaluation forks locally (work stealing between
+    // running workers) instead of waking the pool from outside 100 times per step.
+    // `progress` stays on the calling thread; the worker reports through a channel and
+    // stops at its next step once `progress` has returned false.
+    let cancel = AtomicBool::new(false);
+    let (sender, receiver) = mpsc::channel::<(usize, usize)>();
+    let mut outcome = None;
+    rayon::in_place_scope(|scope| {
+        let (cancel, outcome) = (&cancel, &mut outcome);
+        scope.spawn(move |_| {
+            let report = |done, total| {
+                // The receiver outlives the loop: a failed send cannot happen.
+                let _ = sender.send((done, total));
+                !cancel.load(Ordering::Relaxed)
+            };
+            *outcome = Some(run(traj, checker, robot, params, &stations, &report));
+        });
+        for (done, total) in receiver {
+            if !cancel.load(Ordering::Relaxed) && !progress(done, total) {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        }
+    });
+    outcome.unwrap_or(Err(CrrtError::Interrupted))
+}
+
+/// The tracking loop on the current thread (see [`track`]).
+fn run(
+    traj: &Trajectory,
+    checker: &CollisionChecker,
+    robot: &Robot,
+    params: &TrackParams,
+    stations: &[f64],
+    progress: &dyn Fn(usize, usize) -> bool,
+) -> Result<TrackResult> {
+    let layout = robot.body_layout()?;
     let total = stations.len();
     if !progress(0, total) {
         return Err(CrrtError::Interrupted);
