@@ -105,6 +105,8 @@ def test_bad_file_resolution(maps_dir):
         (dict(bias_sigma=math.inf), r"`bias_sigma`"),
         (dict(min_turn_radius=0.0), r"`min_turn_radius`"),
         (dict(start_heading=math.nan), r"`start_heading`"),
+        (dict(refine_time_s=-1.0), r"`refine_time_s`"),
+        (dict(optimize_margin=-1.0), r"`optimize_margin`"),
     ],
 )
 def test_bad_plan_inputs(box, kwargs, match):

@@ -358,6 +358,7 @@ def plan(
     optimize: Optional[bool] = None,
     optimize_margin: Optional[float] = None,
     refine_iterations: int = 0,
+    refine_time_s: Optional[float] = None,
     record_tree: bool = False,
 ) -> PlanResult:
     """Plans a collision-free path (None = the core's default for each keyword)."""

@@ -170,7 +170,7 @@ def tracking(grid, result, ax=None, *, smooth_result=None, every: int | None = N
     postures(bodies, ax, every=step)
     hit = np.flatnonzero(result.collision)[::step]
     for i in hit:
-        ax.plot(bodies[i, :, 0], bodies[i, :, 1], color="tab:red", linewidth=1.0)
+        ax.plot(bodies[i, :, 0], bodies[i, :, 1], color="tab:red", linewidth=1.0, alpha=0.5)
     ax.plot(result.tip[:, 0], result.tip[:, 1], ".", color="k", markersize=2)
     return ax
 

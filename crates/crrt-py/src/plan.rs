@@ -190,7 +190,8 @@ crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
 /// means the core's default (SPEC §4): ``step`` 30 mm, ``radius`` the map's suggestion
 /// or 15 mm, ``max_iterations`` 20000, ``goal_bias`` 0.05, ``uniform_mix`` 0.1,
 /// ``max_turn`` 2π/3, ``min_turn_radius`` 300/(2π/3) mm, ``optimize_margin`` 2 mm (extra
-/// clearance node optimisation keeps for the smoother). The GIL is released while
+/// clearance node optimisation keeps for the smoother), ``refine_time_s`` none (a time
+/// budget for improving the first solution; results then depend on the machine). The GIL is released while
 /// planning. Returns a :class:`PlanResult`; an unreachable goal gives
 /// ``success=False``, not an exception.
 #[pyfunction]
@@ -200,7 +201,7 @@ crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
     rewire_gamma=None, goal_bias=None, bias_sigma=None, uniform_mix=None,
     adaptive_mix=true, max_turn=None, turn_constraint="angle", min_turn_radius=None,
     start_heading=None, optimize=None, optimize_margin=None, refine_iterations=0,
-    record_tree=false
+    refine_time_s=None, record_tree=false
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn plan(
@@ -227,6 +228,7 @@ pub fn plan(
     optimize: Option<bool>,
     optimize_margin: Option<f64>,
     #[pyo3(from_py_with = refine_iterations_arg)] refine_iterations: usize,
+    refine_time_s: Option<f64>,
     record_tree: bool,
 ) -> PyResult<PyPlanResult> {
     let grid = map.get();
@@ -264,6 +266,7 @@ pub fn plan(
         optimize,
         optimize_margin: optimize_margin.unwrap_or(d.optimize_margin),
         refine_iterations,
+        refine_time_s,
         record_tree,
         // Fields added to the core later keep their defaults until exposed here
         // (python_tests/test_plan.py checks that every field is a keyword).
