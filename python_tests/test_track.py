@@ -169,3 +169,36 @@ def test_track_json_equals_cli(cli, tmp_path, maps_dir):
     res = crrt.track(m, sm, crrt.Robot(sections=3, body_radius=sm.radius), seed=2,
                      timings=False, feed_step=60.0, particles=10, pso_iterations=20)
     assert res.to_json().encode() == track_json.read_bytes()
+
+
+def test_ctrl_c_stops_a_long_track(maps_dir):
+    """SIGINT during a long track raises KeyboardInterrupt promptly in the main thread."""
+    import signal
+    import sys
+    import textwrap
+
+    script = textwrap.dedent(f"""
+        import sys, crrt
+        m = crrt.GridMap.from_file({str(maps_dir / "lab.png")!r})
+        sm = crrt.smooth(m, crrt.plan(m, seed=3))
+        def progress(done, total):
+            if done == 1:
+                print("started", flush=True)
+            return True
+        try:
+            crrt.track(m, sm, feed_step=0.5, progress=progress)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(3)
+        print("finished", flush=True)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "started"
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 3, (out, err)
+    assert out.strip() == "interrupted"

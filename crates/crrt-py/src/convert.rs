@@ -1,6 +1,9 @@
 //! Conversions between Python/numpy values and crrt-core types, and the one helper that
 //! releases the GIL around heavy work.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
 use crrt_core::geom::{Vec2, v2};
 use numpy::ndarray::Array2;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArrayLike2, PyUntypedArrayMethods};
@@ -19,6 +22,47 @@ where
     T: Send,
 {
     py.detach(f).map_err(py_err)
+}
+
+/// Like [`detached`] for long computations that can stop early: `f` runs on a scoped
+/// thread and receives a stop flag, while the calling thread waits with the GIL released
+/// and wakes every 50 ms to run Python's signal handlers (so Ctrl-C in the main thread
+/// raises `KeyboardInterrupt`: the flag is set and `f` is expected to return soon after).
+/// A pending Python exception from the signal check is returned instead of `f`'s result.
+pub fn detached_interruptible<T, F>(py: Python<'_>, f: F) -> PyResult<T>
+where
+    F: Ungil + Send + FnOnce(&AtomicBool) -> crrt_core::Result<T>,
+    T: Send,
+{
+    let stop = AtomicBool::new(false);
+    let mut signal: Option<PyErr> = None;
+    let outcome = py.detach(|| {
+        std::thread::scope(|scope| {
+            let waiter = std::thread::current();
+            let (stop, signal) = (&stop, &mut signal);
+            let worker = scope.spawn(move || {
+                let out = f(stop);
+                waiter.unpark();
+                out
+            });
+            while !worker.is_finished() {
+                std::thread::park_timeout(Duration::from_millis(50));
+                if signal.is_none()
+                    && let Err(e) = Python::attach(|py| py.check_signals())
+                {
+                    *signal = Some(e);
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+            worker
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })
+    });
+    match signal {
+        Some(e) => Err(e),
+        None => outcome.map_err(py_err),
+    }
 }
 
 /// Extracts a point `(x, y)` from any pair of numbers (tuple, list, numpy array).

@@ -1,6 +1,7 @@
 //! `crrt.track` and `crrt.TrackResult`.
 
 use std::sync::Mutex;
+use std::sync::atomic::Ordering;
 
 use crrt_core::kinematics::Robot;
 use crrt_core::pso::PsoConfig;
@@ -9,7 +10,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArra
 use numpy::{PyUntypedArrayMethods, ndarray::ArrayD, ndarray::IxDyn};
 use pyo3::prelude::*;
 
-use crate::convert::{detached, rows_array, value_to_py};
+use crate::convert::{detached_interruptible, rows_array, value_to_py};
 use crate::error::{param_err, py_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
@@ -335,16 +336,22 @@ pub fn track(
     params.validate().map_err(py_err)?;
     let traj = Trajectory::from_samples(&samples).map_err(py_err)?;
     let checker = map.get().checker(py);
-    // Errors raised by the progress callback (or a pending Ctrl-C), re-raised after.
+    // An error raised by the progress callback, re-raised after the run.
     let failure: Mutex<Option<PyErr>> = Mutex::new(None);
-    let outcome = detached(py, || {
+    let outcome = detached_interruptible(py, |stop| {
         let on_step = |done: usize, total: usize| -> bool {
+            if stop.load(Ordering::Relaxed) {
+                return false;
+            }
+            let Some(cb) = &progress else {
+                return true;
+            };
+            // Called from a worker thread: take the GIL just for the callback.
             Python::attach(|py| {
-                let verdict = py.check_signals().and_then(|()| match &progress {
-                    Some(cb) => cb.call1(py, (done, total))?.bind(py).is_truthy(),
-                    None => Ok(true),
-                });
-                match verdict {
+                match cb
+                    .call1(py, (done, total))
+                    .and_then(|v| v.bind(py).is_truthy())
+                {
                     Ok(go_on) => go_on,
                     Err(e) => {
                         if let Ok(mut f) = failure.lock() {
