@@ -673,3 +673,80 @@ fn bias_sweep_writes_cells_for_every_group_variant_and_turn() {
         &out.with_extension("y.json"),
     );
 }
+
+#[test]
+fn tracking_reports_table3_errors_per_pipeline_identically_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |threads: &str, out: &Path| {
+        cli(&[
+            "bench",
+            "tracking",
+            "--scenes",
+            "2",
+            "--seed",
+            "4",
+            "--feed-step",
+            "60",
+            "--particles",
+            "8",
+            "--pso-iterations",
+            "6",
+            "--no-timings",
+            "--threads",
+            threads,
+            "--out",
+            &s(out),
+        ])
+    };
+    let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
+    let (code, stdout, err) = run("1", &a);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("paper (physical)"), "{stdout}");
+    let (code, _, err) = run("2", &b);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&a).unwrap();
+    assert!(
+        text == std::fs::read_to_string(&b).unwrap(),
+        "tracking JSON differs between 1 and 2 threads"
+    );
+    let v: Value = serde_json::from_str(&text).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["pipeline"]["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["angle+bspline", "curvature+bspline", "curvature+fillet"]
+    );
+    assert_eq!(v["paper_max_e_tip_pct_range"][0], 1.57);
+    assert_eq!(v["paper_max_e_path_pct_range"][1], 3.91);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 6);
+    for r in runs {
+        if r["tracked"].as_bool().unwrap() {
+            let tip = r["max_e_tip_pct"].as_f64().unwrap();
+            let path = r["max_e_path_pct"].as_f64().unwrap();
+            assert!(tip >= 0.0 && path >= 0.0 && path.is_finite(), "{r}");
+            assert!(r["colliding_steps"].as_u64().unwrap() <= r["steps"].as_u64().unwrap());
+        } else {
+            assert!(r["failure"].is_string(), "{r}");
+        }
+    }
+    let out = dir.path().join("bad.json");
+    assert_bad_input(
+        &["bench", "tracking", "--scenes", "0", "--out", &s(&out)],
+        "--scenes",
+        &out,
+    );
+    assert_bad_input(
+        &["bench", "tracking", "--feed-step", "0", "--out", &s(&out)],
+        "feed_step",
+        &out,
+    );
+    assert_bad_input(
+        &["bench", "tracking", "--particles", "0", "--out", &s(&out)],
+        "particles",
+        &out,
+    );
+}

@@ -1,24 +1,503 @@
-//! `crrt bench tracking`: the paper's Table III on random scenes (placeholder).
+//! `crrt bench tracking`: the paper's Table III on random scenes.
+//!
+//! Every scene is a seeded random paper-like map; on each, every pipeline plans with
+//! continuum-RRT\* (turn test `angle` or `curvature`), smooths (`bspline`, or `fillet`
+//! for curvature plans: fillets need the curvature test's guarantee) and tracks the
+//! trajectory follow-the-leader with the particle swarm. The figures are the max tip
+//! and path errors in % of the robot length ℓ, the form of Table III, beside the
+//! paper's physical-robot 1.57–2.46 % (tip) and 2.51–3.91 % (path).
 
 use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
 
 use clap::Args;
+use crrt_core::CrrtError;
+use crrt_core::collision::CollisionChecker;
+use crrt_core::geom::v2;
+use crrt_core::kinematics::Robot;
+use crrt_core::planner::{Algorithm, PlannerParams, TurnConstraint, plan_with_checker};
+use crrt_core::pso::PsoConfig;
+use crrt_core::smooth::{SmoothMethod, SmoothParams, smooth_path};
+use crrt_core::track::{TrackParams, Trajectory, track};
+use rayon::prelude::*;
+use serde::Serialize;
 
+use super::{
+    GOAL, START, check_count, check_interrupt, check_out, fmt_opt, mean, paper_like_map, progress,
+    write_json,
+};
 use crate::Failure;
 
 /// `crrt bench tracking`.
 #[derive(Debug, Args)]
 pub struct TrackingCmd {
-    /// Number of random scenes.
+    /// Number of random scenes; scene i is the paper-like map of seed S+i.
     #[arg(long, default_value_t = 6)]
     pub scenes: usize,
+    /// Seed S of the first scene (planner and swarm seeds derive from the scene seeds).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Body radius in mm, for planning, smoothing and the body collision check. Below
+    /// 10: the goal is 10 mm from the border, and a B-spline needs some room there to
+    /// round the last corner (8 is the built-in map's suggested radius).
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 8.0,
+        allow_hyphen_values = true
+    )]
+    pub radius: f64,
+    /// Steering step of the planner in mm.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 30.0,
+        allow_hyphen_values = true
+    )]
+    pub step: f64,
+    /// Feed step of the tip along the trajectory in mm.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 10.0,
+        allow_hyphen_values = true
+    )]
+    pub feed_step: f64,
+    /// Particles of each step's swarm.
+    #[arg(long, default_value_t = 40)]
+    pub particles: usize,
+    /// Iterations of each step's swarm.
+    #[arg(long, default_value_t = 100)]
+    pub pso_iterations: usize,
+    /// Write the results as JSON (per pipeline and per scene).
+    #[arg(long, value_name = "F.json")]
+    pub out: Option<PathBuf>,
+    /// Write 0 for every time field, so identical runs give identical files.
+    #[arg(long)]
+    pub no_timings: bool,
     /// Worker threads (default: RAYON_NUM_THREADS or one per core); outputs do not
     /// depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
 }
 
+/// A pipeline: the planner's turn test and the smoother.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Pipeline {
+    /// `angle+bspline`, `curvature+bspline` or `curvature+fillet`.
+    pub name: &'static str,
+    /// Turn test of continuum-RRT*.
+    pub turn_constraint: &'static str,
+    /// Smoother.
+    pub smoother: &'static str,
+}
+
+const PIPELINES: [(TurnConstraint, SmoothMethod, &str); 3] = [
+    (
+        TurnConstraint::Angle,
+        SmoothMethod::Bspline,
+        "angle+bspline",
+    ),
+    (
+        TurnConstraint::Curvature,
+        SmoothMethod::Bspline,
+        "curvature+bspline",
+    ),
+    (
+        TurnConstraint::Curvature,
+        SmoothMethod::Fillet,
+        "curvature+fillet",
+    ),
+];
+
+/// The outcome of one pipeline on one scene.
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneRun {
+    /// Scene index i.
+    pub scene: usize,
+    /// Map seed S + i.
+    pub map_seed: u64,
+    /// Pipeline name.
+    pub pipeline: &'static str,
+    /// Whether plan, smooth and track all completed.
+    pub tracked: bool,
+    /// The stage that failed and why (`None` when tracked).
+    pub failure: Option<String>,
+    /// Optimised path length (mm).
+    pub path_length_mm: Option<f64>,
+    /// Length of the smooth trajectory (mm).
+    pub trajectory_length_mm: Option<f64>,
+    /// Largest |curvature| of the trajectory (1/mm) against the robot's limit.
+    pub max_curvature: Option<f64>,
+    /// Max tip error over the steps, % of the robot length.
+    pub max_e_tip_pct: Option<f64>,
+    /// Max path error over the steps, % of the robot length.
+    pub max_e_path_pct: Option<f64>,
+    /// Mean tip error, % of the robot length.
+    pub mean_e_tip_pct: Option<f64>,
+    /// Mean path error, % of the robot length.
+    pub mean_e_path_pct: Option<f64>,
+    /// Feed steps.
+    pub steps: Option<usize>,
+    /// Steps whose body touches an obstacle or leaves the map.
+    pub colliding_steps: Option<usize>,
+    /// Plan + smooth + track time (s).
+    pub time_s: f64,
+}
+
+/// One pipeline over all scenes.
+#[derive(Debug, Clone, Serialize)]
+pub struct PipelineRow {
+    /// The pipeline.
+    pub pipeline: Pipeline,
+    /// Share of scenes where plan, smooth and track completed.
+    pub success_rate: f64,
+    /// Share of scenes tracked with no colliding step.
+    pub collision_free_rate: f64,
+    /// Smallest and largest per-scene max tip error over tracked scenes (% of ℓ).
+    pub max_e_tip_pct_range: Option<[f64; 2]>,
+    /// Smallest and largest per-scene max path error over tracked scenes (% of ℓ).
+    pub max_e_path_pct_range: Option<[f64; 2]>,
+    /// Mean of the per-scene max tip errors (% of ℓ).
+    pub mean_max_e_tip_pct: Option<f64>,
+    /// Mean of the per-scene max path errors (% of ℓ).
+    pub mean_max_e_path_pct: Option<f64>,
+    /// Mean colliding steps per tracked scene.
+    pub mean_colliding_steps: Option<f64>,
+    /// Mean time per scene (s).
+    pub mean_time_s: Option<f64>,
+}
+
+/// `tracking.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrackingReport {
+    /// Number of scenes.
+    pub scenes: usize,
+    /// Seed of the first scene.
+    pub seed: u64,
+    /// The robot tracked.
+    pub robot: Robot,
+    /// Robot length ℓ (mm).
+    pub robot_length_mm: f64,
+    /// Tracking parameters (the swarm seed is per scene).
+    pub track_params: TrackParams,
+    /// One row per pipeline.
+    pub rows: Vec<PipelineRow>,
+    /// The paper's Table III ranges (physical robot): tip 1.57–2.46 %, path 2.51–3.91 %.
+    pub paper_max_e_tip_pct_range: [f64; 2],
+    /// See `paper_max_e_tip_pct_range`.
+    pub paper_max_e_path_pct_range: [f64; 2],
+    /// Every scene × pipeline, scene by scene.
+    pub runs: Vec<SceneRun>,
+    /// Wall-clock time (s).
+    pub total_time_s: f64,
+}
+
+fn range(xs: impl Iterator<Item = f64>) -> Option<[f64; 2]> {
+    xs.fold(None, |acc, x| match acc {
+        None => Some([x, x]),
+        Some([lo, hi]) => Some([lo.min(x), hi.max(x)]),
+    })
+}
+
 /// `crrt bench tracking`.
-pub fn run(_c: &TrackingCmd, _out: &mut dyn Write) -> Result<(), Failure> {
-    Err(Failure::input("crrt bench tracking is not implemented yet"))
+pub fn run(c: &TrackingCmd, out: &mut dyn Write) -> Result<(), Failure> {
+    let report = super::in_pool(c.threads, || experiment(c))?;
+    if let Some(p) = &c.out {
+        write_json(p, &report)?;
+    }
+    print_report(&report, out);
+    if let Some(p) = &c.out {
+        let _ = writeln!(out, "-> {}", p.display());
+    }
+    Ok(())
+}
+
+fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
+    check_count("--scenes", c.scenes)?;
+    check_out(c.out.as_deref(), "json", "--out")?;
+    let timings = !c.no_timings;
+    let robot = Robot {
+        body_radius: c.radius,
+        ..Robot::default()
+    };
+    robot.validate()?;
+    let d = TrackParams::default();
+    let track_params = TrackParams {
+        feed_step: c.feed_step,
+        pso: PsoConfig {
+            particles: c.particles,
+            iterations: c.pso_iterations,
+            ..d.pso.clone()
+        },
+        include_body: false,
+        timings,
+        ..d
+    };
+    track_params.validate()?;
+    let plan_params = |turn: TurnConstraint, seed: u64| PlannerParams {
+        algorithm: Algorithm::ContinuumRrtStar,
+        seed,
+        step: c.step,
+        radius: c.radius,
+        turn_constraint: turn,
+        max_turn: robot.max_bend,
+        min_turn_radius: robot.min_turn_radius(),
+        ..PlannerParams::default()
+    };
+    plan_params(TurnConstraint::Angle, 0).validate()?;
+    let smooth_params = |method: SmoothMethod| SmoothParams {
+        method,
+        radius: c.radius,
+        curvature_limit: robot.curvature_limit(),
+        min_turn_radius: robot.min_turn_radius(),
+        ..SmoothParams::default()
+    };
+    smooth_params(SmoothMethod::Bspline).validate()?;
+    if c.seed.checked_add(c.scenes as u64 - 1).is_none() {
+        return Err(Failure::input("--seed + --scenes overflows a 64-bit seed"));
+    }
+    crate::interrupt::install();
+    let clock = Instant::now();
+    let (start, goal) = (v2(START[0], START[1]), v2(GOAL[0], GOAL[1]));
+    let length = robot.length();
+    let pb = progress(c.scenes * PIPELINES.len(), "tracking scenes");
+    let jobs: Vec<(usize, usize)> = (0..c.scenes)
+        .flat_map(|i| (0..PIPELINES.len()).map(move |k| (i, k)))
+        .collect();
+    // Maps once per scene, in parallel; then every (scene, pipeline) in parallel.
+    let maps: Vec<_> = (0..c.scenes)
+        .into_par_iter()
+        .map(|i| {
+            let g = paper_like_map(c.seed + i as u64, c.radius)?;
+            let checker = CollisionChecker::new(&g.map);
+            Ok((g.map, checker))
+        })
+        .collect::<Result<_, Failure>>()?;
+    let results: Vec<Result<SceneRun, Failure>> = jobs
+        .par_iter()
+        .map(|&(i, k)| {
+            check_interrupt()?;
+            let (map, checker) = &maps[i];
+            let (turn, method, name) = PIPELINES[k];
+            let map_seed = c.seed + i as u64;
+            let t0 = Instant::now();
+            let mut run = SceneRun {
+                scene: i,
+                map_seed,
+                pipeline: name,
+                tracked: false,
+                failure: None,
+                path_length_mm: None,
+                trajectory_length_mm: None,
+                max_curvature: None,
+                max_e_tip_pct: None,
+                max_e_path_pct: None,
+                mean_e_tip_pct: None,
+                mean_e_path_pct: None,
+                steps: None,
+                colliding_steps: None,
+                time_s: 0.0,
+            };
+            // Only parameter errors abort the experiment; a stage that cannot
+            // complete on a scene is that pipeline's failure there.
+            let stage = |what: &str, e: CrrtError| -> Result<String, Failure> {
+                match e {
+                    CrrtError::Interrupted => Err(Failure::no_solution("interrupted (Ctrl-C)")),
+                    CrrtError::InvalidParameter { .. } => Err(e.into()),
+                    other => Ok(format!("{what}: {other}")),
+                }
+            };
+            let plan = plan_with_checker(map, checker, start, goal, &plan_params(turn, map_seed))?;
+            let result = if !plan.success {
+                Err(format!(
+                    "plan: {}",
+                    plan.reason.as_deref().unwrap_or("no path found")
+                ))
+            } else {
+                run.path_length_mm = Some(plan.stats.path_length_mm);
+                match smooth_path(&plan.path, checker, &smooth_params(method)) {
+                    Err(e) => Err(stage("smooth", e)?),
+                    Ok((_, sm)) => {
+                        run.trajectory_length_mm = Some(sm.length);
+                        run.max_curvature = Some(sm.max_curvature);
+                        let params = TrackParams {
+                            seed: map_seed,
+                            ..track_params.clone()
+                        };
+                        let tracked = Trajectory::from_samples(&sm.samples).and_then(|traj| {
+                            track(&traj, checker, &robot, &params, &|_, _| {
+                                !crate::interrupt::interrupted()
+                            })
+                        });
+                        match tracked {
+                            Err(e) => Err(stage("track", e)?),
+                            Ok(t) => Ok(t.summary),
+                        }
+                    }
+                }
+            };
+            match result {
+                Ok(s) => {
+                    let pct = |mm: f64| mm / length * 100.0;
+                    run.tracked = true;
+                    run.max_e_tip_pct = Some(s.max_e_tip_pct);
+                    run.max_e_path_pct = Some(s.max_e_path_pct);
+                    run.mean_e_tip_pct = Some(pct(s.mean_e_tip_mm));
+                    run.mean_e_path_pct = Some(pct(s.mean_e_path_mm));
+                    run.steps = Some(s.steps);
+                    run.colliding_steps = Some(s.colliding_steps);
+                }
+                Err(reason) => run.failure = Some(reason),
+            }
+            run.time_s = if timings {
+                t0.elapsed().as_secs_f64()
+            } else {
+                0.0
+            };
+            pb.inc(1);
+            Ok(run)
+        })
+        .collect();
+    pb.finish_and_clear();
+    check_interrupt()?;
+    let runs: Vec<SceneRun> = results.into_iter().collect::<Result<_, _>>()?;
+    let rows = PIPELINES
+        .iter()
+        .map(|&(turn, method, name)| {
+            let mine: Vec<&SceneRun> = runs.iter().filter(|r| r.pipeline == name).collect();
+            let ok = || mine.iter().filter(|r| r.tracked);
+            let n = mine.len().max(1) as f64;
+            PipelineRow {
+                pipeline: Pipeline {
+                    name,
+                    turn_constraint: turn.name(),
+                    smoother: method.name(),
+                },
+                success_rate: ok().count() as f64 / n,
+                collision_free_rate: ok().filter(|r| r.colliding_steps == Some(0)).count() as f64
+                    / n,
+                max_e_tip_pct_range: range(ok().filter_map(|r| r.max_e_tip_pct)),
+                max_e_path_pct_range: range(ok().filter_map(|r| r.max_e_path_pct)),
+                mean_max_e_tip_pct: mean(ok().filter_map(|r| r.max_e_tip_pct)),
+                mean_max_e_path_pct: mean(ok().filter_map(|r| r.max_e_path_pct)),
+                mean_colliding_steps: mean(
+                    ok().filter_map(|r| r.colliding_steps.map(|x| x as f64)),
+                ),
+                mean_time_s: mean(mine.iter().map(|r| r.time_s)),
+            }
+        })
+        .collect();
+    Ok(TrackingReport {
+        scenes: c.scenes,
+        seed: c.seed,
+        robot_length_mm: length,
+        robot,
+        track_params,
+        rows,
+        paper_max_e_tip_pct_range: [1.57, 2.46],
+        paper_max_e_path_pct_range: [2.51, 3.91],
+        runs,
+        total_time_s: if timings {
+            clock.elapsed().as_secs_f64()
+        } else {
+            0.0
+        },
+    })
+}
+
+fn fmt_range(r: Option<[f64; 2]>) -> String {
+    r.map_or_else(|| "-".into(), |[a, b]| format!("{a:.2}-{b:.2}"))
+}
+
+fn print_report(r: &TrackingReport, out: &mut dyn Write) {
+    let _ = writeln!(
+        out,
+        "Table III form: {} random scenes (seeds {}..={}), robot {} x {} mm sections (length {} mm), body radius {} mm, swarm {} x {}, feed {} mm, {:.2} s",
+        r.scenes,
+        r.seed,
+        r.seed + r.scenes as u64 - 1,
+        r.robot.sections,
+        r.robot.arc_length,
+        r.robot_length_mm,
+        r.robot.body_radius,
+        r.track_params.pso.particles,
+        r.track_params.pso.iterations,
+        r.track_params.feed_step,
+        r.total_time_s
+    );
+    let _ = write!(out, "{:<6}", "scene");
+    for (_, _, name) in PIPELINES {
+        let _ = write!(out, " | {:^30}", name);
+    }
+    let _ = writeln!(out);
+    let _ = write!(out, "{:<6}", "");
+    for _ in PIPELINES {
+        let _ = write!(
+            out,
+            " | {:>9} {:>9} {:>10}",
+            "tip max%", "path max%", "collisions"
+        );
+    }
+    let _ = writeln!(out);
+    for i in 0..r.scenes {
+        let _ = write!(out, "{:<6}", i);
+        for (_, _, name) in PIPELINES {
+            if let Some(run) = r.runs.iter().find(|x| x.scene == i && x.pipeline == name) {
+                if run.tracked {
+                    let _ = write!(
+                        out,
+                        " | {:>9} {:>9} {:>10}",
+                        fmt_opt(run.max_e_tip_pct, 2),
+                        fmt_opt(run.max_e_path_pct, 2),
+                        format!(
+                            "{}/{}",
+                            run.colliding_steps.unwrap_or(0),
+                            run.steps.unwrap_or(0)
+                        )
+                    );
+                } else {
+                    let _ = write!(out, " | {:^30}", "failed");
+                }
+            }
+        }
+        let _ = writeln!(out);
+    }
+    let _ = writeln!(
+        out,
+        "\n{:<18} {:>8} {:>14} {:>13} {:>14} {:>11} {:>9}",
+        "pipeline", "success", "collision-free", "tip max %", "path max %", "mean coll.", "mean s"
+    );
+    for row in &r.rows {
+        let _ = writeln!(
+            out,
+            "{:<18} {:>7.0}% {:>13.0}% {:>13} {:>14} {:>11} {:>9}",
+            row.pipeline.name,
+            row.success_rate * 100.0,
+            row.collision_free_rate * 100.0,
+            fmt_range(row.max_e_tip_pct_range),
+            fmt_range(row.max_e_path_pct_range),
+            fmt_opt(row.mean_colliding_steps, 1),
+            fmt_opt(row.mean_time_s, 2)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "{:<18} {:>8} {:>14} {:>13} {:>14}",
+        "paper (physical)",
+        "",
+        "",
+        fmt_range(Some(r.paper_max_e_tip_pct_range)),
+        fmt_range(Some(r.paper_max_e_path_pct_range))
+    );
+    for run in r.runs.iter().filter(|x| !x.tracked) {
+        let _ = writeln!(
+            out,
+            "scene {} {}: {}",
+            run.scene,
+            run.pipeline,
+            run.failure.as_deref().unwrap_or("failed")
+        );
+    }
 }
