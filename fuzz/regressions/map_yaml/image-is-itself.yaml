@@ -1,0 +1,2 @@
+image: input.yaml
+resolution: 0.05
