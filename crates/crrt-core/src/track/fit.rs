@@ -20,7 +20,7 @@ const FD_STEP: f64 = 1e-7;
 const WEIGHT_FLOOR: f64 = 1e-9;
 
 /// Largest number of accepted or rejected steps.
-const MAX_ITERATIONS: usize = 30;
+const MAX_ITERATIONS: usize = 20;
 
 /// Improves `x` (with cost `fx`, F at `x`) inside `bounds`; returns the number of cost
 /// evaluations (body passes). Never raises F; deterministic.

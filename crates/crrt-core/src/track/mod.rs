@@ -14,9 +14,10 @@
 //! - [`result`] holds [`TrackResult`], [`TrackStep`] and [`TrackSummary`];
 //! - [`track`] is the tracking loop.
 //!
-//! Beyond the paper: each swarm is warm-started from the previous step and from the
-//! trajectory's heading changes, a short pattern search polishes its best, and the
-//! results are bit-identical for any thread count.
+//! Beyond the paper: each swarm is warm-started from the trajectory's heading changes,
+//! a local Gauss–Newton descent polishes the starts and the swarm's best, the previous
+//! step's posture is carried forward when it is better, and the results are
+//! bit-identical for any thread count (the steps' swarms run concurrently).
 //!
 //! Scope: the planar case only (bends β_j in the map plane, φ ∈ {0, π}); 3D tracking
 //! with (θ_j, φ_j) decision variables is not implemented.
@@ -24,7 +25,6 @@
 mod cost;
 mod fit;
 pub mod params;
-mod refine;
 pub mod result;
 mod tracker;
 pub mod trajectory;

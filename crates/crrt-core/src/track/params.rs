@@ -34,24 +34,24 @@ pub struct TrackParams {
     /// Default 1.
     pub lambda: f64,
     /// The particle swarm run at every step (validated; its `seed` is not used, each
-    /// step's swarm seed derives from [`TrackParams::seed`], and its `parallel` is
-    /// replaced by [`TrackParams::parallel`]). Default: [`PsoConfig::default`].
+    /// step's swarm seed derives from [`TrackParams::seed`], and its `parallel` is not
+    /// used: parallelism is across steps, see [`TrackParams::parallel`]). Default: [`PsoConfig::default`].
     pub pso: PsoConfig,
     /// Seed of the run: step `i`'s swarm is seeded from `(seed, i)`. Default 0.
     pub seed: u64,
     /// Store the body points of every step in the result (for plotting). Default true.
     pub include_body: bool,
-    /// Start each step's swarm with two informed particles besides the random ones: the
-    /// previous step's bends and the bends read off the trajectory (each section's
-    /// heading change over its arc's target span). Off gives the paper's plain swarm.
-    /// Default true.
+    /// Start each step's swarm with an informed particle besides the random ones, the
+    /// bends read off the trajectory (each section's heading change over its arc's
+    /// target span), and let the previous step's bends, descended locally, replace a
+    /// step's when they are better. Off gives the paper's plain swarm. Default true.
     pub warm_start: bool,
-    /// Evaluate the swarm in parallel with rayon. The result is bit-identical either
-    /// way and for any thread count. Default true.
+    /// Solve the steps' swarms concurrently with rayon (one swarm per task). The result
+    /// is bit-identical either way and for any thread count. Default true.
     pub parallel: bool,
-    /// Polish the swarm's best bends with a short deterministic pattern search
-    /// (coordinate steps halving from 10⁻³ rad, at most 48 cost evaluations per section).
-    /// Default true.
+    /// Polish the informed starts and the swarm's best bends with a local descent of F
+    /// (damped Gauss–Newton steps on a majorising weighted least-squares problem, at
+    /// most 20 steps of n + 2 body evaluations; it never raises F). Default true.
     pub refine: bool,
     /// Also check the part of the body that is still on the feeder line (whose targets
     /// lie before the trajectory's start) against obstacles and the map border. It is

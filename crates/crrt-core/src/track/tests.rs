@@ -378,24 +378,45 @@ fn progress_is_reported_and_can_cancel() {
         sections: 1,
         ..Robot::default()
     };
-    let params = fast(50.0);
+    // Serially: a report after every step.
+    let serial = TrackParams {
+        parallel: false,
+        ..fast(50.0)
+    };
     let seen = std::cell::RefCell::new(Vec::new());
-    track(&traj, &checker, &robot, &params, &|done, total| {
+    track(&traj, &checker, &robot, &serial, &|done, total| {
         seen.borrow_mut().push((done, total));
         true
     })
     .unwrap();
     assert_eq!(*seen.borrow(), (0..=5).map(|i| (i, 5)).collect::<Vec<_>>());
     let calls = std::cell::Cell::new(0);
-    let e = track(&traj, &checker, &robot, &params, &|done, _| {
+    let e = track(&traj, &checker, &robot, &serial, &|done, _| {
         calls.set(calls.get() + 1);
         done < 2
     })
     .unwrap_err();
     assert!(matches!(e, CrrtError::Interrupted));
     assert_eq!(calls.get(), 3);
-    let e = track(&traj, &checker, &robot, &params, &|_, _| false).unwrap_err();
-    assert!(matches!(e, CrrtError::Interrupted));
+    // In parallel: after every chunk of steps, increasing, ending with (total, total).
+    let long = Trajectory::from_polyline(&[v2(50.0, 50.0), v2(250.0, 50.0)]).unwrap();
+    let params = fast(5.0);
+    seen.borrow_mut().clear();
+    let r = track(&long, &checker, &robot, &params, &|done, total| {
+        seen.borrow_mut().push((done, total));
+        true
+    })
+    .unwrap();
+    let seen = seen.into_inner();
+    assert_eq!(r.steps.len(), 41);
+    assert_eq!((seen[0], *seen.last().unwrap()), ((0, 41), (41, 41)));
+    assert!(seen.windows(2).all(|w| w[0].0 < w[1].0) && seen.len() > 2);
+    for p in [&serial, &params] {
+        let e = track(&traj, &checker, &robot, p, &|_, _| false).unwrap_err();
+        assert!(matches!(e, CrrtError::Interrupted));
+        let e = track(&long, &checker, &robot, p, &|done, _| done == 0).unwrap_err();
+        assert!(matches!(e, CrrtError::Interrupted));
+    }
 }
 
 #[test]

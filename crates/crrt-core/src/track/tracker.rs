@@ -1,19 +1,18 @@
 //! The follow-the-leader loop: one swarm per feed step.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
 use std::time::Instant;
+
+use rayon::prelude::*;
 
 use super::cost::StepProblem;
 use super::fit::descend;
 use super::params::{MAX_STEPS, TrackParams};
-use super::refine::pattern_search;
 use super::result::{TrackResult, TrackStep, TrackSummary};
 use super::trajectory::Trajectory;
 use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result};
 use crate::geom::Vec2;
-use crate::kinematics::{Bend, Robot, wrap_angle};
+use crate::kinematics::{Bend, BodyLayout, Robot, wrap_angle};
 use crate::pso::{self, PsoConfig};
 use crate::rng::Rng64;
 
@@ -32,22 +31,28 @@ const STEP_SLACK: f64 = 1e-6;
 ///   the body, see [`BodyLayout::d`](crate::kinematics::BodyLayout::d)) targets
 ///   `Q_k = Q(s_t − ℓ + d_k)`.
 /// - The bends β ∈ [−θmax, θmax]ⁿ minimise `F = E_path + λ·E_tip` with
-///   `E_path = √(mean_k |P_k − Q_k|²)` over all body points and `E_tip = |P_tip − Q(s_t)|`,
-///   by [`pso::minimize`] seeded from `(seed, i)`, warm-started (optionally) from the
-///   previous step's bends and from the trajectory's heading change over each section,
-///   then (optionally) polished by a pattern search that never raises F.
+///   `E_path = √(mean_k |P_k − Q_k|²)` over all body points and `E_tip = |P_tip − Q(s_t)|`.
+///   Pass 1 solves every step independently: [`pso::minimize`] seeded from `(seed, i)`,
+///   warm-started (optionally) from the bends read off the trajectory (each section's
+///   heading change over its target span), its best polished (optionally) by a local
+///   descent that never raises F (Gauss–Newton steps on a majorising weighted
+///   least-squares problem). Pass 2 walks the steps in order and replaces a step's
+///   bends by the previous step's, descended locally, when those are better
+///   (follow-the-leader continuity, with `warm_start`).
 /// - The collision flag is exact: a capsule of `body_radius` between each pair of
 ///   consecutive body points is tested with
 ///   [`CollisionChecker::segment_free`] (obstacles and the map border), except the
 ///   capsules entirely on the feeder line unless `check_feeder` is set.
 /// - Deterministic: the same inputs give the same result, bit for bit, for any rayon
 ///   thread count and with `parallel` on or off (only `summary.time_s` varies; it is 0
-///   with `timings` off).
+///   with `timings` off). With `parallel`, pass 1 runs the steps' swarms concurrently
+///   on the rayon pool (one swarm per task; a swarm's 40 evaluations per iteration are
+///   too fine-grained to share out).
 /// - Planar only: the robot bends in the map plane (3D postures are out of scope).
-/// - `progress(done, total)` is called on the calling thread with `(0, total)` before
-///   the first step and after every step; returning false stops the run (at the next
-///   step at the latest) with [`CrrtError::Interrupted`]. With `parallel` on and called
-///   from outside the rayon pool, the loop itself runs on a pool worker.
+/// - `progress(done, total)` is called on the calling thread with `(0, total)` first,
+///   then as pass-1 steps complete (after every step serially, after every chunk of
+///   `4 × threads` steps in parallel); returning false stops the run with
+///   [`CrrtError::Interrupted`].
 ///
 /// Errors: an invalid robot or parameter (named), or more than
 /// [`MAX_STEPS`](super::MAX_STEPS) steps.
@@ -85,80 +90,71 @@ pub fn track(
     progress: &dyn Fn(usize, usize) -> bool,
 ) -> Result<TrackResult> {
     params.validate()?;
-    robot.validate()?;
-    let stations = stations(traj, params.feed_step)?;
-    if !params.parallel || rayon::current_thread_index().is_some() {
-        return run(traj, checker, robot, params, &stations, progress);
-    }
-    // Called from outside the thread pool: run the loop on a pool worker, so that each
-    // swarm iteration's parallel evaluation forks locally (work stealing between
-    // running workers) instead of waking the pool from outside 100 times per step.
-    // `progress` stays on the calling thread; the worker reports through a channel and
-    // stops at its next step once `progress` has returned false.
-    let cancel = AtomicBool::new(false);
-    let (sender, receiver) = mpsc::channel::<(usize, usize)>();
-    let mut outcome = None;
-    rayon::in_place_scope(|scope| {
-        let (cancel, outcome) = (&cancel, &mut outcome);
-        scope.spawn(move |_| {
-            let report = |done, total| {
-                // The receiver outlives the loop: a failed send cannot happen.
-                let _ = sender.send((done, total));
-                !cancel.load(Ordering::Relaxed)
-            };
-            *outcome = Some(run(traj, checker, robot, params, &stations, &report));
-        });
-        for (done, total) in receiver {
-            if !cancel.load(Ordering::Relaxed) && !progress(done, total) {
-                cancel.store(true, Ordering::Relaxed);
-            }
-        }
-    });
-    outcome.unwrap_or(Err(CrrtError::Interrupted))
-}
-
-/// The tracking loop on the current thread (see [`track`]).
-fn run(
-    traj: &Trajectory,
-    checker: &CollisionChecker,
-    robot: &Robot,
-    params: &TrackParams,
-    stations: &[f64],
-    progress: &dyn Fn(usize, usize) -> bool,
-) -> Result<TrackResult> {
     let layout = robot.body_layout()?;
+    let stations = stations(traj, params.feed_step)?;
     let total = stations.len();
     if !progress(0, total) {
         return Err(CrrtError::Interrupted);
     }
     let clock = Instant::now();
-    let length = robot.length();
-    let bounds = vec![(-robot.max_bend, robot.max_bend); robot.sections];
-    let mut steps: Vec<TrackStep> = Vec::with_capacity(total);
-    let mut evaluations = 0;
-    let mut body: Vec<Vec2> = Vec::with_capacity(layout.len());
-    for (i, &s_t) in stations.iter().enumerate() {
-        let problem = StepProblem::new(&layout, traj, s_t, length, params.lambda);
-        let (bend, evals) = solve_step(
-            &problem,
-            steps.last().map(|p| p.bend.as_slice()),
-            traj,
-            robot,
-            params,
-            &bounds,
-            i,
-        )?;
-        evaluations += evals;
-        steps.push(finish_step(
-            &problem, checker, robot, params, traj, s_t, bend, &layout, &mut body,
-        )?);
-        if !progress(i + 1, total) {
+    let ctx = Context {
+        traj,
+        checker,
+        robot,
+        params,
+        bounds: vec![(-robot.max_bend, robot.max_bend); robot.sections],
+        layout,
+    };
+
+    // Pass 1: one independent swarm per step, in parallel across steps. Chunks only
+    // pace the progress reports; every step's result is independent of them.
+    let chunk = if params.parallel {
+        PROGRESS_CHUNK_PER_THREAD * rayon::current_num_threads()
+    } else {
+        1
+    };
+    let mut solved: Vec<Solved> = Vec::with_capacity(total);
+    let mut lo = 0;
+    while lo < total {
+        let hi = (lo + chunk).min(total);
+        let swarm = |i: usize| ctx.swarm(i, &ctx.problem(stations[i]));
+        if params.parallel {
+            let part: Result<Vec<Solved>> = (lo..hi).into_par_iter().map(swarm).collect();
+            solved.extend(part?);
+        } else {
+            for i in lo..hi {
+                solved.push(swarm(i)?);
+            }
+        }
+        lo = hi;
+        if !progress(lo, total) {
             return Err(CrrtError::Interrupted);
         }
     }
+
+    // Pass 2, in step order: the previous step's posture, descended locally, replaces
+    // the swarm's if it is better (follow-the-leader continuity).
+    let mut evaluations = solved.iter().map(|s| s.evaluations).sum();
+    let mut steps: Vec<TrackStep> = Vec::with_capacity(total);
+    let mut body: Vec<Vec2> = Vec::with_capacity(ctx.layout.len());
+    for (i, (&s_t, mut best)) in stations.iter().zip(solved).enumerate() {
+        let problem = ctx.problem(s_t);
+        if let (true, Some(prev)) = (params.warm_start && i > 0, steps.last()) {
+            let mut x = prev.bend.clone();
+            let mut fx = problem.cost(&x);
+            evaluations += 1;
+            if params.refine {
+                evaluations += descend(&problem, params.lambda, &ctx.bounds, &mut x, &mut fx);
+            }
+            if fx < best.cost {
+                best.bend = x;
+            }
+        }
+        steps.push(ctx.finish(&problem, s_t, best.bend, &mut body)?);
+    }
     let summary = summarise(
         &steps,
-        length,
+        robot.length(),
         traj.length(),
         evaluations,
         if params.timings {
@@ -175,49 +171,108 @@ fn run(
     })
 }
 
-/// Solves one step: informed starts (previous bends, heading guess), each polished
-/// locally, seed the swarm; its best is polished again. Returns the bends and the
-/// number of cost evaluations.
-fn solve_step(
-    problem: &StepProblem<'_>,
-    previous: Option<&[f64]>,
-    traj: &Trajectory,
-    robot: &Robot,
-    params: &TrackParams,
-    bounds: &[(f64, f64)],
-    step: usize,
-) -> Result<(Vec<f64>, usize)> {
-    let mut evaluations = 0;
-    let polish = |x: &mut Vec<f64>, fx: &mut f64| {
-        descend(problem, params.lambda, bounds, x, fx)
-            + pattern_search(|b| problem.cost(b), bounds, x, fx)
-    };
-    let mut initial: Vec<Vec<f64>> = Vec::new();
-    if params.warm_start {
-        initial.extend(previous.map(<[f64]>::to_vec));
-        initial.push(problem.heading_guess(traj, robot));
-        initial.truncate(params.pso.particles);
-        if params.refine {
-            for x in &mut initial {
-                let mut fx = problem.cost(x);
-                evaluations += 1 + descend(problem, params.lambda, bounds, x, &mut fx);
+/// Pass-1 steps per rayon thread between two progress reports.
+const PROGRESS_CHUNK_PER_THREAD: usize = 4;
+
+/// A step's swarm outcome.
+struct Solved {
+    bend: Vec<f64>,
+    cost: f64,
+    evaluations: usize,
+}
+
+/// Everything a step needs, shared read-only by the pass-1 workers.
+struct Context<'a> {
+    traj: &'a Trajectory,
+    checker: &'a CollisionChecker,
+    robot: &'a Robot,
+    params: &'a TrackParams,
+    bounds: Vec<(f64, f64)>,
+    layout: BodyLayout,
+}
+
+impl Context<'_> {
+    fn problem(&self, s_t: f64) -> StepProblem<'_> {
+        StepProblem::new(
+            &self.layout,
+            self.traj,
+            s_t,
+            self.robot.length(),
+            self.params.lambda,
+        )
+    }
+
+    /// Pass 1 of step `step`: the heading guess (descended locally with `refine`)
+    /// seeds a serial swarm seeded from `(seed, step)`, whose best is descended again.
+    fn swarm(&self, step: usize, problem: &StepProblem<'_>) -> Result<Solved> {
+        let params = self.params;
+        let mut evaluations = 0;
+        let mut initial = Vec::new();
+        if params.warm_start {
+            let mut guess = problem.heading_guess(self.traj, self.robot);
+            if params.refine {
+                let mut fx = problem.cost(&guess);
+                evaluations +=
+                    1 + descend(problem, params.lambda, &self.bounds, &mut guess, &mut fx);
             }
+            initial.push(guess);
         }
+        let config = PsoConfig {
+            seed: Rng64::fork(params.seed, step as u64).next_u64(),
+            parallel: false,
+            ..params.pso.clone()
+        };
+        let starts: Vec<&[f64]> = initial.iter().map(Vec::as_slice).collect();
+        let swarm = pso::minimize(&config, &self.bounds, &starts, |b| problem.cost(b))?;
+        evaluations += swarm.evaluations;
+        let mut bend = swarm.best_position;
+        let mut cost = swarm.best_cost;
+        if params.refine {
+            evaluations += descend(problem, params.lambda, &self.bounds, &mut bend, &mut cost);
+        }
+        Ok(Solved {
+            bend,
+            cost,
+            evaluations,
+        })
     }
-    let config = PsoConfig {
-        seed: Rng64::fork(params.seed, step as u64).next_u64(),
-        parallel: params.parallel,
-        ..params.pso.clone()
-    };
-    let starts: Vec<&[f64]> = initial.iter().map(Vec::as_slice).collect();
-    let swarm = pso::minimize(&config, bounds, &starts, |b| problem.cost(b))?;
-    evaluations += swarm.evaluations;
-    let mut bend = swarm.best_position;
-    let mut cost = swarm.best_cost;
-    if params.refine {
-        evaluations += polish(&mut bend, &mut cost);
+
+    /// The step's output from the chosen bends (errors recomputed by the same pure cost
+    /// function, body points, collision flag, tendon lengths).
+    fn finish(
+        &self,
+        problem: &StepProblem<'_>,
+        s_t: f64,
+        bend: Vec<f64>,
+        body: &mut Vec<Vec2>,
+    ) -> Result<TrackStep> {
+        let (robot, params) = (self.robot, self.params);
+        let errors = problem.errors(&bend);
+        let base = problem.base();
+        let tip = self.layout.planar_into(base, &bend, body)?.position();
+        let start = self.traj.start() - 1e-9;
+        let collision = body.windows(2).enumerate().any(|(k, w)| {
+            (params.check_feeder || problem.target_s(k + 1) >= start)
+                && !self.checker.segment_free(w[0], w[1], robot.body_radius)
+        });
+        let bends: Vec<Bend> = bend.iter().map(|&b| Bend::from_planar(b)).collect();
+        Ok(TrackStep {
+            s: s_t,
+            base: [base.x, base.y, wrap_angle(base.heading)],
+            theta: bends.iter().map(|b| b.theta).collect(),
+            phi: bends.iter().map(|b| b.phi).collect(),
+            tendon_lengths: robot.planar_tendon_lengths(&bend),
+            bend,
+            tip: [tip.x, tip.y],
+            e_path: errors.e_path,
+            e_tip: errors.e_tip,
+            cost: errors.cost,
+            collision,
+            body: params
+                .include_body
+                .then(|| body.iter().map(|p| [p.x, p.y]).collect()),
+        })
     }
-    Ok((bend, evaluations))
 }
 
 /// The tip positions of the steps: `start + i·feed` below the end, then the end.
@@ -237,47 +292,6 @@ pub(crate) fn stations(traj: &Trajectory, feed: f64) -> Result<Vec<f64>> {
     let mut s: Vec<f64> = (0..n).map(|i| traj.start() + i as f64 * feed).collect();
     s.push(traj.end());
     Ok(s)
-}
-
-/// Builds the step's output from the chosen bends (errors recomputed by the same pure
-/// cost function, body points, collision flag, tendon lengths).
-#[allow(clippy::too_many_arguments)]
-fn finish_step(
-    problem: &StepProblem<'_>,
-    checker: &CollisionChecker,
-    robot: &Robot,
-    params: &TrackParams,
-    traj: &Trajectory,
-    s_t: f64,
-    bend: Vec<f64>,
-    layout: &crate::kinematics::BodyLayout,
-    body: &mut Vec<Vec2>,
-) -> Result<TrackStep> {
-    let errors = problem.errors(&bend);
-    let base = problem.base();
-    let tip = layout.planar_into(base, &bend, body)?.position();
-    let start = traj.start() - 1e-9;
-    let collision = body.windows(2).enumerate().any(|(k, w)| {
-        (params.check_feeder || problem.target_s(k + 1) >= start)
-            && !checker.segment_free(w[0], w[1], robot.body_radius)
-    });
-    let bends: Vec<Bend> = bend.iter().map(|&b| Bend::from_planar(b)).collect();
-    Ok(TrackStep {
-        s: s_t,
-        base: [base.x, base.y, wrap_angle(base.heading)],
-        theta: bends.iter().map(|b| b.theta).collect(),
-        phi: bends.iter().map(|b| b.phi).collect(),
-        tendon_lengths: robot.planar_tendon_lengths(&bend),
-        bend,
-        tip: [tip.x, tip.y],
-        e_path: errors.e_path,
-        e_tip: errors.e_tip,
-        cost: errors.cost,
-        collision,
-        body: params
-            .include_body
-            .then(|| body.iter().map(|p| [p.x, p.y]).collect()),
-    })
 }
 
 fn summarise(
