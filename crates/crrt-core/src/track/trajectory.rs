@@ -377,7 +377,7 @@ mod tests {
     }
 
     /// A clothoid-like curve (κ = a + b·s, not a circle) integrated finely as the truth:
-    /// 5 mm samples interpolate it to ≪ 0.1 mm.
+    /// 5 mm samples interpolate it to 0.1 µm (measured 2e-5 mm).
     #[test]
     fn varying_curvature_is_interpolated_to_micrometres() {
         let (a, b) = (-0.004, 2e-5); // κ from −0.004 to +0.008 1/mm over 600 mm
@@ -405,7 +405,7 @@ mod tests {
             .step_by(7)
             .map(|(i, t)| (q.eval(i as f64 * fine).0 - t).norm())
             .fold(0.0, f64::max);
-        assert!(worst < 1e-3, "max error {worst} mm");
+        assert!(worst < 1e-4, "max error {worst} mm");
     }
 
     #[test]
