@@ -23,8 +23,9 @@ What it does:
    makes OMPL's answers conservative with respect to crrt's exact capsule test (OMPL
    sees corridors up to ~2 mm narrower on each side).
 4. Counts the validity-callback calls, measures the cost of one call (C++ -> Python
-   round trip plus the lookup) against OMPL's C++ ``AllValidStateValidityChecker``,
-   and estimates how much of OMPL's time the Python callbacks take.
+   round trip plus the lookup; the least disturbed of 5 rounds on every map) against
+   OMPL's C++ ``AllValidStateValidityChecker``, and estimates how much of OMPL's time
+   the Python callbacks take (calls x cost of one call / time).
 5. Prints a Markdown table (times to first solution, path lengths, iterations where
    OMPL exposes them, ratios against crrt's continuum-RRT* in the same run) and writes
    ``ompl_compare.json``, OMPL's own runs as ``ompl.log`` and both logs parsed by
@@ -312,7 +313,7 @@ def callback_cost(checker: Checker) -> dict:
         "python_trivial_us": free[0] * 1e6,
         "python_map_lookup_us": real[0] * 1e6,
         "cxx_all_valid_us": cxx[0] * 1e6,
-        "calls_per_probe": real[1],
+        "calls_per_probe": real[1],  # per map; the minimum over maps is reported
     }
 
 
@@ -411,8 +412,9 @@ def main() -> None:
     for i in range(a.maps):
         seed = a.seed + i
         checker = Checker(out / "maps" / f"map-{seed}.pgm", a.radius)
-        if probe is None:
-            probe = callback_cost(checker)
+        # Probed on every map, keeping the least disturbed figure of each kind.
+        p = callback_cost(checker)
+        probe = p if probe is None else {k: min(v, p[k]) for k, v in probe.items()}
         for name in planners:
             r = plan_ompl(name, checker, start, goal, a)
             r.update(map=i, map_seed=seed)
