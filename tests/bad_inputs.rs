@@ -911,8 +911,8 @@ fn plan_on_a_map_whose_size_overflows_is_not_a_panic() {
 }
 
 #[test]
-#[ignore = "crrt-core smooth/sample.rs:120-121: ds is only checked > 0; ds = 1e-300 panics (capacity overflow), 1e-7 aborts allocating 17 GB"]
-fn smooth_with_a_vanishing_ds_is_refused() {
+#[ignore = "crrt-core smooth/sample.rs:120-121: the sample count length/ds is unbounded: ds = 1e-300, or a map at 1e150 mm per cell, panics (capacity overflow); ds = 1e-7 aborts allocating 17 GB"]
+fn smooth_with_a_vanishing_ds_or_an_astronomic_map_is_refused() {
     let s = Scratch::new();
     let free = s.p("free.png");
     let plan = s.p("plan.json");
@@ -928,6 +928,31 @@ fn smooth_with_a_vanishing_ds_is_refused() {
         "--out",
         &s.p("s.json"),
     ]);
+    // The same plan scaled onto a 10 x 10 map of 1e150 mm cells.
+    s.write("free10.png", &harness::grey_png(10, 10, &[255; 100]));
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    v["path"] = serde_json::json!([[1e150, 1e150], [9e150, 2e150], [9e150, 9e150]]);
+    let huge = s.write("huge.json", v.to_string().as_bytes());
+    let (code, _, err) = cli_within(
+        &[
+            "smooth",
+            "--map",
+            &s.p("free10.png"),
+            "--resolution",
+            "1e150",
+            "--radius",
+            "0",
+            "--plan",
+            &huge,
+            "--out",
+            &s.p("s.json"),
+        ],
+        10,
+    )
+    .expect("smooth hangs");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(code == 1 || code == 2, "{code}: {err}");
 }
 
 #[test]
@@ -945,4 +970,21 @@ fn plan_refine_iterations_are_bounded() {
         "--out",
         &s.p("p.json"),
     ]);
+}
+
+#[test]
+#[ignore = "crrt-core smooth/sample.rs:71-72 from_result: a rebuilt length of inf or NaN passes the length check (inf > 1e-6*inf is false), so overflowing control points are accepted"]
+fn smooth_json_whose_curve_length_overflows_is_refused() {
+    let text = r#"{"method": "bspline", "samples": [], "control_points":
+        [[0, 0], [1e300, 0], [1e300, 1e300], [0, 1e300]], "max_curvature": 0,
+        "peak_curvature": 0, "curvature_limit": 0.007, "collision_free": true,
+        "exceeds_limit": [], "radius": 0, "m": [], "arc_radii": [], "degree": 3,
+        "ds": 5, "length": 0}"#;
+    let res: crrt_core::smooth::SmoothResult = serde_json::from_str(text).unwrap();
+    let curve = crrt_core::smooth::SmoothCurve::from_result(&res);
+    assert!(
+        curve.is_err(),
+        "accepted, length {}",
+        curve.map(|c| c.length()).unwrap_or(0.0)
+    );
 }

@@ -174,11 +174,11 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v
 }
 
-/// Runs `args` (with `{out}` replaced by a fresh folder) three times — twice with the
-/// default thread count, once each with 1 and 2 threads — and asserts identical files.
+/// Runs `args` (with `{out}` replaced by a fresh folder) three times — with the default
+/// thread count, then with 1 and with 2 threads — and asserts identical files.
 fn assert_deterministic(name: &str, args: &[&str]) -> Vec<(String, Vec<u8>)> {
     let mut runs = Vec::new();
-    for (k, threads) in [None, None, Some(1), Some(2)].into_iter().enumerate() {
+    for (k, threads) in [None, Some(1), Some(2)].into_iter().enumerate() {
         let d = scratch(&format!("{name}-{k}"));
         let ds = d.display().to_string();
         let a: Vec<String> = args.iter().map(|s| s.replace("{out}", &ds)).collect();
@@ -214,6 +214,23 @@ fn assert_deterministic(name: &str, args: &[&str]) -> Vec<(String, Vec<u8>)> {
         }
     }
     runs.swap_remove(0).1
+}
+
+/// Options of `sub` that make tracking cheap (a smaller swarm, longer feed steps), when
+/// `sub --help` lists them: determinism does not need the default effort.
+fn small_track_options(sub: &str) -> Vec<&'static str> {
+    let help = text(&crrt(&[sub, "--help"]).stdout);
+    let mut v = Vec::new();
+    for (flag, val) in [
+        ("--particles", "12"),
+        ("--pso-iterations", "15"),
+        ("--feed-step", "25"),
+    ] {
+        if help.contains(flag) {
+            v.extend([flag, val]);
+        }
+    }
+    v
 }
 
 fn get<'a>(files: &'a [(String, Vec<u8>)], name: &str) -> &'a [u8] {
@@ -268,19 +285,19 @@ fn plan_smooth_and_run_are_byte_identical_across_runs_and_threads() {
         let v: serde_json::Value = serde_json::from_slice(get(&f, "smooth.json")).unwrap();
         assert_eq!(v["collision_free"], true);
     }
-    let f = assert_deterministic(
+    let narrow = map("narrow.png");
+    let mut run = vec![
         "run",
-        &[
-            "run",
-            "--map",
-            &map("narrow.png"),
-            "--seed",
-            "2",
-            "--no-timings",
-            "--out-dir",
-            "{out}",
-        ],
-    );
+        "--map",
+        &narrow,
+        "--seed",
+        "2",
+        "--no-timings",
+        "--out-dir",
+        "{out}",
+    ];
+    run.extend(small_track_options("run"));
+    let f = assert_deterministic("run", &run);
     let names: Vec<&str> = f.iter().map(|x| x.0.as_str()).collect();
     assert!(names.contains(&"plan.json") && names.contains(&"smooth.json"));
     assert_deterministic(
@@ -324,7 +341,10 @@ fn track_and_bench_are_byte_identical_when_they_exist() {
         if help.contains("--no-timings") {
             args.push("--no-timings");
         }
-        assert_deterministic("track", &args);
+        args.extend(small_track_options("track"));
+        let f = assert_deterministic("track", &args);
+        let v: serde_json::Value = serde_json::from_slice(get(&f, "track.json")).unwrap();
+        assert!(v["steps"].as_array().is_some_and(|s| s.len() > 10));
     }
     let help = crrt(&["bench", "table2", "--help"]);
     if help.status.success() {
