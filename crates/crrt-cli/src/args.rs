@@ -20,17 +20,17 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Plan a path on a map and write plan.json (and optionally a picture).
-    Plan(PlanCmd),
+    Plan(Box<PlanCmd>),
     /// Smooth a planned path into a clamped B-spline (or fillet) trajectory: smooth.json.
-    Smooth(SmoothCmd),
+    Smooth(Box<SmoothCmd>),
     /// Follow-the-leader tracking of a smoothed trajectory: postures and tendon lengths.
-    Track(TrackCmd),
+    Track(Box<TrackCmd>),
     /// Plan, smooth and track on a map in one go (the main job).
-    Run(RunCmd),
+    Run(Box<RunCmd>),
     /// Write a seeded random confined multi-obstacle map and its sidecar JSON.
-    GenMap(GenMapCmd),
+    GenMap(Box<GenMapCmd>),
     /// Reproduce the paper's experiments (Table II, Table III, the bias trade-off).
-    Bench(crate::bench::BenchCmd),
+    Bench(Box<crate::bench::BenchCmd>),
 }
 
 /// Where the map comes from.
