@@ -795,7 +795,7 @@ fn refused_quickly(args: &[&str]) {
 // reproducer, ignored until the fix lands (run with `-- --ignored`).
 
 #[test]
-#[ignore = "crrt-core map/generate.rs:137: an area that overflows to inf gives usize::MAX obstacles; Vec::with_capacity panics (capacity overflow)"]
+
 fn gen_map_resolution_so_large_the_area_overflows_is_refused() {
     let s = Scratch::new();
     refused_quickly(&[
@@ -812,7 +812,7 @@ fn gen_map_resolution_so_large_the_area_overflows_is_refused() {
 }
 
 #[test]
-#[ignore = "crrt-core map/generate.rs:144: --obstacles is unbounded: usize::MAX panics (capacity overflow), 1e8 on a 100x100 map runs for minutes"]
+
 fn gen_map_absurd_obstacle_counts_are_refused() {
     let s = Scratch::new();
     let o = s.p("g.png");
@@ -837,7 +837,7 @@ fn gen_map_absurd_obstacle_counts_are_refused() {
 }
 
 #[test]
-#[ignore = "crrt-core map/generate.rs:145-171: hangs when the free discs around start and goal cover the whole map (no shape is ever accepted)"]
+
 fn gen_map_free_discs_covering_the_map_do_not_hang() {
     let s = Scratch::new();
     let args = [
@@ -860,7 +860,7 @@ fn gen_map_free_discs_covering_the_map_do_not_hang() {
 }
 
 #[test]
-#[ignore = "crrt-cli gen_map.rs:51-52: the PNG is written before the sidecar write fails, so exit 2 leaves an output file"]
+
 fn gen_map_failing_sidecar_write_leaves_no_png() {
     let s = Scratch::new();
     s.mkdir("g.json");
@@ -881,7 +881,7 @@ fn gen_map_failing_sidecar_write_leaves_no_png() {
 }
 
 #[test]
-#[ignore = "crrt-core sampling.rs:81: truncated_normal clamps to (a, NaN) when sigma = 0.25*|goal-start| overflows to inf (f64::clamp panics)"]
+
 fn plan_on_a_map_whose_size_overflows_is_not_a_panic() {
     let s = Scratch::new();
     s.write("free10.png", &harness::grey_png(10, 10, &[255; 100]));
@@ -911,7 +911,7 @@ fn plan_on_a_map_whose_size_overflows_is_not_a_panic() {
 }
 
 #[test]
-#[ignore = "crrt-core smooth/sample.rs:120-121: the sample count length/ds is unbounded: ds = 1e-300, or a map at 1e150 mm per cell, panics (capacity overflow); ds = 1e-7 aborts allocating 17 GB"]
+
 fn smooth_with_a_vanishing_ds_or_an_astronomic_map_is_refused() {
     let s = Scratch::new();
     let free = s.p("free.png");
@@ -956,7 +956,7 @@ fn smooth_with_a_vanishing_ds_or_an_astronomic_map_is_refused() {
 }
 
 #[test]
-#[ignore = "crrt-core planner/mod.rs validate(): refine_iterations is unbounded (max_iterations is capped at 1e8); usize::MAX refines forever"]
+
 fn plan_refine_iterations_are_bounded() {
     let s = Scratch::new();
     refused_quickly(&[
@@ -973,7 +973,7 @@ fn plan_refine_iterations_are_bounded() {
 }
 
 #[test]
-#[ignore = "crrt-core smooth/sample.rs:71-72 from_result: a rebuilt length of inf or NaN passes the length check (inf > 1e-6*inf is false), so overflowing control points are accepted"]
+
 fn smooth_json_whose_curve_length_overflows_is_refused() {
     let text = r#"{"method": "bspline", "samples": [], "control_points":
         [[0, 0], [1e300, 0], [1e300, 1e300], [0, 1e300]], "max_curvature": 0,

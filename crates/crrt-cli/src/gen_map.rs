@@ -12,6 +12,7 @@ use crate::{Failure, common};
 pub fn run(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
     common::check_ext(&c.out, "png", "--out")?;
     check_writable(&c.out)?;
+    check_writable(&c.out.with_extension("json"))?;
     let params = MapGenParams {
         width: c.width,
         height: c.height,

@@ -8,6 +8,9 @@ use crate::error::{CrrtError, Result, check_non_negative, check_positive};
 use crate::geom::{Vec2, v2};
 use crate::rng::Rng64;
 
+/// Most obstacles a generated map may have.
+pub const MAX_OBSTACLES: usize = 100_000;
+
 /// Parameters of [`generate_map`].
 ///
 /// ```
@@ -135,6 +138,16 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
     let count = p
         .obstacles
         .unwrap_or(((area / 1e6) * 15.0).round().max(3.0) as usize);
+    let max_count = (p.width * p.height / 4).clamp(1, MAX_OBSTACLES);
+    if count > max_count {
+        return Err(CrrtError::param(
+            "obstacles",
+            format!(
+                "{count} is too many for a {}x{} map (at most {max_count})",
+                p.width, p.height
+            ),
+        ));
+    }
     // Obstacle sizes scale with the area each obstacle has (1000 mm for the default
     // density of 15 per m²), not with the map, so large maps get many small obstacles.
     let side = (15.0 * area / count.max(1) as f64).sqrt().min(wmm.min(hmm));
@@ -142,7 +155,16 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
     let mut rng = Rng64::new(p.seed);
     for attempt in 1..=200 {
         let mut shapes = Vec::with_capacity(count);
+        let mut draws = 0usize;
         while shapes.len() < count {
+            draws += 1;
+            if draws > 1000 * count + 1000 {
+                return Err(CrrtError::Infeasible(format!(
+                    "only {} of {count} obstacles fit outside the free discs around start and goal; \
+                     use a larger map, fewer obstacles or a smaller radius",
+                    shapes.len()
+                )));
+            }
             let c = v2(rng.range(0.0, wmm), rng.range(0.0, hmm));
             let kind = rng.uniform();
             let s = if kind < 0.35 {

@@ -16,6 +16,9 @@ use crate::geom::{Vec2, v2};
 /// Largest number of cells a map may have (10 000 × 10 000). Larger images are
 /// refused from their header, before any pixel buffer is allocated.
 pub const MAX_CELLS: u64 = 100_000_000;
+/// Largest extent of a map and of its origin's coordinates, mm (1000 km): keeps every
+/// derived length finite.
+pub const MAX_EXTENT_MM: f64 = 1e9;
 /// Largest width or height of a map, in cells.
 pub const MAX_SIDE: u64 = 50_000;
 
@@ -62,6 +65,17 @@ impl GridMap {
             ));
         }
         check_size(width as u64, height as u64, "<memory>")?;
+        let extent = (width.max(height) as f64) * resolution;
+        if !(extent <= MAX_EXTENT_MM)
+            || !(origin[0].abs() <= MAX_EXTENT_MM && origin[1].abs() <= MAX_EXTENT_MM)
+        {
+            return Err(CrrtError::param(
+                "resolution",
+                format!(
+                    "the map would span {extent} mm (origin {origin:?}); at most {MAX_EXTENT_MM} mm is supported"
+                ),
+            ));
+        }
         if occupied.len() != width * height {
             return Err(CrrtError::param(
                 "occupancy",

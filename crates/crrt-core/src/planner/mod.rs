@@ -212,6 +212,12 @@ impl PlannerParams {
         }
         check_positive("min_turn_radius", self.min_turn_radius)?;
         crate::error::check_non_negative("optimize_margin", self.optimize_margin)?;
+        if self.refine_iterations > 100_000_000 {
+            return Err(CrrtError::param(
+                "refine_iterations",
+                "must be at most 100000000",
+            ));
+        }
         if let Some(t) = self.refine_time_s {
             crate::error::check_non_negative("refine_time_s", t)?;
         }

@@ -49,6 +49,20 @@ use crate::geom::{Vec2, turn_angle};
 use crate::planner::{TurnConstraint, TurnTest};
 use result::ResultParts;
 
+/// Most samples a result may hold (`length / ds`), so a tiny `ds` is refused instead of
+/// exhausting memory.
+pub const MAX_SAMPLES: f64 = 10_000_000.0;
+
+fn check_sample_count(length: f64, ds: f64) -> Result<()> {
+    if !(length.is_finite() && length / ds <= MAX_SAMPLES) {
+        return Err(CrrtError::param(
+            "ds",
+            format!("{ds} mm gives more than {MAX_SAMPLES} samples on a {length} mm curve"),
+        ));
+    }
+    Ok(())
+}
+
 /// Smooths `path` (the optimised planner path, start to goal) into a curve that keeps
 /// `params.radius` clear of the obstacles of `checker`, and samples it.
 ///
@@ -114,6 +128,7 @@ pub fn smooth_path(
             }
             let spline = BSpline::clamped_uniform(out.polygon.points.clone(), params.degree);
             let curve = SmoothCurve::Bspline(BsplineCurve::new(spline, curve::TABLE_STEP));
+            check_sample_count(curve.length(), params.ds)?;
             let result = ResultParts {
                 curve: &curve,
                 control_points: out.polygon.points.iter().map(|p| [p.x, p.y]).collect(),
@@ -165,6 +180,7 @@ pub fn smooth_path(
                 })
                 .collect();
             let curve = SmoothCurve::Fillet(fc);
+            check_sample_count(curve.length(), params.ds)?;
             let result = ResultParts {
                 curve: &curve,
                 control_points: path.iter().map(|p| [p.x, p.y]).collect(),

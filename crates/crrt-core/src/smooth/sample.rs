@@ -69,7 +69,8 @@ impl SmoothCurve {
             }
         };
         let len = curve.length();
-        if (len - res.length).abs() > 1e-6 * (1.0 + len) || res.length.is_nan() {
+        if !len.is_finite() || (len - res.length).abs() > 1e-6 * (1.0 + len) || res.length.is_nan()
+        {
             return bad(format!(
                 "the control points give a curve of length {len:.3} mm, not {:.3}",
                 res.length
