@@ -1,6 +1,7 @@
 //! Scale benchmarks (issue: reliability): map load + index and plan time as the map
 //! grows from 1000 to 10 000 cells per side (300 obstacles each), and as the obstacle
-//! count grows on a 2000 x 2000 map (30, 300, 3000 obstacles).
+//! count grows on a 2000 x 2000 map (30, 300, 1000 obstacles; 3000 leave no gap the
+//! 15 mm body fits through).
 //!
 //! Run with `cargo bench --bench scale` (a few minutes on 2 cores). The maps are drawn
 //! once by `crrt_core::map::generate_map` (seed 1, solvable for the default 15 mm body
@@ -22,7 +23,7 @@ const SIDES: [usize; 4] = [1000, 2000, 5000, 10_000];
 const OBSTACLES: usize = 300;
 /// Side of the obstacle-count series, and its counts.
 const COUNT_SIDE: usize = 2000;
-const COUNTS: [usize; 3] = [30, 300, 3000];
+const COUNTS: [usize; 3] = [30, 300, 1000];
 /// Seeds cycled through by the planning benchmark (a mean over seeds).
 const SEEDS: u64 = 8;
 
