@@ -791,11 +791,10 @@ fn refused_quickly(args: &[&str]) {
     assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
 }
 
-// Bugs found here in files this suite does not own: each test is the minimal
-// reproducer, ignored until the fix lands (run with `-- --ignored`).
+// Regression tests for the bugs these tests and the fuzzers found in crrt-core and the
+// CLI (fixed in 0dbff02): panics, hangs and leftovers from absurd but parseable input.
 
 #[test]
-
 fn gen_map_resolution_so_large_the_area_overflows_is_refused() {
     let s = Scratch::new();
     refused_quickly(&[
@@ -812,7 +811,6 @@ fn gen_map_resolution_so_large_the_area_overflows_is_refused() {
 }
 
 #[test]
-
 fn gen_map_absurd_obstacle_counts_are_refused() {
     let s = Scratch::new();
     let o = s.p("g.png");
@@ -837,7 +835,6 @@ fn gen_map_absurd_obstacle_counts_are_refused() {
 }
 
 #[test]
-
 fn gen_map_free_discs_covering_the_map_do_not_hang() {
     let s = Scratch::new();
     let args = [
@@ -860,7 +857,6 @@ fn gen_map_free_discs_covering_the_map_do_not_hang() {
 }
 
 #[test]
-
 fn gen_map_failing_sidecar_write_leaves_no_png() {
     let s = Scratch::new();
     s.mkdir("g.json");
@@ -881,7 +877,6 @@ fn gen_map_failing_sidecar_write_leaves_no_png() {
 }
 
 #[test]
-
 fn plan_on_a_map_whose_size_overflows_is_not_a_panic() {
     let s = Scratch::new();
     s.write("free10.png", &harness::grey_png(10, 10, &[255; 100]));
@@ -911,7 +906,6 @@ fn plan_on_a_map_whose_size_overflows_is_not_a_panic() {
 }
 
 #[test]
-
 fn smooth_with_a_vanishing_ds_or_an_astronomic_map_is_refused() {
     let s = Scratch::new();
     let free = s.p("free.png");
@@ -956,7 +950,6 @@ fn smooth_with_a_vanishing_ds_or_an_astronomic_map_is_refused() {
 }
 
 #[test]
-
 fn plan_refine_iterations_are_bounded() {
     let s = Scratch::new();
     refused_quickly(&[
@@ -973,7 +966,6 @@ fn plan_refine_iterations_are_bounded() {
 }
 
 #[test]
-
 fn smooth_json_whose_curve_length_overflows_is_refused() {
     let text = r#"{"method": "bspline", "samples": [], "control_points":
         [[0, 0], [1e300, 0], [1e300, 1e300], [0, 1e300]], "max_curvature": 0,
