@@ -125,12 +125,15 @@ def test_progress_callback_and_stopping(corridor):
     m, sm = corridor
     calls = []
     res = crrt.track(m, sm, progress=lambda d, t: calls.append((d, t)) or True, **FAST)
+    # Reports may be batched: (0, T) first, (T, T) last, increasing in between.
     assert calls[0] == (0, len(res)) and calls[-1] == (len(res), len(res))
+    done = [d for d, _ in calls]
+    assert done == sorted(done) and len(calls) >= 2
     with pytest.raises(KeyboardInterrupt):
-        crrt.track(m, sm, progress=lambda d, t: d < 2, **FAST)
+        crrt.track(m, sm, progress=lambda d, t: d == 0, **FAST)
 
     def boom(done, total):
-        if done == 1:
+        if done > 0:
             raise RuntimeError("stop here")
         return True
 
@@ -178,11 +181,15 @@ def test_ctrl_c_stops_a_long_track(maps_dir):
     import textwrap
 
     script = textwrap.dedent(f"""
-        import sys, crrt
+        import signal, sys, crrt
+        # A shell may start background jobs with SIGINT ignored: restore Python's handler.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         m = crrt.GridMap.from_file({str(maps_dir / "lab.png")!r})
         sm = crrt.smooth(m, crrt.plan(m, seed=3))
+        started = []
         def progress(done, total):
-            if done == 1:
+            if done > 0 and not started:
+                started.append(1)
                 print("started", flush=True)
             return True
         try:

@@ -262,7 +262,8 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// overrides the body radius of either. ``None`` keywords take the core's defaults:
 /// ``feed_step`` 10 mm, ``lambda_`` (λ) 1, ``particles`` 40, ``pso_iterations`` 100 and
 /// the standard swarm constants. ``timings=False`` writes 0 for the time (byte-stable
-/// JSON). ``progress(done, total)`` is called after every step; a falsy return value
+/// JSON). ``progress(done, total)`` is called as steps complete (``(0, total)`` first,
+/// ``(total, total)`` last, possibly in batches between); a falsy return value
 /// stops the run with ``KeyboardInterrupt``, as does Ctrl-C. Results are identical for
 /// any thread count.
 #[pyfunction]
