@@ -34,20 +34,34 @@ def lab():
     return crrt.GridMap.from_file(MAPS / "lab.png")
 
 
+def _newest_source_mtime() -> float:
+    files = [ROOT / "Cargo.toml", ROOT / "Cargo.lock"]
+    files += [p for p in (ROOT / "crates").rglob("*") if p.suffix in (".rs", ".toml")]
+    return max(p.stat().st_mtime for p in files if p.exists())
+
+
 @pytest.fixture(scope="session")
 def cli() -> Path:
     """The `crrt` binary built from this checkout.
 
-    ``CRRT_CLI`` may name a binary; otherwise ``cargo build -p crrt-cli --profile test``
-    builds it (a no-op after ``cargo test``, which shares that profile's artifacts).
+    ``CRRT_CLI`` may name a binary. Otherwise a ``target/{debug,release}/crrt`` newer
+    than every Rust source is used (``cargo test --workspace`` leaves one in
+    ``target/debug``), else ``cargo build -p crrt-cli --profile test`` builds it.
     Skipped when there is no cargo (e.g. an installed wheel without the sources).
     """
     env = os.environ.get("CRRT_CLI")
     if env:
         return Path(env)
+    if not (ROOT / "Cargo.toml").exists():
+        pytest.skip("the Rust sources are not available to build the crrt CLI")
+    newest = _newest_source_mtime()
+    for profile in ("debug", "release"):
+        exe = ROOT / "target" / profile / "crrt"
+        if exe.exists() and exe.stat().st_mtime > newest:
+            return exe
     cargo = shutil.which("cargo")
-    if cargo is None or not (ROOT / "Cargo.toml").exists():
-        pytest.skip("cargo or the Rust sources are not available to build the crrt CLI")
+    if cargo is None:
+        pytest.skip("cargo is not available to build the crrt CLI")
     subprocess.run(
         [cargo, "build", "--quiet", "-p", "crrt-cli", "--profile", "test"],
         cwd=ROOT,
