@@ -42,3 +42,10 @@ def test_import_does_not_need_matplotlib():
         "assert crrt.plot.map is crrt.__getattr__('plot').map"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_package_docstring_example_runs():
+    import doctest
+
+    failed, attempted = doctest.testmod(crrt, verbose=False)
+    assert attempted > 0 and failed == 0

@@ -12,6 +12,12 @@ at the *top* of the image (like the PNG files).
 >>> res.success, res.path.shape[1]
 (True, 2)
 
+The pipeline is :func:`plan` → :func:`smooth` (a :class:`SmoothResult` with curvature
+samples) → :func:`track` (a :class:`TrackResult` with bends and tendon-length commands
+per feed step, for a :class:`Robot`); :mod:`crrt.kinematics` holds the single-section
+formulas, vectorised over numpy arrays. Results serialise to the CLI's JSON
+(``to_json``), byte for byte.
+
 The heavy work runs in Rust with the GIL released, so plans may run from several
 threads at once. Bad input raises :class:`InputError` (a ``ValueError``) whose message
 names the bad parameter. Drawing helpers live in :mod:`crrt.plot` (``pip install
