@@ -40,7 +40,7 @@ pub struct MapArgs {
     #[arg(long, value_name = "FILE")]
     pub map: Option<PathBuf>,
     /// Map resolution in mm per cell (overrides the sidecar or YAML).
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub resolution: Option<f64>,
 }
 
@@ -57,7 +57,7 @@ pub struct PlannerArgs {
     #[arg(long, default_value = "continuum-rrt-star")]
     pub algorithm: String,
     /// Random seed.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
     /// Steering step in mm.
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
@@ -66,7 +66,7 @@ pub struct PlannerArgs {
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub radius: Option<f64>,
     /// Samples drawn before giving up.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub max_iterations: Option<usize>,
     /// Distance from the goal at which a node may connect to it (mm; default = step).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
@@ -109,7 +109,7 @@ pub struct PlannerArgs {
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub optimize_margin: Option<f64>,
     /// Extra iterations spent improving the first solution (rrt-star, continuum-rrt-star).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub refine_iterations: usize,
     /// Time budget in seconds for improving the first solution (not reproducible).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
@@ -156,7 +156,7 @@ pub struct SmoothArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub m_max: Option<f64>,
     /// B-spline degree.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub degree: Option<usize>,
     /// Sample spacing by arc length in mm.
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
@@ -193,7 +193,7 @@ pub struct SmoothCmd {
 #[derive(Debug, Args, Clone)]
 pub struct TrackArgs {
     /// Number of sections.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub sections: Option<usize>,
     /// Arc length L of one section in mm.
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
@@ -217,10 +217,10 @@ pub struct TrackArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub lambda: Option<f64>,
     /// Particles of the swarm.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub particles: Option<usize>,
     /// Iterations of the swarm per step.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub pso_iterations: Option<usize>,
     /// Leave the body points out of track.json.
     #[arg(long)]
@@ -243,7 +243,7 @@ pub struct TrackCmd {
     /// Robot and tracking.
     pub track: TrackArgs,
     /// Random seed of the swarm.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
     /// Output JSON.
     #[arg(long, default_value = "track.json", value_name = "FILE")]
@@ -289,19 +289,19 @@ pub struct RunCmd {
 #[derive(Debug, Args)]
 pub struct GenMapCmd {
     /// Random seed.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
     /// Width in cells.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true)]
     pub width: usize,
     /// Height in cells.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true)]
     pub height: usize,
     /// mm per cell.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub resolution: f64,
     /// Number of obstacles (default: 15 per square metre).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub obstacles: Option<usize>,
     /// Body radius the map must be solvable for, mm.
     #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]

@@ -20,17 +20,18 @@ pub fn run(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let robot = track::robot(&c.track, params.radius)?;
     let track_params = track::track_params(&c.track, c.planner.seed, !c.no_timings)?;
     params.record_tree = true;
+    let _ = writeln!(out, "map: {name}, {}x{} cells", map.width(), map.height());
+    let checker = CollisionChecker::new(&map);
+    let dir = |f: &str| c.out_dir.join(f);
+
+    // Plan before creating the output folder, so bad input leaves nothing behind.
+    let result = plan_with_checker(&map, &checker, start, goal, &params)?;
     std::fs::create_dir_all(&c.out_dir).map_err(|e| {
         Failure::input(format!(
             "cannot create output folder {}: {e}",
             c.out_dir.display()
         ))
     })?;
-    let _ = writeln!(out, "map: {name}, {}x{} cells", map.width(), map.height());
-    let checker = CollisionChecker::new(&map);
-    let dir = |f: &str| c.out_dir.join(f);
-
-    let result = plan_with_checker(&map, &checker, start, goal, &params)?;
     let mut file = PlanFile::new(&result, start, goal, &params, !c.no_timings);
     file.tree.clear();
     write_atomic(&dir("plan.json"), file.to_json().as_bytes())?;
