@@ -85,9 +85,26 @@ fn tracking(c: &mut Criterion) {
         s.evaluations,
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
+    // A swarm that stops after 20 iterations without improvement: on this trajectory
+    // the errors are identical to the full 100 iterations' (the locally descended
+    // heading guess is usually already the swarm's best).
+    let patient = |parallel: bool| {
+        let mut p = params(parallel);
+        p.pso.patience = Some(20);
+        p
+    };
+    let short = track(&traj, &checker, &robot, &patient(true), &|_, _| true).unwrap();
+    eprintln!(
+        "with patience 20: max E_path {:.2} mm, max E_tip {:.3} mm, {} evaluations",
+        short.summary.max_e_path_mm, short.summary.max_e_tip_mm, short.summary.evaluations
+    );
     let mut group = c.benchmark_group("track/1500mm feed10 40x100");
-    for (name, parallel) in [("serial", false), ("parallel", true)] {
-        let p = params(parallel);
+    for (name, p) in [
+        ("serial", params(false)),
+        ("parallel", params(true)),
+        ("serial patience=20", patient(false)),
+        ("parallel patience=20", patient(true)),
+    ] {
         group.bench_function(name, |b| {
             b.iter(|| black_box(track(&traj, &checker, &robot, &p, &|_, _| true).unwrap()))
         });
