@@ -12,7 +12,8 @@ use crrt_suite::{assert_bad_input, cli};
 #[path = "../fuzz/src/lib.rs"]
 mod harness;
 
-/// A scratch folder with a 200 x 150 map `free.png` (one obstacle block in the
+/// A scratch folder with a 200 x 150 map `free.png` (too small for the default
+/// `curvature` turn test, so its plans use `--turn-constraint angle`; one obstacle block in the
 /// middle) and its sidecar, plus helpers to write more files.
 struct Scratch {
     dir: tempfile::TempDir,
@@ -359,7 +360,15 @@ fn files_that_are_folders_or_not_utf8() {
     let free = s.p("free.png");
     plan_refused(&s, &d, &[], "folder.png");
     let plan = s.p("plan.json");
-    let (code, _, err) = cli(&["plan", "--map", &free, "--out", &plan]);
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &free,
+        "--out",
+        &plan,
+    ]);
     assert_eq!(code, 0, "{err}");
     let out = s.path("smooth-out.json");
     let o = out.display().to_string();
@@ -391,7 +400,18 @@ fn files_that_are_folders_or_not_utf8() {
             ],
             "folder",
         ),
-        (vec!["plan", "--map", &free, "--out", &pdir], "folder"),
+        (
+            vec![
+                "plan",
+                "--turn-constraint",
+                "angle",
+                "--map",
+                &free,
+                "--out",
+                &pdir,
+            ],
+            "folder",
+        ),
     ] {
         assert_bad_input(&args, needle, &out);
     }
@@ -558,7 +578,19 @@ fn track_and_bench_bad_inputs_when_they_exist() {
     let o = out.display().to_string();
     if cli(&["track", "--help"]).0 == 0 {
         let plan = s.p("plan.json");
-        assert_eq!(cli(&["plan", "--map", &free, "--out", &plan]).0, 0);
+        assert_eq!(
+            cli(&[
+                "plan",
+                "--turn-constraint",
+                "angle",
+                "--map",
+                &free,
+                "--out",
+                &plan
+            ])
+            .0,
+            0
+        );
         let latin1 = s.write("latin1.json", b"{\"method\": \"caf\xe9\"}");
         let trunc = s.write("trunc.json", b"{\"method\": \"bspline\", \"samples\": [[0,");
         let dir = s.mkdir("smoothdir.json");
@@ -603,7 +635,17 @@ fn bad_input_leaves_an_existing_output_untouched_and_success_replaces_it_whole()
         vec!["--goal", "100,75"],
         vec!["--algorithm", "nope"],
     ] {
-        let mut args = vec!["plan", "--map", &free, "--out", &out, "--png", &png];
+        let mut args = vec![
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            &free,
+            "--out",
+            &out,
+            "--png",
+            &png,
+        ];
         args.extend(extra);
         let (code, _, err) = cli(&args);
         assert_eq!(code, 2, "{err}");
@@ -614,7 +656,17 @@ fn bad_input_leaves_an_existing_output_untouched_and_success_replaces_it_whole()
         );
         assert_eq!(std::fs::read(&png).unwrap(), b"OLD PICTURE");
     }
-    let (code, _, err) = cli(&["plan", "--map", &free, "--out", &out, "--png", &png]);
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &free,
+        "--out",
+        &out,
+        "--png",
+        &png,
+    ]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&out).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).expect("complete JSON");
@@ -675,7 +727,15 @@ fn failed_writes_leave_no_temporary_files() {
     set_mode(&s.path("ro"), 0o555);
     let enforced = std::fs::write(s.path("ro/probe"), b"").is_err();
     if enforced {
-        let (code, _, err) = cli(&["plan", "--map", &free, "--out", &old]);
+        let (code, _, err) = cli(&[
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            &free,
+            "--out",
+            &old,
+        ]);
         assert_eq!(code, 2, "{err}");
         assert!(err.contains("cannot write"), "{err}");
         assert_eq!(std::fs::read(&old).unwrap(), b"OLD");
@@ -684,7 +744,15 @@ fn failed_writes_leave_no_temporary_files() {
     set_mode(&s.path("ro"), 0o755);
     if Path::new("/proc/self").is_dir() {
         let target = "/proc/crrt-bad-inputs-test.json";
-        let (code, _, err) = cli(&["plan", "--map", &free, "--out", target]);
+        let (code, _, err) = cli(&[
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            &free,
+            "--out",
+            target,
+        ]);
         assert_eq!(code, 2, "{err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
         assert!(err.contains("cannot write"), "{err}");
@@ -910,7 +978,19 @@ fn smooth_with_a_vanishing_ds_or_an_astronomic_map_is_refused() {
     let s = Scratch::new();
     let free = s.p("free.png");
     let plan = s.p("plan.json");
-    assert_eq!(cli(&["plan", "--map", &free, "--out", &plan]).0, 0);
+    assert_eq!(
+        cli(&[
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            &free,
+            "--out",
+            &plan
+        ])
+        .0,
+        0
+    );
     refused_quickly(&[
         "smooth",
         "--map",

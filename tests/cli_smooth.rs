@@ -102,7 +102,7 @@ fn run_writes_plan_and_smooth() {
 #[test]
 fn fillet_of_an_angle_plan_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let plan = plan_to(dir.path(), "bugtrap.png", &[]);
+    let plan = plan_to(dir.path(), "bugtrap.png", &["--turn-constraint", "angle"]);
     let out = dir.path().join("s.json");
     let m = shipped_map("bugtrap.png").display().to_string();
     assert_bad_input(

@@ -174,6 +174,7 @@ fn start_heading_constrains_the_first_edge() {
     let p = PlannerParams {
         start_heading: Some(-std::f64::consts::FRAC_PI_2),
         max_turn: 1.0,
+        turn_constraint: TurnConstraint::Angle,
         ..Default::default()
     };
     let r = plan(&map, s, g, &p).unwrap();
@@ -201,12 +202,14 @@ fn rrt_star_is_no_longer_than_rrt_on_average_and_continuum_uses_fewer_iterations
             continue;
         }
         for (k, alg) in Algorithm::ALL.iter().enumerate() {
+            // The paper's algorithm: the angle turn test.
             let r = plan(
                 map,
                 s,
                 g,
                 &PlannerParams {
                     radius: 10.0,
+                    turn_constraint: TurnConstraint::Angle,
                     ..params(*alg, i as u64)
                 },
             )

@@ -352,7 +352,7 @@ def plan(
     uniform_mix: Optional[float] = None,
     adaptive_mix: bool = True,
     max_turn: Optional[float] = None,
-    turn_constraint: str = "angle",
+    turn_constraint: str = "curvature",
     min_turn_radius: Optional[float] = None,
     start_heading: Optional[float] = None,
     optimize: Optional[bool] = None,

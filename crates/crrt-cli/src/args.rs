@@ -92,8 +92,9 @@ pub struct PlannerArgs {
     /// Largest turn at a node in rad, in (0, pi] (default 2*pi/3).
     #[arg(long, value_name = "RAD", allow_hyphen_values = true)]
     pub max_turn: Option<f64>,
-    /// Turn test of continuum-RRT*: angle (the paper's) or curvature (exact fillet test).
-    #[arg(long, default_value = "angle")]
+    /// Turn test of continuum-RRT*: curvature (exact fillet test, the default: it tracks
+    /// best) or angle (the paper's).
+    #[arg(long, default_value = "curvature")]
     pub turn_constraint: String,
     /// Smallest fillet radius of the curvature test in mm (default L/thetamax = 143.2).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]

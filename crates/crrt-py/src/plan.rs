@@ -199,7 +199,7 @@ crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
     map, start=None, goal=None, *, algorithm="continuum-rrt-star", seed=0, step=None,
     radius=None, max_iterations=None, goal_tolerance=None, rewire_radius=None,
     rewire_gamma=None, goal_bias=None, bias_sigma=None, uniform_mix=None,
-    adaptive_mix=true, max_turn=None, turn_constraint="angle", min_turn_radius=None,
+    adaptive_mix=true, max_turn=None, turn_constraint="curvature", min_turn_radius=None,
     start_heading=None, optimize=None, optimize_margin=None, refine_iterations=0,
     refine_time_s=None, record_tree=false
 ))]

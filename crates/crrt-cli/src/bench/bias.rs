@@ -15,7 +15,7 @@ use clap::Args;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::Vec2;
 use crrt_core::map::{GridMap, apply_sidecar, load_map, load_map_bytes};
-use crrt_core::planner::{Algorithm, PlannerParams, plan_with_checker};
+use crrt_core::planner::{Algorithm, PlannerParams, TurnConstraint, plan_with_checker};
 use crrt_core::rng::Rng64;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -237,6 +237,7 @@ fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
         .collect();
     let base = PlannerParams {
         algorithm: Algorithm::ContinuumRrtStar,
+        turn_constraint: TurnConstraint::Angle,
         step: c.step,
         radius: c.radius,
         max_iterations: c.max_iterations,

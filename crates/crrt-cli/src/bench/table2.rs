@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::Args;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::v2;
-use crrt_core::planner::{Algorithm, PlanStats, PlannerParams, plan_with_checker};
+use crrt_core::planner::{Algorithm, PlanStats, PlannerParams, TurnConstraint, plan_with_checker};
 use crrt_core::rng::Rng64;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -221,6 +221,8 @@ pub(crate) fn params(c: &Table2Cmd, algorithm: Algorithm, seed: u64) -> PlannerP
         step: c.step,
         radius: c.radius,
         max_iterations: c.max_iterations,
+        // Table II reproduces the paper's algorithm: the angle turn test.
+        turn_constraint: TurnConstraint::Angle,
         ..PlannerParams::default()
     }
 }

@@ -86,6 +86,8 @@ pub const DEFAULT_MIN_TURN_RADIUS: f64 = 300.0 / DEFAULT_MAX_TURN;
 /// assert_eq!((p.step, p.radius, p.max_iterations), (30.0, 15.0, 20_000));
 /// assert_eq!((p.goal_bias, p.uniform_mix), (0.05, 0.1));
 /// assert!((p.max_turn - 2.0 * std::f64::consts::PI / 3.0).abs() < 1e-15);
+/// // The exact fillet test tracked best (BENCHMARKS.md), so it is the default.
+/// assert_eq!(p.turn_constraint, crrt_core::planner::TurnConstraint::Curvature);
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -158,7 +160,7 @@ impl Default for PlannerParams {
             uniform_mix: 0.1,
             adaptive_mix: true,
             max_turn: DEFAULT_MAX_TURN,
-            turn_constraint: TurnConstraint::Angle,
+            turn_constraint: TurnConstraint::Curvature,
             min_turn_radius: DEFAULT_MIN_TURN_RADIUS,
             start_heading: None,
             optimize: None,

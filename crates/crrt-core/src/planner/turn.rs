@@ -10,10 +10,11 @@ use crate::geom::{Vec2, turn_angle};
 #[serde(rename_all = "kebab-case")]
 pub enum TurnConstraint {
     /// The paper's test: the polyline's turn at every node is at most `max_turn`.
-    #[default]
     Angle,
     /// Every corner admits a circular fillet of radius `R_min`: on each segment the
     /// tangent lengths `R_min·tan(α/2)` of its two corners fit within the segment.
+    /// The default: it tracked best in `crrt bench tracking` (BENCHMARKS.md).
+    #[default]
     Curvature,
 }
 
