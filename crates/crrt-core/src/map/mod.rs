@@ -66,9 +66,8 @@ impl GridMap {
         }
         check_size(width as u64, height as u64, "<memory>")?;
         let extent = (width.max(height) as f64) * resolution;
-        if !(extent <= MAX_EXTENT_MM)
-            || !(origin[0].abs() <= MAX_EXTENT_MM && origin[1].abs() <= MAX_EXTENT_MM)
-        {
+        let within = |v: f64| v.is_finite() && v.abs() <= MAX_EXTENT_MM;
+        if !(within(extent) && within(origin[0]) && within(origin[1])) {
             return Err(CrrtError::param(
                 "resolution",
                 format!(
