@@ -53,12 +53,12 @@ pub fn run(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     write_atomic(&dir("track.json"), track::json(&tracked).as_bytes())?;
     write_atomic(
         &dir("track.png"),
-        &track::track_picture(&map, &smoothed, &tracked).png_bytes()?,
+        &track::track_picture(&map, &checker, &smoothed, &tracked).png_bytes()?,
     )?;
     if c.gif {
         write_atomic(
             &dir("track.gif"),
-            &track::track_gif(&map, &smoothed, &tracked)?,
+            &track::track_gif(&map, &checker, &smoothed, &tracked)?,
         )?;
     }
     track::summary(&tracked, &dir("track.json").display().to_string(), out);

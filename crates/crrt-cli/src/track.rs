@@ -40,10 +40,13 @@ pub fn run(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let result = run_tracking(&smoothed, &checker, &robot, &params)?;
     write_atomic(&c.out, json(&result).as_bytes())?;
     if let Some(p) = &c.png {
-        write_atomic(p, &track_picture(&map, &smoothed, &result).png_bytes()?)?;
+        write_atomic(
+            p,
+            &track_picture(&map, &checker, &smoothed, &result).png_bytes()?,
+        )?;
     }
     if let Some(p) = &c.gif {
-        write_atomic(p, &track_gif(&map, &smoothed, &result)?)?;
+        write_atomic(p, &track_gif(&map, &checker, &smoothed, &result)?)?;
     }
     summary(&result, &c.out.display().to_string(), out);
     Ok(())
@@ -136,10 +139,7 @@ fn body_points(step: &crrt_core::track::TrackStep) -> Vec<Vec2> {
         .collect()
 }
 
-fn posture_colour(t: f64, collision: bool) -> Rgb<u8> {
-    if collision {
-        return Rgb([230, 20, 20]);
-    }
+fn posture_colour(t: f64) -> Rgb<u8> {
     Rgb([
         (40.0 + 60.0 * t) as u8,
         (90.0 + 40.0 * t) as u8,
@@ -147,10 +147,21 @@ fn posture_colour(t: f64, collision: bool) -> Rgb<u8> {
     ])
 }
 
-fn draw_posture(canvas: &mut Canvas, step: &crrt_core::track::TrackStep, radius: f64, c: Rgb<u8>) {
+/// Draws one posture as its body (width = body diameter) in colour `c`, with the
+/// pieces that touch an obstacle or leave the map in red.
+fn draw_posture(
+    canvas: &mut Canvas,
+    checker: &CollisionChecker,
+    step: &crrt_core::track::TrackStep,
+    radius: f64,
+    c: Rgb<u8>,
+) {
     let pts = body_points(step);
     let width = (2.0 * radius * canvas.scale()).max(2.0);
-    canvas.polyline(&pts, width, c);
+    for w in pts.windows(2) {
+        let hit = step.collision && !checker.segment_free(w[0], w[1], radius);
+        canvas.line(w[0], w[1], width, if hit { Rgb([230, 20, 20]) } else { c });
+    }
     canvas.polyline(&pts, 1.0, Rgb([255, 255, 255]));
     if let Some(tip) = pts.last() {
         canvas.disc_px(*tip, 3.0, Rgb([0, 0, 0]));
@@ -158,7 +169,12 @@ fn draw_posture(canvas: &mut Canvas, step: &crrt_core::track::TrackStep, radius:
 }
 
 /// Map, curve and eight postures spread over the run.
-pub fn track_picture(map: &GridMap, smoothed: &SmoothResult, r: &TrackResult) -> Canvas {
+pub fn track_picture(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    smoothed: &SmoothResult,
+    r: &TrackResult,
+) -> Canvas {
     let mut canvas = Canvas::new(map);
     let curve: Vec<Vec2> = smoothed.samples.iter().map(|s| v2(s[1], s[2])).collect();
     smooth::draw_curve(&mut canvas, &curve, smoothed);
@@ -173,9 +189,10 @@ pub fn track_picture(map: &GridMap, smoothed: &SmoothResult, r: &TrackResult) ->
         let step = &r.steps[i];
         draw_posture(
             &mut canvas,
+            checker,
             step,
             r.robot.body_radius,
-            posture_colour(k as f64 / 7.0, step.collision),
+            posture_colour(k as f64 / 7.0),
         );
     }
     canvas
@@ -184,6 +201,7 @@ pub fn track_picture(map: &GridMap, smoothed: &SmoothResult, r: &TrackResult) ->
 /// An animation (at most 60 frames, 500 px) of the robot feeding along the curve.
 pub fn track_gif(
     map: &GridMap,
+    checker: &CollisionChecker,
     smoothed: &SmoothResult,
     r: &TrackResult,
 ) -> Result<Vec<u8>, Failure> {
@@ -207,9 +225,10 @@ pub fn track_gif(
             let mut canvas = base.clone();
             draw_posture(
                 &mut canvas,
+                checker,
                 step,
                 r.robot.body_radius,
-                posture_colour(0.3, step.collision),
+                posture_colour(0.3),
             );
             let rgba = image::DynamicImage::ImageRgb8(canvas.img).into_rgba8();
             let frame = Frame::from_parts(rgba, 0, 0, Delay::from_numer_denom_ms(80, 1));
