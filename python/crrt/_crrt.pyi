@@ -224,8 +224,11 @@ class TrackResult:
     def base(self) -> FloatArray:
         """Base pose [x, y, heading], (T, 3)."""
     @property
-    def bends(self) -> FloatArray:
+    def bend(self) -> FloatArray:
         """Signed bends, (T, n) rad."""
+    @property
+    def bends(self) -> FloatArray:
+        """Alias of ``bend``."""
     @property
     def theta(self) -> FloatArray:
         """Bending angles, (T, n) rad."""

@@ -82,10 +82,16 @@ impl PyTrackResult {
         rows_array(py, flat, 3)
     }
 
-    /// Signed planar bend β of each section, (T, n) rad.
+    /// Signed planar bend β of each section, (T, n) rad (the name of SPEC §7).
+    #[getter]
+    fn bend<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.per_section(py, |s| &s.bend)
+    }
+
+    /// Alias of `bend`.
     #[getter]
     fn bends<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        self.per_section(py, |s| &s.bend)
+        self.bend(py)
     }
 
     /// Bending angle θ of each section, (T, n) rad.
