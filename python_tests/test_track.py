@@ -209,3 +209,16 @@ def test_ctrl_c_stops_a_long_track(maps_dir):
         proc.kill()
     assert proc.returncode == 3, (out, err)
     assert out.strip() == "interrupted"
+
+
+def test_patience_default_and_off(corridor):
+    m, sm = corridor
+    robot = crrt.Robot(sections=2, body_radius=10.0)
+    params = lambda r: json.loads(r.to_json())["params"]["pso"]  # noqa: E731
+    default = crrt.track(m, sm, robot, feed_step=80.0)
+    full = crrt.track(m, sm, robot, feed_step=80.0, patience=0)
+    assert params(default)["patience"] == 20 and params(full)["patience"] is None
+    steps = len(full)
+    # Without patience every step's swarm makes its 40 x 101 evaluations.
+    assert full.summary["evaluations"] >= steps * 40 * 101
+    assert default.summary["evaluations"] < full.summary["evaluations"]

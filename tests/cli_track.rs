@@ -270,3 +270,31 @@ fn bad_track_inputs() {
         &out,
     );
 }
+
+#[test]
+fn patience_defaults_to_20_and_0_runs_every_iteration() {
+    let dir = tempfile::tempdir().unwrap();
+    let smooth = smoothed(dir.path(), "lab.png");
+    let m = shipped_map("lab.png").display().to_string();
+    let run = |extra: &[&str]| {
+        let out = dir.path().join("t.json");
+        let mut args = vec!["track", "--map", &m, "--smooth", &smooth, "--no-body"];
+        args.extend(["--out", out.to_str().unwrap(), "--feed-step", "80"]);
+        args.extend(extra);
+        let (code, _, err) = cli(&args);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        let evaluations = v["summary"]["evaluations"].as_u64().unwrap();
+        let steps = v["summary"]["steps"].as_u64().unwrap();
+        (v["params"]["pso"]["patience"].clone(), evaluations, steps)
+    };
+    let (patience, early, steps) = run(&[]);
+    assert_eq!(patience, 20);
+    let (patience, full, _) = run(&["--patience", "0"]);
+    assert!(patience.is_null());
+    // Without patience every step's swarm makes its 40 × 101 evaluations.
+    assert!(full >= steps * 40 * 101 && early < steps * 40 * 101);
+    let impatient = run(&["--patience", "5"]).1;
+    assert!(impatient < early, "{impatient} vs {early}");
+}

@@ -220,9 +220,13 @@ pub struct TrackArgs {
     /// Particles of the swarm.
     #[arg(long, allow_hyphen_values = true)]
     pub particles: Option<usize>,
-    /// Iterations of the swarm per step.
+    /// Iterations of the swarm per step (at most; see --patience).
     #[arg(long, allow_hyphen_values = true)]
     pub pso_iterations: Option<usize>,
+    /// Stop a step's swarm after this many iterations without improvement [default: 20;
+    /// 0 runs every iteration, the paper's swarm].
+    #[arg(long, allow_hyphen_values = true)]
+    pub patience: Option<usize>,
     /// Leave the body points out of track.json.
     #[arg(long)]
     pub no_body: bool,

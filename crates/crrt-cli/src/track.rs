@@ -77,6 +77,7 @@ pub fn track_params(a: &TrackArgs, seed: u64, timings: bool) -> Result<TrackPara
         pso: PsoConfig {
             particles: a.particles.unwrap_or(d.pso.particles),
             iterations: a.pso_iterations.unwrap_or(d.pso.iterations),
+            patience: a.patience.map_or(d.pso.patience, |n| (n > 0).then_some(n)),
             ..d.pso.clone()
         },
         seed,

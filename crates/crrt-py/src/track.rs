@@ -266,8 +266,10 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// ``trajectory`` is a :class:`SmoothResult` or an M×5 array of samples. ``robot``
 /// defaults to :class:`Robot` ``()`` with the trajectory's body radius; ``radius``
 /// overrides the body radius of either. ``None`` keywords take the core's defaults:
-/// ``feed_step`` 10 mm, ``lambda_`` (λ) 1, ``particles`` 40, ``pso_iterations`` 100 and
-/// the standard swarm constants. ``timings=False`` writes 0 for the time (byte-stable
+/// ``feed_step`` 10 mm, ``lambda_`` (λ) 1, ``particles`` 40, ``pso_iterations`` 100,
+/// ``patience`` 20 (a step's swarm stops after that many iterations without
+/// improvement; 0 runs every iteration, the paper's swarm) and the standard swarm
+/// constants. ``timings=False`` writes 0 for the time (byte-stable
 /// JSON). ``progress(done, total)`` is called as steps complete (``(0, total)`` first,
 /// ``(total, total)`` last, possibly in batches between); a falsy return value
 /// stops the run with ``KeyboardInterrupt``, as does Ctrl-C. Results are identical for
@@ -327,7 +329,7 @@ pub fn track(
             cognitive: cognitive.unwrap_or(d.pso.cognitive),
             social: social.unwrap_or(d.pso.social),
             max_velocity: max_velocity.unwrap_or(d.pso.max_velocity),
-            patience: patience.or(d.pso.patience),
+            patience: patience.map_or(d.pso.patience, |n| (n > 0).then_some(n)),
             ..d.pso.clone()
         },
         seed,

@@ -32,7 +32,7 @@ pub mod trajectory;
 #[cfg(test)]
 mod tests;
 
-pub use params::{MAX_STEPS, TrackParams};
+pub use params::{DEFAULT_PATIENCE, MAX_STEPS, TrackParams};
 pub use result::{TrackResult, TrackStep, TrackSummary};
 pub use tracker::track;
 pub use trajectory::{CONSISTENCY_TOLERANCE, MAX_SAMPLE_TURN, Trajectory};

@@ -9,16 +9,23 @@ use crate::pso::PsoConfig;
 /// `feed_step` asking for an absurd amount of work and memory).
 pub const MAX_STEPS: usize = 1_000_000;
 
+/// The default swarm patience of tracking: iterations without a strict improvement of
+/// the swarm's best after which a step's swarm stops.
+pub const DEFAULT_PATIENCE: usize = 20;
+
 /// Parameters of [`track`](super::track). The defaults are the paper's set-up (10 mm
-/// feed, λ = 1, a 40-particle swarm run for 100 iterations) plus the warm start and the
-/// local refinement, which are beyond the paper:
+/// feed, λ = 1, a 40-particle swarm run for at most 100 iterations) plus what is beyond
+/// the paper: the warm start, the local refinement, and a swarm that stops after
+/// [`DEFAULT_PATIENCE`] iterations without improvement (a third of the work for the
+/// same errors on the tracking benchmark; the warm-started, descended particle is
+/// usually the best already):
 ///
 /// ```
 /// use crrt_core::pso::PsoConfig;
 /// use crrt_core::track::TrackParams;
 /// let p = TrackParams::default();
 /// assert_eq!((p.feed_step, p.lambda, p.seed), (10.0, 1.0, 0));
-/// assert_eq!(p.pso, PsoConfig::default());
+/// assert_eq!(p.pso, PsoConfig { patience: Some(20), ..PsoConfig::default() });
 /// assert_eq!((p.pso.particles, p.pso.iterations), (40, 100));
 /// assert!(p.include_body && p.warm_start && p.parallel && p.refine && p.timings);
 /// assert!(!p.check_feeder);
@@ -35,7 +42,9 @@ pub struct TrackParams {
     pub lambda: f64,
     /// The particle swarm run at every step (validated; its `seed` is not used, each
     /// step's swarm seed derives from [`TrackParams::seed`], and its `parallel` is not
-    /// used: parallelism is across steps, see [`TrackParams::parallel`]). Default: [`PsoConfig::default`].
+    /// used: parallelism is across steps, see [`TrackParams::parallel`]). Default:
+    /// [`PsoConfig::default`] with `patience` [`DEFAULT_PATIENCE`] (`None` runs every
+    /// iteration, the paper's swarm).
     pub pso: PsoConfig,
     /// Seed of the run: step `i`'s swarm is seeded from `(seed, i)`. Default 0.
     pub seed: u64,
@@ -68,7 +77,10 @@ impl Default for TrackParams {
         TrackParams {
             feed_step: 10.0,
             lambda: 1.0,
-            pso: PsoConfig::default(),
+            pso: PsoConfig {
+                patience: Some(DEFAULT_PATIENCE),
+                ..PsoConfig::default()
+            },
             seed: 0,
             include_body: true,
             warm_start: true,

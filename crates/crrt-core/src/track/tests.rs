@@ -296,6 +296,14 @@ fn identical_for_one_and_two_threads_and_serial() {
     let two = json(2, true);
     let serial = json(2, false);
     assert_eq!(one, two);
+    // Called from outside any pool, the steps run on the global pool while this thread
+    // reports progress.
+    let p = TrackParams {
+        parallel: true,
+        ..params.clone()
+    };
+    let global = track(&traj, &checker, &robot, &p, &|_, _| true).unwrap();
+    assert_eq!(one, serde_json::to_string(&global).unwrap());
     // Only the echoed `parallel` parameter differs.
     assert_eq!(
         one,
@@ -398,7 +406,8 @@ fn progress_is_reported_and_can_cancel() {
     .unwrap_err();
     assert!(matches!(e, CrrtError::Interrupted));
     assert_eq!(calls.get(), 3);
-    // In parallel: after every chunk of steps, increasing, ending with (total, total).
+    // In parallel: after every step as it completes, increasing, ending with
+    // (total, total); from inside a rayon pool once, at the end.
     let long = Trajectory::from_polyline(&[v2(50.0, 50.0), v2(250.0, 50.0)]).unwrap();
     let params = fast(5.0);
     seen.borrow_mut().clear();
@@ -410,7 +419,21 @@ fn progress_is_reported_and_can_cancel() {
     let seen = seen.into_inner();
     assert_eq!(r.steps.len(), 41);
     assert_eq!((seen[0], *seen.last().unwrap()), ((0, 41), (41, 41)));
-    assert!(seen.windows(2).all(|w| w[0].0 < w[1].0) && seen.len() > 2);
+    assert_eq!(seen, (0..=41).map(|i| (i, 41)).collect::<Vec<_>>());
+    let seen = std::sync::Mutex::new(Vec::new());
+    let pooled = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| {
+            track(&long, &checker, &robot, &params, &|done, total| {
+                seen.lock().unwrap().push((done, total));
+                true
+            })
+        })
+        .unwrap();
+    assert_eq!(*seen.lock().unwrap(), [(0, 41), (41, 41)]);
+    assert_eq!(pooled.steps, r.steps);
     for p in [&serial, &params] {
         let e = track(&traj, &checker, &robot, p, &|_, _| false).unwrap_err();
         assert!(matches!(e, CrrtError::Interrupted));

@@ -1,5 +1,7 @@
 //! The follow-the-leader loop: one swarm per feed step.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -37,21 +39,24 @@ const STEP_SLACK: f64 = 1e-6;
 ///   heading change over its target span), its best polished (optionally) by a local
 ///   descent that never raises F (Gauss–Newton steps on a majorising weighted
 ///   least-squares problem). Pass 2 walks the steps in order and replaces a step's
-///   bends by the previous step's, descended locally, when those are better
-///   (follow-the-leader continuity, with `warm_start`).
+///   bends by the previous step's final bends, descended locally, when those are
+///   better by more than a nanometre (follow-the-leader continuity, with
+///   `warm_start`).
 /// - The collision flag is exact: a capsule of `body_radius` between each pair of
 ///   consecutive body points is tested with
 ///   [`CollisionChecker::segment_free`] (obstacles and the map border), except the
 ///   capsules entirely on the feeder line unless `check_feeder` is set.
 /// - Deterministic: the same inputs give the same result, bit for bit, for any rayon
 ///   thread count and with `parallel` on or off (only `summary.time_s` varies; it is 0
-///   with `timings` off). With `parallel`, pass 1 runs the steps' swarms concurrently
-///   on the rayon pool (one swarm per task; a swarm's 40 evaluations per iteration are
-///   too fine-grained to share out).
+///   with `timings` off). With `parallel`, the steps' swarms run concurrently on the
+///   rayon pool (one swarm per task; a swarm's 40 evaluations per iteration are too
+///   fine-grained to share out), and so do pass 2's descents from the swarms' bends
+///   and the collision checks; only a descent from a carried-forward posture waits
+///   for its predecessor.
 /// - Planar only: the robot bends in the map plane (3D postures are out of scope).
 /// - `progress(done, total)` is called on the calling thread with `(0, total)` first,
-///   then as pass-1 steps complete (after every step serially, after every chunk of
-///   `4 × threads` steps in parallel); returning false stops the run with
+///   then after every step's swarm completes (in parallel too; called from inside a
+///   rayon pool, only once more at the end); returning false stops the run with
 ///   [`CrrtError::Interrupted`].
 ///
 /// Errors: an invalid robot or parameter (named), or more than
@@ -106,52 +111,67 @@ pub fn track(
         layout,
     };
 
-    // Pass 1: one independent swarm per step, in parallel across steps. Chunks only
-    // pace the progress reports; every step's result is independent of them.
-    let chunk = if params.parallel {
-        PROGRESS_CHUNK_PER_THREAD * rayon::current_num_threads()
+    // Pass 1: one independent swarm per step, in parallel across steps.
+    let solved = if params.parallel {
+        solve_parallel(&ctx, &stations, progress)?
     } else {
-        1
-    };
-    let mut solved: Vec<Solved> = Vec::with_capacity(total);
-    let mut lo = 0;
-    while lo < total {
-        let hi = (lo + chunk).min(total);
-        let swarm = |i: usize| ctx.swarm(i, &ctx.problem(stations[i]));
-        if params.parallel {
-            let part: Result<Vec<Solved>> = (lo..hi).into_par_iter().map(swarm).collect();
-            solved.extend(part?);
-        } else {
-            for i in lo..hi {
-                solved.push(swarm(i)?);
+        let mut solved = Vec::with_capacity(total);
+        for (i, &s_t) in stations.iter().enumerate() {
+            solved.push(ctx.swarm(i, &ctx.problem(s_t))?);
+            if !progress(i + 1, total) {
+                return Err(CrrtError::Interrupted);
             }
         }
-        lo = hi;
-        if !progress(lo, total) {
-            return Err(CrrtError::Interrupted);
+        solved
+    };
+    let mut evaluations: usize = solved.iter().map(|s| s.evaluations).sum();
+
+    // Pass 2: follow-the-leader continuity. Step i's candidate is the previous step's
+    // final posture, descended locally on step i's problem; it replaces the swarm's
+    // when better by more than CARRY_GAIN. The candidates from the swarms' postures
+    // are computed up front (in parallel); only a step whose predecessor took its
+    // candidate needs one from that candidate, computed in order.
+    let mut bends: Vec<Vec<f64>> = Vec::with_capacity(total);
+    if params.warm_start && total > 1 {
+        let carry = |i: usize, from: &[f64]| ctx.carry(&ctx.problem(stations[i]), from);
+        let ahead: Vec<Solved> = ctx.map_steps(1..total, |i| carry(i, &solved[i - 1].bend));
+        evaluations += ahead.iter().map(|c| c.evaluations).sum::<usize>();
+        let mut previous_carried = false;
+        for (i, best) in solved.into_iter().enumerate() {
+            let candidate = match (i, previous_carried) {
+                (0, _) => None,
+                (_, false) => Some(ahead[i - 1].clone()),
+                (_, true) => {
+                    let c = carry(i, &bends[i - 1]);
+                    evaluations += c.evaluations;
+                    Some(c)
+                }
+            };
+            previous_carried = candidate
+                .as_ref()
+                .is_some_and(|c| c.cost + CARRY_GAIN < best.cost);
+            bends.push(match candidate {
+                Some(c) if previous_carried => c.bend,
+                _ => best.bend,
+            });
         }
+    } else {
+        bends.extend(solved.into_iter().map(|s| s.bend));
     }
 
-    // Pass 2, in step order: the previous step's posture, descended locally, replaces
-    // the swarm's if it is better (follow-the-leader continuity).
-    let mut evaluations = solved.iter().map(|s| s.evaluations).sum();
-    let mut steps: Vec<TrackStep> = Vec::with_capacity(total);
-    let mut body: Vec<Vec2> = Vec::with_capacity(ctx.layout.len());
-    for (i, (&s_t, mut best)) in stations.iter().zip(solved).enumerate() {
-        let problem = ctx.problem(s_t);
-        if let (true, Some(prev)) = (params.warm_start && i > 0, steps.last()) {
-            let mut x = prev.bend.clone();
-            let mut fx = problem.cost(&x);
-            evaluations += 1;
-            if params.refine {
-                evaluations += descend(&problem, params.lambda, &ctx.bounds, &mut x, &mut fx);
-            }
-            if fx < best.cost {
-                best.bend = x;
-            }
-        }
-        steps.push(ctx.finish(&problem, s_t, best.bend, &mut body)?);
-    }
+    // The outputs (body points, collision flags, tendon lengths), in parallel.
+    let steps: Vec<TrackStep> = ctx
+        .map_steps(0..total, |i| {
+            let mut body = Vec::with_capacity(ctx.layout.len());
+            ctx.finish(
+                &ctx.problem(stations[i]),
+                stations[i],
+                bends[i].clone(),
+                &mut body,
+            )
+        })
+        .into_iter()
+        .collect::<Result<_>>()?;
     let summary = summarise(
         &steps,
         robot.length(),
@@ -171,10 +191,70 @@ pub fn track(
     })
 }
 
-/// Pass-1 steps per rayon thread between two progress reports.
-const PROGRESS_CHUNK_PER_THREAD: usize = 4;
+/// How much lower (mm) the carried-forward posture's cost must be to replace the
+/// swarm's: a nanometre, so round-off differences do not chain steps together.
+const CARRY_GAIN: f64 = 1e-6 * 1e-3;
 
-/// A step's swarm outcome.
+/// Solves pass 1 on the rayon pool while the calling thread reports progress as steps
+/// complete (and stops the remaining steps once `progress` returns false). Called from
+/// inside a rayon pool, the steps run on that pool directly and progress is reported
+/// at the end only (blocking a pool thread on the reports could deadlock it).
+fn solve_parallel(
+    ctx: &Context<'_>,
+    stations: &[f64],
+    progress: &dyn Fn(usize, usize) -> bool,
+) -> Result<Vec<Solved>> {
+    let total = stations.len();
+    let solve = |i: usize| ctx.swarm(i, &ctx.problem(stations[i]));
+    if rayon::current_thread_index().is_some() {
+        let solved = (0..total)
+            .into_par_iter()
+            .map(solve)
+            .collect::<Result<Vec<_>>>()?;
+        return if progress(total, total) {
+            Ok(solved)
+        } else {
+            Err(CrrtError::Interrupted)
+        };
+    }
+    let stop = AtomicBool::new(false);
+    let (done_tx, done_rx) = mpsc::channel::<()>();
+    std::thread::scope(|scope| {
+        let stop = &stop;
+        let worker = scope.spawn(move || {
+            (0..total)
+                .into_par_iter()
+                .map_with(done_tx, |done, i| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Err(CrrtError::Interrupted);
+                    }
+                    let solved = solve(i);
+                    // The receiver outlives every sender.
+                    let _ = done.send(());
+                    solved
+                })
+                .collect::<Result<Vec<_>>>()
+        });
+        let mut done = 0;
+        for () in done_rx {
+            done += 1;
+            if !stop.load(Ordering::Relaxed) && !progress(done, total) {
+                stop.store(true, Ordering::Relaxed);
+            }
+        }
+        let solved = worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        if stop.load(Ordering::Relaxed) {
+            Err(CrrtError::Interrupted)
+        } else {
+            solved
+        }
+    })
+}
+
+/// A step's swarm (or carried-forward) outcome.
+#[derive(Clone)]
 struct Solved {
     bend: Vec<f64>,
     cost: f64,
@@ -192,6 +272,41 @@ struct Context<'a> {
 }
 
 impl Context<'_> {
+    /// `f` of every step in `range`, in order: on the rayon pool with `parallel`.
+    fn map_steps<T: Send>(
+        &self,
+        range: std::ops::Range<usize>,
+        f: impl Fn(usize) -> T + Sync + Send,
+    ) -> Vec<T> {
+        if self.params.parallel {
+            range.into_par_iter().map(f).collect()
+        } else {
+            range.map(f).collect()
+        }
+    }
+
+    /// The posture `from` (another step's bends), descended locally on `problem` with
+    /// `refine`.
+    fn carry(&self, problem: &StepProblem<'_>, from: &[f64]) -> Solved {
+        let mut bend = from.to_vec();
+        let mut cost = problem.cost(&bend);
+        let mut evaluations = 1;
+        if self.params.refine {
+            evaluations += descend(
+                problem,
+                self.params.lambda,
+                &self.bounds,
+                &mut bend,
+                &mut cost,
+            );
+        }
+        Solved {
+            bend,
+            cost,
+            evaluations,
+        }
+    }
+
     fn problem(&self, s_t: f64) -> StepProblem<'_> {
         StepProblem::new(
             &self.layout,
