@@ -1,7 +1,8 @@
 //! Tracking benchmark (issue: kinematics and follow-the-leader tracking): full
 //! follow-the-leader tracking of a 1500 mm lines-and-arcs trajectory at a 10 mm feed
-//! (151 steps, default robot and swarm: 40 particles × 100 iterations per step) on a
-//! free map, with the swarm evaluated serially and with rayon in the same run.
+//! (151 steps, default robot and swarm: 40 particles, at most 100 iterations per step,
+//! patience 20) on a free map, serially and with rayon in the same run; and the same
+//! with the paper's swarm (every iteration run, no patience).
 //! Run with `cargo bench --bench tracking` (`RAYON_NUM_THREADS` sets the pool size).
 
 use std::hint::black_box;
@@ -85,25 +86,24 @@ fn tracking(c: &mut Criterion) {
         s.evaluations,
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
-    // A swarm that stops after 20 iterations without improvement: on this trajectory
-    // the errors are identical to the full 100 iterations' (the locally descended
-    // heading guess is usually already the swarm's best).
-    let patient = |parallel: bool| {
+    // The paper's swarm runs all 100 iterations: the errors are the same on this
+    // trajectory (the locally descended heading guess is usually the swarm's best).
+    let paper = |parallel: bool| {
         let mut p = params(parallel);
-        p.pso.patience = Some(20);
+        p.pso.patience = None;
         p
     };
-    let short = track(&traj, &checker, &robot, &patient(true), &|_, _| true).unwrap();
+    let full = track(&traj, &checker, &robot, &paper(true), &|_, _| true).unwrap();
     eprintln!(
-        "with patience 20: max E_path {:.2} mm, max E_tip {:.3} mm, {} evaluations",
-        short.summary.max_e_path_mm, short.summary.max_e_tip_mm, short.summary.evaluations
+        "without patience: max E_path {:.2} mm, max E_tip {:.3} mm, {} evaluations",
+        full.summary.max_e_path_mm, full.summary.max_e_tip_mm, full.summary.evaluations
     );
     let mut group = c.benchmark_group("track/1500mm feed10 40x100");
     for (name, p) in [
-        ("serial", params(false)),
+        ("serial (baseline)", params(false)),
         ("parallel", params(true)),
-        ("serial patience=20", patient(false)),
-        ("parallel patience=20", patient(true)),
+        ("serial, no patience", paper(false)),
+        ("parallel, no patience", paper(true)),
     ] {
         group.bench_function(name, |b| {
             b.iter(|| black_box(track(&traj, &checker, &robot, &p, &|_, _| true).unwrap()))
