@@ -4,7 +4,7 @@
 use crrt_core::geom::{Vec2, polyline_length, v2};
 use crrt_core::map::{GridMap, MapGenParams, generate_map};
 use crrt_core::planner::{Algorithm, PlannerParams, TurnConstraint, plan};
-use crrt_suite::{ascii_map, fillets_fit, path_clear, turns};
+use crrt_suite::{ascii_map, fillet_arcs_clear, fillets_fit, path_clear, turns};
 
 fn params(algorithm: Algorithm, seed: u64) -> PlannerParams {
     PlannerParams {
@@ -131,7 +131,11 @@ fn check_valid(map: &GridMap, path: &[Vec2], p: &PlannerParams, start: Vec2, goa
                 )
             }
             TurnConstraint::Curvature => {
-                assert!(fillets_fit(path, p.min_turn_radius), "fillet does not fit")
+                assert!(fillets_fit(path, p.min_turn_radius), "fillet does not fit");
+                assert!(
+                    fillet_arcs_clear(map, path, p.min_turn_radius, p.radius - 1e-3),
+                    "a fillet arc collides: {path:?}"
+                )
             }
         }
     }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crrt_core::geom::Vec2;
+use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::GridMap;
 
 /// Squared distance between segments `ab` and `cd` (brute force over the four
@@ -122,6 +122,37 @@ pub fn fillets_fit(path: &[Vec2], r_min: f64) -> bool {
     };
     (0..path.len() - 1)
         .all(|i| tan(i) + tan(i + 1) <= (path[i + 1] - path[i]).norm() * (1.0 + 1e-9))
+}
+
+/// Fillet-arc check by brute force: at every corner, the circular arc of radius `r_min`
+/// tangent to both segments at `r_min·tan(α/2)` from the corner, walked in chords of at
+/// most 2 mm of arc (sagitta below 0.004 mm for r_min ≥ 140 mm), keeps radius `r` clear
+/// of every cell ([`capsule_clear_local`]) and of the border.
+pub fn fillet_arcs_clear(map: &GridMap, path: &[Vec2], r_min: f64, r: f64) -> bool {
+    path.windows(3).all(|w| {
+        let (u, v) = ((w[1] - w[0]).normalize(), (w[2] - w[1]).normalize());
+        let alpha = u.dot(&v).clamp(-1.0, 1.0).acos();
+        if alpha < 1e-9 {
+            return true;
+        }
+        let t = r_min * (alpha / 2.0).tan();
+        let (t1, t2) = (w[1] - u * t, w[1] + v * t);
+        // The centre is r_min from both tangent points, on the inner side.
+        let left = u.x * v.y - u.y * v.x > 0.0;
+        let normal = if left { v2(-u.y, u.x) } else { v2(u.y, -u.x) };
+        let centre = t1 + normal * r_min;
+        assert!(((t2 - centre).norm() - r_min).abs() < 1e-6 * r_min);
+        let n = ((alpha * r_min / 2.0).ceil() as usize).max(1);
+        let (a0, sign) = (
+            (t1 - centre).y.atan2((t1 - centre).x),
+            if left { 1.0 } else { -1.0 },
+        );
+        let at = |i: usize| {
+            let a = a0 + sign * alpha * i as f64 / n as f64;
+            centre + v2(a.cos(), a.sin()) * r_min
+        };
+        (0..n).all(|i| capsule_clear_local(map, at(i), at(i + 1), r))
+    })
 }
 
 /// A map from an ASCII picture: `#` obstacle, anything else free; row 0 is the top.

@@ -73,17 +73,55 @@ pub fn normal_quantile(p: f64) -> f64 {
 
 /// Draws from N(mu, sigma²) truncated to [lo, hi] by inverse CDF: exact and O(1).
 /// Requires `lo <= mu <= hi` is *not* needed; any `lo < hi` works while the interval
-/// keeps representable probability mass.
+/// keeps representable probability mass. For many draws from one distribution,
+/// [`TruncatedNormal`] computes the CDF bounds once (same results).
 pub fn truncated_normal(rng: &mut Rng64, mu: f64, sigma: f64, lo: f64, hi: f64) -> f64 {
-    let (a, b) = ((lo - mu) / sigma, (hi - mu) / sigma);
-    // Work in the lower tail where Φ is most precise.
-    let flip = a > 0.0;
-    let (a, b) = if flip { (-b, -a) } else { (a, b) };
-    let (fa, fb) = (normal_cdf(a), normal_cdf(b));
-    let u = fa + rng.uniform() * (fb - fa);
-    let z = normal_quantile(u).clamp(a, b);
-    let z = if flip { -z } else { z };
-    (mu + sigma * z).clamp(lo, hi)
+    TruncatedNormal::new(mu, sigma, lo, hi).draw(rng)
+}
+
+/// N(mu, sigma²) truncated to [lo, hi], with Φ at both bounds computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TruncatedNormal {
+    mu: f64,
+    sigma: f64,
+    lo: f64,
+    hi: f64,
+    /// Standardised bounds, mirrored into the lower tail when `flip`.
+    a: f64,
+    b: f64,
+    flip: bool,
+    /// Φ(a), Φ(b).
+    fa: f64,
+    fb: f64,
+}
+
+impl TruncatedNormal {
+    /// The distribution (see [`truncated_normal`] for the requirements).
+    pub fn new(mu: f64, sigma: f64, lo: f64, hi: f64) -> Self {
+        let (a, b) = ((lo - mu) / sigma, (hi - mu) / sigma);
+        // Work in the lower tail where Φ is most precise.
+        let flip = a > 0.0;
+        let (a, b) = if flip { (-b, -a) } else { (a, b) };
+        TruncatedNormal {
+            mu,
+            sigma,
+            lo,
+            hi,
+            a,
+            b,
+            flip,
+            fa: normal_cdf(a),
+            fb: normal_cdf(b),
+        }
+    }
+
+    /// One draw (one uniform number from `rng`).
+    pub fn draw(&self, rng: &mut Rng64) -> f64 {
+        let u = self.fa + rng.uniform() * (self.fb - self.fa);
+        let z = normal_quantile(u).clamp(self.a, self.b);
+        let z = if self.flip { -z } else { z };
+        (self.mu + self.sigma * z).clamp(self.lo, self.hi)
+    }
 }
 
 /// How random samples are drawn.
@@ -117,7 +155,8 @@ impl Sampler {
     }
 
     /// One sample, with the uniform share of `GoalGaussian` overridden by `mix`; also
-    /// returns whether the sample came from the Gaussian.
+    /// returns whether the sample came from the Gaussian. For many samples in one
+    /// rectangle, [`BoundSampler`] does the same faster.
     pub fn sample_with_mix(
         &self,
         rng: &mut Rng64,
@@ -126,26 +165,63 @@ impl Sampler {
         goal: Vec2,
         mix: f64,
     ) -> (Vec2, bool) {
+        BoundSampler::new(*self, lo, hi, goal).sample_with_mix(rng, mix)
+    }
+}
+
+/// A [`Sampler`] bound to the rectangle `[lo, hi]` and a goal, with the truncated
+/// Gaussian's CDF bounds computed once: the same draws as [`Sampler::sample_with_mix`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundSampler {
+    sampler: Sampler,
+    lo: Vec2,
+    hi: Vec2,
+    goal: Vec2,
+    /// The Gaussian's x and y marginals (`GoalGaussian` only).
+    axes: Option<[TruncatedNormal; 2]>,
+}
+
+impl BoundSampler {
+    /// Binds `sampler` to the rectangle and goal.
+    pub fn new(sampler: Sampler, lo: Vec2, hi: Vec2, goal: Vec2) -> Self {
+        let axes = match sampler {
+            Sampler::GoalGaussian { sigma, .. } => Some([
+                TruncatedNormal::new(goal.x, sigma, lo.x, hi.x),
+                TruncatedNormal::new(goal.y, sigma, lo.y, hi.y),
+            ]),
+            Sampler::Uniform { .. } => None,
+        };
+        BoundSampler {
+            sampler,
+            lo,
+            hi,
+            goal,
+            axes,
+        }
+    }
+
+    /// See [`Sampler::sample_with_mix`].
+    pub fn sample_with_mix(&self, rng: &mut Rng64, mix: f64) -> (Vec2, bool) {
+        let (lo, hi, goal) = (self.lo, self.hi, self.goal);
         let uniform = |rng: &mut Rng64| v2(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y));
-        match *self {
-            Sampler::Uniform { goal_bias } => {
-                if rng.uniform() < goal_bias {
-                    (goal, false)
-                } else {
-                    (uniform(rng), false)
-                }
-            }
-            Sampler::GoalGaussian {
-                sigma, goal_bias, ..
-            } => {
+        match (self.sampler, &self.axes) {
+            (Sampler::GoalGaussian { goal_bias, .. }, Some([ax, ay])) => {
                 if goal_bias > 0.0 && rng.uniform() < goal_bias {
                     (goal, true)
                 } else if rng.uniform() < mix {
                     (uniform(rng), false)
                 } else {
-                    let x = truncated_normal(rng, goal.x, sigma, lo.x, hi.x);
-                    let y = truncated_normal(rng, goal.y, sigma, lo.y, hi.y);
+                    let x = ax.draw(rng);
+                    let y = ay.draw(rng);
                     (v2(x, y), true)
+                }
+            }
+            (Sampler::Uniform { goal_bias }, _)
+            | (Sampler::GoalGaussian { goal_bias, .. }, None) => {
+                if rng.uniform() < goal_bias {
+                    (goal, false)
+                } else {
+                    (uniform(rng), false)
                 }
             }
         }

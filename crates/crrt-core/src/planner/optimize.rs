@@ -55,7 +55,11 @@ fn pass(
             {
                 continue;
             }
-            if checker.segment_free(a[i], a[j], radius) {
+            if checker.segment_free(a[i], a[j], radius)
+                && turn.is_none_or(|t| {
+                    shortcut_fillets_free(a, i, j, incoming, out.len(), t, checker, radius)
+                })
+            {
                 chosen = Some(j);
                 break;
             }
@@ -110,4 +114,25 @@ fn shortcut_turns(
         }
     }
     Some(())
+}
+
+/// Whether the fillets at the two corners changed by the shortcut a[i]→a[j] (at a[i]
+/// unless it is the start, and at a[j] unless it is the end) keep `radius` clear.
+#[allow(clippy::too_many_arguments)]
+fn shortcut_fillets_free(
+    a: &[Vec2],
+    i: usize,
+    j: usize,
+    incoming: Option<Vec2>,
+    kept: usize,
+    t: &TurnTest,
+    checker: &CollisionChecker,
+    radius: f64,
+) -> bool {
+    let seg = a[j] - a[i];
+    let at_i = match incoming {
+        Some(inc) if kept >= 2 => t.fillet_free(checker, radius, a[i], inc, seg),
+        _ => true,
+    };
+    at_i && (j + 1 >= a.len() || t.fillet_free(checker, radius, a[j], seg, a[j + 1] - a[j]))
 }

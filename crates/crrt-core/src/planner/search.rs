@@ -11,7 +11,7 @@ use crate::geom::{Vec2, max_turn, polyline_length, v2};
 use crate::map::GridMap;
 use crate::nn::PointIndex;
 use crate::rng::Rng64;
-use crate::sampling::Sampler;
+use crate::sampling::{BoundSampler, Sampler};
 
 /// Plans from `start` to `goal` on `map` (indexes the map first).
 ///
@@ -143,9 +143,9 @@ struct Search<'a> {
     turn: Option<TurnTest>,
     start_dir: Option<Vec2>,
     sampler: Sampler,
+    /// `sampler` bound to the map and goal.
+    bound: BoundSampler,
     rng: Rng64,
-    lo: Vec2,
-    hi: Vec2,
     goal: Vec2,
     tree: Tree,
     index: PointIndex,
@@ -186,9 +186,8 @@ impl<'a> Search<'a> {
             turn,
             start_dir,
             sampler,
+            bound: BoundSampler::new(sampler, lo, hi, goal),
             rng: Rng64::new(params.seed),
-            lo,
-            hi,
             goal,
             tree: Tree::new(start),
             index,
@@ -199,6 +198,36 @@ impl<'a> Search<'a> {
 
     fn free(&self, a: Vec2, b: Vec2) -> bool {
         self.checker.segment_free(a, b, self.params.radius)
+    }
+
+    /// Whether the fillet at node `n` for an edge from `n` to `c` keeps the body radius
+    /// clear (see [`TurnTest::fillet_free`]; true without a turn test). The start's
+    /// corner under a start heading is not checked: its arc begins behind the start.
+    /// Called after the cheaper tangent and segment tests.
+    fn fillet_free(&self, n: usize, c: Vec2) -> bool {
+        let node = &self.tree.nodes[n];
+        match (self.turn, node.parent) {
+            (Some(t), Some(par)) => t.fillet_free(
+                self.checker,
+                self.params.radius,
+                node.p,
+                node.p - self.tree.nodes[par].p,
+                c - node.p,
+            ),
+            _ => true,
+        }
+    }
+
+    /// [`Search::fillet_free`] for moving `j` under `new`: the fillet at `new`, and
+    /// those at `j` towards each of its children.
+    fn rewire_fillets_free(&self, new: usize, j: usize) -> bool {
+        let Some(t) = self.turn else { return true };
+        let (pnew, pj) = (self.tree.nodes[new].p, self.tree.nodes[j].p);
+        self.fillet_free(new, pj)
+            && self.tree.nodes[j].children.iter().all(|&g| {
+                let pg = self.tree.nodes[g].p;
+                t.fillet_free(self.checker, self.params.radius, pj, pj - pnew, pg - pj)
+            })
     }
 
     fn incoming(&self, n: usize) -> Option<Vec2> {
@@ -288,7 +317,7 @@ impl<'a> Search<'a> {
         scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         scored.into_iter().find_map(|(_, j)| {
             let tan = self.attach(j, x)?;
-            self.free(self.tree.nodes[j].p, x).then_some((j, tan))
+            (self.free(self.tree.nodes[j].p, x) && self.fillet_free(j, x)).then_some((j, tan))
         })
     }
 
@@ -340,9 +369,7 @@ impl<'a> Search<'a> {
             }
             self.iterations += 1;
             let mix = self.mix();
-            let (sample, gaussian) =
-                self.sampler
-                    .sample_with_mix(&mut self.rng, self.lo, self.hi, self.goal, mix);
+            let (sample, gaussian) = self.bound.sample_with_mix(&mut self.rng, mix);
             let before = self.tree.len();
             let had_goal = goal_node.is_some();
             self.extend(sample, star, &mut goal_node);
@@ -405,6 +432,7 @@ impl<'a> Search<'a> {
         if (x_new - self.goal).norm() <= self.params.goal_tolerance()
             && self.free(x_new, self.goal)
             && let Some(tan) = self.attach(new, self.goal)
+            && self.fillet_free(new, self.goal)
         {
             self.connect_goal(new, tan, goal_node);
         }
@@ -434,7 +462,7 @@ impl<'a> Search<'a> {
             let Some((tan_new, child_tans)) = self.rewire_turns(new, j) else {
                 continue;
             };
-            if !self.free(pnew, pj) {
+            if !self.free(pnew, pj) || !self.rewire_fillets_free(new, j) {
                 continue;
             }
             self.tree.reparent(j, new, tan_new);

@@ -3,7 +3,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::geom::{Vec2, turn_angle};
+use crate::collision::CollisionChecker;
+use crate::geom::{Vec2, signed_turn, turn_angle, v2};
+use crate::smooth::check::{Arc, arc_free};
+
+/// Length (mm) down to which a fillet arc near an obstacle is refined by
+/// [`TurnTest::fillet_free`]: the smoother's default `check_step`, so the planner and
+/// the fillet smoother judge an arc alike.
+pub const ARC_CHECK_STEP: f64 = 1.0;
 
 /// Which test a corner of the path must pass.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -12,7 +19,9 @@ pub enum TurnConstraint {
     /// The paper's test: the polyline's turn at every node is at most `max_turn`.
     Angle,
     /// Every corner admits a circular fillet of radius `R_min`: on each segment the
-    /// tangent lengths `R_min·tan(α/2)` of its two corners fit within the segment.
+    /// tangent lengths `R_min·tan(α/2)` of its two corners fit within the segment, and
+    /// (beyond the paper) the fillet arc keeps the body radius clear of obstacles
+    /// ([`TurnTest::fillet_free`]), so the path the robot bends along is collision-free.
     /// The default: it tracked best in `crrt bench tracking` (BENCHMARKS.md).
     #[default]
     Curvature,
@@ -62,11 +71,62 @@ impl TurnTest {
         let Some(inc) = incoming else {
             return Some(0.0);
         };
-        let a = turn_angle(inc, outgoing);
         match self.kind {
-            TurnConstraint::Angle => (a <= self.max_turn).then_some(0.0),
-            TurnConstraint::Curvature => fillet_tangent(a, self.min_radius),
+            TurnConstraint::Angle => (turn_angle(inc, outgoing) <= self.max_turn).then_some(0.0),
+            // R·tan(α/2) = R·|u × v| / (|u||v| + u·v), without trigonometry (this test
+            // runs for every candidate edge).
+            TurnConstraint::Curvature => {
+                let cross = inc.x * outgoing.y - inc.y * outgoing.x;
+                let norms = inc.norm() * outgoing.norm();
+                if norms == 0.0 || cross == 0.0 && inc.dot(&outgoing) >= 0.0 {
+                    return Some(0.0);
+                }
+                let denom = norms + inc.dot(&outgoing);
+                (denom > 1e-18 * norms).then(|| self.min_radius * cross.abs() / denom)
+            }
         }
+    }
+
+    /// Whether the fillet of radius `min_radius` at corner `p` (reached along
+    /// `incoming`, left along `outgoing`; the arc tangent to both at `R·tan(α/2)` from
+    /// `p`, exactly the arc the fillet smoother draws) keeps `clearance` from obstacles
+    /// and the map border. Conservative: the arc is judged by capsules around chords
+    /// inflated by their sagitta, refined down to [`ARC_CHECK_STEP`] near obstacles, so
+    /// "free" is never wrong. True for the `Angle` test and for a straight corner; the
+    /// tangent lengths are not checked here (see [`TurnTest::corner`]).
+    pub fn fillet_free(
+        &self,
+        checker: &CollisionChecker,
+        clearance: f64,
+        p: Vec2,
+        incoming: Vec2,
+        outgoing: Vec2,
+    ) -> bool {
+        if self.kind != TurnConstraint::Curvature {
+            return true;
+        }
+        let (ui, uo) = (incoming.normalize(), outgoing.normalize());
+        let alpha = turn_angle(ui, uo);
+        if alpha.is_nan() {
+            return false;
+        }
+        if alpha <= 1e-12 {
+            return true;
+        }
+        let Some(t) = fillet_tangent(alpha, self.min_radius) else {
+            return false;
+        };
+        let t_in = p - ui * t;
+        let sign = signed_turn(ui, uo).signum();
+        let centre = t_in + v2(-ui.y, ui.x) * (sign * self.min_radius);
+        let rel = t_in - centre;
+        let arc = Arc {
+            centre,
+            radius: self.min_radius,
+            phi0: rel.y.atan2(rel.x),
+            sweep: sign * alpha,
+        };
+        arc_free(checker, &arc, clearance, ARC_CHECK_STEP)
     }
 
     /// Whether a whole polyline passes the test (optionally with a start heading
@@ -139,5 +199,45 @@ mod tests {
         ));
         // A start heading turns the start into a corner.
         assert!(!c.path_ok(&[v2(0.0, 0.0), v2(50.0, 0.0)], Some(v2(0.0, 1.0))));
+    }
+
+    #[test]
+    fn fillet_arcs_are_checked_against_obstacles_on_the_inside() {
+        use crate::collision::CollisionChecker;
+        use crate::map::GridMap;
+        // A 400 × 400 mm map of 1 mm cells with a block at x ∈ [150, 165], y ∈ [140, 155].
+        let mut cells = vec![false; 400 * 400];
+        for y in 140..155 {
+            for x in 150..165 {
+                cells[(399 - y) * 400 + x] = true;
+            }
+        }
+        let map = GridMap::new(400, 400, 1.0, [0.0, 0.0], cells).unwrap();
+        let checker = CollisionChecker::new(&map);
+        let t = TurnTest {
+            kind: TurnConstraint::Curvature,
+            max_turn: 1.0,
+            min_radius: 100.0,
+        };
+        // Along y = 200 to the corner (200, 200), then down x = 200: the polyline keeps
+        // 45 and 35 mm from the block.
+        let (p, inc, out) = (v2(200.0, 200.0), v2(1.0, 0.0), v2(0.0, -1.0));
+        assert!(checker.segment_free(v2(100.0, 200.0), p, 20.0));
+        assert!(checker.segment_free(p, v2(200.0, 100.0), 20.0));
+        // Its fillet runs from (100, 200) to (200, 100) about the centre (100, 100) and cuts
+        // inside the corner: it passes 100 − |(165, 155) − (100, 100)| = 14.9 mm from the
+        // block's nearest corner.
+        assert!(t.fillet_free(&checker, 14.0, p, inc, out));
+        assert!(!t.fillet_free(&checker, 20.0, p, inc, out));
+        // Turning left instead, the arc bends away from the block.
+        assert!(t.fillet_free(&checker, 20.0, p, inc, v2(0.0, 1.0)));
+        // The angle test ignores the arc.
+        let a = TurnTest {
+            kind: TurnConstraint::Angle,
+            ..t
+        };
+        assert!(a.fillet_free(&checker, 20.0, p, inc, out));
+        // No turn, no arc.
+        assert!(t.fillet_free(&checker, 20.0, p, inc, inc));
     }
 }

@@ -24,7 +24,7 @@
 
 mod adaptive;
 mod bspline;
-mod check;
+pub(crate) mod check;
 mod control;
 mod curve;
 mod fillet;
