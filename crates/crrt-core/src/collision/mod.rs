@@ -138,6 +138,34 @@ impl CollisionChecker {
         best2.sqrt()
     }
 
+    /// Exact distance from `p` to the nearest obstacle rectangle or the map border,
+    /// searching up to `max` (returns `max` if nothing is closer; 0 outside the map).
+    ///
+    /// ```
+    /// use crrt_core::collision::CollisionChecker;
+    /// use crrt_core::geom::v2;
+    /// use crrt_core::map::GridMap;
+    /// let mut cells = vec![false; 100];
+    /// cells[5 * 10 + 5] = true; // the cell x ∈ [5, 6), y ∈ [4, 5)
+    /// let c = CollisionChecker::new(&GridMap::new(10, 10, 1.0, [0.0, 0.0], cells).unwrap());
+    /// assert_eq!(c.clearance(v2(2.0, 4.5), 9.0), 2.0); // the border at x = 0
+    /// assert_eq!(c.clearance(v2(4.0, 4.5), 9.0), 1.0); // the cell's left side
+    /// assert_eq!(c.clearance(v2(5.5, 4.5), 9.0), 0.0);
+    /// assert_eq!(c.clearance(v2(5.5, 4.5 + 2.0), 0.5), 0.5);
+    /// ```
+    pub fn clearance(&self, p: Vec2, max: f64) -> f64 {
+        let border = (p.x - self.lo.x)
+            .min(self.hi.x - p.x)
+            .min(p.y - self.lo.y)
+            .min(self.hi.y - p.y)
+            .max(0.0);
+        let max = max.min(border);
+        if max <= 0.0 {
+            return 0.0;
+        }
+        self.obstacle_distance(p, max)
+    }
+
     fn disc_inside(&self, p: Vec2, r: f64) -> bool {
         p.x - r >= self.lo.x && p.x + r <= self.hi.x && p.y - r >= self.lo.y && p.y + r <= self.hi.y
     }

@@ -109,6 +109,23 @@ pub fn smooth_path(
     validate_path(path, checker, params.radius)?;
     let r = params.radius;
     match params.method {
+        SmoothMethod::Auto => {
+            let with = |method| SmoothParams {
+                method,
+                ..params.clone()
+            };
+            let spline = smooth_path(path, checker, &with(SmoothMethod::Bspline));
+            if let Ok((_, res)) = &spline
+                && res.collision_free
+                && res.exceeds_limit.is_empty()
+            {
+                return spline;
+            }
+            match smooth_path(path, checker, &with(SmoothMethod::Fillet)) {
+                Ok(fillet) if fillet.1.collision_free => Ok(fillet),
+                _ => spline,
+            }
+        }
         SmoothMethod::Bspline => {
             let cands = match params.m {
                 Some(m) => vec![m],

@@ -15,6 +15,12 @@ pub enum SmoothMethod {
     Bspline,
     /// Lines and circular arcs of radius `R_min` (for `curvature`-feasible paths).
     Fillet,
+    /// The B-spline if it is collision-free and keeps within `curvature_limit`
+    /// everywhere; otherwise the fillet if that is collision-free (arcs of exactly
+    /// `R_min`, so within the robot's bending limit); otherwise the B-spline's outcome.
+    /// Beyond the paper: what `crrt run` uses, so the main job's curve is one the robot
+    /// can bend along whenever the path allows it. The result names the method used.
+    Auto,
 }
 
 impl SmoothMethod {
@@ -23,6 +29,7 @@ impl SmoothMethod {
         match self {
             SmoothMethod::Bspline => "bspline",
             SmoothMethod::Fillet => "fillet",
+            SmoothMethod::Auto => "auto",
         }
     }
 }
@@ -33,9 +40,10 @@ impl std::str::FromStr for SmoothMethod {
         match s {
             "bspline" | "b-spline" => Ok(SmoothMethod::Bspline),
             "fillet" => Ok(SmoothMethod::Fillet),
+            "auto" => Ok(SmoothMethod::Auto),
             _ => Err(CrrtError::param(
                 "method",
-                format!("unknown `{s}` (expected bspline or fillet)"),
+                format!("unknown `{s}` (expected bspline, fillet or auto)"),
             )),
         }
     }

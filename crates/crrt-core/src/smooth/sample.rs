@@ -46,6 +46,9 @@ impl SmoothCurve {
             return bad("control points must be finite".into());
         }
         let curve = match res.method {
+            SmoothMethod::Auto => {
+                return bad("`method` must name the curve built: bspline or fillet".into());
+            }
             SmoothMethod::Bspline => {
                 if !(2..=MAX_DEGREE).contains(&res.degree) || pts.len() <= res.degree {
                     return bad(format!(

@@ -95,6 +95,11 @@ impl<'a> StepProblem<'a> {
         }
     }
 
+    /// The targets Q_k, base to tip.
+    pub fn targets(&self) -> &[Vec2] {
+        &self.targets
+    }
+
     /// Number of body points N.
     pub fn points(&self) -> usize {
         self.targets.len()

@@ -85,33 +85,14 @@ pub(crate) fn descend(
                 }
             }
         }
-        // Active set: a bend on a bound whose descent direction points outwards stays.
-        let free: Vec<usize> = (0..n)
-            .filter(|&i| {
-                let (lo, hi) = bounds[i];
-                !((x[i] <= lo && g[i] > 0.0) || (x[i] >= hi && g[i] < 0.0))
-            })
-            .collect();
-        if free.is_empty() {
-            break;
-        }
-        let nf = free.len();
-        let damped = DMatrix::<f64>::from_fn(nf, nf, |a, b| {
-            let v = h[(free[a], free[b])];
-            if a == b { v + mu * v.max(1e-12) } else { v }
-        });
-        let rhs = DVector::<f64>::from_fn(nf, |a, _| -g[free[a]]);
-        let Some(delta) = damped.cholesky().map(|c| c.solve(&rhs)) else {
-            mu *= 10.0;
-            fresh = false;
-            continue;
-        };
-        trial.copy_from_slice(x);
-        for (a, &j) in free.iter().enumerate() {
-            trial[j] = (x[j] + delta[a]).clamp(bounds[j].0, bounds[j].1);
-        }
-        if trial.iter().zip(x.iter()).all(|(t, v)| t == v) {
-            break;
+        match damped_step(&h, &g, x, bounds, mu, &mut trial) {
+            Step::Done => break,
+            Step::Singular => {
+                mu *= 10.0;
+                fresh = false;
+                continue;
+            }
+            Step::Trial => {}
         }
         let f = problem.cost(&trial);
         evaluations += 1;
@@ -133,4 +114,55 @@ pub(crate) fn descend(
         }
     }
     evaluations
+}
+
+/// Outcome of [`damped_step`].
+pub(crate) enum Step {
+    /// `trial` holds a new point to try.
+    Trial,
+    /// The damped system is not positive definite: raise the damping.
+    Singular,
+    /// No bend can move (all held on bounds, or the step rounds to nothing).
+    Done,
+}
+
+/// One Levenberg–Marquardt step of the quadratic model `½δᵀHδ + gᵀδ` from `x` inside
+/// `bounds`, written to `trial`: bends on a bound whose descent direction points
+/// outwards stay (active set); the others take the damped Newton step
+/// `(H + mu·diag H) δ = −g`, projected onto the bounds.
+pub(crate) fn damped_step(
+    h: &DMatrix<f64>,
+    g: &DVector<f64>,
+    x: &[f64],
+    bounds: &[(f64, f64)],
+    mu: f64,
+    trial: &mut [f64],
+) -> Step {
+    let free: Vec<usize> = (0..x.len())
+        .filter(|&i| {
+            let (lo, hi) = bounds[i];
+            !((x[i] <= lo && g[i] > 0.0) || (x[i] >= hi && g[i] < 0.0))
+        })
+        .collect();
+    if free.is_empty() {
+        return Step::Done;
+    }
+    let nf = free.len();
+    let damped = DMatrix::<f64>::from_fn(nf, nf, |a, b| {
+        let v = h[(free[a], free[b])];
+        if a == b { v + mu * v.max(1e-12) } else { v }
+    });
+    let rhs = DVector::<f64>::from_fn(nf, |a, _| -g[free[a]]);
+    let Some(delta) = damped.cholesky().map(|c| c.solve(&rhs)) else {
+        return Step::Singular;
+    };
+    trial.copy_from_slice(x);
+    for (a, &j) in free.iter().enumerate() {
+        trial[j] = (x[j] + delta[a]).clamp(bounds[j].0, bounds[j].1);
+    }
+    if trial.iter().zip(x.iter()).all(|(t, v)| t == v) {
+        Step::Done
+    } else {
+        Step::Trial
+    }
 }

@@ -25,6 +25,7 @@
 mod cost;
 mod fit;
 pub mod params;
+mod repair;
 pub mod result;
 mod tracker;
 pub mod trajectory;

@@ -27,7 +27,7 @@ pub const DEFAULT_PATIENCE: usize = 20;
 /// assert_eq!((p.feed_step, p.lambda, p.seed), (10.0, 1.0, 0));
 /// assert_eq!(p.pso, PsoConfig { patience: Some(20), ..PsoConfig::default() });
 /// assert_eq!((p.pso.particles, p.pso.iterations), (40, 100));
-/// assert!(p.include_body && p.warm_start && p.parallel && p.refine && p.timings);
+/// assert!(p.include_body && p.warm_start && p.parallel && p.refine && p.repair && p.timings);
 /// assert!(!p.check_feeder);
 /// p.validate().unwrap();
 /// ```
@@ -62,6 +62,12 @@ pub struct TrackParams {
     /// (damped Gauss–Newton steps on a majorising weighted least-squares problem, at
     /// most 20 steps of n + 2 body evaluations; it never raises F). Default true.
     pub refine: bool,
+    /// Repair colliding steps (beyond the paper): a step whose posture touches an
+    /// obstacle is descended locally on F plus a penalty on the body's penetration
+    /// into the body radius + 1 mm, and the result replaces the posture if the exact
+    /// check then finds it collision-free (its path error is a little higher). Off
+    /// reports the best-F posture whatever it touches. Default true.
+    pub repair: bool,
     /// Also check the part of the body that is still on the feeder line (whose targets
     /// lie before the trajectory's start) against obstacles and the map border. It is
     /// the insertion channel, usually outside the map, so it is not checked by default.
@@ -86,6 +92,7 @@ impl Default for TrackParams {
             warm_start: true,
             parallel: true,
             refine: true,
+            repair: true,
             check_feeder: false,
             timings: true,
         }

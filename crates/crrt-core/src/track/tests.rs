@@ -232,6 +232,7 @@ fn obstacles_near_the_body_set_the_collision_flag() {
     let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1900.0, 200.0)]).unwrap();
     let params = TrackParams {
         include_body: false,
+        repair: false,
         ..fast(50.0)
     };
     // 5 mm from the backbone, inside the 15 mm body radius: the tip's disc reaches
@@ -258,7 +259,10 @@ fn the_feeder_line_is_checked_only_on_request() {
     // at x = 900 and leaves the map at x = 140 − 1260 < 0 for the first steps.
     let traj = Trajectory::from_polyline(&[v2(1400.0, 200.0), v2(1900.0, 200.0)]).unwrap();
     let map = map_with(2000, 400, &[[900, 195, 910, 205]]);
-    let params = fast(100.0);
+    let params = TrackParams {
+        repair: false,
+        ..fast(100.0)
+    };
     assert_eq!(run(&traj, &map, &robot, &params).summary.colliding_steps, 0);
     let checked = TrackParams {
         check_feeder: true,

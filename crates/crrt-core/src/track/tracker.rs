@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use super::cost::StepProblem;
 use super::fit::descend;
 use super::params::{MAX_STEPS, TrackParams};
+use super::repair::{Clearance, SAFETY, repair};
 use super::result::{TrackResult, TrackStep, TrackSummary};
 use super::trajectory::Trajectory;
 use crate::collision::CollisionChecker;
@@ -160,18 +161,35 @@ pub fn track(
     }
 
     // The outputs (body points, collision flags, tendon lengths), in parallel.
-    let steps: Vec<TrackStep> = ctx
-        .map_steps(0..total, |i| {
-            let mut body = Vec::with_capacity(ctx.layout.len());
-            ctx.finish(
-                &ctx.problem(stations[i]),
-                stations[i],
-                bends[i].clone(),
-                &mut body,
-            )
-        })
+    let finish = |i: usize, bend: Vec<f64>| {
+        let mut body = Vec::with_capacity(ctx.layout.len());
+        ctx.finish(&ctx.problem(stations[i]), stations[i], bend, &mut body)
+    };
+    let mut steps: Vec<TrackStep> = ctx
+        .map_steps(0..total, |i| finish(i, bends[i].clone()))
         .into_iter()
         .collect::<Result<_>>()?;
+
+    // Repair: colliding steps descended on F plus a penetration penalty, kept when
+    // the exact check then finds them free.
+    if params.repair {
+        let colliding: Vec<usize> = (0..total).filter(|&i| steps[i].collision).collect();
+        let repaired = ctx.map_steps(0..colliding.len(), |c| {
+            let i = colliding[c];
+            let (bend, evals) = ctx.repair(&ctx.problem(stations[i]), &steps[i].bend);
+            let step = bend.map(|b| finish(i, b)).transpose();
+            (i, step, evals)
+        });
+        for (i, step, evals) in repaired {
+            evaluations += evals;
+            if let Some(step) = step? {
+                evaluations += 1;
+                if !step.collision {
+                    steps[i] = step;
+                }
+            }
+        }
+    }
     let summary = summarise(
         &steps,
         robot.length(),
@@ -305,6 +323,27 @@ impl Context<'_> {
             cost,
             evaluations,
         }
+    }
+
+    /// The repair of a colliding posture (see [`repair`]): the new bends if every body
+    /// point off the feeder line (or every point, with `check_feeder`) clears the body
+    /// radius plus [`SAFETY`], and the evaluations made.
+    fn repair(&self, problem: &StepProblem<'_>, bend: &[f64]) -> (Option<Vec<f64>>, usize) {
+        let start = self.traj.start() - 1e-9;
+        let first = if self.params.check_feeder {
+            0
+        } else {
+            // Capsule k (points k, k + 1) is checked when point k + 1 is off the feeder.
+            (1..problem.points())
+                .find(|&k| problem.target_s(k) >= start)
+                .map_or(problem.points(), |k| k - 1)
+        };
+        let clear = Clearance {
+            checker: self.checker,
+            target: self.robot.body_radius + SAFETY,
+            first,
+        };
+        repair(problem, self.params.lambda, &self.bounds, &clear, bend)
     }
 
     fn problem(&self, s_t: f64) -> StepProblem<'_> {
