@@ -222,3 +222,33 @@ def test_patience_default_and_off(corridor):
     # Without patience every step's swarm makes its 40 x 101 evaluations.
     assert full.summary["evaluations"] >= steps * 40 * 101
     assert default.summary["evaluations"] < full.summary["evaluations"]
+
+
+def test_repair_clears_a_body_that_touches_an_obstacle():
+    # A straight trajectory with a 10 x 10 mm block 5 mm above it, inside the 15 mm body.
+    occ = np.zeros((80, 400), dtype=bool)  # 5 mm cells: 2000 x 400 mm
+    occ[80 - 1 - 43 : 80 - 41, 200:202] = True  # x in [1000, 1010), y in [205, 215)
+    m = crrt.GridMap(occ, resolution=5.0)
+    samples = np.array([[s, 100.0 + s, 200.0, 0.0, 0.0] for s in np.arange(0.0, 1805.0, 5.0)])
+    plain = crrt.track(m, samples, radius=15.0, repair=False, **FAST)
+    fixed = crrt.track(m, samples, radius=15.0, **FAST)
+    assert plain.summary["colliding_steps"] > 0
+    assert fixed.summary["colliding_steps"] == 0
+    assert not fixed.collision.any()
+    assert fixed.summary["max_e_path_mm"] > plain.summary["max_e_path_mm"]
+
+
+def test_smooth_auto_stays_within_the_bending_limit(corridor):
+    m, _ = corridor
+    # Two 15-degree turns 60 mm apart: the B-spline's corners are too tight, the
+    # fillets (tangents of 143 tan 7.5 = 18.8 mm each) fit.
+    path = [[40.0, 100.0], [300.0, 100.0], [358.0, 115.5], [658.0, 288.7]]
+    spline = crrt.smooth(m, path, radius=10.0)
+    assert len(spline.exceeds_limit) > 0 and spline.method == "bspline"
+    auto = crrt.smooth(m, path, radius=10.0, method="auto")
+    assert auto.method == "fillet" and len(auto.exceeds_limit) == 0
+    assert auto.max_curvature <= auto.curvature_limit * (1 + 1e-9)
+    # A gentle path keeps the B-spline.
+    gentle = crrt.smooth(m, [[40.0, 100.0], [400.0, 100.0], [760.0, 150.0]], radius=10.0,
+                         method="auto")
+    assert gentle.method == "bspline" and len(gentle.exceeds_limit) == 0

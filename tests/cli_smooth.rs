@@ -22,6 +22,7 @@ fn smooth_output_is_clear_and_consistent() {
         ("lab.png", "bspline", "angle"),
         ("paper.png", "bspline", "angle"),
         ("lab.png", "fillet", "curvature"),
+        ("paper.png", "auto", "curvature"),
     ] {
         let plan = plan_to(
             dir.path(),
@@ -79,6 +80,18 @@ fn smooth_output_is_clear_and_consistent() {
                 .abs()
                 < 1e-12
         );
+        // auto names the curve it built, and keeps within the limit.
+        if method == "auto" {
+            let limit = v["curvature_limit"].as_f64().unwrap();
+            assert!(
+                v["method"] == "bspline" || v["method"] == "fillet",
+                "{}",
+                v["method"]
+            );
+            assert!(max <= limit * (1.0 + 1e-9), "{max} > {limit}");
+        } else {
+            assert_eq!(v["method"], method);
+        }
     }
 }
 

@@ -298,3 +298,73 @@ fn patience_defaults_to_20_and_0_runs_every_iteration() {
     let impatient = run(&["--patience", "5"]).1;
     assert!(impatient < early, "{impatient} vs {early}");
 }
+
+/// Runs `crrt run` on the built-in map into a fresh folder; returns (stdout, plan.json,
+/// smooth.json, track.json).
+fn run_builtin(
+    extra: &[&str],
+) -> (
+    String,
+    serde_json::Value,
+    serde_json::Value,
+    serde_json::Value,
+) {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let mut args = vec!["run", "--out-dir", d, "--no-body", "--no-timings"];
+    args.extend(FAST);
+    args.extend(extra);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join(f)).unwrap()).unwrap()
+    };
+    (
+        out,
+        read("plan.json"),
+        read("smooth.json"),
+        read("track.json"),
+    )
+}
+
+#[test]
+fn run_plans_with_the_tracking_margin_and_tracks_with_the_body_radius() {
+    // The built-in map suggests a 15 mm body; the default margin is 10 mm.
+    let (out, plan, smooth, track) = run_builtin(&[]);
+    assert!(!out.contains("note:"), "{out}");
+    assert_eq!(plan["params"]["radius"], 25.0);
+    assert_eq!(smooth["radius"], 25.0);
+    assert_eq!(track["robot"]["body_radius"], 15.0);
+    assert_eq!(track["params"]["repair"], true);
+    // Method auto: a curve within the bending limit.
+    assert!(smooth["exceeds_limit"].as_array().unwrap().is_empty());
+    assert_eq!(track["summary"]["colliding_steps"], 0);
+    // A margin no path keeps: planned with the body radius alone, and said so.
+    let (out, plan, _, track) = run_builtin(&["--margin", "400"]);
+    assert!(
+        out.contains("note: no path keeps the 400 mm tracking margin"),
+        "{out}"
+    );
+    assert_eq!(plan["params"]["radius"], 15.0);
+    assert_eq!(track["robot"]["body_radius"], 15.0);
+    // --margin 0 and --no-repair give the paper's pipeline.
+    let (_, plan, smooth, track) = run_builtin(&["--margin", "0", "--no-repair"]);
+    assert_eq!(
+        (&plan["params"]["radius"], &smooth["radius"]),
+        (&15.0.into(), &15.0.into())
+    );
+    assert_eq!(track["params"]["repair"], false);
+}
+
+#[test]
+fn bad_margins_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    for m in ["-1", "nan", "inf"] {
+        assert_bad_input(
+            &["run", "--out-dir", out.to_str().unwrap(), "--margin", m],
+            "--margin",
+            &out,
+        );
+    }
+}

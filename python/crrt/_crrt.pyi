@@ -404,6 +404,7 @@ def track(
     warm_start: Optional[bool] = None,
     parallel: Optional[bool] = None,
     refine: Optional[bool] = None,
+    repair: Optional[bool] = None,
     check_feeder: Optional[bool] = None,
     timings: bool = True,
     progress: Optional[Callable[[int, int], Any]] = None,

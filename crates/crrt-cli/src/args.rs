@@ -143,10 +143,12 @@ pub struct PlanCmd {
 /// Smoothing options shared by `smooth` and `run`.
 #[derive(Debug, Args, Clone)]
 pub struct SmoothArgs {
-    /// Smoother: bspline (adaptive local nodes) or fillet (lines + arcs of radius >= R_min;
-    /// needs a path planned with --turn-constraint curvature).
-    #[arg(long, default_value = "bspline")]
-    pub method: String,
+    /// Smoother: bspline (adaptive local nodes), fillet (lines + arcs of radius R_min;
+    /// needs a path planned with --turn-constraint curvature) or auto (the B-spline if it
+    /// keeps within the curvature limit, else the fillet if that is collision-free)
+    /// [default: bspline for smooth, auto for run].
+    #[arg(long)]
+    pub method: Option<String>,
     /// A fixed m for every corner instead of the adaptive search (the paper used 17).
     #[arg(long, allow_hyphen_values = true)]
     pub m: Option<f64>,
@@ -230,6 +232,11 @@ pub struct TrackArgs {
     /// Leave the body points out of track.json.
     #[arg(long)]
     pub no_body: bool,
+    /// Report the best-fit posture of every step even where it touches an obstacle
+    /// (by default such a step is re-solved with a penalty on the body's penetration and
+    /// replaced when that is collision-free).
+    #[arg(long)]
+    pub no_repair: bool,
 }
 
 /// `crrt track`.
@@ -279,6 +286,16 @@ pub struct RunCmd {
     #[command(flatten)]
     /// Robot and tracking.
     pub track: TrackArgs,
+    /// Clearance in mm kept by the planner and the smoother on top of the body radius:
+    /// room for the tracking error (the body itself is checked with its radius). If no
+    /// path keeps it, the body radius alone is used (and a note printed).
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 10.0,
+        allow_hyphen_values = true
+    )]
+    pub margin: f64,
     /// Also write out-dir/track.gif, an animation of the robot feeding along the path.
     #[arg(long)]
     pub gif: bool,

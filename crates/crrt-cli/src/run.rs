@@ -4,9 +4,11 @@
 use std::io::Write;
 
 use crrt_core::collision::CollisionChecker;
-use crrt_core::planner::plan_with_checker;
+use crrt_core::geom::Vec2;
+use crrt_core::map::GridMap;
+use crrt_core::planner::{PlanResult, PlannerParams, plan_with_checker};
 use crrt_core::report::PlanFile;
-use crrt_core::smooth::smooth_path;
+use crrt_core::smooth::{SmoothMethod, smooth_path};
 
 use crate::args::RunCmd;
 use crate::output::write_atomic;
@@ -16,7 +18,14 @@ use crate::{Failure, common, smooth, track};
 pub fn run(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let (map, name) = common::load(&c.map, true)?;
     let (mut params, start, goal) = common::planner_setup(&c.planner, &map)?;
-    let smooth_params = smooth::smooth_params(&c.smooth, params.radius)?;
+    if !(c.margin.is_finite() && c.margin >= 0.0) {
+        return Err(Failure::input(format!(
+            "invalid --margin {}: must be a finite number of mm, at least 0",
+            c.margin
+        )));
+    }
+    // Validated with the body radius; the planner may use it plus the margin.
+    smooth::smooth_params(&c.smooth, params.radius, SmoothMethod::Auto)?;
     let robot = track::robot(&c.track, params.radius)?;
     let track_params = track::track_params(&c.track, c.planner.seed, !c.no_timings)?;
     params.record_tree = true;
@@ -25,7 +34,8 @@ pub fn run(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let dir = |f: &str| c.out_dir.join(f);
 
     // Plan before creating the output folder, so bad input leaves nothing behind.
-    let result = plan_with_checker(&map, &checker, start, goal, &params)?;
+    let (result, params) = plan_with_margin(&map, &checker, start, goal, params, c.margin, out)?;
+    let smooth_params = smooth::smooth_params(&c.smooth, params.radius, SmoothMethod::Auto)?;
     std::fs::create_dir_all(&c.out_dir).map_err(|e| {
         Failure::input(format!(
             "cannot create output folder {}: {e}",
@@ -63,4 +73,37 @@ pub fn run(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     }
     track::summary(&tracked, &dir("track.json").display().to_string(), out);
     Ok(())
+}
+
+/// Plans with the clearance `params.radius + margin`; if that finds no path (or the
+/// start or goal lacks the room), plans with `params.radius` alone and says so. Returns
+/// the result and the parameters it was planned with.
+fn plan_with_margin(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    params: PlannerParams,
+    margin: f64,
+    out: &mut dyn Write,
+) -> Result<(PlanResult, PlannerParams), Failure> {
+    if margin > 0.0 {
+        let wide = PlannerParams {
+            radius: params.radius + margin,
+            ..params.clone()
+        };
+        match plan_with_checker(map, checker, start, goal, &wide) {
+            Ok(result) if result.success => return Ok((result, wide)),
+            _ => {
+                let _ = writeln!(
+                    out,
+                    "note: no path keeps the {margin} mm tracking margin around the {} mm \
+                     body; planning with the body radius alone (the body may touch obstacles)",
+                    params.radius
+                );
+            }
+        }
+    }
+    let result = plan_with_checker(map, checker, start, goal, &params)?;
+    Ok((result, params))
 }

@@ -6,7 +6,7 @@ use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::GridMap;
 use crrt_core::report::PlanFile;
-use crrt_core::smooth::{SmoothParams, SmoothResult, smooth_path};
+use crrt_core::smooth::{SmoothMethod, SmoothParams, SmoothResult, smooth_path};
 use image::Rgb;
 
 use crate::args::{SmoothArgs, SmoothCmd};
@@ -25,7 +25,11 @@ pub fn run(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let plan = PlanFile::from_json(&text)?;
     let path = plan.usable_path()?;
     let (map, _) = common::load(&c.map, false)?;
-    let params = smooth_params(&c.smooth, c.radius.unwrap_or(plan.params.radius))?;
+    let params = smooth_params(
+        &c.smooth,
+        c.radius.unwrap_or(plan.params.radius),
+        SmoothMethod::Bspline,
+    )?;
     let checker = CollisionChecker::new(&map);
     let (_, result) = smooth_path(&path, &checker, &params)?;
     write_atomic(&c.out, json(&result).as_bytes())?;
@@ -36,11 +40,19 @@ pub fn run(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Smoothing parameters from the options and a body radius.
-pub fn smooth_params(a: &SmoothArgs, radius: f64) -> Result<SmoothParams, Failure> {
+/// Smoothing parameters from the options, a body radius and the command's default
+/// method.
+pub fn smooth_params(
+    a: &SmoothArgs,
+    radius: f64,
+    method: SmoothMethod,
+) -> Result<SmoothParams, Failure> {
     let d = SmoothParams::default();
     let p = SmoothParams {
-        method: a.method.parse()?,
+        method: match &a.method {
+            Some(m) => m.parse()?,
+            None => method,
+        },
         degree: a.degree.unwrap_or(d.degree),
         ds: a.ds.unwrap_or(d.ds),
         m_min: a.m_min.unwrap_or(d.m_min),

@@ -82,6 +82,7 @@ pub fn track_params(a: &TrackArgs, seed: u64, timings: bool) -> Result<TrackPara
         },
         seed,
         include_body: !a.no_body,
+        repair: !a.no_repair,
         timings,
         ..d
     };

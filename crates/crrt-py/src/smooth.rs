@@ -225,7 +225,9 @@ fn path_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec2>, Option<f64>)> {
 
 /// Smooths a planned path into a clamped B-spline (``method="bspline"``, the paper's,
 /// with adaptive local nodes) or lines and arcs of radius ``min_turn_radius``
-/// (``method="fillet"``, for paths planned with ``turn_constraint="curvature"``).
+/// (``method="fillet"``, for paths planned with ``turn_constraint="curvature"``);
+/// ``method="auto"`` takes the B-spline when it keeps within ``curvature_limit``, else
+/// the fillet when that is collision-free (what ``crrt run`` does).
 ///
 /// ``plan_or_path`` is a :class:`PlanResult` or an N×2 array. ``radius`` defaults to
 /// the plan's body radius, else the map's suggestion, else 15 mm. ``None`` for the

@@ -269,7 +269,8 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// ``feed_step`` 10 mm, ``lambda_`` (λ) 1, ``particles`` 40, ``pso_iterations`` 100,
 /// ``patience`` 20 (a step's swarm stops after that many iterations without
 /// improvement; 0 runs every iteration, the paper's swarm) and the standard swarm
-/// constants. ``timings=False`` writes 0 for the time (byte-stable
+/// constants. ``repair`` (default on) re-solves a step whose body touches an obstacle
+/// with a penalty on the penetration and keeps the result when it is collision-free. ``timings=False`` writes 0 for the time (byte-stable
 /// JSON). ``progress(done, total)`` is called as steps complete (``(0, total)`` first,
 /// ``(total, total)`` last, possibly in batches between); a falsy return value
 /// stops the run with ``KeyboardInterrupt``, as does Ctrl-C. Results are identical for
@@ -279,7 +280,7 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
     map, trajectory, robot=None, *, radius=None, seed=0, feed_step=None, lambda_=None,
     particles=None, pso_iterations=None, inertia=None, cognitive=None, social=None,
     max_velocity=None, patience=None, include_body=true, warm_start=None, parallel=None,
-    refine=None, check_feeder=None, timings=true, progress=None
+    refine=None, repair=None, check_feeder=None, timings=true, progress=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn track(
@@ -302,6 +303,7 @@ pub fn track(
     warm_start: Option<bool>,
     parallel: Option<bool>,
     refine: Option<bool>,
+    repair: Option<bool>,
     check_feeder: Option<bool>,
     timings: bool,
     progress: Option<Py<PyAny>>,
@@ -337,6 +339,7 @@ pub fn track(
         warm_start: warm_start.unwrap_or(d.warm_start),
         parallel: parallel.unwrap_or(d.parallel),
         refine: refine.unwrap_or(d.refine),
+        repair: repair.unwrap_or(d.repair),
         check_feeder: check_feeder.unwrap_or(d.check_feeder),
         timings,
         // Fields added to the core later keep their defaults until exposed here.
