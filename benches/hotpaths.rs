@@ -19,7 +19,7 @@ use crrt_core::map::{GridMap, MapGenParams, generate_map};
 use crrt_core::planner::{Algorithm, PlanResult, PlannerParams, optimize_path, plan_with_checker};
 use crrt_core::pso::{PsoConfig, minimize};
 use crrt_core::rng::Rng64;
-use crrt_core::sampling::{Sampler, truncated_normal};
+use crrt_core::sampling::{BoundSampler, Sampler, truncated_normal};
 use crrt_core::smooth::{SmoothParams, smooth_path};
 use crrt_core::track::{TrackParams, Trajectory, track};
 
@@ -102,6 +102,16 @@ fn sampling(c: &mut Criterion) {
             let mut acc = Vec2::zeros();
             for _ in 0..1024 {
                 acc += gauss.sample(&mut rng, black_box(lo), hi, goal);
+            }
+            black_box(acc)
+        })
+    });
+    let bound = BoundSampler::new(gauss, lo, hi, goal);
+    group.bench_function("BoundSampler GoalGaussian (the planner's)", |b| {
+        b.iter(|| {
+            let mut acc = Vec2::zeros();
+            for _ in 0..1024 {
+                acc += black_box(&bound).sample_with_mix(&mut rng, 0.1).0;
             }
             black_box(acc)
         })
@@ -237,13 +247,15 @@ fn whole_track(c: &mut Criterion) {
     let mut group = c.benchmark_group("track");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(10));
-    let plain = TrackParams {
+    let mut plain = TrackParams {
         warm_start: false,
         refine: false,
+        repair: false,
         include_body: false,
         timings: false,
         ..TrackParams::default()
     };
+    plain.pso.patience = None;
     group.bench_function(
         "whole track, paper's plain swarm 40 x 100 (baseline)",
         |b| b.iter(|| black_box(track(&traj, &checker, &robot, &plain, &|_, _| true).unwrap())),
@@ -253,9 +265,10 @@ fn whole_track(c: &mut Criterion) {
         timings: false,
         ..TrackParams::default()
     };
-    group.bench_function("whole track, defaults (warm start + refinement)", |b| {
-        b.iter(|| black_box(track(&traj, &checker, &robot, &default, &|_, _| true).unwrap()))
-    });
+    group.bench_function(
+        "whole track, defaults (warm start, refinement, patience, repair)",
+        |b| b.iter(|| black_box(track(&traj, &checker, &robot, &default, &|_, _| true).unwrap())),
+    );
     group.finish();
 }
 

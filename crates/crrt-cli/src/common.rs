@@ -12,7 +12,7 @@ use crate::args::{MapArgs, PlannerArgs};
 /// The paper-like 1000 x 1000 map built into the binary (maps/paper.png), used by
 /// `crrt run` when no `--map` is given.
 const BUILTIN_PNG: &[u8] = include_bytes!("../../../maps/paper.png");
-/// Its sidecar (start (20, 20), goal (990, 990), suggested body radius).
+/// Its sidecar (start (40, 40), goal (960, 960), body radius 15 mm).
 const BUILTIN_JSON: &str = include_str!("../../../maps/paper.json");
 
 /// Loads the map named by `args`, or the built-in map when `allow_builtin` and no file is given.

@@ -414,7 +414,7 @@ fn fmt_range(r: Option<[f64; 2]>) -> String {
 fn print_report(r: &TrackingReport, out: &mut dyn Write) {
     let _ = writeln!(
         out,
-        "Table III form: {} random scenes (seeds {}..={}), robot {} x {} mm sections (length {} mm), body radius {} mm, swarm {} x {}, feed {} mm, {:.2} s",
+        "Table III form: {} random scenes (seeds {}..={}), robot {} x {} mm sections (length {} mm), body radius {} mm, swarm {} x {} (patience {}), repair {}, feed {} mm, {:.2} s",
         r.scenes,
         r.seed,
         r.seed + r.scenes as u64 - 1,
@@ -424,6 +424,11 @@ fn print_report(r: &TrackingReport, out: &mut dyn Write) {
         r.robot.body_radius,
         r.track_params.pso.particles,
         r.track_params.pso.iterations,
+        r.track_params
+            .pso
+            .patience
+            .map_or_else(|| "none".to_string(), |p| p.to_string()),
+        if r.track_params.repair { "on" } else { "off" },
         r.track_params.feed_step,
         r.total_time_s
     );

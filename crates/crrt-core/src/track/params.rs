@@ -65,8 +65,10 @@ pub struct TrackParams {
     /// Repair colliding steps (beyond the paper): a step whose posture touches an
     /// obstacle is descended locally on F plus a penalty on the body's penetration
     /// into the body radius + 1 mm, and the result replaces the posture if the exact
-    /// check then finds it collision-free (its path error is a little higher). Off
-    /// reports the best-F posture whatever it touches. Default true.
+    /// check then finds it collision-free and it still follows the path: neither
+    /// E_path nor E_tip grows by more than the body radius (a posture that clears an
+    /// obstacle only by leaving the path is not a repair). Off reports the best-F
+    /// posture whatever it touches. Default true.
     pub repair: bool,
     /// Also check the part of the body that is still on the feeder line (whose targets
     /// lie before the trajectory's start) against obstacles and the map border. It is

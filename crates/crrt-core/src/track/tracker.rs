@@ -171,7 +171,8 @@ pub fn track(
         .collect::<Result<_>>()?;
 
     // Repair: colliding steps descended on F plus a penetration penalty, kept when
-    // the exact check then finds them free.
+    // the exact check then finds them free and they still follow the path (neither
+    // error grows by more than the body radius).
     if params.repair {
         let colliding: Vec<usize> = (0..total).filter(|&i| steps[i].collision).collect();
         let repaired = ctx.map_steps(0..colliding.len(), |c| {
@@ -180,11 +181,16 @@ pub fn track(
             let step = bend.map(|b| finish(i, b)).transpose();
             (i, step, evals)
         });
+        let slack = robot.body_radius;
         for (i, step, evals) in repaired {
             evaluations += evals;
             if let Some(step) = step? {
                 evaluations += 1;
-                if !step.collision {
+                let was = &steps[i];
+                if !step.collision
+                    && step.e_path <= was.e_path + slack
+                    && step.e_tip <= was.e_tip + slack
+                {
                     steps[i] = step;
                 }
             }
