@@ -368,3 +368,30 @@ fn bad_margins_are_refused() {
         );
     }
 }
+
+#[test]
+fn run_tracks_curves_far_tighter_than_their_sample_spacing() {
+    // The maze's angle-constrained path gives a B-spline bending at radii near 8 mm,
+    // far over the limit: its 5 mm samples alone are too sparse to rebuild the curve
+    // (`Trajectory::from_samples` refuses them), so tracking follows the exact curve.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let maze = shipped_map("maze.png").display().to_string();
+    let mut args = vec!["run", "--map", &maze, "--out-dir", d, "--no-body"];
+    args.extend(["--turn-constraint", "angle", "--method", "bspline"]);
+    args.extend(FAST);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("exceeds the limit"), "{out}");
+    let smooth: crrt_core::smooth::SmoothResult =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("smooth.json")).unwrap())
+            .unwrap();
+    assert!(crrt_core::track::Trajectory::from_samples(&smooth.samples).is_err());
+    let track: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("track.json")).unwrap())
+            .unwrap();
+    let last = track["steps"].as_array().unwrap().last().unwrap()["s"]
+        .as_f64()
+        .unwrap();
+    assert!((last - smooth.length).abs() < 1e-9);
+}

@@ -97,7 +97,7 @@ pub fn run_tracking(
     robot: &Robot,
     params: &TrackParams,
 ) -> Result<TrackResult, Failure> {
-    let traj = Trajectory::from_samples(&smoothed.samples)?;
+    let traj = Trajectory::from_smooth_result(smoothed)?;
     interrupt::install();
     let bar = interrupt::bar(0, "track");
     let progress = |done: usize, total: usize| {

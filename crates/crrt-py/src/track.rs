@@ -222,10 +222,11 @@ impl PyTrackResult {
 }
 
 /// The trajectory to track and the body radius it was smoothed for.
-fn trajectory_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<[f64; 5]>, Option<f64>)> {
+fn trajectory_of(obj: &Bound<'_, PyAny>) -> PyResult<(Trajectory, Option<f64>)> {
     if let Ok(sm) = obj.cast::<PySmoothResult>() {
         let r = &sm.get().result;
-        return Ok((r.samples.clone(), Some(r.radius)));
+        let traj = Trajectory::from_smooth_result(r).map_err(py_err)?;
+        return Ok((traj, Some(r.radius)));
     }
     let arr = obj
         .extract::<PyArrayLike2<'_, f64, AllowTypeChange>>()
@@ -244,13 +245,13 @@ fn trajectory_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<[f64; 5]>, Option<f64>
             ),
         ));
     }
-    let rows = arr
+    let rows: Vec<[f64; 5]> = arr
         .as_array()
         .rows()
         .into_iter()
         .map(|r| [r[0], r[1], r[2], r[3], r[4]])
         .collect();
-    Ok((rows, None))
+    Ok((Trajectory::from_samples(&rows).map_err(py_err)?, None))
 }
 
 crate::uint_arg!(seed_arg, "seed", u64);
@@ -308,7 +309,7 @@ pub fn track(
     timings: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyTrackResult> {
-    let (samples, smooth_radius) = trajectory_of(trajectory)?;
+    let (traj, smooth_radius) = trajectory_of(trajectory)?;
     let mut robot: Robot = match robot {
         Some(r) => r.get().robot.clone(),
         None => Robot {
@@ -346,7 +347,6 @@ pub fn track(
         ..TrackParams::default()
     };
     params.validate().map_err(py_err)?;
-    let traj = Trajectory::from_samples(&samples).map_err(py_err)?;
     let checker = map.get().checker(py);
     // An error raised by the progress callback, re-raised after the run.
     let failure: Mutex<Option<PyErr>> = Mutex::new(None);

@@ -326,7 +326,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
                             seed: map_seed,
                             ..track_params.clone()
                         };
-                        let tracked = Trajectory::from_samples(&sm.samples).and_then(|traj| {
+                        let tracked = Trajectory::from_smooth_result(&sm).and_then(|traj| {
                             track(&traj, checker, &robot, &params, &|_, _| {
                                 !crate::interrupt::interrupted()
                             })

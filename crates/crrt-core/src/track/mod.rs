@@ -36,4 +36,4 @@ mod tests;
 pub use params::{DEFAULT_PATIENCE, MAX_STEPS, TrackParams};
 pub use result::{TrackResult, TrackStep, TrackSummary};
 pub use tracker::track;
-pub use trajectory::{CONSISTENCY_TOLERANCE, MAX_SAMPLE_TURN, Trajectory};
+pub use trajectory::{CONSISTENCY_TOLERANCE, CURVE_SAMPLE_STEP, MAX_SAMPLE_TURN, Trajectory};

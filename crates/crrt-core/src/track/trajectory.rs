@@ -4,6 +4,7 @@
 use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, v2};
 use crate::kinematics::{Pose2, sinc, wrap_angle};
+use crate::smooth::{SmoothCurve, SmoothResult};
 
 /// Largest distance, as a fraction of the sample spacing, by which a sample may miss the
 /// circular arc predicted from the previous sample's position and the two headings.
@@ -14,6 +15,9 @@ pub const CONSISTENCY_TOLERANCE: f64 = 0.05;
 /// Largest heading change between two consecutive samples (rad): beyond it the heading
 /// cannot be unwrapped unambiguously (the samples are too sparse for the curvature).
 pub const MAX_SAMPLE_TURN: f64 = std::f64::consts::FRAC_PI_2;
+
+/// Spacing (mm) at which [`Trajectory::from_smooth_result`] samples a smoothed curve.
+pub const CURVE_SAMPLE_STEP: f64 = 1.0;
 
 /// Number of neighbouring intervals [`Trajectory::eval`] walks from its guess before
 /// falling back to a binary search.
@@ -66,6 +70,67 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// The trajectory of a smoothing result: its exact curve (rebuilt with
+    /// [`SmoothCurve::from_result`]) sampled every [`CURVE_SAMPLE_STEP`] mm (and at its
+    /// end), so that curves bending much tighter than their `ds` spacing (B-splines far
+    /// over the bending limit) are followed as drawn. A result whose curve cannot be
+    /// rebuilt (e.g. a `smooth.json` written by another tool with `samples` only) is
+    /// read from its `samples`, as [`Trajectory::from_samples`]. Errors: fewer than 2
+    /// samples, or a sample off the rebuilt curve (the document is inconsistent).
+    ///
+    /// ```
+    /// use crrt_core::collision::CollisionChecker;
+    /// use crrt_core::geom::v2;
+    /// use crrt_core::map::GridMap;
+    /// use crrt_core::smooth::{smooth_path, SmoothParams};
+    /// use crrt_core::track::Trajectory;
+    /// let map = GridMap::new(100, 60, 5.0, [0.0, 0.0], vec![false; 6000]).unwrap();
+    /// let path = [v2(50.0, 50.0), v2(250.0, 50.0), v2(450.0, 250.0)];
+    /// let params = SmoothParams { radius: 10.0, ..SmoothParams::default() };
+    /// let (curve, res) = smooth_path(&path, &CollisionChecker::new(&map), &params).unwrap();
+    /// let q = Trajectory::from_smooth_result(&res).unwrap();
+    /// assert!((q.length() - curve.length()).abs() < 1e-9);
+    /// let exact = curve.eval(123.4);
+    /// assert!((q.eval(123.4).0 - exact.pos).norm() < 1e-6);
+    /// ```
+    pub fn from_smooth_result(res: &SmoothResult) -> Result<Self> {
+        let Ok(curve) = SmoothCurve::from_result(res) else {
+            return Trajectory::from_samples(&res.samples);
+        };
+        if res.samples.len() < 2 {
+            return Trajectory::from_samples(&res.samples);
+        }
+        let len = curve.length();
+        // The samples must lie on the curve they were drawn from.
+        for (i, smp) in res.samples.iter().enumerate() {
+            let off = (curve.eval(smp[0]).pos - v2(smp[1], smp[2])).norm();
+            if !(off <= 1e-6 * (1.0 + len)) {
+                return Err(CrrtError::input(
+                    "trajectory",
+                    format!(
+                        "sample {i} (s = {:.3}) lies {off:.3} mm off the curve of the \
+                         result's control points (an edited or mixed-up smooth.json?)",
+                        smp[0]
+                    ),
+                ));
+            }
+        }
+        // The last full step stays at least a micrometre before the end.
+        let n = (len / CURVE_SAMPLE_STEP - 1e-6).ceil().max(1.0) as usize;
+        let samples: Vec<[f64; 5]> = (0..=n)
+            .map(|i| {
+                let s = if i == n {
+                    len
+                } else {
+                    i as f64 * CURVE_SAMPLE_STEP
+                };
+                let p = curve.eval(s);
+                [s, p.pos.x, p.pos.y, p.heading, p.curvature]
+            })
+            .collect();
+        Trajectory::from_samples(&samples)
+    }
+
     /// A trajectory from smoother samples `[s, x, y, heading, curvature]` (the `samples`
     /// of `smooth.json`; mm, rad, 1/mm). The curvature column is not used (it must be
     /// finite).
