@@ -78,8 +78,10 @@ def test_samples_array_and_json_inputs(corridor, tracked):
     robot = crrt.Robot(sections=2, body_radius=10.0)
     a = crrt.track(m, sm.samples, robot, timings=False, **FAST)
     b = crrt.track(m, crrt.SmoothResult.from_json(sm.to_json()), robot, timings=False, **FAST)
-    np.testing.assert_allclose(a.bends, tracked.bends, atol=1e-9)
-    np.testing.assert_allclose(b.bends, tracked.bends, atol=1e-6)
+    # A SmoothResult is followed along its exact curve, an array along its 5 mm samples:
+    # for a curve within the bending limit the two agree to micro-radians.
+    np.testing.assert_allclose(a.bends, tracked.bends, atol=1e-4)
+    np.testing.assert_allclose(b.bends, tracked.bends, atol=1e-9)
     with pytest.raises(crrt.InputError, match="`s`.*read from JSON"):
         crrt.SmoothResult.from_json(sm.to_json()).eval(1.0)
 

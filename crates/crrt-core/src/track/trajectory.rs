@@ -104,7 +104,7 @@ impl Trajectory {
         // The samples must lie on the curve they were drawn from.
         for (i, smp) in res.samples.iter().enumerate() {
             let off = (curve.eval(smp[0]).pos - v2(smp[1], smp[2])).norm();
-            if !(off <= 1e-6 * (1.0 + len)) {
+            if off.is_nan() || off > 1e-6 * (1.0 + len) {
                 return Err(CrrtError::input(
                     "trajectory",
                     format!(
