@@ -24,6 +24,7 @@
 
 mod cost;
 mod fit;
+mod lm;
 pub mod params;
 mod repair;
 pub mod result;

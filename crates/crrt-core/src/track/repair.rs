@@ -11,7 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
-use super::fit::{Step, damped_step};
+use super::lm::{Model, body_model, fd_step, minimise};
 use crate::collision::CollisionChecker;
 use crate::geom::Vec2;
 
@@ -25,12 +25,6 @@ pub(crate) const SAFETY: f64 = 1.0;
 
 /// Largest number of accepted or rejected steps.
 const MAX_ITERATIONS: usize = 40;
-
-/// Forward-difference step (rad).
-const FD_STEP: f64 = 1e-7;
-
-/// Floor of √A and √B in the weights (mm).
-const WEIGHT_FLOOR: f64 = 1e-9;
 
 /// What the repair keeps clear: body points `first..` against `checker` with
 /// clearance `target`.
@@ -68,6 +62,12 @@ impl State {
         }
     }
 
+    /// Whether no checked point penetrates the clearance by more than `SAFETY / 2`
+    /// (a penalty balances F at a small penetration rather than at none).
+    fn clear_enough(&self) -> bool {
+        self.pen.iter().all(|&p| p <= 0.5 * SAFETY)
+    }
+
     /// Fills the state for `x`; returns `(G, C)`, or `None` for a wrong bend count.
     fn eval(
         &mut self,
@@ -100,111 +100,86 @@ pub(crate) fn repair(
     clear: &Clearance<'_>,
     x0: &[f64],
 ) -> (Option<Vec<f64>>, usize) {
-    let n = x0.len();
-    let m = problem.points();
+    let (n, m) = (x0.len(), problem.points());
     let mut x = x0.to_vec();
     let mut cur = State::new(m, clear.first);
     let Some((mut gx, _)) = cur.eval(problem, lambda, clear, &x) else {
         return (None, 0);
     };
-    let mut evaluations = 1;
-    let clear_enough = |s: &State| s.pen.iter().all(|&p| p <= 0.5 * SAFETY);
-    if clear_enough(&cur) {
-        return (Some(x), evaluations);
+    if cur.clear_enough() {
+        return (Some(x), 1);
     }
-    let mut probe = State::new(m, clear.first);
-    let mut jac_r = vec![vec![Vec2::zeros(); m]; n];
-    let mut jac_p = vec![vec![0.0; cur.pen.len()]; n];
-    let mut trial = x.clone();
-    let mut mu = 1e-3;
-    let mut fresh = true;
-    let mut h = DMatrix::<f64>::zeros(n, n);
-    let mut g = DVector::<f64>::zeros(n);
-    for _ in 0..MAX_ITERATIONS {
-        if fresh {
-            for j in 0..n {
-                trial.copy_from_slice(&x);
-                let step = if x[j] + FD_STEP <= bounds[j].1 {
-                    FD_STEP
-                } else {
-                    -FD_STEP
-                };
-                trial[j] += step;
-                probe.eval(problem, lambda, clear, &trial);
-                evaluations += 1;
-                for ((d, p), c) in jac_r[j].iter_mut().zip(&probe.r).zip(&cur.r) {
-                    *d = (p - c) / step;
-                }
-                for ((d, p), c) in jac_p[j].iter_mut().zip(&probe.pen).zip(&cur.pen) {
-                    *d = (p - c) / step;
-                }
-            }
-            assemble(&cur, &jac_r, &jac_p, lambda, &mut h, &mut g);
-        }
-        match damped_step(&h, &g, &x, bounds, mu, &mut trial) {
-            Step::Done => break,
-            Step::Singular => {
-                mu *= 10.0;
-                fresh = false;
-                continue;
-            }
-            Step::Trial => {}
-        }
-        let Some((gt, _)) = probe.eval(problem, lambda, clear, &trial) else {
-            break;
-        };
-        evaluations += 1;
-        if gt < gx {
-            x.copy_from_slice(&trial);
-            gx = gt;
-            std::mem::swap(&mut cur, &mut probe);
-            if clear_enough(&cur) {
-                return (Some(x), evaluations);
-            }
-            mu = (mu * 0.3).max(1e-12);
-            fresh = true;
-        } else {
-            mu *= 10.0;
-            fresh = false;
-            if mu > 1e8 {
-                break;
-            }
-        }
-    }
-    (None, evaluations)
+    let mut model = Repair {
+        problem,
+        lambda,
+        clear,
+        jac_r: vec![vec![Vec2::zeros(); m]; n],
+        jac_p: vec![vec![0.0; cur.pen.len()]; n],
+        probe: State::new(m, clear.first),
+        cur,
+        point: x.clone(),
+    };
+    let evaluations = 1 + minimise(&mut model, bounds, &mut x, &mut gx, MAX_ITERATIONS);
+    (model.cur.clear_enough().then_some(x), evaluations)
 }
 
-/// The Gauss–Newton model of G at `s`: `H = Σ w JᵀJ`, `g = Σ w Jᵀr` over the
-/// majorised path and tip terms and the penetration terms (weight μ).
-fn assemble(
-    s: &State,
-    jac_r: &[Vec<Vec2>],
-    jac_p: &[Vec<f64>],
+/// [`Model`] of G: the state at the current bends (`cur`) and at the last probe.
+struct Repair<'a, 'p> {
+    problem: &'a StepProblem<'p>,
     lambda: f64,
-    h: &mut DMatrix<f64>,
-    g: &mut DVector<f64>,
-) {
-    let (n, m) = (jac_r.len(), s.r.len());
-    let a = s.r.iter().map(|v| v.norm_squared()).sum::<f64>() / m as f64;
-    let b = s.r[m - 1].norm_squared();
-    let wp = 1.0 / (2.0 * a.sqrt().max(WEIGHT_FLOOR) * m as f64);
-    let wt = lambda / (2.0 * b.sqrt().max(WEIGHT_FLOOR));
-    // Weighted dot products of two per-point sequences (the tip gets the tip weight too).
-    let weighted = |u: &[Vec2], v: &[Vec2]| -> f64 {
-        let w = |k: usize| if k == m - 1 { wp + wt } else { wp };
-        u.iter()
-            .zip(v)
-            .enumerate()
-            .map(|(k, (a, b))| w(k) * a.dot(b))
-            .sum()
-    };
-    let dot = |u: &[f64], v: &[f64]| -> f64 { u.iter().zip(v).map(|(p, q)| p * q).sum() };
-    for i in 0..n {
-        for l in 0..=i {
-            let v = weighted(&jac_r[i], &jac_r[l]) + PENALTY * dot(&jac_p[i], &jac_p[l]);
-            h[(i, l)] = v;
-            h[(l, i)] = v;
+    clear: &'a Clearance<'a>,
+    jac_r: Vec<Vec<Vec2>>,
+    jac_p: Vec<Vec<f64>>,
+    cur: State,
+    probe: State,
+    point: Vec<f64>,
+}
+
+impl Model for Repair<'_, '_> {
+    fn linearise(
+        &mut self,
+        x: &[f64],
+        bounds: &[(f64, f64)],
+        h: &mut DMatrix<f64>,
+        g: &mut DVector<f64>,
+    ) -> Option<usize> {
+        for j in 0..x.len() {
+            self.point.copy_from_slice(x);
+            let step = fd_step(x, j, bounds);
+            self.point[j] += step;
+            self.probe
+                .eval(self.problem, self.lambda, self.clear, &self.point)?;
+            let (p, c) = (&self.probe, &self.cur);
+            for ((d, a), b) in self.jac_r[j].iter_mut().zip(&p.r).zip(&c.r) {
+                *d = (a - b) / step;
+            }
+            for ((d, a), b) in self.jac_p[j].iter_mut().zip(&p.pen).zip(&c.pen) {
+                *d = (a - b) / step;
+            }
         }
-        g[i] = weighted(&jac_r[i], &s.r) + PENALTY * dot(&jac_p[i], &s.pen);
+        body_model(&self.jac_r, &self.cur.r, self.lambda, h, g);
+        let dot = |u: &[f64], v: &[f64]| -> f64 { u.iter().zip(v).map(|(p, q)| p * q).sum() };
+        for i in 0..x.len() {
+            for l in 0..=i {
+                let v = PENALTY * dot(&self.jac_p[i], &self.jac_p[l]);
+                h[(i, l)] += v;
+                if l != i {
+                    h[(l, i)] += v;
+                }
+            }
+            g[i] += PENALTY * dot(&self.jac_p[i], &self.cur.pen);
+        }
+        Some(x.len())
+    }
+
+    fn value(&mut self, x: &[f64]) -> Option<f64> {
+        self.probe
+            .eval(self.problem, self.lambda, self.clear, x)
+            .map(|(g, _)| g)
+    }
+
+    fn accepted(&mut self, _f: f64, _gain: f64) -> bool {
+        std::mem::swap(&mut self.cur, &mut self.probe);
+        self.cur.clear_enough()
     }
 }
