@@ -114,6 +114,13 @@ impl<'a> StepProblem<'a> {
             .is_ok()
     }
 
+    /// F from the residuals `P_k − Q_k` written by [`StepProblem::residuals`] (the same
+    /// formula as [`StepProblem::errors`]).
+    pub fn cost_of_residuals(&self, r: &[Vec2]) -> f64 {
+        let a = r.iter().map(|v| v.norm_squared()).sum::<f64>() / r.len() as f64;
+        a.sqrt() + self.lambda * r[r.len() - 1].norm()
+    }
+
     /// F of `betas`, the swarm's objective.
     #[inline]
     pub fn cost(&self, betas: &[f64]) -> f64 {

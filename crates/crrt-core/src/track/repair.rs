@@ -68,25 +68,16 @@ impl State {
         self.pen.iter().all(|&p| p <= 0.5 * SAFETY)
     }
 
-    /// Fills the state for `x`; returns `(G, C)`, or `None` for a wrong bend count.
-    fn eval(
-        &mut self,
-        problem: &StepProblem<'_>,
-        lambda: f64,
-        clear: &Clearance<'_>,
-        x: &[f64],
-    ) -> Option<(f64, f64)> {
+    /// Fills the state for `x`; returns `G`, or `None` for a wrong bend count.
+    fn eval(&mut self, problem: &StepProblem<'_>, clear: &Clearance<'_>, x: &[f64]) -> Option<f64> {
         if !problem.residuals(x, &mut self.r) {
             return None;
         }
         for ((p, r), q) in self.pts.iter_mut().zip(&self.r).zip(problem.targets()) {
             *p = r + q;
         }
-        let m = self.r.len() as f64;
-        let a = self.r.iter().map(|v| v.norm_squared()).sum::<f64>() / m;
-        let b = self.r[self.r.len() - 1].norm();
         let c = clear.penetrations(&self.pts, &mut self.pen);
-        Some((a.sqrt() + lambda * b + PENALTY * c, c))
+        Some(problem.cost_of_residuals(&self.r) + PENALTY * c)
     }
 }
 
@@ -103,7 +94,7 @@ pub(crate) fn repair(
     let (n, m) = (x0.len(), problem.points());
     let mut x = x0.to_vec();
     let mut cur = State::new(m, clear.first);
-    let Some((mut gx, _)) = cur.eval(problem, lambda, clear, &x) else {
+    let Some(mut gx) = cur.eval(problem, clear, &x) else {
         return (None, 0);
     };
     if cur.clear_enough() {
@@ -147,8 +138,7 @@ impl Model for Repair<'_, '_> {
             self.point.copy_from_slice(x);
             let step = fd_step(x, j, bounds);
             self.point[j] += step;
-            self.probe
-                .eval(self.problem, self.lambda, self.clear, &self.point)?;
+            self.probe.eval(self.problem, self.clear, &self.point)?;
             let (p, c) = (&self.probe, &self.cur);
             for ((d, a), b) in self.jac_r[j].iter_mut().zip(&p.r).zip(&c.r) {
                 *d = (a - b) / step;
@@ -173,9 +163,7 @@ impl Model for Repair<'_, '_> {
     }
 
     fn value(&mut self, x: &[f64]) -> Option<f64> {
-        self.probe
-            .eval(self.problem, self.lambda, self.clear, x)
-            .map(|(g, _)| g)
+        self.probe.eval(self.problem, self.clear, x)
     }
 
     fn accepted(&mut self, _f: f64, _gain: f64) -> bool {

@@ -137,11 +137,14 @@ pub fn track(
         let carry = |i: usize, from: &[f64]| ctx.carry(&ctx.problem(stations[i]), from);
         let ahead: Vec<Solved> = ctx.map_steps(1..total, |i| carry(i, &solved[i - 1].bend));
         evaluations += ahead.iter().map(|c| c.evaluations).sum::<usize>();
+        // Step i's candidate from the swarm's posture at i − 1 is the (i − 1)-th.
+        let mut ahead = ahead.into_iter();
         let mut previous_carried = false;
         for (i, best) in solved.into_iter().enumerate() {
+            let from_swarm = if i > 0 { ahead.next() } else { None };
             let candidate = match (i, previous_carried) {
                 (0, _) => None,
-                (_, false) => Some(ahead[i - 1].clone()),
+                (_, false) => from_swarm,
                 (_, true) => {
                     let c = carry(i, &bends[i - 1]);
                     evaluations += c.evaluations;
@@ -278,7 +281,6 @@ fn solve_parallel(
 }
 
 /// A step's swarm (or carried-forward) outcome.
-#[derive(Clone)]
 struct Solved {
     bend: Vec<f64>,
     cost: f64,
