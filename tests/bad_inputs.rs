@@ -708,8 +708,8 @@ fn bad_input_leaves_an_existing_output_untouched_and_success_replaces_it_whole()
 fn failed_writes_leave_no_temporary_files() {
     let s = Scratch::new();
     let free = s.p("free.png");
-    // `run` writes plan.json, then plan.png: make plan.png a folder so that the rename
-    // of its temporary file fails. smooth.json (written later) must stay as it was.
+    // `run` would write plan.json, then plan.png: make plan.png a folder. The run checks
+    // every output before writing any, so nothing is written and smooth.json stays.
     let od = s.mkdir("out");
     s.mkdir("out/plan.png/inner");
     s.write("out/smooth.json", b"OLD");
@@ -718,7 +718,7 @@ fn failed_writes_leave_no_temporary_files() {
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert!(err.contains("plan.png"), "{err}");
     assert_eq!(std::fs::read(s.path("out/smooth.json")).unwrap(), b"OLD");
-    assert_eq!(s.names("out"), ["plan.json", "plan.png", "smooth.json"]);
+    assert_eq!(s.names("out"), ["plan.png", "smooth.json"]);
     assert_eq!(s.names("out/plan.png"), ["inner"]);
     // An unwritable folder: a read-only folder where permissions apply (not as root),
     // and a pseudo-filesystem folder where they do not.

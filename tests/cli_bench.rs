@@ -717,12 +717,17 @@ fn tracking_reports_table3_errors_per_pipeline_identically_for_any_thread_count(
         .collect();
     assert_eq!(
         names,
-        ["angle+bspline", "curvature+bspline", "curvature+fillet"]
+        [
+            "angle+bspline",
+            "curvature+bspline",
+            "curvature+fillet",
+            "run defaults"
+        ]
     );
     assert_eq!(v["paper_max_e_tip_pct_range"][0], 1.57);
     assert_eq!(v["paper_max_e_path_pct_range"][1], 3.91);
     let runs = v["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 6);
+    assert_eq!(runs.len(), 8);
     for r in runs {
         if r["tracked"].as_bool().unwrap() {
             let tip = r["max_e_tip_pct"].as_f64().unwrap();

@@ -12,8 +12,8 @@ use std::path::Path;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::{GridMap, MAX_CELLS, load_map, load_map_bytes};
+use crrt_core::planner::PlanResult;
 use crrt_core::planner::{Algorithm, PlannerParams, TurnConstraint, plan};
-use crrt_core::report::PlanFile;
 use crrt_core::smooth::{SmoothCurve, SmoothResult};
 
 /// Every target, by name (the folder names under `fuzz/regressions/`).
@@ -182,14 +182,14 @@ pub fn map_sidecar(data: &[u8]) {
     load_and_check(&dir.path().join("map.png"));
 }
 
-/// `plan_json`: `PlanFile::from_json` and `usable_path` on arbitrary text; an accepted
+/// `plan_json`: `PlanResult::from_json` and `usable_path` on arbitrary text; an accepted
 /// path has at least two finite points without consecutive duplicates, and the
 /// document writes back as JSON that parses again.
 pub fn plan_json(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let Ok(file) = PlanFile::from_json(text) else {
+    let Ok(file) = PlanResult::from_json(text) else {
         return;
     };
     if let Ok(path) = file.usable_path() {
@@ -198,9 +198,9 @@ pub fn plan_json(data: &[u8]) {
         assert!(path.iter().all(|p| p.x.is_finite() && p.y.is_finite()));
         assert!(path.windows(2).all(|w| w[0] != w[1]));
     }
-    let back = file.to_json();
+    let back = file.to_json(true, true);
     assert!(
-        PlanFile::from_json(&back).is_ok(),
+        PlanResult::from_json(&back).is_ok(),
         "plan.json written from a parsed document does not parse: {back}"
     );
 }

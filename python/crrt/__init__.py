@@ -14,7 +14,8 @@ at the *top* of the image (like the PNG files).
 
 The pipeline is :func:`plan` → :func:`smooth` (a :class:`SmoothResult` with curvature
 samples) → :func:`track` (a :class:`TrackResult` with bends and tendon-length commands
-per feed step, for a :class:`Robot`); :mod:`crrt.kinematics` holds the single-section
+per feed step, for a :class:`Robot`); :func:`run` does all three as ``crrt run`` does
+(a :class:`RunResult`); :mod:`crrt.kinematics` holds the single-section
 formulas, vectorised over numpy arrays. Results serialise to the CLI's JSON
 (``to_json``), byte for byte.
 
@@ -35,10 +36,12 @@ from ._crrt import (
     NoSolutionError,
     PlanResult,
     Robot,
+    RunResult,
     SmoothResult,
     TrackResult,
     __version__,
     plan,
+    run,
     smooth,
     track,
 )
@@ -51,11 +54,13 @@ __all__ = [
     "NoSolutionError",
     "PlanResult",
     "Robot",
+    "RunResult",
     "SmoothResult",
     "TrackResult",
     "__version__",
     "kinematics",
     "plan",
+    "run",
     "smooth",
     "track",
 ]

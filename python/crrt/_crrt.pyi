@@ -267,6 +267,9 @@ class TrackResult:
         """The robot that was tracked."""
     def to_json(self) -> str:
         """The track.json text, byte-identical to ``crrt track``."""
+    @staticmethod
+    def from_json(text: str) -> TrackResult:
+        """Reads track.json text."""
 
 class Robot:
     """Geometry of a multi-section tendon-driven continuum robot (paper defaults)."""
@@ -363,6 +366,7 @@ def plan(
     refine_iterations: int = 0,
     refine_time_s: Optional[float] = None,
     record_tree: bool = False,
+    robot: Optional[Robot] = None,
 ) -> PlanResult:
     """Plans a collision-free path (None = the core's default for each keyword)."""
 
@@ -370,7 +374,7 @@ def smooth(
     map: GridMap,
     plan_or_path: Union[PlanResult, ArrayLike],
     radius: Optional[float] = None,
-    method: str = "bspline",
+    method: Optional[str] = None,
     *,
     degree: Optional[int] = None,
     ds: Optional[float] = None,
@@ -381,6 +385,7 @@ def smooth(
     min_turn_radius: Optional[float] = None,
     check_step: Optional[float] = None,
     require_collision_free: bool = True,
+    robot: Optional[Robot] = None,
 ) -> SmoothResult:
     """Smooths a planned path into a B-spline or a line-and-arc curve."""
 
@@ -410,6 +415,44 @@ def track(
     progress: Optional[Callable[[int, int], Any]] = None,
 ) -> TrackResult:
     """Tracks a smoothed trajectory follow-the-leader with a particle swarm."""
+
+class RunResult:
+    """The outcome of :func:`run`: plan, trajectory and track as far as the run got."""
+
+    @property
+    def plan(self) -> PlanResult:
+        """The plan (plan.json)."""
+    @property
+    def smooth(self) -> Optional[SmoothResult]:
+        """The trajectory (smooth.json), or None if the run stopped before."""
+    @property
+    def track(self) -> Optional[TrackResult]:
+        """The track (track.json), or None if the run stopped before."""
+    @property
+    def notes(self) -> list[str]:
+        """What the run decided on the user's behalf."""
+    @property
+    def failure(self) -> Optional[str]:
+        """Why the run stopped before tracking, or None."""
+    @property
+    def success(self) -> bool:
+        """Whether the run planned, smoothed and tracked."""
+    def raise_if_failed(self) -> RunResult:
+        """Raises NoSolutionError if the run stopped before tracking."""
+
+def run(
+    map: GridMap,
+    start: Optional[Point] = None,
+    goal: Optional[Point] = None,
+    *,
+    robot: Optional[Robot] = None,
+    seed: int = 0,
+    margin: Optional[float] = None,
+    timings: bool = True,
+    progress: Optional[Callable[[int, int], Any]] = None,
+    **options: Any,
+) -> RunResult:
+    """Plans, smooths and tracks in one go, exactly as ``crrt run`` does."""
 
 # Flat kernels behind crrt.kinematics (equal-length 1-D arrays in, rows out).
 def _kin_section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> FloatArray: ...

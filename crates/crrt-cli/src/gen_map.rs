@@ -5,12 +5,12 @@ use std::io::Write;
 use crrt_core::geom::v2;
 use crrt_core::map::{MapGenParams, MapSidecar, generate_map};
 
+use crate::Failure;
 use crate::args::GenMapCmd;
 use crate::output::{check_writable, write_atomic};
-use crate::{Failure, common};
 
 pub fn run(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
-    common::check_ext(&c.out, "png", "--out")?;
+    crate::output::check_ext(&c.out, "png", "--out")?;
     check_writable(&c.out)?;
     check_writable(&c.out.with_extension("json"))?;
     let params = MapGenParams {

@@ -8,11 +8,11 @@ mod common;
 mod gen_map;
 mod interrupt;
 pub mod output;
-mod plan;
+pub mod plan;
 pub mod render;
-mod run;
-mod smooth;
-mod track;
+pub mod run;
+pub mod smooth;
+pub mod track;
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -106,10 +106,10 @@ where
         }
     };
     let result = match cli.command {
-        args::Command::Plan(c) => plan::run(&c, out),
-        args::Command::Smooth(c) => smooth::run(&c, out),
-        args::Command::Track(c) => track::run(&c, out),
-        args::Command::Run(c) => run::run(&c, out),
+        args::Command::Plan(c) => plan::exec(&c, out),
+        args::Command::Smooth(c) => smooth::exec(&c, out),
+        args::Command::Track(c) => track::exec(&c, out),
+        args::Command::Run(c) => run::exec(&c, out),
         args::Command::GenMap(c) => gen_map::run(&c, out),
         args::Command::Bench(c) => bench::run(&c, out),
     };

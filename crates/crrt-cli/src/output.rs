@@ -53,3 +53,67 @@ pub fn check_writable(path: &Path) -> Result<(), Failure> {
     }
     Ok(())
 }
+
+/// One output file a command will write: its path (if requested), the extension it must
+/// have (`None`: any) and the flag that named it.
+pub struct Output<'a> {
+    path: Option<&'a Path>,
+    ext: Option<&'static str>,
+    flag: &'static str,
+}
+
+impl<'a> Output<'a> {
+    /// A JSON document (any extension).
+    pub fn json(path: &'a Path, flag: &'static str) -> Self {
+        Output {
+            path: Some(path),
+            ext: None,
+            flag,
+        }
+    }
+    /// A PNG picture, if requested.
+    pub fn png(path: Option<&'a Path>, flag: &'static str) -> Self {
+        Output {
+            path,
+            ext: Some("png"),
+            flag,
+        }
+    }
+    /// A GIF animation, if requested.
+    pub fn gif(path: Option<&'a Path>, flag: &'static str) -> Self {
+        Output {
+            path,
+            ext: Some("gif"),
+            flag,
+        }
+    }
+}
+
+/// The one check of a command's outputs before any work: each requested path has its
+/// extension and a folder to go in. Every subcommand calls it first.
+pub fn check_outputs(outputs: &[Output<'_>]) -> Result<(), Failure> {
+    for o in outputs {
+        let Some(path) = o.path else { continue };
+        if let Some(ext) = o.ext {
+            check_ext(path, ext, o.flag)?;
+        }
+        check_writable(path)?;
+    }
+    Ok(())
+}
+
+/// `--png` must end in .png; `--gif` in .gif.
+pub fn check_ext(path: &Path, ext: &str, flag: &str) -> Result<(), Failure> {
+    let ok = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext));
+    if ok {
+        Ok(())
+    } else {
+        Err(Failure::input(format!(
+            "{flag} `{}` must end in .{ext}",
+            path.display()
+        )))
+    }
+}

@@ -1,39 +1,61 @@
-//! `crrt plan`.
+//! `crrt plan`: its options and its one `exec`.
 
 use std::io::Write;
+use std::path::PathBuf;
 
-use crrt_core::collision::CollisionChecker;
+use clap::Args;
 use crrt_core::geom::Vec2;
+use crrt_core::kinematics::Robot;
 use crrt_core::map::GridMap;
+use crrt_core::pipeline::{PlanOptions, RobotOptions};
 use crrt_core::planner::{PlanResult, plan_with_checker};
-use crrt_core::report::PlanFile;
 
-use crate::args::PlanCmd;
-use crate::output::{check_writable, write_atomic};
+use crate::args::MapArgs;
+use crate::output::{Output, check_outputs, write_atomic};
 use crate::render::{Canvas, colour};
 use crate::{Failure, common};
 
-pub fn run(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
-    check_writable(&c.out)?;
-    if let Some(p) = &c.png {
-        common::check_ext(p, "png", "--png")?;
-        check_writable(p)?;
-    }
+/// `crrt plan`.
+#[derive(Debug, Args)]
+pub struct PlanCmd {
+    #[command(flatten)]
+    /// Map.
+    pub map: MapArgs,
+    #[command(flatten)]
+    /// Planner.
+    pub plan: PlanOptions,
+    #[command(flatten)]
+    /// Robot (its bending limit sets the planner's turn limits).
+    pub robot: RobotOptions,
+    /// Output JSON.
+    #[arg(long, default_value = "plan.json", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write a picture of the map, tree, raw and optimised paths.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// Include the tree's edges in the JSON.
+    #[arg(long)]
+    pub tree: bool,
+    /// Write 0 for every time field, so identical runs give byte-identical files.
+    #[arg(long)]
+    pub no_timings: bool,
+}
+
+/// Plans and writes plan.json (and the picture).
+pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
+    check_outputs(&[
+        Output::json(&c.out, "--out"),
+        Output::png(c.png.as_deref(), "--png"),
+    ])?;
     let (map, _name) = common::load(&c.map, false)?;
-    let (mut params, start, goal) = common::planner_setup(&c.planner, &map)?;
-    params.record_tree = c.tree || c.png.is_some();
-    let checker = CollisionChecker::new(&map);
-    let result = plan_with_checker(&map, &checker, start, goal, &params)?;
-    let mut file = PlanFile::new(&result, start, goal, &params, !c.no_timings);
-    if !c.tree {
-        file.tree.clear();
-    }
-    write_atomic(&c.out, file.to_json().as_bytes())?;
+    let robot = c.robot.resolve(Robot::default().body_radius)?;
+    let mut setup = c.plan.resolve(&map, &robot)?;
+    setup.params.record_tree = c.tree || c.png.is_some();
+    let checker = crrt_core::collision::CollisionChecker::new(&map);
+    let result = plan_with_checker(&map, &checker, setup.start, setup.goal, &setup.params)?;
+    write_atomic(&c.out, result.to_json(!c.no_timings, c.tree).as_bytes())?;
     if let Some(p) = &c.png {
-        write_atomic(
-            p,
-            &plan_picture(&map, &result, start, goal, params.radius).png_bytes()?,
-        )?;
+        write_atomic(p, &plan_picture(&map, &result).png_bytes()?)?;
     }
     report(&result, &c.out.display().to_string(), out)
 }
@@ -63,13 +85,9 @@ pub fn report(result: &PlanResult, path: &str, out: &mut dyn Write) -> Result<()
 }
 
 /// Map, tree, raw path, optimised path, start and goal with the body radius.
-pub fn plan_picture(
-    map: &GridMap,
-    result: &PlanResult,
-    start: Vec2,
-    goal: Vec2,
-    radius: f64,
-) -> Canvas {
+pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Canvas {
+    let (start, goal, radius): (Vec2, Vec2, f64) =
+        (result.start, result.goal, result.params.radius);
     let mut canvas = Canvas::new(map);
     for (a, b) in &result.tree_edges {
         canvas.line(*a, *b, 1.0, colour::TREE);

@@ -1,74 +1,77 @@
-//! `crrt smooth`.
+//! `crrt smooth`: its options and its one `exec`.
 
 use std::io::Write;
+use std::path::PathBuf;
 
+use clap::Args;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::GridMap;
-use crrt_core::report::PlanFile;
-use crrt_core::smooth::{SmoothMethod, SmoothParams, SmoothResult, smooth_path};
+use crrt_core::pipeline::{RobotOptions, SmoothOptions};
+use crrt_core::planner::PlanResult;
+use crrt_core::smooth::{SmoothResult, smooth_path};
 use image::Rgb;
 
-use crate::args::{SmoothArgs, SmoothCmd};
-use crate::output::{check_writable, write_atomic};
+use crate::args::MapArgs;
+use crate::output::{Output, check_outputs, write_atomic};
 use crate::render::{Canvas, colour};
 use crate::{Failure, common};
 
-pub fn run(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
-    check_writable(&c.out)?;
-    if let Some(p) = &c.png {
-        common::check_ext(p, "png", "--png")?;
-        check_writable(p)?;
-    }
+/// `crrt smooth`.
+#[derive(Debug, Args)]
+pub struct SmoothCmd {
+    #[command(flatten)]
+    /// Map.
+    pub map: MapArgs,
+    /// The plan.json written by `crrt plan`.
+    #[arg(long, value_name = "FILE")]
+    pub plan: PathBuf,
+    /// Body radius in mm (default: the radius recorded in plan.json).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+    /// Arc radius of the fillet in mm (default: the plan's --min-turn-radius).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub min_turn_radius: Option<f64>,
+    #[command(flatten)]
+    /// Smoother.
+    pub smooth: SmoothOptions,
+    #[command(flatten)]
+    /// Robot (its bending limit is the curvature limit).
+    pub robot: RobotOptions,
+    /// Output JSON.
+    #[arg(long, default_value = "smooth.json", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write a picture: polyline, control points, curve coloured by |curvature|.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+}
+
+/// Smooths the plan's path and writes smooth.json (and the picture).
+pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
+    check_outputs(&[
+        Output::json(&c.out, "--out"),
+        Output::png(c.png.as_deref(), "--png"),
+    ])?;
     let text = std::fs::read_to_string(&c.plan)
         .map_err(|e| Failure::input(format!("cannot read plan {}: {e}", c.plan.display())))?;
-    let plan = PlanFile::from_json(&text)?;
+    let plan = PlanResult::from_json(&text)?;
     let path = plan.usable_path()?;
     let (map, _) = common::load(&c.map, false)?;
-    let params = smooth_params(
-        &c.smooth,
-        c.radius.unwrap_or(plan.params.radius),
-        SmoothMethod::Bspline,
-    )?;
+    let options = SmoothOptions {
+        radius: c.radius,
+        min_turn_radius: c.min_turn_radius,
+        ..c.smooth.clone()
+    };
+    let robot = c.robot.resolve(plan.params.radius)?;
+    let params = options.resolve(&robot, Some(&plan.params), map.radius)?;
     let checker = CollisionChecker::new(&map);
     let (_, result) = smooth_path(&path, &checker, &params)?;
-    write_atomic(&c.out, json(&result).as_bytes())?;
+    write_atomic(&c.out, result.to_json().as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(p, &smooth_picture(&map, &path, &result).png_bytes()?)?;
     }
     summary(&result, &c.out.display().to_string(), out);
     Ok(())
-}
-
-/// Smoothing parameters from the options, a body radius and the command's default
-/// method.
-pub fn smooth_params(
-    a: &SmoothArgs,
-    radius: f64,
-    method: SmoothMethod,
-) -> Result<SmoothParams, Failure> {
-    let d = SmoothParams::default();
-    let p = SmoothParams {
-        method: match &a.method {
-            Some(m) => m.parse()?,
-            None => method,
-        },
-        degree: a.degree.unwrap_or(d.degree),
-        ds: a.ds.unwrap_or(d.ds),
-        m_min: a.m_min.unwrap_or(d.m_min),
-        m_max: a.m_max.unwrap_or(d.m_max),
-        m: a.m,
-        radius,
-        curvature_limit: a.curvature_limit.unwrap_or(d.curvature_limit),
-        ..d
-    };
-    p.validate()?;
-    Ok(p)
-}
-
-/// `smooth.json` text.
-pub fn json(r: &SmoothResult) -> String {
-    serde_json::to_string_pretty(r).unwrap_or_default() + "\n"
 }
 
 /// One summary line.

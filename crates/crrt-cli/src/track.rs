@@ -1,44 +1,84 @@
-//! `crrt track`.
+//! `crrt track`: its options and its one `exec`.
 
 use std::io::Write;
+use std::path::PathBuf;
 
+use clap::Args;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::Robot;
 use crrt_core::map::GridMap;
-use crrt_core::pso::PsoConfig;
+use crrt_core::pipeline::{RobotOptions, TrackOptions};
 use crrt_core::smooth::SmoothResult;
 use crrt_core::track::{TrackParams, TrackResult, Trajectory, track};
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, Rgb};
 
-use crate::args::{TrackArgs, TrackCmd};
-use crate::output::{check_writable, write_atomic};
+use crate::args::MapArgs;
+use crate::output::{Output, check_outputs, write_atomic};
 use crate::render::Canvas;
 use crate::{Failure, common, interrupt, smooth};
 
-pub fn run(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
-    check_writable(&c.out)?;
-    for (p, ext, flag) in [(&c.png, "png", "--png"), (&c.gif, "gif", "--gif")] {
-        if let Some(p) = p {
-            common::check_ext(p, ext, flag)?;
-            check_writable(p)?;
-        }
-    }
+/// `crrt track`.
+#[derive(Debug, Args)]
+pub struct TrackCmd {
+    #[command(flatten)]
+    /// Map.
+    pub map: MapArgs,
+    /// The smooth.json written by `crrt smooth`.
+    #[arg(long, value_name = "FILE")]
+    pub smooth: PathBuf,
+    /// Body radius in mm (default: the radius recorded in smooth.json).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+    #[command(flatten)]
+    /// Robot.
+    pub robot: RobotOptions,
+    #[command(flatten)]
+    /// Tracking.
+    pub track: TrackOptions,
+    /// Random seed of the swarm.
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    pub seed: u64,
+    /// Output JSON.
+    #[arg(long, default_value = "track.json", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Also write a picture with a few postures over the map and curve.
+    #[arg(long, value_name = "FILE")]
+    pub png: Option<PathBuf>,
+    /// Also write an animation of the robot feeding along the path.
+    #[arg(long, value_name = "FILE")]
+    pub gif: Option<PathBuf>,
+    /// Write 0 for every time field.
+    #[arg(long)]
+    pub no_timings: bool,
+}
+
+/// Tracks the trajectory and writes track.json (and the pictures).
+pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
+    check_outputs(&[
+        Output::json(&c.out, "--out"),
+        Output::png(c.png.as_deref(), "--png"),
+        Output::gif(c.gif.as_deref(), "--gif"),
+    ])?;
     let text = std::fs::read_to_string(&c.smooth).map_err(|e| {
         Failure::input(format!(
             "cannot read trajectory {}: {e}",
             c.smooth.display()
         ))
     })?;
-    let smoothed: SmoothResult = serde_json::from_str(&text)
-        .map_err(|e| Failure::input(format!("invalid trajectory: malformed smooth JSON: {e}")))?;
+    let smoothed = SmoothResult::from_json(&text)?;
     let (map, _) = common::load(&c.map, false)?;
-    let robot = robot(&c.track, c.radius.unwrap_or(smoothed.radius))?;
-    let params = track_params(&c.track, c.seed, !c.no_timings)?;
+    let robot = c.robot.resolve(c.radius.unwrap_or(smoothed.radius))?;
+    let params = TrackOptions {
+        seed: Some(c.seed),
+        no_timings: c.no_timings,
+        ..c.track.clone()
+    }
+    .resolve()?;
     let checker = CollisionChecker::new(&map);
     let result = run_tracking(&smoothed, &checker, &robot, &params)?;
-    write_atomic(&c.out, json(&result).as_bytes())?;
+    write_atomic(&c.out, result.to_json().as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(
             p,
@@ -50,44 +90,6 @@ pub fn run(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     }
     summary(&result, &c.out.display().to_string(), out);
     Ok(())
-}
-
-/// The robot from the options (SPEC defaults) with body radius `radius`.
-pub fn robot(a: &TrackArgs, radius: f64) -> Result<Robot, Failure> {
-    let d = Robot::default();
-    let r = Robot {
-        sections: a.sections.unwrap_or(d.sections),
-        arc_length: a.arc_length.unwrap_or(d.arc_length),
-        connector_length: a.connector_length.unwrap_or(d.connector_length),
-        max_bend: a.max_bend.unwrap_or(d.max_bend),
-        tendon_radius: a.tendon_radius.unwrap_or(d.tendon_radius),
-        body_radius: radius,
-        spacing: a.spacing.unwrap_or(d.spacing),
-    };
-    r.validate()?;
-    Ok(r)
-}
-
-/// Tracking parameters from the options.
-pub fn track_params(a: &TrackArgs, seed: u64, timings: bool) -> Result<TrackParams, Failure> {
-    let d = TrackParams::default();
-    let p = TrackParams {
-        feed_step: a.feed_step.unwrap_or(d.feed_step),
-        lambda: a.lambda.unwrap_or(d.lambda),
-        pso: PsoConfig {
-            particles: a.particles.unwrap_or(d.pso.particles),
-            iterations: a.pso_iterations.unwrap_or(d.pso.iterations),
-            patience: a.patience.map_or(d.pso.patience, |n| (n > 0).then_some(n)),
-            ..d.pso.clone()
-        },
-        seed,
-        include_body: !a.no_body,
-        repair: !a.no_repair,
-        timings,
-        ..d
-    };
-    p.validate()?;
-    Ok(p)
 }
 
 /// Tracks the samples of a smoothing result, with a progress bar and Ctrl-C handling.
@@ -108,11 +110,6 @@ pub fn run_tracking(
     let result = track(&traj, checker, robot, params, &progress);
     bar.finish_and_clear();
     Ok(result?)
-}
-
-/// `track.json` text.
-pub fn json(r: &TrackResult) -> String {
-    serde_json::to_string_pretty(r).unwrap_or_default() + "\n"
 }
 
 /// One summary line.

@@ -10,12 +10,13 @@
 pub mod collision;
 pub mod error;
 pub mod geom;
+mod json;
 pub mod kinematics;
 pub mod map;
 pub mod nn;
+pub mod pipeline;
 pub mod planner;
 pub mod pso;
-pub mod report;
 pub mod rng;
 pub mod sampling;
 pub mod smooth;

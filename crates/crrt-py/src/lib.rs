@@ -10,6 +10,7 @@ pub mod error;
 pub mod kinematics;
 pub mod map;
 pub mod plan;
+pub mod run;
 pub mod smooth;
 pub mod track;
 
@@ -31,5 +32,7 @@ fn _crrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(track::track, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(smooth::smooth, m)?)?;
+    m.add_class::<run::PyRunResult>()?;
+    m.add_function(wrap_pyfunction!(run::run, m)?)?;
     Ok(())
 }

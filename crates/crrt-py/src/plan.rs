@@ -1,37 +1,28 @@
 //! `crrt.plan` and `crrt.PlanResult`.
 
-use crrt_core::geom::{Vec2, v2};
-use crrt_core::planner::{PlanResult, PlannerParams, plan_with_checker};
-use crrt_core::report::PlanFile;
+use crrt_core::kinematics::Robot;
+use crrt_core::pipeline::PlanOptions;
+use crrt_core::planner::{PlanFile, PlanResult, plan_with_checker};
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
 use crate::convert::{detached, opt_point, points_array, rows_array, value_to_py};
-use crate::error::{no_solution, param_err, py_err};
+use crate::error::{no_solution, py_err};
+use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 
 /// The outcome of :func:`plan`: success flag, optimised and raw paths (N×2 float64, mm),
 /// statistics and, when ``record_tree=True`` was given, the search tree.
 #[pyclass(name = "PlanResult", module = "crrt", frozen)]
 pub struct PyPlanResult {
-    /// The core result.
+    /// The core result, its own `plan.json` document.
     pub result: PlanResult,
-    /// Start used.
-    pub start: Vec2,
-    /// Goal used.
-    pub goal: Vec2,
-    /// Parameters used.
-    pub params: PlannerParams,
 }
 
 impl PyPlanResult {
     /// The document the CLI writes as `plan.json`.
     pub fn file(&self, timings: bool, tree: bool) -> PlanFile {
-        let mut f = PlanFile::new(&self.result, self.start, self.goal, &self.params, timings);
-        if !tree {
-            f.tree.clear();
-        }
-        f
+        PlanFile::new(&self.result, timings, tree)
     }
 }
 
@@ -72,31 +63,31 @@ impl PyPlanResult {
     /// Every planner parameter as used (the ``params`` of ``plan.json``).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        value_to_py(py, serde_json::to_value(&self.params))
+        value_to_py(py, serde_json::to_value(&self.result.params))
     }
 
     /// The planner's name (``continuum-rrt-star``, ``rrt-star`` or ``rrt``).
     #[getter]
     fn algorithm(&self) -> &'static str {
-        self.params.algorithm.name()
+        self.result.params.algorithm.name()
     }
 
     /// Start ``(x, y)`` in mm.
     #[getter]
     fn start(&self) -> (f64, f64) {
-        (self.start.x, self.start.y)
+        (self.result.start.x, self.result.start.y)
     }
 
     /// Goal ``(x, y)`` in mm.
     #[getter]
     fn goal(&self) -> (f64, f64) {
-        (self.goal.x, self.goal.y)
+        (self.result.goal.x, self.result.goal.y)
     }
 
     /// Body radius (mm) the path keeps clear of obstacles.
     #[getter]
     fn radius(&self) -> f64 {
-        self.params.radius
+        self.result.params.radius
     }
 
     /// The search tree's edges as an E×4 float64 array of rows ``[x0, y0, x1, y1]``
@@ -116,30 +107,14 @@ impl PyPlanResult {
     /// ``tree=False`` leaves the recorded tree out.
     #[pyo3(signature = (timings=true, tree=true))]
     fn to_json(&self, timings: bool, tree: bool) -> String {
-        self.file(timings, tree).to_json()
+        self.result.to_json(timings, tree)
     }
 
     /// Reads ``plan.json`` text (as written by ``crrt plan`` or :meth:`to_json`).
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        let f = PlanFile::from_json(text).map_err(py_err)?;
-        let pts = |v: &[[f64; 2]]| v.iter().map(|p| v2(p[0], p[1])).collect::<Vec<_>>();
         Ok(PyPlanResult {
-            result: PlanResult {
-                success: f.success,
-                reason: f.reason.clone(),
-                path: pts(&f.path),
-                raw_path: pts(&f.raw_path),
-                stats: f.stats.clone(),
-                tree_edges: f
-                    .tree
-                    .iter()
-                    .map(|e| (v2(e[0], e[1]), v2(e[2], e[3])))
-                    .collect(),
-            },
-            start: v2(f.start[0], f.start[1]),
-            goal: v2(f.goal[0], f.goal[1]),
-            params: f.params,
+            result: PlanResult::from_json(text).map_err(py_err)?,
         })
     }
 
@@ -165,7 +140,7 @@ impl PyPlanResult {
         if self.result.success {
             format!(
                 "PlanResult(success=True, algorithm={:?}, nodes={}, length={:.1} mm, iterations={}, tree_nodes={})",
-                self.params.algorithm.name(),
+                self.result.params.algorithm.name(),
                 s.path_nodes,
                 s.path_length_mm,
                 s.iterations,
@@ -174,7 +149,7 @@ impl PyPlanResult {
         } else {
             format!(
                 "PlanResult(success=False, algorithm={:?}, reason={:?})",
-                self.params.algorithm.name(),
+                self.result.params.algorithm.name(),
                 self.result.reason.as_deref().unwrap_or("")
             )
         }
@@ -189,7 +164,9 @@ crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
 /// map's sidecar start and goal). Every ``PlannerParams`` field is a keyword; ``None``
 /// means the core's default (SPEC §4): ``step`` 30 mm, ``radius`` the map's suggestion
 /// or 15 mm, ``max_iterations`` 20000, ``goal_bias`` 0.05, ``uniform_mix`` 0.1,
-/// ``max_turn`` 2π/3, ``min_turn_radius`` 300/(2π/3) mm, ``optimize_margin`` 2 mm (extra
+/// ``max_turn`` the robot's ``max_bend`` (2π/3), ``min_turn_radius`` the robot's
+/// ``arc_length / max_bend`` (300/(2π/3) mm; ``robot`` is a :class:`Robot`, default
+/// ``Robot()``), ``optimize_margin`` 2 mm (extra
 /// clearance node optimisation keeps for the smoother), ``refine_time_s`` none (a time
 /// budget for improving the first solution; results then depend on the machine). The GIL is released while
 /// planning. Returns a :class:`PlanResult`; an unreachable goal gives
@@ -201,7 +178,7 @@ crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
     rewire_gamma=None, goal_bias=None, bias_sigma=None, uniform_mix=None,
     adaptive_mix=true, max_turn=None, turn_constraint="curvature", min_turn_radius=None,
     start_heading=None, optimize=None, optimize_margin=None, refine_iterations=0,
-    refine_time_s=None, record_tree=false
+    refine_time_s=None, record_tree=false, robot=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn plan(
@@ -230,59 +207,41 @@ pub fn plan(
     #[pyo3(from_py_with = refine_iterations_arg)] refine_iterations: usize,
     refine_time_s: Option<f64>,
     record_tree: bool,
+    robot: Option<&Bound<'_, PyRobot>>,
 ) -> PyResult<PyPlanResult> {
     let grid = map.get();
     let m = grid.map();
-    let start = opt_point(start, "start")?.or(m.start).ok_or_else(|| {
-        param_err(
-            "start",
-            "no start given (pass start=(x, y); the map has no default start)",
-        )
-    })?;
-    let goal = opt_point(goal, "goal")?.or(m.goal).ok_or_else(|| {
-        param_err(
-            "goal",
-            "no goal given (pass goal=(x, y); the map has no default goal)",
-        )
-    })?;
-    let d = PlannerParams::default();
-    let params = PlannerParams {
-        algorithm: algorithm.parse().map_err(py_err)?,
-        seed,
-        step: step.unwrap_or(d.step),
-        radius: radius.or(m.radius).unwrap_or(d.radius),
-        max_iterations: max_iterations.unwrap_or(d.max_iterations),
+    let options = PlanOptions {
+        start: opt_point(start, "start")?.map(|p| [p.x, p.y]),
+        goal: opt_point(goal, "goal")?.map(|p| [p.x, p.y]),
+        algorithm: Some(algorithm.parse().map_err(py_err)?),
+        seed: Some(seed),
+        step,
+        radius,
+        max_iterations,
         goal_tolerance,
         rewire_radius,
         rewire_gamma,
-        goal_bias: goal_bias.unwrap_or(d.goal_bias),
+        goal_bias,
         bias_sigma,
-        uniform_mix: uniform_mix.unwrap_or(d.uniform_mix),
-        adaptive_mix,
-        max_turn: max_turn.unwrap_or(d.max_turn),
-        turn_constraint: turn_constraint.parse().map_err(py_err)?,
-        min_turn_radius: min_turn_radius.unwrap_or(d.min_turn_radius),
+        uniform_mix,
+        fixed_mix: !adaptive_mix,
+        max_turn,
+        turn_constraint: Some(turn_constraint.parse().map_err(py_err)?),
+        min_turn_radius,
         start_heading,
         optimize,
-        optimize_margin: optimize_margin.unwrap_or(d.optimize_margin),
-        refine_iterations,
+        optimize_margin,
+        refine_iterations: Some(refine_iterations),
         refine_time_s,
-        record_tree,
-        // Fields added to the core later keep their defaults until exposed here
-        // (python_tests/test_plan.py checks that every field is a keyword).
-        ..PlannerParams::default()
     };
-    params.validate().map_err(py_err)?;
+    let robot = robot.map_or_else(Robot::default, |r| r.get().robot.clone());
+    let mut setup = options.resolve(m, &robot).map_err(py_err)?;
+    setup.params.record_tree = record_tree;
     let checker = grid.checker(py);
     let core_map = m.clone();
-    let p = params.clone();
     let result = detached(py, move || {
-        plan_with_checker(&core_map, &checker, start, goal, &p)
+        plan_with_checker(&core_map, &checker, setup.start, setup.goal, &setup.params)
     })?;
-    Ok(PyPlanResult {
-        result,
-        start,
-        goal,
-        params,
-    })
+    Ok(PyPlanResult { result })
 }

@@ -1,7 +1,10 @@
 //! `crrt.smooth` and `crrt.SmoothResult`.
 
 use crrt_core::geom::Vec2;
-use crrt_core::smooth::{SmoothCurve, SmoothParams, SmoothResult, smooth_path};
+use crrt_core::kinematics::Robot;
+use crrt_core::pipeline::SmoothOptions;
+use crrt_core::planner::PlannerParams;
+use crrt_core::smooth::{SmoothCurve, SmoothResult, smooth_path};
 use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{
     AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLikeDyn,
@@ -11,6 +14,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{detached, points, rows_array};
 use crate::error::{param_err, py_err};
+use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 use crate::plan::PyPlanResult;
 
@@ -23,13 +27,6 @@ pub struct PySmoothResult {
     pub curve: Option<SmoothCurve>,
     /// The `smooth.json` document.
     pub result: SmoothResult,
-}
-
-/// The `smooth.json` text of a result (pretty JSON with a final newline, like `plan.json`).
-pub fn smooth_json(result: &SmoothResult) -> String {
-    let mut s = serde_json::to_string_pretty(result).unwrap_or_default();
-    s.push('\n');
-    s
 }
 
 fn pairs<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyArray2<f64>> {
@@ -176,7 +173,7 @@ impl PySmoothResult {
     /// The ``smooth.json`` text (stable keys of SPEC §7), byte-identical to
     /// ``crrt smooth`` for the same inputs.
     fn to_json(&self) -> String {
-        smooth_json(&self.result)
+        self.result.to_json()
     }
 
     /// Reads ``smooth.json`` text (as written by ``crrt smooth`` or :meth:`to_json`).
@@ -184,12 +181,7 @@ impl PySmoothResult {
     /// available; :func:`track` works.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        let result: SmoothResult = serde_json::from_str(text).map_err(|e| {
-            py_err(crrt_core::CrrtError::input(
-                "trajectory",
-                format!("malformed smooth JSON: {e}"),
-            ))
-        })?;
+        let result = SmoothResult::from_json(text).map_err(py_err)?;
         Ok(PySmoothResult {
             curve: None,
             result,
@@ -214,33 +206,34 @@ crate::uint_arg!(opt degree_arg, "degree", usize);
 
 /// The path to smooth: a :class:`PlanResult` (its optimised path; a failed plan is an
 /// input error) or any N×2 array of points.
-fn path_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec2>, Option<f64>)> {
+fn path_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec2>, Option<PlannerParams>)> {
     if let Ok(plan) = obj.cast::<PyPlanResult>() {
-        let p = plan.get();
-        let path = p.file(false, false).usable_path().map_err(py_err)?;
-        return Ok((path, Some(p.params.radius)));
+        let p = &plan.get().result;
+        let path = p.usable_path().map_err(py_err)?;
+        return Ok((path, Some(p.params.clone())));
     }
     Ok((points(obj, "path")?, None))
 }
 
-/// Smooths a planned path into a clamped B-spline (``method="bspline"``, the paper's,
-/// with adaptive local nodes) or lines and arcs of radius ``min_turn_radius``
-/// (``method="fillet"``, for paths planned with ``turn_constraint="curvature"``);
-/// ``method="auto"`` takes the B-spline when it keeps within ``curvature_limit``, else
-/// the fillet when that is collision-free (what ``crrt run`` does).
+/// Smooths a planned path: ``method="auto"`` (the default, as in ``crrt smooth`` and
+/// ``crrt run``) takes the B-spline when it keeps within ``curvature_limit``, else the
+/// fillet when that is collision-free; ``"bspline"`` is the paper's clamped B-spline with
+/// adaptive local nodes; ``"fillet"`` lines and arcs of radius ``min_turn_radius`` (for
+/// paths planned with ``turn_constraint="curvature"``).
 ///
 /// ``plan_or_path`` is a :class:`PlanResult` or an N×2 array. ``radius`` defaults to
 /// the plan's body radius, else the map's suggestion, else 15 mm. ``None`` for the
 /// other keywords means the core's default (SPEC §5): ``degree`` 3, ``ds`` 5 mm,
-/// ``m_min`` 2, ``m_max`` 64, adaptive ``m``, ``curvature_limit`` (2π/3)/300 1/mm,
-/// ``min_turn_radius`` 300/(2π/3) mm, ``check_step`` 1 mm. With
+/// ``m_min`` 2, ``m_max`` 64, adaptive ``m``, ``min_turn_radius`` the plan's (else the
+/// robot's ``arc_length / max_bend``, 300/(2π/3) mm), ``curvature_limit`` its inverse
+/// ((2π/3)/300 1/mm), ``check_step`` 1 mm; ``robot`` a :class:`Robot` (default ``Robot()``). With
 /// ``require_collision_free=True`` a curve that cannot be proven clear raises
 /// :class:`NoSolutionError`; with ``False`` it is returned with ``collision_free=False``.
 #[pyfunction]
 #[pyo3(signature = (
-    map, plan_or_path, radius=None, method="bspline", *, degree=None, ds=None, m_min=None,
+    map, plan_or_path, radius=None, method=None, *, degree=None, ds=None, m_min=None,
     m_max=None, m=None, curvature_limit=None, min_turn_radius=None, check_step=None,
-    require_collision_free=true
+    require_collision_free=true, robot=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn smooth(
@@ -248,7 +241,7 @@ pub fn smooth(
     map: &Bound<'_, PyGridMap>,
     plan_or_path: &Bound<'_, PyAny>,
     radius: Option<f64>,
-    method: &str,
+    method: Option<&str>,
     #[pyo3(from_py_with = degree_arg)] degree: Option<usize>,
     ds: Option<f64>,
     m_min: Option<f64>,
@@ -258,29 +251,27 @@ pub fn smooth(
     min_turn_radius: Option<f64>,
     check_step: Option<f64>,
     require_collision_free: bool,
+    robot: Option<&Bound<'_, PyRobot>>,
 ) -> PyResult<PySmoothResult> {
     let grid = map.get();
-    let (path, plan_radius) = path_of(plan_or_path)?;
-    let d = SmoothParams::default();
-    let params = SmoothParams {
-        method: method.parse().map_err(py_err)?,
-        degree: degree.unwrap_or(d.degree),
-        ds: ds.unwrap_or(d.ds),
-        m_min: m_min.unwrap_or(d.m_min),
-        m_max: m_max.unwrap_or(d.m_max),
+    let (path, plan) = path_of(plan_or_path)?;
+    let options = SmoothOptions {
+        method: method.map(str::parse).transpose().map_err(py_err)?,
+        degree,
+        ds,
+        m_min,
+        m_max,
         m,
-        radius: radius
-            .or(plan_radius)
-            .or(grid.map().radius)
-            .unwrap_or(d.radius),
-        curvature_limit: curvature_limit.unwrap_or(d.curvature_limit),
-        min_turn_radius: min_turn_radius.unwrap_or(d.min_turn_radius),
-        check_step: check_step.unwrap_or(d.check_step),
-        require_collision_free,
-        // Fields added to the core later keep their defaults until exposed here.
-        ..SmoothParams::default()
+        radius,
+        curvature_limit,
+        min_turn_radius,
+        check_step,
+        allow_unproven: !require_collision_free,
     };
-    params.validate().map_err(py_err)?;
+    let robot = robot.map_or_else(Robot::default, |r| r.get().robot.clone());
+    let params = options
+        .resolve(&robot, plan.as_ref(), grid.map().radius)
+        .map_err(py_err)?;
     let checker = grid.checker(py);
     let (curve, result) = detached(py, move || smooth_path(&path, &checker, &params))?;
     Ok(PySmoothResult {

@@ -4,8 +4,8 @@ use std::sync::Mutex;
 use std::sync::atomic::Ordering;
 
 use crrt_core::kinematics::Robot;
-use crrt_core::pso::PsoConfig;
-use crrt_core::track::{TrackParams, TrackResult, Trajectory, track as core_track};
+use crrt_core::pipeline::TrackOptions;
+use crrt_core::track::{TrackResult, Trajectory, track as core_track};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLike2};
 use numpy::{PyUntypedArrayMethods, ndarray::ArrayD, ndarray::IxDyn};
 use pyo3::prelude::*;
@@ -15,6 +15,7 @@ use crate::error::{param_err, py_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 use crate::smooth::PySmoothResult;
+use pyo3::marker::Ungil;
 
 /// The outcome of :func:`track`: per feed step the tip position ``s``, the base pose,
 /// the section bends (β, and the equivalent θ, φ), the tendon-length commands, the
@@ -24,13 +25,6 @@ use crate::smooth::PySmoothResult;
 pub struct PyTrackResult {
     /// The `track.json` document.
     pub result: TrackResult,
-}
-
-/// The `track.json` text (pretty JSON with a final newline, like the CLI's).
-pub fn track_json(result: &TrackResult) -> String {
-    let mut s = serde_json::to_string_pretty(result).unwrap_or_default();
-    s.push('\n');
-    s
 }
 
 impl PyTrackResult {
@@ -204,7 +198,15 @@ impl PyTrackResult {
     /// The ``track.json`` text, byte-identical to ``crrt track`` for the same inputs
     /// (track with ``timings=False`` for ``--no-timings``).
     fn to_json(&self) -> String {
-        track_json(&self.result)
+        self.result.to_json()
+    }
+
+    /// Reads ``track.json`` text (as written by ``crrt track`` or :meth:`to_json`).
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        Ok(PyTrackResult {
+            result: TrackResult::from_json(text).map_err(py_err)?,
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -273,8 +275,9 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// constants. ``repair`` (default on) re-solves a step whose body touches an obstacle
 /// with a penalty on the penetration and keeps the result when it is collision-free. ``timings=False`` writes 0 for the time (byte-stable
 /// JSON). ``progress(done, total)`` is called as steps complete (``(0, total)`` first,
-/// ``(total, total)`` last, possibly in batches between); a falsy return value
-/// stops the run with ``KeyboardInterrupt``, as does Ctrl-C. Results are identical for
+/// ``(total, total)`` last, possibly in batches between); returning ``False`` stops
+/// the run with ``KeyboardInterrupt``, as does Ctrl-C (``None`` or any other value goes
+/// on; an exception raised by the callback is re-raised). Results are identical for
 /// any thread count.
 #[pyfunction]
 #[pyo3(signature = (
@@ -321,33 +324,44 @@ pub fn track(
         robot.body_radius = r;
     }
     robot.validate().map_err(py_err)?;
-    let d = TrackParams::default();
-    let params = TrackParams {
-        feed_step: feed_step.unwrap_or(d.feed_step),
-        lambda: lambda_.unwrap_or(d.lambda),
-        pso: PsoConfig {
-            particles: particles.unwrap_or(d.pso.particles),
-            iterations: pso_iterations.unwrap_or(d.pso.iterations),
-            inertia: inertia.unwrap_or(d.pso.inertia),
-            cognitive: cognitive.unwrap_or(d.pso.cognitive),
-            social: social.unwrap_or(d.pso.social),
-            max_velocity: max_velocity.unwrap_or(d.pso.max_velocity),
-            patience: patience.map_or(d.pso.patience, |n| (n > 0).then_some(n)),
-            ..d.pso.clone()
-        },
-        seed,
-        include_body,
-        warm_start: warm_start.unwrap_or(d.warm_start),
-        parallel: parallel.unwrap_or(d.parallel),
-        refine: refine.unwrap_or(d.refine),
-        repair: repair.unwrap_or(d.repair),
-        check_feeder: check_feeder.unwrap_or(d.check_feeder),
-        timings,
-        // Fields added to the core later keep their defaults until exposed here.
-        ..TrackParams::default()
-    };
-    params.validate().map_err(py_err)?;
+    let params = TrackOptions {
+        feed_step,
+        lambda: lambda_,
+        particles,
+        pso_iterations,
+        patience,
+        no_body: !include_body,
+        no_repair: !repair.unwrap_or(true),
+        seed: Some(seed),
+        inertia,
+        cognitive,
+        social,
+        max_velocity,
+        warm_start,
+        parallel,
+        refine,
+        check_feeder,
+        no_timings: !timings,
+    }
+    .resolve()
+    .map_err(py_err)?;
     let checker = map.get().checker(py);
+    let outcome = with_progress(py, progress, |on_step| {
+        core_track(&traj, &checker, &robot, &params, on_step)
+    });
+    outcome.map(|result| PyTrackResult { result })
+}
+
+/// Runs `f` with the GIL released (see [`detached_interruptible`]), handing it a
+/// progress hook that calls the Python callback `progress(done, total)` (with the GIL,
+/// from a worker thread). The run stops when the callback returns exactly ``False``,
+/// when it raises (its exception is re-raised here, unchanged) or on Ctrl-C
+/// (`KeyboardInterrupt`).
+pub fn with_progress<T, F>(py: Python<'_>, progress: Option<Py<PyAny>>, f: F) -> PyResult<T>
+where
+    F: Ungil + Send + FnOnce(&dyn Fn(usize, usize) -> bool) -> crrt_core::Result<T>,
+    T: Send,
+{
     // An error raised by the progress callback, re-raised after the run.
     let failure: Mutex<Option<PyErr>> = Mutex::new(None);
     let outcome = detached_interruptible(py, |stop| {
@@ -358,26 +372,20 @@ pub fn track(
             let Some(cb) = &progress else {
                 return true;
             };
-            // Called from a worker thread: take the GIL just for the callback.
-            Python::attach(|py| {
-                match cb
-                    .call1(py, (done, total))
-                    .and_then(|v| v.bind(py).is_truthy())
-                {
-                    Ok(go_on) => go_on,
-                    Err(e) => {
-                        if let Ok(mut f) = failure.lock() {
-                            *f = Some(e);
-                        }
-                        false
+            Python::attach(|py| match cb.call1(py, (done, total)) {
+                Ok(v) => !v.bind(py).is(pyo3::types::PyBool::new(py, false)),
+                Err(e) => {
+                    if let Ok(mut f) = failure.lock() {
+                        *f = Some(e);
                     }
+                    false
                 }
             })
         };
-        core_track(&traj, &checker, &robot, &params, &on_step)
+        f(&on_step)
     });
     if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
         return Err(e);
     }
-    outcome.map(|result| PyTrackResult { result })
+    outcome
 }

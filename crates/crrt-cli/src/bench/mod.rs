@@ -122,7 +122,7 @@ pub(crate) fn check_count(flag: &str, n: usize) -> Result<(), Failure> {
 /// output paths fail before any work.
 pub(crate) fn check_out(path: Option<&Path>, ext: &str, flag: &str) -> Result<(), Failure> {
     if let Some(p) = path {
-        crate::common::check_ext(p, ext, flag)?;
+        crate::output::check_ext(p, ext, flag)?;
         check_writable(p)?;
     }
     Ok(())

@@ -14,12 +14,14 @@ use std::time::Instant;
 use clap::Args;
 use crrt_core::CrrtError;
 use crrt_core::collision::CollisionChecker;
-use crrt_core::geom::v2;
 use crrt_core::kinematics::Robot;
-use crrt_core::planner::{Algorithm, PlannerParams, TurnConstraint, plan_with_checker};
-use crrt_core::pso::PsoConfig;
-use crrt_core::smooth::{SmoothMethod, SmoothParams, smooth_path};
-use crrt_core::track::{TrackParams, Trajectory, track};
+use crrt_core::pipeline::{
+    DEFAULT_MARGIN, Hooks, Pipeline as RunPipeline, PlanOptions, RobotOptions, RunOptions,
+    SmoothOptions, TrackOptions,
+};
+use crrt_core::planner::{Algorithm, TurnConstraint};
+use crrt_core::smooth::SmoothMethod;
+use crrt_core::track::TrackParams;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -93,21 +95,32 @@ pub struct Pipeline {
     pub smoother: &'static str,
 }
 
-const PIPELINES: [(TurnConstraint, SmoothMethod, &str); 3] = [
+/// (turn test, smoother, name, margin): the three pipelines without margin, and the
+/// main job's defaults (`crrt run`: curvature test, `auto` smoother, 10 mm margin).
+const PIPELINES: [(TurnConstraint, SmoothMethod, &str, f64); 4] = [
     (
         TurnConstraint::Angle,
         SmoothMethod::Bspline,
         "angle+bspline",
+        0.0,
     ),
     (
         TurnConstraint::Curvature,
         SmoothMethod::Bspline,
         "curvature+bspline",
+        0.0,
     ),
     (
         TurnConstraint::Curvature,
         SmoothMethod::Fillet,
         "curvature+fillet",
+        0.0,
+    ),
+    (
+        TurnConstraint::Curvature,
+        SmoothMethod::Auto,
+        "run defaults",
+        DEFAULT_MARGIN,
     ),
 ];
 
@@ -223,44 +236,48 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
         ..Robot::default()
     };
     robot.validate()?;
-    let d = TrackParams::default();
-    let track_params = TrackParams {
-        feed_step: c.feed_step,
-        pso: PsoConfig {
-            particles: c.particles,
-            iterations: c.pso_iterations,
-            ..d.pso.clone()
-        },
-        include_body: false,
-        timings,
-        ..d
+    let (start, goal) = (START, GOAL);
+    // One pipeline set-up per (scene seed, pipeline); the options are validated here
+    // once, on the first scene's map, so bad flags fail before any work.
+    let options = |k: usize, map_seed: u64| {
+        let (turn, method, _, margin) = PIPELINES[k];
+        RunOptions {
+            plan: PlanOptions {
+                start: Some(start),
+                goal: Some(goal),
+                algorithm: Some(Algorithm::ContinuumRrtStar),
+                seed: Some(map_seed),
+                step: Some(c.step),
+                radius: Some(c.radius),
+                turn_constraint: Some(turn),
+                ..PlanOptions::default()
+            },
+            smooth: SmoothOptions {
+                method: Some(method),
+                ..SmoothOptions::default()
+            },
+            robot: RobotOptions::default(),
+            track: TrackOptions {
+                feed_step: Some(c.feed_step),
+                particles: Some(c.particles),
+                pso_iterations: Some(c.pso_iterations),
+                no_body: true,
+                no_timings: !timings,
+                ..TrackOptions::default()
+            },
+            margin: Some(margin),
+            record_tree: false,
+        }
     };
-    track_params.validate()?;
-    let plan_params = |turn: TurnConstraint, seed: u64| PlannerParams {
-        algorithm: Algorithm::ContinuumRrtStar,
-        seed,
-        step: c.step,
-        radius: c.radius,
-        turn_constraint: turn,
-        max_turn: robot.max_bend,
-        min_turn_radius: robot.min_turn_radius(),
-        ..PlannerParams::default()
-    };
-    plan_params(TurnConstraint::Angle, 0).validate()?;
-    let smooth_params = |method: SmoothMethod| SmoothParams {
-        method,
-        radius: c.radius,
-        curvature_limit: robot.curvature_limit(),
-        min_turn_radius: robot.min_turn_radius(),
-        ..SmoothParams::default()
-    };
-    smooth_params(SmoothMethod::Bspline).validate()?;
     if c.seed.checked_add(c.scenes as u64 - 1).is_none() {
         return Err(Failure::input("--seed + --scenes overflows a 64-bit seed"));
     }
+    let first = paper_like_map(c.seed, c.radius)?;
+    let track_params = RunPipeline::new(&first.map, &options(0, c.seed))?
+        .track_params()
+        .clone();
     crate::interrupt::install();
     let clock = Instant::now();
-    let (start, goal) = (v2(START[0], START[1]), v2(GOAL[0], GOAL[1]));
     let length = robot.length();
     let pb = progress(c.scenes * PIPELINES.len(), "tracking scenes");
     let jobs: Vec<(usize, usize)> = (0..c.scenes)
@@ -280,7 +297,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
         .map(|&(i, k)| {
             check_interrupt()?;
             let (map, checker) = &maps[i];
-            let (turn, method, name) = PIPELINES[k];
+            let name = PIPELINES[k].2;
             let map_seed = c.seed + i as u64;
             let t0 = Instant::now();
             let mut run = SceneRun {
@@ -300,41 +317,32 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
                 colliding_steps: None,
                 time_s: 0.0,
             };
-            // Only parameter errors abort the experiment; a stage that cannot
-            // complete on a scene is that pipeline's failure there.
-            let stage = |what: &str, e: CrrtError| -> Result<String, Failure> {
-                match e {
-                    CrrtError::Interrupted => Err(Failure::no_solution("interrupted (Ctrl-C)")),
-                    CrrtError::InvalidParameter { .. } => Err(e.into()),
-                    other => Ok(format!("{what}: {other}")),
-                }
+            let progress = |_: usize, _: usize| !crate::interrupt::interrupted();
+            let hooks = Hooks {
+                track_progress: &progress,
+                ..Hooks::default()
             };
-            let plan = plan_with_checker(map, checker, start, goal, &plan_params(turn, map_seed))?;
-            let result = if !plan.success {
-                Err(format!(
-                    "plan: {}",
-                    plan.reason.as_deref().unwrap_or("no path found")
-                ))
-            } else {
-                run.path_length_mm = Some(plan.stats.path_length_mm);
-                match smooth_path(&plan.path, checker, &smooth_params(method)) {
-                    Err(e) => Err(stage("smooth", e)?),
-                    Ok((_, sm)) => {
+            // Only interruption and parameter errors abort the experiment; a stage that
+            // cannot complete on a scene is that pipeline's failure there.
+            let outcome = RunPipeline::with_checker(map, checker, &options(k, map_seed))
+                .and_then(|p| p.run(&hooks));
+            let result = match outcome {
+                Err(CrrtError::Interrupted) => {
+                    return Err(Failure::no_solution("interrupted (Ctrl-C)"));
+                }
+                Err(e @ CrrtError::InvalidParameter { .. }) => return Err(e.into()),
+                Err(e) => Err(format!("pipeline: {e}")),
+                Ok(r) => {
+                    if r.plan.success {
+                        run.path_length_mm = Some(r.plan.stats.path_length_mm);
+                    }
+                    if let Some(sm) = &r.smooth {
                         run.trajectory_length_mm = Some(sm.length);
                         run.max_curvature = Some(sm.max_curvature);
-                        let params = TrackParams {
-                            seed: map_seed,
-                            ..track_params.clone()
-                        };
-                        let tracked = Trajectory::from_smooth_result(&sm).and_then(|traj| {
-                            track(&traj, checker, &robot, &params, &|_, _| {
-                                !crate::interrupt::interrupted()
-                            })
-                        });
-                        match tracked {
-                            Err(e) => Err(stage("track", e)?),
-                            Ok(t) => Ok(t.summary),
-                        }
+                    }
+                    match (r.track, r.failure) {
+                        (Some(t), _) => Ok(t.summary),
+                        (None, failure) => Err(failure.unwrap_or_default()),
                     }
                 }
             };
@@ -365,7 +373,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
     let runs: Vec<SceneRun> = results.into_iter().collect::<Result<_, _>>()?;
     let rows = PIPELINES
         .iter()
-        .map(|&(turn, method, name)| {
+        .map(|&(turn, method, name, _)| {
             let mine: Vec<&SceneRun> = runs.iter().filter(|r| r.pipeline == name).collect();
             let ok = || mine.iter().filter(|r| r.tracked);
             let n = mine.len().max(1) as f64;
@@ -433,7 +441,7 @@ fn print_report(r: &TrackingReport, out: &mut dyn Write) {
         r.total_time_s
     );
     let _ = write!(out, "{:<6}", "scene");
-    for (_, _, name) in PIPELINES {
+    for (_, _, name, _) in PIPELINES {
         let _ = write!(out, " | {:^30}", name);
     }
     let _ = writeln!(out);
@@ -448,7 +456,7 @@ fn print_report(r: &TrackingReport, out: &mut dyn Write) {
     let _ = writeln!(out);
     for i in 0..r.scenes {
         let _ = write!(out, "{:<6}", i);
-        for (_, _, name) in PIPELINES {
+        for (_, _, name, _) in PIPELINES {
             if let Some(run) = r.runs.iter().find(|x| x.scene == i && x.pipeline == name) {
                 if run.tracked {
                     let _ = write!(

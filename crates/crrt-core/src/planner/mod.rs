@@ -11,11 +11,13 @@
 //! assert_eq!(res.path.len(), 2);
 //! ```
 
+mod document;
 mod optimize;
 mod search;
 mod tree;
 mod turn;
 
+pub use document::{PlanFile, check_path};
 pub use optimize::optimize_path;
 pub use search::{plan, plan_with_checker};
 pub use tree::Tree;
@@ -280,7 +282,8 @@ pub struct PlanStats {
     pub optimize_time_s: f64,
 }
 
-/// The result of a planning run.
+/// The result of a planning run, with the start, goal and parameters it was planned
+/// with: the `plan.json` document ([`PlanResult::to_json`], [`PlanResult::from_json`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanResult {
     /// Whether a path was found.
@@ -295,4 +298,10 @@ pub struct PlanResult {
     pub stats: PlanStats,
     /// Tree edges (parent, child) when `record_tree` was set.
     pub tree_edges: Vec<(Vec2, Vec2)>,
+    /// The start planned from.
+    pub start: Vec2,
+    /// The goal planned to.
+    pub goal: Vec2,
+    /// Every planner parameter, as used.
+    pub params: PlannerParams,
 }

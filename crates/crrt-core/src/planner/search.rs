@@ -70,6 +70,9 @@ pub fn plan_with_checker(
             raw_path: Vec::new(),
             stats,
             tree_edges,
+            start,
+            goal,
+            params: params.clone(),
         });
     };
     let raw_path = search.tree.path_to(g);
@@ -98,6 +101,9 @@ pub fn plan_with_checker(
         raw_path,
         stats,
         tree_edges,
+        start,
+        goal,
+        params: params.clone(),
     })
 }
 

@@ -51,6 +51,18 @@ pub struct SmoothResult {
 }
 
 /// Intervals where `|κ| > limit` over the samples.
+impl SmoothResult {
+    /// The `smooth.json` text (pretty JSON with a final newline).
+    pub fn to_json(&self) -> String {
+        crate::json::to_text(self)
+    }
+
+    /// Reads `smooth.json` text, naming what is wrong (as the input `trajectory`).
+    pub fn from_json(text: &str) -> crate::Result<Self> {
+        crate::json::from_text(text, "trajectory", "smooth")
+    }
+}
+
 pub(crate) fn exceed_intervals(samples: &[CurvePoint], limit: f64) -> Vec<[f64; 2]> {
     let over = |p: &CurvePoint| p.curvature.abs() > limit * (1.0 + LIMIT_TOL);
     // Arc length where |κ| crosses the limit between samples a and b (linear).

@@ -20,6 +20,18 @@ pub struct TrackResult {
     pub params: TrackParams,
 }
 
+impl TrackResult {
+    /// The `track.json` text (pretty JSON with a final newline).
+    pub fn to_json(&self) -> String {
+        crate::json::to_text(self)
+    }
+
+    /// Reads `track.json` text, naming what is wrong (as the input `track`).
+    pub fn from_json(text: &str) -> crate::Result<Self> {
+        crate::json::from_text(text, "track", "track")
+    }
+}
+
 /// The robot's posture at one feed step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackStep {

@@ -1,13 +1,14 @@
-//! The JSON documents of SPEC §7 as serde types, shared by the CLI and Python so that
-//! both write the same text. (Formatting only: crrt-core does no file I/O here.)
+//! `plan.json` (SPEC §7): the serde form of a [`PlanResult`], written and read by
+//! [`PlanResult::to_json`] and [`PlanResult::from_json`], so that the CLI and Python
+//! write the same text. (Formatting only: crrt-core does no file I/O here.)
 
 use serde::{Deserialize, Serialize};
 
+use super::{PlanResult, PlanStats, PlannerParams};
 use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, v2};
-use crate::planner::{PlanResult, PlanStats, PlannerParams};
 
-/// `plan.json`.
+/// `plan.json`, field for field.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanFile {
     /// Whether a path was found.
@@ -40,14 +41,10 @@ fn arr(p: Vec2) -> [f64; 2] {
 
 impl PlanFile {
     /// Builds the document for a result. `timings = false` zeroes the time fields, the
-    /// only parts of the output that differ between identical runs.
-    pub fn new(
-        result: &PlanResult,
-        start: Vec2,
-        goal: Vec2,
-        params: &PlannerParams,
-        timings: bool,
-    ) -> Self {
+    /// only parts of the output that differ between identical runs; `tree = false`
+    /// leaves the recorded tree out.
+    pub fn new(result: &PlanResult, timings: bool, tree: bool) -> Self {
+        let (start, goal, params) = (result.start, result.goal, &result.params);
         let mut stats = result.stats.clone();
         if !timings {
             stats.time_s = 0.0;
@@ -64,26 +61,60 @@ impl PlanFile {
             raw_path: result.raw_path.iter().copied().map(arr).collect(),
             stats,
             params: params.clone(),
-            tree: result
-                .tree_edges
+            tree: if tree {
+                result
+                    .tree_edges
+                    .iter()
+                    .map(|(a, b)| [a.x, a.y, b.x, b.y])
+                    .collect()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// The result this document describes.
+    pub fn into_result(self) -> PlanResult {
+        let pts = |v: &[[f64; 2]]| v.iter().map(|p| v2(p[0], p[1])).collect::<Vec<_>>();
+        PlanResult {
+            success: self.success,
+            reason: self.reason,
+            path: pts(&self.path),
+            raw_path: pts(&self.raw_path),
+            stats: self.stats,
+            tree_edges: self
+                .tree
                 .iter()
-                .map(|(a, b)| [a.x, a.y, b.x, b.y])
+                .map(|e| (v2(e[0], e[1]), v2(e[2], e[3])))
                 .collect(),
+            start: v2(self.start[0], self.start[1]),
+            goal: v2(self.goal[0], self.goal[1]),
+            params: self.params,
         }
     }
 
     /// Pretty JSON text (stable key order, shortest round-trip floats).
     pub fn to_json(&self) -> String {
-        // Serialising plain data with finite floats cannot fail.
-        let mut s = serde_json::to_string_pretty(self).unwrap_or_default();
-        s.push('\n');
-        s
+        crate::json::to_text(self)
     }
 
     /// Parses `plan.json` text, naming what is wrong.
     pub fn from_json(text: &str) -> Result<Self> {
-        serde_json::from_str(text)
-            .map_err(|e| CrrtError::input("plan", format!("malformed plan JSON: {e}")))
+        crate::json::from_text(text, "plan", "plan")
+    }
+}
+
+impl PlanResult {
+    /// The `plan.json` text (pretty JSON, stable key order, shortest round-trip floats,
+    /// a final newline). `timings = false` writes 0 for every time field, so identical
+    /// runs give byte-identical files; `tree = false` leaves the recorded tree out.
+    pub fn to_json(&self, timings: bool, tree: bool) -> String {
+        PlanFile::new(self, timings, tree).to_json()
+    }
+
+    /// Reads `plan.json` text, naming what is wrong.
+    pub fn from_json(text: &str) -> Result<Self> {
+        Ok(PlanFile::from_json(text)?.into_result())
     }
 
     /// The optimised path as points, refusing a failed plan or an unusable path
@@ -98,9 +129,8 @@ impl PlanFile {
                 ),
             ));
         }
-        let pts: Vec<Vec2> = self.path.iter().map(|p| v2(p[0], p[1])).collect();
-        check_path(&pts)?;
-        Ok(pts)
+        check_path(&self.path)?;
+        Ok(self.path.clone())
     }
 }
 

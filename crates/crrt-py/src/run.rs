@@ -1,0 +1,291 @@
+//! `crrt.run` and `crrt.RunResult`: the core's pipeline (plan → smooth → track), as
+//! `crrt run` runs it.
+
+use crrt_core::pipeline::{
+    Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, SmoothOptions, TrackOptions,
+};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use serde::de::DeserializeOwned;
+use serde_json::{Map, Value};
+
+use crate::convert::opt_point;
+use crate::error::{no_solution, param_err};
+use crate::kinematics::PyRobot;
+use crate::map::PyGridMap;
+use crate::plan::PyPlanResult;
+use crate::smooth::PySmoothResult;
+use crate::track::{PyTrackResult, with_progress};
+
+/// The outcome of :func:`run`: the plan, and the trajectory and track as far as the run
+/// got, with the notes of what the run decided (e.g. dropping the margin).
+#[pyclass(name = "RunResult", module = "crrt", frozen)]
+pub struct PyRunResult {
+    plan: Py<PyPlanResult>,
+    smooth: Option<Py<PySmoothResult>>,
+    track: Option<Py<PyTrackResult>>,
+    notes: Vec<String>,
+    failure: Option<String>,
+}
+
+#[pymethods]
+impl PyRunResult {
+    /// The :class:`PlanResult` (``plan.json``).
+    #[getter]
+    fn plan(&self, py: Python<'_>) -> Py<PyPlanResult> {
+        self.plan.clone_ref(py)
+    }
+
+    /// The :class:`SmoothResult` (``smooth.json``), or ``None`` if the run stopped before.
+    #[getter]
+    fn smooth(&self, py: Python<'_>) -> Option<Py<PySmoothResult>> {
+        self.smooth.as_ref().map(|s| s.clone_ref(py))
+    }
+
+    /// The :class:`TrackResult` (``track.json``), or ``None`` if the run stopped before.
+    #[getter]
+    fn track(&self, py: Python<'_>) -> Option<Py<PyTrackResult>> {
+        self.track.as_ref().map(|t| t.clone_ref(py))
+    }
+
+    /// What the run decided on the user's behalf, one sentence each.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.notes.clone()
+    }
+
+    /// Why the run stopped before tracking (no path, no clear curve), or ``None``.
+    #[getter]
+    fn failure(&self) -> Option<String> {
+        self.failure.clone()
+    }
+
+    /// Whether the run planned, smoothed and tracked.
+    #[getter]
+    fn success(&self) -> bool {
+        self.track.is_some()
+    }
+
+    /// Raises :class:`NoSolutionError` (with the reason) if the run stopped before
+    /// tracking; returns the result itself otherwise.
+    fn raise_if_failed(slf: Bound<'_, Self>) -> PyResult<Bound<'_, Self>> {
+        match &slf.get().failure {
+            Some(f) => Err(no_solution(f.clone())),
+            None => Ok(slf),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        match &self.failure {
+            None => "RunResult(success=True)".into(),
+            Some(f) => format!("RunResult(success=False, failure={f:?})"),
+        }
+    }
+}
+
+crate::uint_arg!(seed_arg, "seed", u64);
+
+/// Python-friendly keyword names for the options whose CLI form is a negated flag, or
+/// whose name is a Python keyword: (keyword, option field, negated).
+const ALIASES: [(&str, &str, bool); 4] = [
+    ("lambda_", "lambda", false),
+    ("include_body", "no_body", true),
+    ("repair", "no_repair", true),
+    ("adaptive_mix", "fixed_mix", true),
+];
+
+/// Plans, smooths and tracks on ``map`` in one go, exactly as ``crrt run`` does (the
+/// same defaults and policy, the same documents byte for byte): the planner and the
+/// smoother keep the body radius plus ``margin`` (default 10 mm) clear, falling back to
+/// the radius alone with a note; the smoother is ``auto``; tracking checks the body with
+/// its radius.
+///
+/// ``start``/``goal`` default to the map's sidecar. ``robot`` (a :class:`Robot`) gives
+/// the dimensions (its body radius is used unless ``radius=`` is given; without a robot
+/// the radius is the map's suggestion, else 15 mm; or give the dimensions as keywords,
+/// ``sections``, ``arc_length``, …). ``seed`` seeds the planner and the swarm. Every
+/// other option of :func:`plan`, :func:`smooth` and :func:`track` is a keyword with the
+/// same name (``radius``, ``step``, ``turn_constraint``, ``method``,
+/// ``ds``, ``particles``, ``patience``, ``repair``, ``include_body``, ``lambda_``, …);
+/// an unknown keyword raises :class:`InputError`. ``progress(done, total)`` reports
+/// tracking steps; returning ``False`` stops the run (``KeyboardInterrupt``), as does
+/// Ctrl-C. ``timings=False`` writes 0 for every time field.
+#[pyfunction]
+#[pyo3(signature = (
+    map, start=None, goal=None, *, robot=None, seed=0, margin=None, timings=true,
+    progress=None, **options
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    py: Python<'_>,
+    map: &Bound<'_, PyGridMap>,
+    start: Option<&Bound<'_, PyAny>>,
+    goal: Option<&Bound<'_, PyAny>>,
+    robot: Option<&Bound<'_, PyRobot>>,
+    #[pyo3(from_py_with = seed_arg)] seed: u64,
+    margin: Option<f64>,
+    timings: bool,
+    progress: Option<Py<PyAny>>,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyRunResult> {
+    let mut given = Map::new();
+    if let Some(d) = options {
+        for (k, v) in d.iter() {
+            let key: String = k.extract()?;
+            let (field, negate) = ALIASES
+                .iter()
+                .find(|a| a.0 == key)
+                .map_or((key.clone(), false), |a| (a.1.to_string(), a.2));
+            let mut value = to_json(&v, &key)?;
+            if negate {
+                value = match value {
+                    Value::Bool(b) => Value::Bool(!b),
+                    _ => return Err(param_err(&key, "must be True or False")),
+                };
+            }
+            given.insert(field, value);
+        }
+    }
+    let mut plan: PlanOptions = take(&mut given)?;
+    let smooth: SmoothOptions = take(&mut given)?;
+    let mut track: TrackOptions = take(&mut given)?;
+    let dimensions: RobotOptions = take(&mut given)?;
+    if let Some(key) = given.keys().next() {
+        return Err(param_err(
+            key,
+            "is not an option of plan, smooth, track or the robot (see help(crrt.run))",
+        ));
+    }
+    plan.start = opt_point(start, "start")?.map(|p| [p.x, p.y]);
+    plan.goal = opt_point(goal, "goal")?.map(|p| [p.x, p.y]);
+    plan.seed = Some(seed);
+    track.no_timings = !timings;
+    let robot_options = match robot {
+        Some(_) if dimensions != RobotOptions::default() => {
+            return Err(param_err(
+                "robot",
+                "give either robot= or the robot's dimensions as keywords, not both",
+            ));
+        }
+        Some(r) => {
+            let r = &r.get().robot;
+            plan.radius = plan.radius.or(Some(r.body_radius));
+            RobotOptions {
+                sections: Some(r.sections),
+                arc_length: Some(r.arc_length),
+                connector_length: Some(r.connector_length),
+                max_bend: Some(r.max_bend),
+                tendon_radius: Some(r.tendon_radius),
+                spacing: Some(r.spacing),
+            }
+        }
+        None => dimensions,
+    };
+    let run_options = RunOptions {
+        plan,
+        smooth,
+        robot: robot_options,
+        track,
+        margin,
+        record_tree: false,
+    };
+    let grid = map.get();
+    let checker = grid.checker(py);
+    let core_map = grid.map().clone();
+    let outcome = with_progress(py, progress, |on_step| {
+        let pipeline = Pipeline::with_checker(&core_map, &checker, &run_options)?;
+        pipeline.run(&Hooks {
+            track_progress: on_step,
+            ..Hooks::default()
+        })
+    })?;
+    Ok(PyRunResult {
+        plan: Py::new(
+            py,
+            PyPlanResult {
+                result: outcome.plan,
+            },
+        )?,
+        smooth: outcome
+            .smooth
+            .map(|result| {
+                Py::new(
+                    py,
+                    PySmoothResult {
+                        curve: None,
+                        result,
+                    },
+                )
+            })
+            .transpose()?,
+        track: outcome
+            .track
+            .map(|result| Py::new(py, PyTrackResult { result }))
+            .transpose()?,
+        notes: outcome.notes,
+        failure: outcome.failure,
+    })
+}
+
+/// Moves the keys that `T` knows out of `given` and deserialises them into `T`.
+fn take<T: DeserializeOwned + serde::Serialize + Default>(
+    given: &mut Map<String, Value>,
+) -> PyResult<T> {
+    let known = match serde_json::to_value(T::default()) {
+        Ok(Value::Object(m)) => m,
+        _ => Map::new(),
+    };
+    let mut mine = Map::new();
+    for k in known.keys() {
+        if let Some(v) = given.remove(k) {
+            // Each value alone first, so a wrong type names its keyword.
+            let one: Map<String, Value> = [(k.clone(), v.clone())].into_iter().collect();
+            serde_json::from_value::<T>(Value::Object(one))
+                .map_err(|e| param_err(k, strip_location(&e.to_string())))?;
+            mine.insert(k.clone(), v);
+        }
+    }
+    serde_json::from_value(Value::Object(mine)).map_err(|e| param_err("options", e.to_string()))
+}
+
+fn strip_location(msg: &str) -> String {
+    msg.split(" at line ").next().unwrap_or(msg).to_string()
+}
+
+/// A keyword's value as JSON: None, bools, integers, finite floats, strings and
+/// sequences of these.
+fn to_json(v: &Bound<'_, PyAny>, key: &str) -> PyResult<Value> {
+    if v.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = v.cast::<pyo3::types::PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if let Ok(i) = v.extract::<u64>() {
+        return Ok(Value::from(i));
+    }
+    if let Ok(i) = v.extract::<i64>() {
+        return Ok(Value::from(i));
+    }
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(Value::String(s));
+    }
+    if let Ok(f) = v.extract::<f64>() {
+        if !f.is_finite() {
+            return Err(param_err(key, format!("must be a finite number, got {f}")));
+        }
+        return Ok(Value::from(f));
+    }
+    if let Ok(list) = v.cast::<PyList>() {
+        return list.iter().map(|x| to_json(&x, key)).collect();
+    }
+    if let Ok(items) = v.extract::<Vec<Bound<'_, PyAny>>>() {
+        return items.iter().map(|x| to_json(x, key)).collect();
+    }
+    let ty = v
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default();
+    Err(param_err(key, format!("unsupported value of type {ty}")))
+}

@@ -1,0 +1,63 @@
+"""run(): the core pipeline as `crrt run` runs it, byte for byte; defaults shared with smooth()."""
+
+import subprocess
+
+import pytest
+
+import crrt
+
+FAST = dict(feed_step=40.0, particles=12, pso_iterations=25)
+FAST_ARGS = ["--feed-step", "40", "--particles", "12", "--pso-iterations", "25"]
+
+
+def test_run_equals_cli_run_byte_for_byte(cli, tmp_path, maps_dir):
+    lab = maps_dir / "lab.png"
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [str(cli), "run", "--map", str(lab), "--seed", "3", "--no-timings",
+         "--out-dir", str(out), "--arc-length", "280", *FAST_ARGS],
+        capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    m = crrt.GridMap.from_file(lab)
+    res = crrt.run(m, seed=3, timings=False, robot=None, arc_length=280.0, **FAST)
+    assert res.success and res.failure is None
+    # plan.json in a run's folder leaves the tree out, as the CLI does.
+    assert res.plan.to_json(timings=False, tree=False).encode() == (out / "plan.json").read_bytes()
+    assert res.smooth.to_json().encode() == (out / "smooth.json").read_bytes()
+    assert res.track.to_json().encode() == (out / "track.json").read_bytes()
+    assert crrt.TrackResult.from_json(res.track.to_json()).to_json() == res.track.to_json()
+
+
+def test_run_limits_follow_the_robot():
+    occ = __import__("numpy").zeros((400, 900), dtype=bool)
+    m = crrt.GridMap(occ, resolution=1.0)
+    robot = crrt.Robot(arc_length=250.0, body_radius=10.0)
+    res = crrt.run(m, (40, 200), (860, 200), robot=robot, **FAST)
+    assert res.plan.params["min_turn_radius"] == pytest.approx(250.0 / robot.max_bend)
+    assert res.smooth.curvature_limit == pytest.approx(robot.max_bend / 250.0)
+    assert res.track.robot.arc_length == 250.0 and res.track.robot.body_radius == 10.0
+
+
+def test_run_refuses_unknown_and_mistyped_options(lab):
+    with pytest.raises(crrt.InputError, match="stepp"):
+        crrt.run(lab, stepp=30.0)
+    with pytest.raises(crrt.InputError, match="step"):
+        crrt.run(lab, step="long")
+    with pytest.raises(crrt.InputError, match="radius"):
+        crrt.run(lab, radius=float("nan"))
+
+
+def test_run_reports_a_failed_plan(lab):
+    res = crrt.run(lab, max_iterations=30, margin=0.0, **FAST)
+    assert not res.success and res.track is None and res.smooth is None
+    assert not res.plan.success and res.failure
+    with pytest.raises(crrt.NoSolutionError):
+        res.raise_if_failed()
+
+
+def test_smooth_defaults_to_auto(lab):
+    plan = crrt.plan(lab, seed=3)
+    default = crrt.smooth(lab, plan)
+    auto = crrt.smooth(lab, plan, method="auto")
+    assert default.to_json() == auto.to_json()
+    assert default.method in ("bspline", "fillet")
