@@ -19,7 +19,10 @@ mod turn;
 pub use optimize::optimize_path;
 pub use search::{plan, plan_with_checker};
 pub use tree::Tree;
-pub use turn::{TurnConstraint, TurnTest, fillet_tangent};
+pub use turn::{TurnConstraint, TurnTest};
+// The fillet geometry lives in `geom::fillet` (below the planner and the smoother);
+// re-exported here under its old paths.
+pub use crate::geom::fillet::{DEFAULT_MAX_TURN, DEFAULT_MIN_TURN_RADIUS, fillet_tangent};
 
 use serde::{Deserialize, Serialize};
 
@@ -72,11 +75,6 @@ impl std::str::FromStr for Algorithm {
         }
     }
 }
-
-/// Default maximum bend of one section, 2π/3 (the paper's θmax).
-pub const DEFAULT_MAX_TURN: f64 = 2.0 * std::f64::consts::FRAC_PI_3;
-/// Default smallest fillet radius L/θmax = 300 / (2π/3) ≈ 143.24 mm.
-pub const DEFAULT_MIN_TURN_RADIUS: f64 = 300.0 / DEFAULT_MAX_TURN;
 
 /// Planner parameters. Defaults follow SPEC §4:
 ///

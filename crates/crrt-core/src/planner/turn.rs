@@ -4,13 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::collision::CollisionChecker;
-use crate::geom::{Vec2, signed_turn, turn_angle, v2};
-use crate::smooth::check::{Arc, arc_free};
-
-/// Length (mm) down to which a fillet arc near an obstacle is refined by
-/// [`TurnTest::fillet_free`]: the smoother's default `check_step`, so the planner and
-/// the fillet smoother judge an arc alike.
-pub const ARC_CHECK_STEP: f64 = 1.0;
+use crate::geom::fillet::{ARC_CHECK_STEP, arc_free, corner_arc, fillets_fit, tangent_length};
+use crate::geom::{Vec2, turn_angle};
 
 /// Which test a corner of the path must pass.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -73,17 +68,8 @@ impl TurnTest {
         };
         match self.kind {
             TurnConstraint::Angle => (turn_angle(inc, outgoing) <= self.max_turn).then_some(0.0),
-            // R·tan(α/2) = R·|u × v| / (|u||v| + u·v), without trigonometry (this test
-            // runs for every candidate edge).
-            TurnConstraint::Curvature => {
-                let cross = inc.x * outgoing.y - inc.y * outgoing.x;
-                let norms = inc.norm() * outgoing.norm();
-                if norms == 0.0 || cross == 0.0 && inc.dot(&outgoing) >= 0.0 {
-                    return Some(0.0);
-                }
-                let denom = norms + inc.dot(&outgoing);
-                (denom > 1e-18 * norms).then(|| self.min_radius * cross.abs() / denom)
-            }
+            // Without trigonometry: this test runs for every candidate edge.
+            TurnConstraint::Curvature => tangent_length(inc, outgoing, self.min_radius),
         }
     }
 
@@ -105,64 +91,33 @@ impl TurnTest {
         if self.kind != TurnConstraint::Curvature {
             return true;
         }
-        let (ui, uo) = (incoming.normalize(), outgoing.normalize());
-        let alpha = turn_angle(ui, uo);
-        if alpha.is_nan() {
-            return false;
+        match corner_arc(p, incoming, outgoing, self.min_radius) {
+            Some(arc) => arc_free(checker, &arc, clearance, ARC_CHECK_STEP),
+            // No arc: a straight corner is free, a reversal or a degenerate direction not.
+            None => {
+                let alpha = turn_angle(incoming.normalize(), outgoing.normalize());
+                alpha <= 1e-12
+            }
         }
-        if alpha <= 1e-12 {
-            return true;
-        }
-        let Some(t) = fillet_tangent(alpha, self.min_radius) else {
-            return false;
-        };
-        let t_in = p - ui * t;
-        let sign = signed_turn(ui, uo).signum();
-        let centre = t_in + v2(-ui.y, ui.x) * (sign * self.min_radius);
-        let rel = t_in - centre;
-        let arc = Arc {
-            centre,
-            radius: self.min_radius,
-            phi0: rel.y.atan2(rel.x),
-            sweep: sign * alpha,
-        };
-        arc_free(checker, &arc, clearance, ARC_CHECK_STEP)
     }
 
     /// Whether a whole polyline passes the test (optionally with a start heading
     /// direction). The independent reference used by the tests and by validation.
     pub fn path_ok(&self, path: &[Vec2], start_dir: Option<Vec2>) -> bool {
-        let n = path.len();
-        if n < 2 {
-            return true;
-        }
-        let mut tan = vec![0.0; n];
-        for i in 0..n - 1 {
-            let inc = if i == 0 {
-                start_dir
-            } else {
-                Some(path[i] - path[i - 1])
-            };
-            match self.corner(inc, path[i + 1] - path[i]) {
-                Some(t) => tan[i] = t,
-                None => return false,
-            }
-        }
         match self.kind {
-            TurnConstraint::Angle => true,
-            TurnConstraint::Curvature => (0..n - 1)
-                .all(|i| tan[i] + tan[i + 1] <= (path[i + 1] - path[i]).norm() * (1.0 + 1e-12)),
+            TurnConstraint::Angle => {
+                let n = path.len();
+                (0..n.saturating_sub(1)).all(|i| {
+                    let inc = if i == 0 {
+                        start_dir
+                    } else {
+                        Some(path[i] - path[i - 1])
+                    };
+                    self.corner(inc, path[i + 1] - path[i]).is_some()
+                })
+            }
+            TurnConstraint::Curvature => fillets_fit(path, self.min_radius, start_dir),
         }
-    }
-}
-
-/// Tangent length of a circular fillet of radius `r` at a corner turning by `alpha`
-/// (`None` for a turn of π or more).
-pub fn fillet_tangent(alpha: f64, r: f64) -> Option<f64> {
-    if alpha >= std::f64::consts::PI - 1e-9 {
-        None
-    } else {
-        Some(r * (alpha * 0.5).tan())
     }
 }
 

@@ -1,17 +1,17 @@
-//! Conservative collision tests of curve pieces with the exact [`CollisionChecker`].
+//! Conservative collision tests of spline pieces with the exact [`CollisionChecker`]
+//! (arcs: [`crate::geom::fillet::arc_free`]).
 //!
 //! A polynomial piece lies in the convex hull of its Bézier control points, so within
 //! `h` (the farthest inner control point's distance) of the chord between its end
 //! points: the capsule of radius `r + h` around that chord contains every disc of
-//! radius `r` centred on the piece. A circular arc of angle `Δ ≤ π` lies within its
-//! sagitta `R(1 − cos(Δ/2))` of its chord. Pieces whose capsule is not free are halved
-//! (de Casteljau, or at the mid-angle) until they are shorter than `step`, and only a
+//! radius `r` centred on the piece. Pieces whose capsule is not free are halved
+//! (de Casteljau) until they are shorter than `step`, and only a
 //! short piece whose capsule still touches an obstacle counts as a collision. So "free"
 //! is never wrong, whatever `step`; `step` only bounds how conservative a "not free" is.
 
 use super::bspline::{MAX_DEGREE, SpanPoly};
 use crate::collision::CollisionChecker;
-use crate::geom::{Vec2, point_segment_dist2, v2};
+use crate::geom::{Vec2, point_segment_dist2};
 
 /// Recursion limit (a piece is halved at most this many times).
 const MAX_DEPTH: u32 = 48;
@@ -65,56 +65,10 @@ fn bezier_free(
         && bezier_free(checker, &right, p, r, step, depth + 1)
 }
 
-/// A circular arc: `centre + radius·(cos φ, sin φ)` for φ from `phi0` to
-/// `phi0 + sweep` (signed, |sweep| ≤ π).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Arc {
-    pub centre: Vec2,
-    pub radius: f64,
-    pub phi0: f64,
-    pub sweep: f64,
-}
-
-/// Whether an arc keeps radius `r` clear (see the module docs).
-pub(crate) fn arc_free(checker: &CollisionChecker, arc: &Arc, r: f64, step: f64) -> bool {
-    let eps = slack(&[arc.centre]) + 1e-12 * arc.radius;
-    arc_part_free(
-        checker,
-        arc,
-        arc.phi0,
-        arc.phi0 + arc.sweep,
-        r + eps,
-        step,
-        0,
-    )
-}
-
-fn arc_part_free(
-    checker: &CollisionChecker,
-    arc: &Arc,
-    fa: f64,
-    fb: f64,
-    r: f64,
-    step: f64,
-    depth: u32,
-) -> bool {
-    let at = |f: f64| arc.centre + v2(f.cos(), f.sin()) * arc.radius;
-    let d = (fb - fa).abs();
-    let sagitta = arc.radius * (1.0 - (0.5 * d).cos());
-    if checker.segment_free(at(fa), at(fb), r + sagitta) {
-        return true;
-    }
-    if arc.radius * d <= step || depth >= MAX_DEPTH {
-        return false;
-    }
-    let fm = 0.5 * (fa + fb);
-    arc_part_free(checker, arc, fa, fm, r, step, depth + 1)
-        && arc_part_free(checker, arc, fm, fb, r, step, depth + 1)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::v2;
     use crate::map::GridMap;
     use crate::smooth::BSpline;
 
@@ -145,21 +99,5 @@ mod tests {
         assert!(!span_free(&c, &poly, dmin + 0.01, 1.0));
         // A tiny step judges within a hair of the truth.
         assert!(span_free(&c, &poly, dmin - 0.002, 0.05));
-    }
-
-    #[test]
-    fn arcs_near_an_obstacle_are_judged_finely() {
-        let c = dot_map();
-        // Circle of radius 30 about (20, 20): the cell's nearest corner (50, 50) is
-        // 30·√2 from the centre, so the arc is 30(√2 − 1) from it.
-        let arc = Arc {
-            centre: v2(20.0, 20.0),
-            radius: 30.0,
-            phi0: 0.0,
-            sweep: std::f64::consts::FRAC_PI_2,
-        };
-        let d = 30.0 * (std::f64::consts::SQRT_2 - 1.0);
-        assert!(arc_free(&c, &arc, d - 0.01, 1.0));
-        assert!(!arc_free(&c, &arc, d + 1e-6, 1.0));
     }
 }

@@ -1,9 +1,9 @@
 //! `method = fillet`: straight lines joined by circular arcs, the shapes
 //! constant-curvature sections make (SPEC §5).
 
-use super::check::{Arc, arc_free};
 use super::curve::CurvePoint;
 use crate::collision::CollisionChecker;
+use crate::geom::fillet::{Arc, arc_free};
 use crate::geom::{Vec2, signed_turn, turn_angle, v2};
 
 /// One piece of a fillet curve.

@@ -45,8 +45,8 @@ pub use sample::SmoothCurve;
 
 use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result};
+use crate::geom::fillet::fillets_fit;
 use crate::geom::{Vec2, turn_angle};
-use crate::planner::{TurnConstraint, TurnTest};
 use result::ResultParts;
 
 /// Most samples a result may hold (`length / ds`), so a tiny `ds` is refused instead of
@@ -162,12 +162,7 @@ pub fn smooth_path(
         }
         SmoothMethod::Fillet => {
             let rmin = params.min_turn_radius;
-            let test = TurnTest {
-                kind: TurnConstraint::Curvature,
-                max_turn: std::f64::consts::PI,
-                min_radius: rmin,
-            };
-            if !test.path_ok(path, None) {
+            if !fillets_fit(path, rmin, None) {
                 return Err(CrrtError::input(
                     "path",
                     format!(

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::bspline::MAX_DEGREE;
 use crate::error::{CrrtError, Result, check_non_negative, check_positive};
-use crate::planner::{DEFAULT_MAX_TURN, DEFAULT_MIN_TURN_RADIUS};
+use crate::geom::fillet::{DEFAULT_MAX_TURN, DEFAULT_MIN_TURN_RADIUS};
 
 /// Which smoother to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]

@@ -1,5 +1,7 @@
 //! Small 2D geometry helpers shared by the planners and the smoother.
 
+pub mod fillet;
+
 /// A 2D point or vector in world millimetres.
 pub type Vec2 = nalgebra::Vector2<f64>;
 
