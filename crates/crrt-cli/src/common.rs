@@ -67,6 +67,8 @@ pub fn planner_setup(
         refine_time_s: a.refine_seconds,
         optimize_margin: a.optimize_margin.unwrap_or(d.optimize_margin),
         record_tree: false,
+        // Core fields without a flag yet keep their defaults.
+        ..d
     };
     params.validate()?;
     Ok((params, start, goal))

@@ -75,6 +75,28 @@ impl PointIndex {
     }
 }
 
+impl PointIndex {
+    /// Ids of the `max` points nearest to `p` within distance `radius` (all of them for
+    /// `max = 0`), sorted by id. Ties at the cut are broken by the index, deterministically.
+    pub fn within_nearest(&self, p: Vec2, radius: f64, max: usize) -> Vec<usize> {
+        if max == 0 {
+            return self.within(p, radius);
+        }
+        // The `max` nearest (O(log n + max)), then the radius: scanning every point within
+        // the radius first would grow with the tree's density.
+        let r2 = radius * radius;
+        let mut ids: Vec<usize> = self
+            .tree
+            .nearest_n::<SquaredEuclidean>(&[p.x, p.y], max)
+            .into_iter()
+            .filter(|n| n.distance <= r2)
+            .map(|n| n.item as usize)
+            .collect();
+        ids.sort_unstable();
+        ids
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

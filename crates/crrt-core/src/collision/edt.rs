@@ -3,48 +3,58 @@
 
 /// For every cell, the Euclidean distance in cells from its centre to the nearest
 /// occupied cell's centre (0 on obstacles, `f32::INFINITY` if there are none).
+///
+/// Two passes, both over rows in memory order: the vertical distance to the nearest
+/// occupied cell of each column (a downward and an upward sweep, in integers), then per
+/// row the lower envelope of the parabolas `g(c)² + (x − c)²`.
 pub fn distance_transform(width: usize, height: usize, occupied: &[bool]) -> Vec<f32> {
-    // Squared distances are stored as f32 between the passes; the parabola
-    // intersections are computed in f64, where q² stays exact for any map size.
-    const INF: f32 = 1e20;
-    let mut grid: Vec<f32> = occupied
-        .iter()
-        .map(|&o| if o { 0.0 } else { INF })
-        .collect();
-    let n = width.max(height);
-    let mut f = vec![0f64; n];
-    let mut d = vec![0f64; n];
-    let mut v = vec![0usize; n];
-    let mut z = vec![0f64; n + 1];
-    // columns
-    for c in 0..width {
-        for r in 0..height {
-            f[r] = grid[r * width + c] as f64;
-        }
-        dt1d(&f[..height], &mut d[..height], &mut v, &mut z);
-        for r in 0..height {
-            grid[r * width + c] = d[r] as f32;
+    const NONE: u32 = u32::MAX;
+    const INF: f64 = 1e20;
+    let (w, h) = (width, height);
+    let mut g = vec![NONE; w * h];
+    for r in 0..h {
+        for c in 0..w {
+            let i = r * w + c;
+            if occupied[i] {
+                g[i] = 0;
+            } else if r > 0 && g[i - w] != NONE {
+                g[i] = g[i - w] + 1;
+            }
         }
     }
-    // rows
-    for r in 0..height {
-        let row = &mut grid[r * width..(r + 1) * width];
-        for (fc, &g) in f.iter_mut().zip(row.iter()) {
-            *fc = g as f64;
-        }
-        dt1d(&f[..width], &mut d[..width], &mut v, &mut z);
-        for (g, &dc) in row.iter_mut().zip(d.iter()) {
-            *g = dc as f32;
+    for r in (0..h.saturating_sub(1)).rev() {
+        for c in 0..w {
+            let i = r * w + c;
+            let below = g[i + w];
+            if below != NONE && below + 1 < g[i] {
+                g[i] = below + 1;
+            }
         }
     }
-    for g in grid.iter_mut() {
-        *g = if *g >= INF * 0.5 {
-            f32::INFINITY
-        } else {
-            g.sqrt()
-        };
+    let mut f = vec![0f64; w];
+    let mut d = vec![0f64; w];
+    let mut v = vec![0usize; w];
+    let mut z = vec![0f64; w + 1];
+    let mut out = vec![0f32; w * h];
+    for r in 0..h {
+        let row = &g[r * w..(r + 1) * w];
+        for (fc, &gc) in f.iter_mut().zip(row) {
+            *fc = if gc == NONE {
+                INF
+            } else {
+                (gc as f64) * (gc as f64)
+            };
+        }
+        dt1d(&f, &mut d, &mut v, &mut z);
+        for (o, &dc) in out[r * w..(r + 1) * w].iter_mut().zip(d.iter()) {
+            *o = if dc >= INF * 0.5 {
+                f32::INFINITY
+            } else {
+                dc.sqrt() as f32
+            };
+        }
     }
-    grid
+    out
 }
 
 /// 1D squared distance transform of sampled function `f` into `d`.

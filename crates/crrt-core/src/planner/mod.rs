@@ -11,10 +11,15 @@
 //! assert_eq!(res.path.len(), 2);
 //! ```
 
+mod clearance;
+mod lattice;
 mod optimize;
 mod search;
 mod tree;
 mod turn;
+
+pub use clearance::{ClearanceField, RadiusReach};
+pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, Resolution};
 
 pub use optimize::optimize_path;
 pub use search::{plan, plan_with_checker};
@@ -76,6 +81,11 @@ impl std::str::FromStr for Algorithm {
     }
 }
 
+/// Default [`PlannerParams::fallback_after`].
+pub const DEFAULT_FALLBACK_AFTER: usize = 3_000;
+/// Default [`PlannerParams::max_neighbours`].
+pub const DEFAULT_MAX_NEIGHBOURS: usize = 64;
+
 /// Planner parameters. Defaults follow SPEC §4:
 ///
 /// ```
@@ -134,9 +144,22 @@ pub struct PlannerParams {
     /// RRT*/continuum-RRT*: extra iterations spent improving the first solution.
     pub refine_iterations: usize,
     /// RRT*/continuum-RRT*: a time budget (s) for improving the first solution (alone
-    /// or together with `refine_iterations`, whichever ends first). Results then
-    /// depend on the machine's speed, so runs are no longer reproducible.
+    /// or together with `refine_iterations`, whichever ends first; alone it is not
+    /// capped by an iteration count, and [`PlanStats::ended_by`] says which limit ended
+    /// the run). Results then depend on the machine's speed, so runs are no longer
+    /// reproducible.
     pub refine_time_s: Option<f64>,
+    /// Iterations without a first solution after which the planner stops sampling to
+    /// look at the map (beyond the paper): a flood fill over the distance transform
+    /// answers at once when no body of `radius` can reach the goal, and continuum-RRT*
+    /// with the `curvature` test then runs a heading lattice ([`Lattice`]) that finds a
+    /// curvature-bounded path where the tree stalls, or shows that none exists at its
+    /// resolution. Sampling resumes only if neither is conclusive. 0 turns this off.
+    pub fallback_after: usize,
+    /// Most neighbours ChooseParent and rewire consider (the nearest ones within the
+    /// neighbour radius), so an iteration stays O(log n) however dense the tree grows;
+    /// 0 = no cap.
+    pub max_neighbours: usize,
     /// Record the tree's edges in the result (for pictures); not part of the JSON.
     #[serde(skip)]
     pub record_tree: bool,
@@ -165,6 +188,8 @@ impl Default for PlannerParams {
             optimize_margin: 2.0,
             refine_iterations: 0,
             refine_time_s: None,
+            fallback_after: DEFAULT_FALLBACK_AFTER,
+            max_neighbours: DEFAULT_MAX_NEIGHBOURS,
             record_tree: false,
         }
     }
@@ -276,6 +301,15 @@ pub struct PlanStats {
     pub search_time_s: f64,
     /// Time spent in node optimisation (s).
     pub optimize_time_s: f64,
+    /// What produced the path: `tree` (the sampling planner) or `lattice` (the heading
+    /// lattice after the tree stalled); empty on failure.
+    #[serde(default)]
+    pub solver: String,
+    /// Which limit ended the run: `first-solution`, `max-iterations`,
+    /// `refine-iterations`, `refine-time`, `lattice` (a lattice path),
+    /// `radius-unreachable` or `turn-infeasible` (proved by the checks after a stall).
+    #[serde(default)]
+    pub ended_by: String,
 }
 
 /// The result of a planning run.

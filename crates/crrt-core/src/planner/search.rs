@@ -2,6 +2,8 @@
 
 use std::time::Instant;
 
+use super::clearance::{ClearanceField, RadiusReach};
+use super::lattice::{Lattice, LatticeOutcome, MARGIN as LATTICE_MARGIN};
 use super::tree::Tree;
 use super::turn::{TurnConstraint, TurnTest};
 use super::{Algorithm, PlanResult, PlanStats, PlannerParams, optimize_path};
@@ -44,7 +46,29 @@ pub fn plan_with_checker(
     }
     let t0 = Instant::now();
     let mut search = Search::new(map, checker, start, goal, params);
-    let goal_node = search.run();
+    if params.fallback_after > 0 {
+        search.stall_at = params.fallback_after;
+    }
+    let mut goal_node = search.run();
+    let mut lattice_path = None;
+    let mut failure = None;
+    if goal_node.is_none() && search.stalled {
+        match fallback(map, checker, start, goal, params, search.start_dir) {
+            Fallback::Fail(reason, ended_by) => {
+                search.ended_by = ended_by;
+                failure = Some(reason);
+            }
+            Fallback::Path(p) => {
+                search.ended_by = "lattice";
+                lattice_path = Some(p);
+            }
+            Fallback::Resume => {
+                search.stall_at = usize::MAX;
+                search.stalled = false;
+                goal_node = search.run();
+            }
+        }
+    }
     let search_time = t0.elapsed().as_secs_f64();
     let tree_nodes = search.tree.len();
     let tree_edges = if params.record_tree {
@@ -56,23 +80,31 @@ pub fn plan_with_checker(
         iterations: search.iterations,
         tree_nodes,
         search_time_s: search_time,
+        ended_by: search.ended_by.to_string(),
         ..Default::default()
     };
-    let Some(g) = goal_node else {
-        stats.time_s = t0.elapsed().as_secs_f64();
-        return Ok(PlanResult {
-            success: false,
-            reason: Some(format!(
-                "no path found within {} iterations ({} tree nodes); the goal may be unreachable for body radius {} mm",
-                params.max_iterations, tree_nodes, params.radius
-            )),
-            path: Vec::new(),
-            raw_path: Vec::new(),
-            stats,
-            tree_edges,
-        });
+    let (raw_path, solver) = match (goal_node, lattice_path) {
+        (Some(g), _) => (search.tree.path_to(g), "tree"),
+        (None, Some(p)) => (p, "lattice"),
+        (None, None) => {
+            stats.time_s = t0.elapsed().as_secs_f64();
+            let reason = failure.unwrap_or_else(|| {
+                format!(
+                    "no path found within {} iterations ({} tree nodes); the goal may be unreachable for body radius {} mm",
+                    params.max_iterations, tree_nodes, params.radius
+                )
+            });
+            return Ok(PlanResult {
+                success: false,
+                reason: Some(reason),
+                path: Vec::new(),
+                raw_path: Vec::new(),
+                stats,
+                tree_edges,
+            });
+        }
     };
-    let raw_path = search.tree.path_to(g);
+    stats.solver = solver.to_string();
     let t1 = Instant::now();
     let path = if params.optimize() {
         optimize_path(
@@ -99,6 +131,77 @@ pub fn plan_with_checker(
         stats,
         tree_edges,
     })
+}
+
+/// What the checks after a stalled search decided.
+enum Fallback {
+    /// A proof that no path exists: the reason and [`PlanStats::ended_by`].
+    Fail(String, &'static str),
+    /// A lattice path (raw, before node optimisation).
+    Path(Vec<Vec2>),
+    /// Nothing conclusive: keep sampling.
+    Resume,
+}
+
+/// The checks after a stall (see [`PlannerParams::fallback_after`]): the body-radius
+/// flood fill, then (continuum-RRT* with the `curvature` test) the heading lattice.
+fn fallback(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    params: &PlannerParams,
+    start_dir: Option<Vec2>,
+) -> Fallback {
+    let r = params.radius;
+    let field = ClearanceField::new(map);
+    if let RadiusReach::Unreachable { nearest, distance } = field.radius_reach(start, goal, r) {
+        return Fallback::Fail(
+            format!(
+                "the goal is unreachable for body radius {r} mm: no passage at least {} mm wide \
+                 joins start and goal (flood fill over the map's distance transform); the free \
+                 space around the start comes closest to the goal at ({:.0}, {:.0}), {:.0} mm \
+                 from it",
+                2.0 * r,
+                nearest.x,
+                nearest.y,
+                distance
+            ),
+            "radius-unreachable",
+        );
+    }
+    let Some(turn) = params
+        .turn_test()
+        .filter(|t| t.kind == TurnConstraint::Curvature)
+    else {
+        return Fallback::Resume;
+    };
+    let heading = params.start_heading.filter(|_| start_dir.is_some());
+    let lattice = Lattice::new(map, &field, checker, turn, r, heading);
+    match lattice.search(start, goal, heading.is_some()) {
+        LatticeOutcome::Path(p) => Fallback::Path(p),
+        LatticeOutcome::Refused => Fallback::Resume,
+        LatticeOutcome::Exhausted { nearest, distance } => {
+            let res = lattice.resolution();
+            Fallback::Fail(
+                format!(
+                    "the goal is reachable for body radius {r} mm, but not with turns of radius \
+                     >= {:.2} mm (R_min = L/θmax): a heading lattice over {:.0} mm x {:.0}° bins \
+                     (arcs of R_min, clearance {r} + {} mm) finds no such path; the closest they \
+                     come to the goal is ({:.0}, {:.0}), {:.0} mm from it, so the passage or pocket \
+                     there is too tight to turn in",
+                    turn.min_radius,
+                    res.cell,
+                    res.heading_deg,
+                    LATTICE_MARGIN,
+                    nearest.x,
+                    nearest.y,
+                    distance
+                ),
+                "turn-infeasible",
+            )
+        }
+    }
 }
 
 /// Refuses a start or goal that is not finite, outside the map, or within the body
@@ -152,6 +255,13 @@ struct Search<'a> {
     iterations: usize,
     /// Running share of Gaussian samples that grew the tree.
     gauss_success: f64,
+    /// Iteration at which a search without a solution stops (see
+    /// [`PlannerParams::fallback_after`]).
+    stall_at: usize,
+    /// Whether the last [`Search::run`] stopped at `stall_at`.
+    stalled: bool,
+    /// Which limit ended the search ([`PlanStats::ended_by`]).
+    ended_by: &'static str,
 }
 
 impl<'a> Search<'a> {
@@ -193,6 +303,9 @@ impl<'a> Search<'a> {
             index,
             iterations: 0,
             gauss_success: 0.5,
+            stall_at: usize::MAX,
+            stalled: false,
+            ended_by: "max-iterations",
         }
     }
 
@@ -346,9 +459,10 @@ impl<'a> Search<'a> {
         }
         let refine =
             star && (self.params.refine_iterations > 0 || self.params.refine_time_s.is_some());
+        // A time budget alone is not capped by an iteration count.
         let refine_budget =
             if self.params.refine_time_s.is_some() && self.params.refine_iterations == 0 {
-                self.params.max_iterations
+                usize::MAX
             } else {
                 self.params.refine_iterations
             };
@@ -356,15 +470,26 @@ impl<'a> Search<'a> {
         let mut refine_started: Option<Instant> = None;
         if goal_node.is_some() {
             if !refine {
+                self.ended_by = "first-solution";
                 return goal_node;
             }
             budget = refine_budget;
             refine_started = Some(Instant::now());
         }
+        self.ended_by = if refine_started.is_some() {
+            "refine-iterations"
+        } else {
+            "max-iterations"
+        };
         while self.iterations < budget {
             if let (Some(t0), Some(limit)) = (refine_started, self.params.refine_time_s)
                 && t0.elapsed().as_secs_f64() >= limit
             {
+                self.ended_by = "refine-time";
+                break;
+            }
+            if goal_node.is_none() && self.iterations >= self.stall_at {
+                self.stalled = true;
                 break;
             }
             self.iterations += 1;
@@ -379,8 +504,10 @@ impl<'a> Search<'a> {
             }
             if !had_goal && goal_node.is_some() {
                 if !refine {
+                    self.ended_by = "first-solution";
                     break;
                 }
+                self.ended_by = "refine-iterations";
                 budget = self.iterations.saturating_add(refine_budget);
                 refine_started = Some(Instant::now());
             }
@@ -408,7 +535,11 @@ impl<'a> Search<'a> {
             return;
         }
         let neighbours = if star {
-            let mut ids = self.index.within(x_new, self.neighbour_radius());
+            let mut ids = self.index.within_nearest(
+                x_new,
+                self.neighbour_radius(),
+                self.params.max_neighbours,
+            );
             if !ids.contains(&near) {
                 ids.push(near);
             }
