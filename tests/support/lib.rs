@@ -204,3 +204,127 @@ pub fn assert_bad_input(args: &[&str], needle: &str, out: &Path) {
     assert!(!err.contains("panicked"), "{args:?}: panic: {err}");
     assert!(!out.exists(), "{args:?}: wrote an output file");
 }
+
+/// Cells (row-major, row 0 on top) whose centre keeps more than `r` from every occupied
+/// cell and from the map border: brute force, stamping a disc around every occupied cell
+/// that touches free space (the nearest obstacle point of a free point lies on one).
+pub fn free_cells(map: &GridMap, r: f64) -> Vec<bool> {
+    let (w, h, res) = (map.width(), map.height(), map.resolution());
+    let (lo, hi) = map.bounds();
+    let centre = |col: usize, row: usize| {
+        let (min, max) = map.cell_rect(col, row);
+        (min + max) * 0.5
+    };
+    let mut free: Vec<bool> = (0..w * h)
+        .map(|i| {
+            let c = centre(i % w, i / w);
+            !map.is_occupied(i % w, i / w)
+                && c.x - lo.x > r
+                && hi.x - c.x > r
+                && c.y - lo.y > r
+                && hi.y - c.y > r
+        })
+        .collect();
+    let k = (r / res).ceil() as i64 + 1;
+    for row in 0..h {
+        for col in 0..w {
+            if !map.is_occupied(col, row) {
+                continue;
+            }
+            let touches_free = [(0i64, 1i64), (0, -1), (1, 0), (-1, 0)]
+                .iter()
+                .any(|&(dc, dr)| {
+                    let (cc, rr) = (col as i64 + dc, row as i64 + dr);
+                    cc >= 0
+                        && rr >= 0
+                        && cc < w as i64
+                        && rr < h as i64
+                        && !map.is_occupied(cc as usize, rr as usize)
+                });
+            if !touches_free {
+                continue;
+            }
+            let (omin, omax) = map.cell_rect(col, row);
+            for dr in -k..=k {
+                for dc in -k..=k {
+                    let (rr, cc) = (row as i64 + dr, col as i64 + dc);
+                    if rr < 0 || cc < 0 || rr >= h as i64 || cc >= w as i64 {
+                        continue;
+                    }
+                    let c = centre(cc as usize, rr as usize);
+                    let q = v2(c.x.clamp(omin.x, omax.x), c.y.clamp(omin.y, omax.y));
+                    if (q - c).norm() <= r {
+                        free[rr as usize * w + cc as usize] = false;
+                    }
+                }
+            }
+        }
+    }
+    free
+}
+
+/// An independent lattice oracle for curvature-bounded paths (not the core's lattice):
+/// breadth-first search over (10 mm, 5°) bins of states moved along true circular arcs
+/// of radius `1.02·r_min` (left, right) or straight, 16 mm per motion, sampled every
+/// 0.5 mm against [`free_cells`] for `r + 3` mm (so a path it finds keeps more than
+/// `r + 3 − res·√2/2` from obstacles: room for the planner's own margins). Succeeds
+/// when a state comes within 12 mm of `goal` and the straight line there keeps `r`
+/// clear ([`capsule_clear_local`]). The start may leave at any heading.
+pub fn lattice_oracle(map: &GridMap, start: Vec2, goal: Vec2, r_min: f64, r: f64) -> bool {
+    let free = free_cells(map, r + 3.0);
+    let (w, res) = (map.width(), map.resolution());
+    let clear = |p: Vec2| map.cell_of(p).is_some_and(|(c, row)| free[row * w + c]);
+    let (lo, hi) = map.bounds();
+    let (nx, ny, nh) = (
+        ((hi.x - lo.x) / 10.0).ceil() as usize,
+        ((hi.y - lo.y) / 10.0).ceil() as usize,
+        72usize,
+    );
+    let bin = |p: Vec2, th: f64| {
+        let k = ((th.rem_euclid(std::f64::consts::TAU)) / std::f64::consts::TAU * nh as f64).round()
+            as usize
+            % nh;
+        let (ix, iy) = (
+            ((p.x - lo.x) / 10.0) as usize,
+            ((p.y - lo.y) / 10.0) as usize,
+        );
+        (iy.min(ny - 1) * nx + ix.min(nx - 1)) * nh + k
+    };
+    let rad = 1.02 * r_min;
+    let len = 16.0;
+    let step = 0.5f64.min(res);
+    let mut seen = vec![false; nx * ny * nh];
+    let mut queue = std::collections::VecDeque::new();
+    for k in 0..nh {
+        let th = k as f64 * std::f64::consts::TAU / nh as f64;
+        seen[bin(start, th)] = true;
+        queue.push_back((start, th));
+    }
+    while let Some((p, th)) = queue.pop_front() {
+        if (goal - p).norm() <= 12.0 && capsule_clear_local(map, p, goal, r) {
+            return true;
+        }
+        for turn in [0.0, 1.0, -1.0] {
+            let at = |s: f64| -> (Vec2, f64) {
+                if turn == 0.0 {
+                    (p + v2(th.cos(), th.sin()) * s, th)
+                } else {
+                    let centre = p + v2(-th.sin(), th.cos()) * (turn * rad);
+                    let th2 = th + turn * s / rad;
+                    (centre + v2(th2.sin(), -th2.cos()) * (turn * rad), th2)
+                }
+            };
+            let n = (len / step).ceil() as usize;
+            if !(1..=n).all(|i| clear(at(len * i as f64 / n as f64).0)) {
+                continue;
+            }
+            let (q, th2) = at(len);
+            let b = bin(q, th2);
+            if !seen[b] {
+                seen[b] = true;
+                queue.push_back((q, th2));
+            }
+        }
+    }
+    false
+}

@@ -138,6 +138,33 @@ mod tests {
     }
 
     #[test]
+    fn nearest_within_keeps_the_closest() {
+        let mut idx = PointIndex::new();
+        let pts: Vec<Vec2> = (0..400)
+            .map(|i| {
+                v2(
+                    (i % 20) as f64 * 3.0,
+                    (i / 20) as f64 * 3.0 + 0.01 * i as f64,
+                )
+            })
+            .collect();
+        for (i, p) in pts.iter().enumerate() {
+            idx.insert(*p, i);
+        }
+        let q = v2(30.2, 29.7);
+        let mut by_dist: Vec<usize> = (0..pts.len())
+            .filter(|&i| (pts[i] - q).norm() <= 12.0)
+            .collect();
+        by_dist.sort_by(|&a, &b| (pts[a] - q).norm().total_cmp(&(pts[b] - q).norm()));
+        assert!(by_dist.len() > 10);
+        let mut want = by_dist[..10].to_vec();
+        want.sort_unstable();
+        assert_eq!(idx.within_nearest(q, 12.0, 10), want);
+        assert_eq!(idx.within_nearest(q, 12.0, 0), idx.within(q, 12.0));
+        assert_eq!(idx.within_nearest(q, 12.0, 1000), idx.within(q, 12.0));
+    }
+
+    #[test]
     fn many_points_on_one_line() {
         let mut idx = PointIndex::new();
         for i in 0..2000 {

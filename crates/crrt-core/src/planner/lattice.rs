@@ -7,9 +7,10 @@
 //!
 //! Every motion becomes one polyline corner (the arc's tangent lines meet there), so the
 //! lattice path is a polyline whose fillets of radius R_min are (up to the radius slack)
-//! the lattice's own arcs. Motions are checked against the [`ClearanceField`] lower bound
-//! with the body radius plus [`MARGIN`]; the finished polyline is checked again with the
-//! exact tests of the planner (segments, tangent lengths, fillet arcs).
+//! the lattice's own arcs. A motion's two polyline legs must keep the body radius plus
+//! [`MARGIN`] clear (the [`ClearanceField`] bound, else the exact checker); the finished
+//! polyline is checked again with the exact tests of the planner (segments, tangent
+//! lengths, fillet arcs).
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -36,9 +37,9 @@ const RADIUS_SLACK: f64 = 1e-3;
 pub const MARGIN: f64 = 1.0;
 /// Most (x, y, heading) bins; larger maps get coarser position bins.
 pub const MAX_BINS: usize = 8_000_000;
-/// Weight of the distance-to-goal heuristic (1 = A*; above 1 trades length for speed,
-/// the node optimisation then shortens the path).
-const HEURISTIC_WEIGHT: f64 = 1.5;
+/// Default weight of the distance-to-goal heuristic (1 = A*; above 1 trades length for
+/// speed, the node optimisation then shortens the path).
+pub const HEURISTIC_WEIGHT: f64 = 1.5;
 
 /// What the lattice search found.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,6 +94,8 @@ pub struct Lattice<'a> {
     tan_step: f64,
     /// Length of a straight motion (= the arc length of a turning one).
     len_step: f64,
+    /// Heuristic weight.
+    weight: f64,
 }
 
 impl<'a> Lattice<'a> {
@@ -135,7 +138,15 @@ impl<'a> Lattice<'a> {
             r_lat,
             tan_step: r_lat * (0.5 * sweep).tan(),
             len_step: r_lat * sweep,
+            weight: HEURISTIC_WEIGHT,
         }
+    }
+
+    /// The same lattice with heuristic weight `w` (≥ 1; 1 gives the shortest lattice path
+    /// up to the goal connection, at more expansions).
+    pub fn with_weight(mut self, w: f64) -> Self {
+        self.weight = w.max(1.0);
+        self
     }
 
     /// The resolution in effect.
@@ -155,8 +166,11 @@ impl<'a> Lattice<'a> {
         (ix < self.nx && iy < self.ny).then(|| (iy * self.nx + ix) * LATTICE_HEADINGS + k)
     }
 
+    /// The distance-transform bound first (cheap, conservative by up to 2.1 cells), the
+    /// exact test where it is not conclusive.
     fn clear(&self, a: Vec2, b: Vec2) -> bool {
-        self.field.segment_clear(a, b, self.radius + MARGIN)
+        let r = self.radius + MARGIN;
+        self.field.segment_clear(a, b, r) || self.checker.segment_free(a, b, r)
     }
 
     /// The motions from (`p`, `k`): (end point, heading, corner, cost).
@@ -239,7 +253,7 @@ impl<'a> Lattice<'a> {
         let mut best_g = vec![f32::INFINITY; total];
         let mut nodes: Vec<Node> = Vec::new();
         let mut heap: BinaryHeap<Reverse<(u64, u32)>> = BinaryHeap::new();
-        let key = |g: f64, p: Vec2| (g + HEURISTIC_WEIGHT * (goal - p).norm()).to_bits();
+        let key = |g: f64, p: Vec2| (g + self.weight * (goal - p).norm()).to_bits();
         let heads = if start_heading { 1 } else { LATTICE_HEADINGS };
         for k in 0..heads {
             nodes.push(Node {
@@ -326,5 +340,70 @@ impl<'a> Lattice<'a> {
                 self.turn
                     .fillet_free(self.checker, self.radius, w[1], w[1] - w[0], w[2] - w[1])
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::fillet::DEFAULT_MIN_TURN_RADIUS;
+    use crate::planner::TurnConstraint;
+
+    fn turn() -> TurnTest {
+        TurnTest {
+            kind: TurnConstraint::Curvature,
+            max_turn: std::f64::consts::PI,
+            min_radius: DEFAULT_MIN_TURN_RADIUS,
+        }
+    }
+
+    #[test]
+    fn a_goal_behind_a_fixed_start_heading_takes_a_u_turn() {
+        let map = GridMap::new(700, 500, 1.0, [0.0, 0.0], vec![false; 700 * 500]).unwrap();
+        let (checker, field) = (CollisionChecker::new(&map), ClearanceField::new(&map));
+        let (s, g) = (v2(350.0, 100.0), v2(150.0, 100.0));
+        let lat = Lattice::new(&map, &field, &checker, turn(), 10.0, Some(0.0));
+        let LatticeOutcome::Path(p) = lat.search(s, g, true) else {
+            panic!("no path");
+        };
+        assert_eq!((p[0], *p.last().unwrap()), (s, g));
+        assert!(turn().path_ok(&p, Some(v2(1.0, 0.0))));
+        // It must swing out to the right of the start (east) before coming back.
+        assert!(
+            p.iter()
+                .any(|q| q.x > 350.0 + DEFAULT_MIN_TURN_RADIUS * 0.9)
+        );
+    }
+
+    #[test]
+    fn a_closed_corridor_corner_exhausts_the_lattice() {
+        // A 300 × 300 mm room above a 40 mm corridor that turns by 90° into a pocket.
+        let (w, h) = (600usize, 600usize);
+        let mut occ = vec![true; w * h];
+        for row in 0..h {
+            for col in 0..w {
+                let (x, y) = (col as f64 + 0.5, (h - 1 - row) as f64 + 0.5);
+                let room = y >= 300.0;
+                let down = (280.0..320.0).contains(&x) && (100.0..300.0).contains(&y);
+                let side = (280.0..500.0).contains(&x) && (100.0..140.0).contains(&y);
+                if room || down || side {
+                    occ[row * w + col] = false;
+                }
+            }
+        }
+        let map = GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap();
+        let (checker, field) = (CollisionChecker::new(&map), ClearanceField::new(&map));
+        let lat = Lattice::new(&map, &field, &checker, turn(), 10.0, None);
+        let (s, g) = (v2(100.0, 500.0), v2(470.0, 120.0));
+        assert_eq!(
+            field.radius_reach(s, g, 10.0),
+            super::super::RadiusReach::Reachable
+        );
+        match lat.search(s, g, false) {
+            LatticeOutcome::Exhausted { nearest, .. } => {
+                assert!((270.0..330.0).contains(&nearest.x), "{nearest:?}");
+            }
+            other => panic!("{other:?}"),
+        }
     }
 }

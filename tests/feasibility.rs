@@ -1,0 +1,399 @@
+//! Issue 13: curvature-limited planning finds a path wherever one exists and says why a
+//! map has none. Hand-made maps with known answers, and generated maps cross-checked
+//! against the independent lattice oracle of `crrt_suite` (more of them with
+//! `CRRT_SOAK=1`).
+
+use crrt_core::collision::CollisionChecker;
+use crrt_core::geom::{Vec2, v2};
+use crrt_core::map::{GridMap, MapGenParams, generate_map};
+use crrt_core::planner::{
+    Algorithm, DEFAULT_FALLBACK_AFTER, DEFAULT_MIN_TURN_RADIUS, PlanResult, PlannerParams, plan,
+    plan_with_checker,
+};
+use crrt_core::smooth::{SmoothMethod, SmoothParams, smooth_path};
+use crrt_suite::{fillet_arcs_clear, fillets_fit, lattice_oracle, path_clear};
+
+const R: f64 = 10.0;
+
+/// A map of 1 mm cells, all obstacle except the given free rectangles
+/// `(x0, y0, x1, y1)` in mm.
+fn carve(w: usize, h: usize, free: &[(f64, f64, f64, f64)]) -> GridMap {
+    let mut occ = vec![true; w * h];
+    for row in 0..h {
+        for col in 0..w {
+            let (x, y) = (col as f64 + 0.5, (h - 1 - row) as f64 + 0.5);
+            if free
+                .iter()
+                .any(|&(x0, y0, x1, y1)| x >= x0 && x < x1 && y >= y0 && y < y1)
+            {
+                occ[row * w + col] = false;
+            }
+        }
+    }
+    GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap()
+}
+
+fn params(seed: u64) -> PlannerParams {
+    PlannerParams {
+        seed,
+        radius: R,
+        ..Default::default()
+    }
+}
+
+/// Everything a returned path must satisfy, judged by the oracles and the smoother.
+fn assert_valid(map: &GridMap, res: &PlanResult, s: Vec2, g: Vec2, what: &str) {
+    assert!(res.success, "{what}: {:?}", res.reason);
+    for path in [&res.path, &res.raw_path] {
+        assert_eq!(path.first(), Some(&s), "{what}");
+        assert_eq!(path.last(), Some(&g), "{what}");
+        assert!(path_clear(map, path, R), "{what}: a segment collides");
+        assert!(
+            fillets_fit(path, DEFAULT_MIN_TURN_RADIUS),
+            "{what}: tangents do not fit"
+        );
+        assert!(
+            fillet_arcs_clear(map, path, DEFAULT_MIN_TURN_RADIUS, R),
+            "{what}: a fillet arc collides"
+        );
+    }
+    let checker = CollisionChecker::new(map);
+    let sp = SmoothParams {
+        method: SmoothMethod::Fillet,
+        radius: R,
+        ..Default::default()
+    };
+    smooth_path(&res.path, &checker, &sp).unwrap_or_else(|e| panic!("{what}: fillet: {e}"));
+}
+
+/// A room above an L-shaped corridor 40 mm wide: a 10 mm body fits, but the corridor's
+/// corner needs a turn far tighter than R_min.
+fn l_pocket() -> GridMap {
+    carve(
+        800,
+        800,
+        &[
+            (0.0, 400.0, 800.0, 800.0),
+            (380.0, 100.0, 420.0, 400.0),
+            (380.0, 100.0, 700.0, 140.0),
+        ],
+    )
+}
+
+#[test]
+fn a_pocket_too_tight_to_turn_into_is_reported_with_the_turn_limit() {
+    let map = l_pocket();
+    let (s, g) = (v2(100.0, 700.0), v2(650.0, 120.0));
+    // Independent evidence: the body fits (RRT* has no turn test) but no
+    // curvature-bounded path exists (the oracle).
+    let rrt = plan(
+        &map,
+        s,
+        g,
+        &PlannerParams {
+            algorithm: Algorithm::RrtStar,
+            ..params(0)
+        },
+    )
+    .unwrap();
+    assert!(rrt.success && path_clear(&map, &rrt.path, R));
+    assert!(!lattice_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R));
+    for seed in 0..2 {
+        let res = plan(&map, s, g, &params(seed)).unwrap();
+        assert!(!res.success);
+        let reason = res.reason.unwrap();
+        assert!(
+            reason.contains(
+                "reachable for body radius 10 mm, but not with turns of radius >= 143.24 mm"
+            ),
+            "{reason}"
+        );
+        assert_eq!(res.stats.ended_by, "turn-infeasible");
+        // It stops at the stall point instead of spending every iteration.
+        assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+        // The place named is in the corridor's vertical leg, short of the corner's exit.
+        let at = reason
+            .split("closest they come to the goal is (")
+            .nth(1)
+            .unwrap();
+        let xy: Vec<f64> = at
+            .split(')')
+            .next()
+            .unwrap()
+            .split(", ")
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert!(
+            (370.0..=430.0).contains(&xy[0]) && (90.0..=400.0).contains(&xy[1]),
+            "{xy:?}"
+        );
+    }
+}
+
+#[test]
+fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
+    // A wall at x ∈ [280, 320) with one 15 mm gap at y ∈ [143, 158).
+    let map = carve(
+        600,
+        300,
+        &[
+            (0.0, 0.0, 280.0, 300.0),
+            (320.0, 0.0, 600.0, 300.0),
+            (280.0, 143.0, 320.0, 158.0),
+        ],
+    );
+    let (s, g) = (v2(50.0, 150.5), v2(550.0, 150.5));
+    for alg in Algorithm::ALL {
+        let res = plan(
+            &map,
+            s,
+            g,
+            &PlannerParams {
+                algorithm: alg,
+                ..params(1)
+            },
+        )
+        .unwrap();
+        assert!(!res.success, "{alg:?}");
+        let reason = res.reason.unwrap();
+        assert!(
+            reason.contains("unreachable for body radius 10 mm"),
+            "{reason}"
+        );
+        assert_eq!(res.stats.ended_by, "radius-unreachable");
+        assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+    }
+    // A 7 mm body passes (straight through the gap).
+    let res = plan(
+        &map,
+        s,
+        g,
+        &PlannerParams {
+            radius: 7.0,
+            ..params(1)
+        },
+    )
+    .unwrap();
+    assert!(res.success, "{:?}", res.reason);
+    assert!(path_clear(&map, &res.path, 7.0));
+}
+
+/// Maps where continuum-RRT*'s (x, y) tree stalls: the corridor must be entered with
+/// a heading the tree's nodes near its mouth never have.
+fn stall_maps() -> Vec<(&'static str, GridMap, Vec2, Vec2)> {
+    vec![
+        (
+            "zig",
+            carve(
+                800,
+                800,
+                &[
+                    (0.0, 600.0, 800.0, 800.0),
+                    (500.0, 450.0, 800.0, 600.0),
+                    (100.0, 300.0, 800.0, 450.0),
+                    (100.0, 50.0, 140.0, 300.0),
+                ],
+            ),
+            v2(100.0, 700.0),
+            v2(120.0, 80.0),
+        ),
+        (
+            "chimney",
+            carve(
+                900,
+                600,
+                &[(0.0, 0.0, 900.0, 200.0), (600.0, 200.0, 640.0, 560.0)],
+            ),
+            v2(850.0, 100.0),
+            v2(620.0, 540.0),
+        ),
+    ]
+}
+
+#[test]
+fn maps_where_the_tree_stalls_are_solved() {
+    for (name, map, s, g) in stall_maps() {
+        assert!(
+            lattice_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R),
+            "{name}"
+        );
+        // Without the fallback the tree spends all 20 000 iterations and fails.
+        let old = plan(
+            &map,
+            s,
+            g,
+            &PlannerParams {
+                fallback_after: 0,
+                ..params(0)
+            },
+        )
+        .unwrap();
+        assert!(!old.success, "{name}");
+        for seed in 0..3 {
+            let res = plan(&map, s, g, &params(seed)).unwrap();
+            assert_valid(&map, &res, s, g, &format!("{name} seed {seed}"));
+        }
+        let res = plan(&map, s, g, &params(0)).unwrap();
+        assert_eq!(
+            (res.stats.solver.as_str(), res.stats.ended_by.as_str()),
+            ("lattice", "lattice")
+        );
+    }
+}
+
+/// A generated `size`² map, start (20, 20), goal `size − 10` mm along both axes (the
+/// issue's (990, 990) on 1000 × 1000 maps).
+fn generated(size: usize, obstacles: usize, seed: u64) -> GridMap {
+    let f = size as f64;
+    generate_map(&MapGenParams {
+        width: size,
+        height: size,
+        obstacles: Some(obstacles),
+        start: Some(v2(20.0, 20.0)),
+        goal: Some(v2(f - 10.0, f - 10.0)),
+        radius: R,
+        seed,
+        ..Default::default()
+    })
+    .unwrap()
+    .map
+}
+
+/// The planner succeeds wherever the oracle does, and every path it returns is valid.
+fn cross_check(size: usize, obstacles: std::ops::Range<usize>, maps: u64, seeds: &[u64]) {
+    let span = (obstacles.end - obstacles.start) as u64;
+    let mut feasible = 0;
+    for m in 0..maps {
+        let map = generated(size, obstacles.start + (m * 7 % span) as usize, 500 + m);
+        let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+        let checker = CollisionChecker::new(&map);
+        let oracle = lattice_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R);
+        feasible += oracle as usize;
+        for &seed in seeds {
+            let res = plan_with_checker(&map, &checker, s, g, &params(seed)).unwrap();
+            let what = format!("map {m} seed {seed}");
+            if oracle {
+                assert_valid(&map, &res, s, g, &what);
+            } else if res.success {
+                // The oracle keeps extra clearance; a path it misses must still be valid.
+                assert_valid(&map, &res, s, g, &what);
+            } else {
+                assert!(
+                    ["turn-infeasible", "radius-unreachable"]
+                        .contains(&res.stats.ended_by.as_str()),
+                    "{what}: {:?}",
+                    res.reason
+                );
+            }
+        }
+    }
+    assert!(feasible > 0, "no feasible map among {maps}");
+}
+
+#[test]
+fn generated_maps_are_solved_wherever_the_oracle_solves_them() {
+    cross_check(400, 8..16, 4, &[0, 1]);
+}
+
+#[test]
+fn soak_generated_paper_style_maps() {
+    if std::env::var("CRRT_SOAK").is_err() {
+        return;
+    }
+    cross_check(1000, 15..41, 50, &[3, 5]);
+}
+
+/// The figures of BENCHMARKS.md's "Curvature-limited planning" section (no assertions):
+/// `cargo test --release --test feasibility -- --ignored --nocapture report`.
+#[test]
+#[ignore]
+fn report_generated_paper_style_maps() {
+    use crrt_core::geom::polyline_length;
+    use crrt_core::planner::{ClearanceField, Lattice, LatticeOutcome, TurnConstraint};
+    use std::time::Instant;
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v[v.len() / 2]
+        }
+    };
+    let (mut t_new, mut t_old, mut t_angle, mut ratios) = (vec![], vec![], vec![], vec![]);
+    let (mut feasible, mut ok_new, mut ok_old, mut runs_feasible) = (0, 0, 0, 0);
+    let mut t_infeasible = vec![];
+    for m in 0..50u64 {
+        let map = generated(1000, 15 + (m * 7 % 26) as usize, 500 + m);
+        let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+        let checker = CollisionChecker::new(&map);
+        let oracle = lattice_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R);
+        feasible += oracle as usize;
+        let field = ClearanceField::new(&map);
+        let turn = params(0).turn_test().unwrap();
+        let reference = match Lattice::new(&map, &field, &checker, turn, R, None)
+            .with_weight(1.0)
+            .search(s, g, false)
+        {
+            LatticeOutcome::Path(p) => Some(polyline_length(&p)),
+            _ => None,
+        };
+        for seed in [3u64, 5] {
+            let timed = |p: &PlannerParams| {
+                let t = Instant::now();
+                let r = plan_with_checker(&map, &checker, s, g, p).unwrap();
+                (r, t.elapsed().as_secs_f64() * 1e3)
+            };
+            let (new, tn) = timed(&params(seed));
+            let (old, to) = timed(&PlannerParams {
+                fallback_after: 0,
+                max_neighbours: 0,
+                ..params(seed)
+            });
+            let (_, ta) = timed(&PlannerParams {
+                turn_constraint: TurnConstraint::Angle,
+                ..params(seed)
+            });
+            t_new.push(tn);
+            t_old.push(to);
+            t_angle.push(ta);
+            if oracle {
+                runs_feasible += 1;
+                ok_new += new.success as usize;
+                ok_old += old.success as usize;
+            } else if !new.success {
+                t_infeasible.push(tn);
+            }
+            if let (true, Some(l)) = (new.success, reference) {
+                ratios.push(new.stats.path_length_mm / l);
+            }
+            println!(
+                "map {m} seed {seed}: oracle {oracle} new {} {:.2} ms {} old {} {:.2} ms angle {:.2} ms ratio {:.4}",
+                new.success,
+                tn,
+                new.stats.ended_by,
+                old.success,
+                to,
+                ta,
+                reference.map_or(f64::NAN, |l| new.stats.path_length_mm / l)
+            );
+        }
+    }
+    println!(
+        "feasible maps (oracle) {feasible}/50; successes on them: new {ok_new}/{runs_feasible}, old {ok_old}/{runs_feasible}"
+    );
+    println!(
+        "median time: new {:.3} ms, old {:.3} ms, angle {:.3} ms; infeasible answers: median {:.1} ms, max {:.1} ms ({})",
+        median(t_new.clone()),
+        median(t_old.clone()),
+        median(t_angle.clone()),
+        median(t_infeasible.clone()),
+        t_infeasible.iter().cloned().fold(0.0, f64::max),
+        t_infeasible.len()
+    );
+    println!(
+        "length / lattice A* length: median {:.4}, max {:.4} over {} runs",
+        median(ratios.clone()),
+        ratios.iter().cloned().fold(0.0, f64::max),
+        ratios.len()
+    );
+}
