@@ -75,6 +75,28 @@ impl PointIndex {
     }
 }
 
+impl PointIndex {
+    /// Ids of the `max` points nearest to `p` within distance `radius` (all of them for
+    /// `max = 0`), sorted by id. Ties at the cut are broken by the index, deterministically.
+    pub fn within_nearest(&self, p: Vec2, radius: f64, max: usize) -> Vec<usize> {
+        if max == 0 {
+            return self.within(p, radius);
+        }
+        // The `max` nearest (O(log n + max)), then the radius: scanning every point within
+        // the radius first would grow with the tree's density.
+        let r2 = radius * radius;
+        let mut ids: Vec<usize> = self
+            .tree
+            .nearest_n::<SquaredEuclidean>(&[p.x, p.y], max)
+            .into_iter()
+            .filter(|n| n.distance <= r2)
+            .map(|n| n.item as usize)
+            .collect();
+        ids.sort_unstable();
+        ids
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,6 +135,33 @@ mod tests {
             want.sort_unstable();
             assert_eq!(idx.within(q, r), want);
         }
+    }
+
+    #[test]
+    fn nearest_within_keeps_the_closest() {
+        let mut idx = PointIndex::new();
+        let pts: Vec<Vec2> = (0..400)
+            .map(|i| {
+                v2(
+                    (i % 20) as f64 * 3.0,
+                    (i / 20) as f64 * 3.0 + 0.01 * i as f64,
+                )
+            })
+            .collect();
+        for (i, p) in pts.iter().enumerate() {
+            idx.insert(*p, i);
+        }
+        let q = v2(30.2, 29.7);
+        let mut by_dist: Vec<usize> = (0..pts.len())
+            .filter(|&i| (pts[i] - q).norm() <= 12.0)
+            .collect();
+        by_dist.sort_by(|&a, &b| (pts[a] - q).norm().total_cmp(&(pts[b] - q).norm()));
+        assert!(by_dist.len() > 10);
+        let mut want = by_dist[..10].to_vec();
+        want.sort_unstable();
+        assert_eq!(idx.within_nearest(q, 12.0, 10), want);
+        assert_eq!(idx.within_nearest(q, 12.0, 0), idx.within(q, 12.0));
+        assert_eq!(idx.within_nearest(q, 12.0, 1000), idx.within(q, 12.0));
     }
 
     #[test]

@@ -60,7 +60,8 @@ impl Default for Robot {
             sections: 4,
             arc_length: 300.0,
             connector_length: 15.0,
-            max_bend: 2.0 * PI / 3.0,
+            // The one value of θmax = 2π/3 that the planner and the smoother use too.
+            max_bend: crate::geom::fillet::DEFAULT_MAX_TURN,
             tendon_radius: 8.0,
             body_radius: 15.0,
             spacing: 5.0,
