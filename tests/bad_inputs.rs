@@ -1060,3 +1060,99 @@ fn smooth_json_whose_curve_length_overflows_is_refused() {
         curve.map(|c| c.length()).unwrap_or(0.0)
     );
 }
+
+// Hardening (issue 15).
+
+/// Whether `p` is still a symbolic link (an output must not replace it).
+fn is_symlink(p: &Path) -> bool {
+    std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_symlink())
+}
+
+#[cfg(unix)]
+#[test]
+fn outputs_never_replace_devices_or_fifos() {
+    use std::os::unix::fs::FileTypeExt;
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let plan = |out: &str, png: Option<&str>| {
+        let mut args = vec![
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            &free,
+            "--out",
+            out,
+        ];
+        if let Some(p) = png {
+            args.extend(["--png", p]);
+        }
+        cli(&args)
+    };
+    // A link to /dev/null: written in place, the link (and /dev/null) stay.
+    let null = s.path("mynull");
+    std::os::unix::fs::symlink("/dev/null", &null).unwrap();
+    let (code, _, err) = plan(&s.p("mynull"), None);
+    assert_eq!(code, 0, "{err}");
+    assert!(is_symlink(&null), "the link to /dev/null was replaced");
+    let dev_null = std::fs::metadata("/dev/null").unwrap().file_type();
+    assert!(dev_null.is_char_device());
+    // A full device: the write fails, so the command must not succeed.
+    if Path::new("/dev/full").exists() {
+        let full = s.path("myfull");
+        std::os::unix::fs::symlink("/dev/full", &full).unwrap();
+        let (code, _, err) = plan(&s.p("myfull"), None);
+        assert_eq!(code, 2, "a full device reported success: {err}");
+        assert!(err.contains("myfull"), "{err}");
+        assert!(is_symlink(&full));
+        let fullpng = s.path("myfull.png");
+        std::os::unix::fs::symlink("/dev/full", &fullpng).unwrap();
+        let (code, _, err) = plan(&s.p("ok.json"), Some(&s.p("myfull.png")));
+        assert_eq!(code, 2, "a full device reported success: {err}");
+        assert!(is_symlink(&fullpng));
+    }
+    // A FIFO is refused before any work (opening it would wait for a reader).
+    let fifo = s.path("fifo.json");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|st| st.success());
+    if made {
+        let (code, _, err) = plan(&s.p("fifo.json"), None);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("FIFO"), "{err}");
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    }
+}
+
+#[test]
+fn an_unwritable_second_output_leaves_the_first_unwritten() {
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let ok = s.p("ok.json");
+    s.write("file", b"a regular file");
+    // Root may write anywhere in a normal folder, but not under a regular file or
+    // into /proc.
+    let mut targets = vec![s.p("file/o.png")];
+    if Path::new("/proc/self").is_dir() {
+        targets.push("/proc/crrt-h15-unwritable.png".to_string());
+    }
+    for png in &targets {
+        let (code, _, err) = cli(&[
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            &free,
+            "--out",
+            &ok,
+            "--png",
+            png,
+        ]);
+        assert_eq!(code, 2, "{png}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(!Path::new(&ok).exists(), "{png}: ok.json was written");
+        assert!(!Path::new(png).exists());
+    }
+    assert_eq!(s.names(""), ["file", "free.json", "free.png"]);
+}

@@ -6,13 +6,14 @@ use crrt_core::geom::v2;
 use crrt_core::map::{MapGenParams, MapSidecar, generate_map};
 
 use crate::args::GenMapCmd;
-use crate::output::{check_writable, write_atomic};
+use crate::output::{check_not_inputs, check_writable, write_all_atomic};
 use crate::{Failure, common};
 
 pub fn run(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
     common::check_ext(&c.out, "png", "--out")?;
     check_writable(&c.out)?;
     check_writable(&c.out.with_extension("json"))?;
+    check_not_inputs(&[&c.out, &c.out.with_extension("json")], &[])?;
     let params = MapGenParams {
         width: c.width,
         height: c.height,
@@ -44,8 +45,7 @@ pub fn run(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let side_path = c.out.with_extension("json");
     let text =
         serde_json::to_string_pretty(&side).map_err(|e| Failure::input(e.to_string()))? + "\n";
-    write_atomic(&c.out, &png)?;
-    write_atomic(&side_path, text.as_bytes())?;
+    write_all_atomic(&[(&c.out, &png), (&side_path, text.as_bytes())])?;
     let _ = writeln!(
         out,
         "gen-map: {}x{} cells, {} obstacle cells, solvable for radius {} mm after {} draw(s) -> {} (+ {})",
