@@ -162,3 +162,31 @@ def test_failed_plan_is_not_an_exception_until_asked():
 def test_bad_plan_json():
     with pytest.raises(crrt.InputError, match="plan.*malformed plan JSON"):
         crrt.PlanResult.from_json("{not json")
+
+
+@pytest.fixture(scope="module")
+def corridor_track():
+    """A free 800 x 300 mm map and a smoothed trajectory through it."""
+    m = crrt.GridMap(np.zeros((60, 160), dtype=bool), resolution=5.0)
+    sm = crrt.smooth(m, [[40.0, 150.0], [400.0, 100.0], [760.0, 150.0]], radius=10.0)
+    return m, sm
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(particles=2**32), r"`pso\.particles`"),
+        (dict(particles=100_000_000), r"`pso\.particles`"),
+        (dict(pso_iterations=2**40), r"`pso\.iterations`"),
+    ],
+)
+def test_sizes_from_input_are_bounded(corridor_track, kwargs, match):
+    """A swarm sized by input is refused up front, not an allocation abort."""
+    m, sm = corridor_track
+    with pytest.raises(crrt.InputError, match=match):
+        crrt.track(m, sm, feed_step=200.0, **kwargs)
+
+
+def test_robot_sections_are_bounded():
+    with pytest.raises(crrt.InputError, match=r"`sections`"):
+        crrt.Robot(sections=2**32)

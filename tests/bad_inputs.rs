@@ -1156,3 +1156,74 @@ fn an_unwritable_second_output_leaves_the_first_unwritten() {
     }
     assert_eq!(s.names(""), ["file", "free.json", "free.png"]);
 }
+
+/// Sizes from input that would size an allocation (swarm, sections, iterations) are
+/// bounded with an error naming them, in `track` and in `run` before anything is written.
+#[test]
+fn sizes_from_input_are_bounded() {
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let (plan, smooth) = (s.p("plan.json"), s.p("smooth.json"));
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &free,
+        "--out",
+        &plan,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = cli(&["smooth", "--map", &free, "--plan", &plan, "--out", &smooth]);
+    assert_eq!(code, 0, "{err}");
+    let out = s.path("track.json");
+    let od = s.path("run-out");
+    let cases: [(&[&str], &str); 6] = [
+        (&["--particles", "4294967296"], "particles"),
+        (&["--particles", "100000000"], "particles"),
+        (&["--pso-iterations", "18446744073709551615"], "iterations"),
+        (&["--patience", "1000000000000"], "patience"),
+        (&["--sections", "4294967296"], "sections"),
+        (&["--sections", "100000", "--spacing", "1e9"], "sections"),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec![
+            "track",
+            "--map",
+            &free,
+            "--smooth",
+            &smooth,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let (code, _, err) = cli_within(&args, 60).unwrap_or_else(|| panic!("{args:?} hangs"));
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!out.exists());
+        let mut args = vec!["run", "--map", &free, "--out-dir", od.to_str().unwrap()];
+        args.extend(extra);
+        let (code, _, err) = cli(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!od.exists(), "{args:?}: run created its folder");
+    }
+    // Stored bodies: steps x body points is bounded too (before any step is solved).
+    let args = [
+        "track",
+        "--map",
+        &free,
+        "--smooth",
+        &smooth,
+        "--feed-step",
+        "0.001",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (code, _, err) = cli_within(&args, 60).expect("refused up front");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("include_body") && err.contains("body points"),
+        "{err}"
+    );
+}

@@ -14,6 +14,12 @@ use serde::{Deserialize, Serialize};
 use crate::error::{CrrtError, Result, check_non_negative, check_positive};
 use crate::rng::Rng64;
 
+/// Largest swarm [`PsoConfig::validate`] accepts (a swarm is sized by it up front).
+pub const MAX_PARTICLES: usize = 10_000;
+/// Largest number of swarm updates [`PsoConfig::validate`] accepts (and largest
+/// `patience`).
+pub const MAX_ITERATIONS: usize = 1_000_000;
+
 /// Parameters of [`minimize`]. The defaults are the paper's swarm (40 particles,
 /// 100 iterations) with the standard constriction coefficients:
 ///
@@ -76,15 +82,29 @@ impl Default for PsoConfig {
 impl PsoConfig {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<()> {
-        if self.particles == 0 {
-            return Err(CrrtError::param("particles", "must be at least 1"));
+        if !(1..=MAX_PARTICLES).contains(&self.particles) {
+            return Err(CrrtError::param(
+                "particles",
+                format!("must be in 1..={MAX_PARTICLES}, got {}", self.particles),
+            ));
+        }
+        if self.iterations > MAX_ITERATIONS {
+            return Err(CrrtError::param(
+                "iterations",
+                format!("must be at most {MAX_ITERATIONS}, got {}", self.iterations),
+            ));
         }
         check_non_negative("inertia", self.inertia)?;
         check_non_negative("cognitive", self.cognitive)?;
         check_non_negative("social", self.social)?;
         check_positive("max_velocity", self.max_velocity)?;
-        if self.patience == Some(0) {
-            return Err(CrrtError::param("patience", "must be at least 1 (or none)"));
+        if let Some(p) = self.patience
+            && !(1..=MAX_ITERATIONS).contains(&p)
+        {
+            return Err(CrrtError::param(
+                "patience",
+                format!("must be in 1..={MAX_ITERATIONS} (or none), got {p}"),
+            ));
         }
         Ok(())
     }

@@ -13,6 +13,9 @@ use crate::error::{CrrtError, Result, check_non_negative, check_positive};
 /// Upper bound on the number of discretised body points a robot may have
 /// (guards against a tiny `spacing` asking for an absurd allocation).
 pub const MAX_BODY_POINTS: usize = 1_000_000;
+/// Largest number of sections [`Robot::validate`] accepts (every posture and swarm
+/// particle holds one bend per section).
+pub const MAX_SECTIONS: usize = 100;
 
 /// Geometry of a multi-section tendon-driven continuum robot. Units: mm and rad.
 ///
@@ -77,8 +80,11 @@ impl Robot {
     /// assert!(bad.validate().unwrap_err().to_string().contains("max_bend"));
     /// ```
     pub fn validate(&self) -> Result<()> {
-        if self.sections == 0 {
-            return Err(CrrtError::param("sections", "must be at least 1"));
+        if !(1..=MAX_SECTIONS).contains(&self.sections) {
+            return Err(CrrtError::param(
+                "sections",
+                format!("must be in 1..={MAX_SECTIONS}, got {}", self.sections),
+            ));
         }
         check_positive("arc_length", self.arc_length)?;
         check_non_negative("connector_length", self.connector_length)?;

@@ -53,6 +53,9 @@ use result::ResultParts;
 /// exhausting memory.
 pub const MAX_SAMPLES: f64 = 10_000_000.0;
 
+/// Most points an input path may have.
+pub const MAX_PATH_POINTS: usize = 1_000_000;
+
 fn check_sample_count(length: f64, ds: f64) -> Result<()> {
     if !(length.is_finite() && length / ds <= MAX_SAMPLES) {
         return Err(CrrtError::param(
@@ -244,6 +247,12 @@ pub fn validate_path(path: &[Vec2], checker: &CollisionChecker, r: f64) -> Resul
     let bad = |reason: String| Err(CrrtError::input("path", reason));
     if path.len() < 2 {
         return bad(format!("needs at least 2 points, got {}", path.len()));
+    }
+    if path.len() > MAX_PATH_POINTS {
+        return bad(format!(
+            "has {} points, above the limit of {MAX_PATH_POINTS}",
+            path.len()
+        ));
     }
     for (i, p) in path.iter().enumerate() {
         if !(p.x.is_finite() && p.y.is_finite()) {

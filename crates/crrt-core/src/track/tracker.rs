@@ -99,6 +99,7 @@ pub fn track(
     let layout = robot.body_layout()?;
     let stations = stations(traj, params.feed_step)?;
     let total = stations.len();
+    check_body_storage(total, layout.len(), params.include_body)?;
     if !progress(0, total) {
         return Err(CrrtError::Interrupted);
     }
@@ -435,6 +436,25 @@ impl Context<'_> {
                 .then(|| body.iter().map(|p| [p.x, p.y]).collect()),
         })
     }
+}
+
+/// Most body points a result may store (steps × points per body, with `include_body`).
+const MAX_STORED_BODY_POINTS: usize = 20_000_000;
+
+/// Refuses a run whose stored bodies would exceed [`MAX_STORED_BODY_POINTS`].
+fn check_body_storage(steps: usize, points: usize, include_body: bool) -> Result<()> {
+    let stored = steps.saturating_mul(points);
+    if include_body && stored > MAX_STORED_BODY_POINTS {
+        return Err(CrrtError::param(
+            "include_body",
+            format!(
+                "{steps} steps of {points} body points each ({stored} points) are above the \
+                 limit of {MAX_STORED_BODY_POINTS}: leave the body out, or use a larger \
+                 feed_step or spacing"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The tip positions of the steps: `start + i·feed` below the end, then the end.
