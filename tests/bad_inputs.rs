@@ -301,11 +301,6 @@ fn sidecar_corpus() {
             br#"{"start": "20,20", "goal": [180, 130]}"#,
             "malformed sidecar",
         ),
-        (
-            "unknown",
-            br#"{"start": [20, 20], "goal": [180, 130], "speed": 3}"#,
-            "speed",
-        ),
         ("array", b"[20, 20]", "malformed sidecar"),
         ("empty", b"", "malformed sidecar"),
         (
@@ -1226,4 +1221,206 @@ fn sizes_from_input_are_bounded() {
         err.contains("include_body") && err.contains("body points"),
         "{err}"
     );
+}
+
+/// Sidecar keys beyond start, goal, resolution and radius are ignored (SPEC §1; the
+/// warning naming them is checked on the real binary's stderr in binary.rs); a known
+/// key of the wrong type stays an error, with a message saying what it must be.
+#[test]
+fn sidecars_ignore_unknown_keys_and_explain_wrong_types() {
+    let s = Scratch::new();
+    let png = block_png(200, 150);
+    let out = s.path("plan-out.json");
+    let plan = |map: &str| {
+        cli(&[
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            map,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let map = s.write("extra.png", &png);
+    s.write(
+        "extra.json",
+        br#"{"start": [20, 20], "goal": [180, 130], "speed": 3, "generator": {"seed": 1}}"#,
+    );
+    let (code, _, err) = plan(&map);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["start"], serde_json::json!([20.0, 20.0]));
+    std::fs::remove_file(&out).unwrap();
+    for (name, side, needle) in [
+        (
+            "three",
+            &br#"{"start": [30, 30, 0], "goal": [180, 130]}"#[..],
+            "`start` must be [x, y]",
+        ),
+        (
+            "goalstr",
+            br#"{"start": [20, 20], "goal": "180,130"}"#,
+            "`goal` must be [x, y]",
+        ),
+        (
+            "radiusstr",
+            br#"{"start": [20, 20], "goal": [180, 130], "radius": "big"}"#,
+            "`radius` must be a number",
+        ),
+    ] {
+        let map = s.write(&format!("{name}.png"), &png);
+        s.write(&format!("{name}.json"), side);
+        plan_refused(&s, &map, &[], needle);
+    }
+}
+
+/// A UTF-8 byte-order mark is accepted at the start of a sidecar, a YAML map, a plan
+/// and a smooth file.
+#[test]
+fn a_byte_order_mark_is_accepted() {
+    let s = Scratch::new();
+    let png = block_png(200, 150);
+    let bom = |text: &[u8]| [b"\xef\xbb\xbf".as_slice(), text].concat();
+    let map = s.write("bom.png", &png);
+    s.write(
+        "bom.json",
+        &bom(br#"{"start": [20, 20], "goal": [180, 130]}"#),
+    );
+    let plan = s.p("plan.json");
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &map,
+        "--out",
+        &plan,
+    ]);
+    assert_eq!(code, 0, "sidecar with a BOM: {err}");
+    let yaml = s.write(
+        "bom.yaml",
+        &bom(b"image: bom.png\nresolution: 0.001\norigin: [0, 0, 0]\n"),
+    );
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &yaml,
+        "--start",
+        "20,20",
+        "--goal",
+        "180,130",
+        "--out",
+        &s.p("plan2.json"),
+    ]);
+    assert_eq!(code, 0, "YAML with a BOM: {err}");
+    let bom_plan = s.write("bomplan.json", &bom(&std::fs::read(&plan).unwrap()));
+    let smooth = s.p("smooth.json");
+    let (code, _, err) = cli(&[
+        "smooth", "--map", &map, "--plan", &bom_plan, "--out", &smooth,
+    ]);
+    assert_eq!(code, 0, "plan with a BOM: {err}");
+    let bom_smooth = s.write("bomsmooth.json", &bom(&std::fs::read(&smooth).unwrap()));
+    let (code, _, err) = cli(&[
+        "track",
+        "--map",
+        &map,
+        "--smooth",
+        &bom_smooth,
+        "--feed-step",
+        "50",
+        "--particles",
+        "5",
+        "--pso-iterations",
+        "5",
+        "--out",
+        &s.p("track.json"),
+    ]);
+    assert_eq!(code, 0, "smooth file with a BOM: {err}");
+}
+
+/// YAML: deep nesting is refused before parsing (it took the parser 49 s), and a
+/// three-element start is explained.
+#[test]
+fn yaml_nesting_is_bounded_and_points_explained() {
+    let s = Scratch::new();
+    s.write("img.png", &block_png(40, 30));
+    let base = "image: img.png\nresolution: 0.05\n";
+    let deep = format!(
+        "{base}unused: {}{}\n",
+        "[".repeat(100_000),
+        "]".repeat(100_000)
+    );
+    let file = s.write("deep.yaml", deep.as_bytes());
+    let out = s.p("o.json");
+    refused_quickly(&["plan", "--map", &file, "--out", &out]);
+    let (_, _, err) = cli(&["plan", "--map", &file, "--out", &out]);
+    assert!(err.contains("nested") && err.contains("limit"), "{err}");
+    // Nesting within the limit still loads (and the unknown key is ignored).
+    let ok = format!("{base}unused: {}{}\n", "[".repeat(60), "]".repeat(60));
+    let file = s.write("ok.yaml", ok.as_bytes());
+    let (code, _, err) = cli(&[
+        "plan",
+        "--map",
+        &file,
+        "--start",
+        "100,100",
+        "--goal",
+        "1900,1400",
+        "--out",
+        &out,
+    ]);
+    assert_ne!(code, 2, "{err}");
+    let three = format!("{base}start: [30, 30, 0]\n");
+    let file = s.write("three.yaml", three.as_bytes());
+    plan_refused(&s, &file, &[], "`start` must be [x, y]");
+}
+
+/// Map files are read with bounded memory: devices and FIFOs are refused without
+/// reading (or blocking), an image's header is checked before the rest is read, and a
+/// file longer than its header can justify is refused.
+#[cfg(unix)]
+#[test]
+fn map_files_are_read_with_bounded_memory() {
+    let s = Scratch::new();
+    let out = s.p("o.json");
+    let zero = s.path("zero.png");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    let z = s.p("zero.png");
+    refused_quickly(&["plan", "--map", &z, "--out", &out]);
+    let (_, _, err) = cli(&["plan", "--map", &z, "--out", &out]);
+    assert!(err.contains("not a regular file"), "{err}");
+    let yaml = s.write("zero.yaml", b"image: /dev/zero\nresolution: 0.05\n");
+    refused_quickly(&["plan", "--map", &yaml, "--out", &out]);
+    let fifo = s.path("fifo.png");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|st| st.success());
+    if made {
+        refused_quickly(&["plan", "--map", &s.p("fifo.png"), "--out", &out]);
+        let yaml = s.write("fifo.yaml", b"image: fifo.png\nresolution: 0.05\n");
+        refused_quickly(&["plan", "--map", &yaml, "--out", &out]);
+    }
+    // A sparse 3 GB file with a 60000 x 60000 header, and a 10 x 10 header followed
+    // by 1 GB: both refused without reading the bulk.
+    let sparse = |name: &str, header: &[u8], len: u64| {
+        let p = s.path(name);
+        let mut f = std::fs::File::create(&p).unwrap();
+        std::io::Write::write_all(&mut f, header).unwrap();
+        f.set_len(len).unwrap();
+        s.p(name)
+    };
+    let big = sparse("big.pgm", b"P5\n60000 60000\n255\n", 3 << 30);
+    refused_quickly(&["plan", "--map", &big, "--out", &out]);
+    let (_, _, err) = cli(&["plan", "--map", &big, "--out", &out]);
+    assert!(err.contains("above the limit"), "{err}");
+    let long = sparse("long.pgm", b"P5\n10 10\n255\n", 1 << 30);
+    refused_quickly(&["plan", "--map", &long, "--out", &out]);
+    let (_, _, err) = cli(&["plan", "--map", &long, "--out", &out]);
+    assert!(err.contains("more than a 10x10 image can hold"), "{err}");
+    assert!(!Path::new(&out).exists());
 }

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use crrt_core::geom::{Vec2, v2};
-use crrt_core::map::{GridMap, apply_sidecar, load_map, load_map_bytes};
+use crrt_core::map::{GridMap, apply_sidecar, load_map_bytes, load_map_file};
 use crrt_core::planner::{PlannerParams, TurnConstraint};
 
 use crate::Failure;
@@ -18,7 +18,13 @@ const BUILTIN_JSON: &str = include_str!("../../../maps/paper.json");
 /// Loads the map named by `args`, or the built-in map when `allow_builtin` and no file is given.
 pub fn load(args: &MapArgs, allow_builtin: bool) -> Result<(GridMap, String), Failure> {
     match &args.map {
-        Some(path) => Ok((load_map(path, args.resolution)?, path.display().to_string())),
+        Some(path) => {
+            let loaded = load_map_file(path, args.resolution)?;
+            if let Some(w) = loaded.warning() {
+                eprintln!("warning: {w}");
+            }
+            Ok((loaded.map, path.display().to_string()))
+        }
         None if allow_builtin => {
             let mut map = load_map_bytes(BUILTIN_PNG, args.resolution.unwrap_or(1.0))?;
             apply_sidecar(&mut map, BUILTIN_JSON)?;

@@ -31,7 +31,7 @@ pub fn run(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
             c.smooth.display()
         ))
     })?;
-    let smoothed: SmoothResult = serde_json::from_str(&text)
+    let smoothed: SmoothResult = serde_json::from_str(text.trim_start_matches('\u{feff}'))
         .map_err(|e| Failure::input(format!("invalid trajectory: malformed smooth JSON: {e}")))?;
     let (map, _) = common::load(&c.map, false)?;
     let robot = robot(&c.track, c.radius.unwrap_or(smoothed.radius))?;

@@ -364,3 +364,43 @@ fn track_and_bench_are_byte_identical_when_they_exist() {
         assert_deterministic("bench-table2", &args);
     }
 }
+
+/// Unknown sidecar and YAML keys are ignored with one warning line on stderr naming
+/// them (SPEC §1); the plan itself succeeds.
+#[test]
+fn unknown_map_keys_are_a_warning_naming_them() {
+    let d = scratch("unknown-keys");
+    std::fs::copy(map("lab.png"), d.join("lab.png")).unwrap();
+    let side = std::fs::read_to_string(map("lab.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&side).unwrap();
+    v["generator"] = serde_json::json!({"seed": 7});
+    v["speed"] = serde_json::json!(3);
+    std::fs::write(d.join("lab.json"), v.to_string()).unwrap();
+    let o = crrt_in(&d, None, &["plan", "--map", "lab.png", "--out", "p.json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("warning:") && err.contains("generator") && err.contains("speed"),
+        "{err}"
+    );
+    std::fs::write(
+        d.join("lab.yaml"),
+        "image: lab.png\nresolution: 0.001\norigin: [0, 0, 0]\nmap_id: 4\n",
+    )
+    .unwrap();
+    let o = crrt_in(
+        &d,
+        None,
+        &[
+            "plan", "--map", "lab.yaml", "--start", "70,70", "--goal", "1020,800", "--out",
+            "q.json",
+        ],
+    );
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.starts_with("warning:") && err.contains("map_id"),
+        "{err}"
+    );
+}

@@ -82,6 +82,7 @@ impl PlanFile {
 
     /// Parses `plan.json` text, naming what is wrong.
     pub fn from_json(text: &str) -> Result<Self> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         serde_json::from_str(text)
             .map_err(|e| CrrtError::input("plan", format!("malformed plan JSON: {e}")))
     }

@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 use image::{ImageReader, Limits};
 use serde::Deserialize;
 
+use super::read::{header_size, read_image, read_text, strip_bom};
 use super::{GridMap, check_size};
 use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, v2};
 
 /// The sidecar `NAME.json` beside `NAME.png`: default start/goal (world mm) and resolution.
+/// Other keys are ignored (and reported by [`load_map_file`] and [`apply_sidecar`]).
 #[derive(Debug, Clone, Default, Deserialize, serde::Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct MapSidecar {
     /// Default start [x, y] in mm.
     #[serde(default)]
@@ -27,6 +28,24 @@ pub struct MapSidecar {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
 }
+
+/// The keys a sidecar may carry.
+const SIDECAR_KEYS: [&str; 4] = ["start", "goal", "resolution", "radius"];
+/// The keys of a ROS map_server YAML that crrt reads (plus `start` and `goal` in mm).
+const YAML_KEYS: [&str; 9] = [
+    "image",
+    "resolution",
+    "origin",
+    "negate",
+    "occupied_thresh",
+    "free_thresh",
+    "mode",
+    "start",
+    "goal",
+];
+/// Deepest nesting of `[` and `{` accepted in a YAML file (checked before parsing: the
+/// parser's time grows steeply with the depth).
+pub const MAX_YAML_DEPTH: usize = 64;
 
 /// ROS map_server YAML keys (metres), plus optional `start`/`goal` in mm.
 #[derive(Debug, Deserialize)]
@@ -43,6 +62,26 @@ struct RosYaml {
     goal: Option<[f64; 2]>,
 }
 
+/// A map loaded from a file, with what else the loading found.
+#[derive(Debug, Clone)]
+pub struct LoadedMap {
+    /// The map.
+    pub map: GridMap,
+    /// Every file read: the map file, then its sidecar or the YAML's image.
+    pub files: Vec<PathBuf>,
+    /// Keys of the sidecar or YAML that crrt does not know and ignored, as
+    /// `file: key` for a one-line warning each.
+    pub ignored_keys: Vec<String>,
+}
+
+impl LoadedMap {
+    /// The warning for the ignored keys (`None` if there are none).
+    pub fn warning(&self) -> Option<String> {
+        (!self.ignored_keys.is_empty())
+            .then(|| format!("ignored unknown map keys: {}", self.ignored_keys.join(", ")))
+    }
+}
+
 fn load_err(path: &Path, reason: impl Into<String>) -> CrrtError {
     CrrtError::MapLoad {
         path: path.to_path_buf(),
@@ -52,8 +91,17 @@ fn load_err(path: &Path, reason: impl Into<String>) -> CrrtError {
 
 /// Loads a map from a PNG/PGM image (with optional sidecar JSON) or a ROS YAML file.
 ///
-/// `resolution` overrides the sidecar's or YAML's resolution (mm per cell).
+/// `resolution` overrides the sidecar's or YAML's resolution (mm per cell). Unknown
+/// sidecar or YAML keys are ignored; [`load_map_file`] also returns their names.
 pub fn load_map(path: &Path, resolution: Option<f64>) -> Result<GridMap> {
+    load_map_file(path, resolution).map(|l| l.map)
+}
+
+/// [`load_map`], also returning the files read and the ignored keys.
+///
+/// Only regular files are read; an image's header is read and its size checked before
+/// the rest of the file, so a device, a FIFO or an enormous file is refused quickly.
+pub fn load_map_file(path: &Path, resolution: Option<f64>) -> Result<LoadedMap> {
     if let Some(r) = resolution {
         crate::error::check_positive("resolution", r)?;
     }
@@ -65,8 +113,15 @@ pub fn load_map(path: &Path, resolution: Option<f64>) -> Result<GridMap> {
     if ext == "yaml" || ext == "yml" {
         return load_ros_yaml(path, resolution);
     }
-    let bytes = std::fs::read(path).map_err(|e| load_err(path, e.to_string()))?;
+    let bytes = read_image(path)?;
+    let mut files = vec![path.to_path_buf()];
+    let mut ignored_keys = Vec::new();
     let sidecar = read_sidecar(path)?;
+    if let Some((_, side, keys)) = &sidecar {
+        files.push(side.clone());
+        ignored_keys.extend(keys.iter().map(|k| format!("{}: {k}", side.display())));
+    }
+    let sidecar = sidecar.map(|(s, _, _)| s);
     let res = resolution
         .or(sidecar.as_ref().and_then(|s| s.resolution))
         .unwrap_or(1.0);
@@ -80,21 +135,21 @@ pub fn load_map(path: &Path, resolution: Option<f64>) -> Result<GridMap> {
         map.goal = s.goal.map(|p| v2(p[0], p[1]));
         map.radius = s.radius;
     }
-    Ok(map)
+    Ok(LoadedMap {
+        map,
+        files,
+        ignored_keys,
+    })
 }
 
 /// Parses a sidecar JSON document and applies it to `map` (start, goal, radius).
-pub fn apply_sidecar(map: &mut GridMap, json: &str) -> Result<()> {
-    let s: MapSidecar = serde_json::from_str(json).map_err(|e| {
-        load_err(
-            Path::new("<sidecar>"),
-            format!("malformed sidecar JSON: {e}"),
-        )
-    })?;
+/// Returns the keys it ignored (beyond `start`, `goal`, `resolution`, `radius`).
+pub fn apply_sidecar(map: &mut GridMap, json: &str) -> Result<Vec<String>> {
+    let (s, ignored) = parse_sidecar(json, Path::new("<sidecar>"))?;
     map.start = s.start.map(|p| v2(p[0], p[1]));
     map.goal = s.goal.map(|p| v2(p[0], p[1]));
     map.radius = s.radius;
-    Ok(())
+    Ok(ignored)
 }
 
 /// Decodes an in-memory PNG/PGM image as a bare map (luma < 128 = obstacle).
@@ -111,7 +166,9 @@ fn decode_luma(bytes: &[u8], path: &Path) -> Result<image::GrayImage> {
     if bytes.is_empty() {
         return Err(load_err(path, "file is empty"));
     }
-    let reader = ImageReader::new(Cursor::new(bytes))
+    let (w, h) = header_size(bytes, path)?;
+    check_size(w, h, &path.display().to_string())?;
+    let mut reader = ImageReader::new(Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| load_err(path, e.to_string()))?;
     if reader.format().is_none() {
@@ -120,13 +177,6 @@ fn decode_luma(bytes: &[u8], path: &Path) -> Result<image::GrayImage> {
             "not a PNG or PGM image (unrecognised format)",
         ));
     }
-    let (w, h) = reader
-        .into_dimensions()
-        .map_err(|e| load_err(path, format!("bad image header: {e}")))?;
-    check_size(w as u64, h as u64, &path.display().to_string())?;
-    let mut reader = ImageReader::new(Cursor::new(bytes))
-        .with_guessed_format()
-        .map_err(|e| load_err(path, e.to_string()))?;
     let mut limits = Limits::default();
     // 4 bytes per pixel at most for the formats we accept, plus slack.
     limits.max_alloc = Some(crate::map::MAX_CELLS * 8);
@@ -137,24 +187,56 @@ fn decode_luma(bytes: &[u8], path: &Path) -> Result<image::GrayImage> {
     Ok(img.into_luma8())
 }
 
-fn read_sidecar(image_path: &Path) -> Result<Option<MapSidecar>> {
-    let side = image_path.with_extension("json");
-    if side == image_path || !side.exists() {
+/// A point `[x, y]` of two finite numbers, or a message saying what `name` must be.
+fn json_point(name: &str, v: &serde_json::Value) -> std::result::Result<Option<[f64; 2]>, String> {
+    if v.is_null() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(&side).map_err(|e| load_err(&side, e.to_string()))?;
-    let s: MapSidecar = serde_json::from_str(&text)
-        .map_err(|e| load_err(&side, format!("malformed sidecar JSON: {e}")))?;
-    for p in [s.start, s.goal].into_iter().flatten() {
-        if !p[0].is_finite() || !p[1].is_finite() {
-            return Err(load_err(&side, "start/goal must be finite numbers"));
+    let pair = v.as_array().filter(|a| a.len() == 2).and_then(|a| {
+        Some([a[0].as_f64()?, a[1].as_f64()?]).filter(|p| p.iter().all(|c| c.is_finite()))
+    });
+    pair.map(Some)
+        .ok_or_else(|| format!("`{name}` must be [x, y] (two finite numbers in mm), got {v}"))
+}
+
+/// A number, or a message saying what `name` must be.
+fn json_number(name: &str, v: &serde_json::Value) -> std::result::Result<Option<f64>, String> {
+    if v.is_null() {
+        return Ok(None);
+    }
+    v.as_f64()
+        .map(Some)
+        .ok_or_else(|| format!("`{name}` must be a number, got {v}"))
+}
+
+/// Parses sidecar JSON (a leading byte-order mark is allowed): known keys are checked
+/// (a wrong type is an error), other keys returned by name.
+fn parse_sidecar(text: &str, path: &Path) -> Result<(MapSidecar, Vec<String>)> {
+    let malformed = |m: String| load_err(path, format!("malformed sidecar JSON: {m}"));
+    let value: serde_json::Value =
+        serde_json::from_str(strip_bom(text)).map_err(|e| malformed(e.to_string()))?;
+    let obj = value.as_object().ok_or_else(|| {
+        malformed(format!(
+            "expected an object with keys {}, got {value}",
+            SIDECAR_KEYS.join(", ")
+        ))
+    })?;
+    let mut s = MapSidecar::default();
+    let mut ignored = Vec::new();
+    for (k, v) in obj {
+        match k.as_str() {
+            "start" => s.start = json_point(k, v).map_err(malformed)?,
+            "goal" => s.goal = json_point(k, v).map_err(malformed)?,
+            "resolution" => s.resolution = json_number(k, v).map_err(malformed)?,
+            "radius" => s.radius = json_number(k, v).map_err(malformed)?,
+            _ => ignored.push(k.clone()),
         }
     }
     if let Some(r) = s.radius
         && !(r.is_finite() && r >= 0.0)
     {
         return Err(load_err(
-            &side,
+            path,
             format!("radius must be a finite number >= 0, got {r}"),
         ));
     }
@@ -162,17 +244,109 @@ fn read_sidecar(image_path: &Path) -> Result<Option<MapSidecar>> {
         && !(r.is_finite() && r > 0.0)
     {
         return Err(load_err(
-            &side,
+            path,
             format!("resolution must be a finite number > 0, got {r}"),
         ));
     }
-    Ok(Some(s))
+    Ok((s, ignored))
 }
 
-fn load_ros_yaml(path: &Path, resolution: Option<f64>) -> Result<GridMap> {
-    let text = std::fs::read_to_string(path).map_err(|e| load_err(path, e.to_string()))?;
-    let y: RosYaml =
-        serde_yaml::from_str(&text).map_err(|e| load_err(path, format!("malformed YAML: {e}")))?;
+/// The sidecar beside `image_path`, if there is one: its contents, path and ignored keys.
+fn read_sidecar(image_path: &Path) -> Result<Option<(MapSidecar, PathBuf, Vec<String>)>> {
+    let side = image_path.with_extension("json");
+    if side == image_path || !side.exists() {
+        return Ok(None);
+    }
+    let text = read_text(&side)?;
+    let (s, ignored) = parse_sidecar(&text, &side)?;
+    Ok(Some((s, side, ignored)))
+}
+
+/// Deepest nesting of flow collections (`[`, `{`) in YAML text, outside quoted scalars
+/// and comments.
+fn yaml_flow_depth(text: &str) -> usize {
+    let (mut depth, mut max) = (0usize, 0usize);
+    let mut quote: Option<char> = None;
+    let mut comment = false;
+    let mut prev = '\n';
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        if comment {
+            comment = c != '\n';
+        } else if let Some(q) = quote {
+            if q == '"' && c == '\\' {
+                chars.next();
+            } else if c == q {
+                quote = None;
+            }
+        } else {
+            match c {
+                '#' if prev.is_whitespace() => comment = true,
+                // A quoted scalar starts a token; a quote inside a plain scalar is text.
+                '"' | '\'' if prev.is_whitespace() || ":,[{".contains(prev) => quote = Some(c),
+                '[' | '{' => {
+                    depth += 1;
+                    max = max.max(depth);
+                }
+                ']' | '}' => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+        }
+        prev = c;
+    }
+    max
+}
+
+/// A `start`/`goal` YAML value that is not `[x, y]`, as a message.
+fn yaml_point_error(name: &str, v: &serde_yaml::Value) -> Option<String> {
+    let ok = match v {
+        serde_yaml::Value::Null => true,
+        serde_yaml::Value::Sequence(s) => s.len() == 2 && s.iter().all(|c| c.as_f64().is_some()),
+        _ => false,
+    };
+    (!ok).then(|| {
+        let shown = serde_yaml::to_string(v).unwrap_or_default();
+        format!(
+            "`{name}` must be [x, y] (two numbers in mm), got {}",
+            shown.trim().replace('\n', " ")
+        )
+    })
+}
+
+fn load_ros_yaml(path: &Path, resolution: Option<f64>) -> Result<LoadedMap> {
+    let text = read_text(path)?;
+    let depth = yaml_flow_depth(&text);
+    if depth > MAX_YAML_DEPTH {
+        return Err(load_err(
+            path,
+            format!(
+                "malformed YAML: nested {depth} levels deep, above the limit of {MAX_YAML_DEPTH}"
+            ),
+        ));
+    }
+    let malformed = |m: String| load_err(path, format!("malformed YAML: {m}"));
+    let value: serde_yaml::Value =
+        serde_yaml::from_str(&text).map_err(|e| malformed(e.to_string()))?;
+    let mut ignored_keys = Vec::new();
+    if let serde_yaml::Value::Mapping(m) = &value {
+        for (k, v) in m {
+            let name = match k {
+                serde_yaml::Value::String(s) => s.clone(),
+                other => serde_yaml::to_string(other)
+                    .unwrap_or_default()
+                    .trim()
+                    .to_string(),
+            };
+            if !YAML_KEYS.contains(&name.as_str()) {
+                ignored_keys.push(format!("{}: {name}", path.display()));
+            } else if let ("start" | "goal", Some(msg)) =
+                (name.as_str(), yaml_point_error(&name, v))
+            {
+                return Err(malformed(msg));
+            }
+        }
+    }
+    let y: RosYaml = serde_yaml::from_value(value).map_err(|e| malformed(e.to_string()))?;
     let image = y
         .image
         .ok_or_else(|| load_err(path, "YAML has no `image` key"))?;
@@ -225,11 +399,12 @@ fn load_ros_yaml(path: &Path, resolution: Option<f64>) -> Result<GridMap> {
             path.parent().unwrap_or(Path::new(".")).join(p)
         }
     };
-    let bytes = std::fs::read(&img_path).map_err(|e| {
-        load_err(
+    let bytes = read_image(&img_path).map_err(|e| match e {
+        CrrtError::MapLoad { reason, .. } => load_err(
             path,
-            format!("image `{}` cannot be read: {e}", img_path.display()),
-        )
+            format!("image `{}` cannot be read: {reason}", img_path.display()),
+        ),
+        other => other,
     })?;
     let luma = decode_luma(&bytes, &img_path)?;
     let occupied = luma
@@ -267,7 +442,11 @@ fn load_ros_yaml(path: &Path, resolution: Option<f64>) -> Result<GridMap> {
     };
     map.start = y.start.map(pt).transpose()?;
     map.goal = y.goal.map(pt).transpose()?;
-    Ok(map)
+    Ok(LoadedMap {
+        map,
+        files: vec![path.to_path_buf(), img_path],
+        ignored_keys,
+    })
 }
 
 #[cfg(test)]
@@ -308,6 +487,36 @@ mod tests {
         let mut bytes = png_bytes(4, 4, |_, _| 255);
         bytes.truncate(bytes.len() / 2);
         assert!(load_map_bytes(&bytes, 1.0).is_err());
+    }
+
+    #[test]
+    fn sidecars_return_ignored_keys_and_refuse_wrong_types() {
+        let mut m = load_map_bytes(&png_bytes(4, 4, |_, _| 255), 1.0).unwrap();
+        let ignored = apply_sidecar(
+            &mut m,
+            "\u{feff}{\"start\": [1, 1], \"made_by\": \"gen\", \"seed\": 3, \"radius\": null}",
+        )
+        .unwrap();
+        assert_eq!(ignored, ["made_by", "seed"]);
+        assert_eq!(m.start, Some(v2(1.0, 1.0)));
+        assert_eq!(m.radius, None);
+        for (bad, needle) in [
+            ("{\"start\": [30, 30, 0]}", "`start` must be [x, y]"),
+            ("{\"goal\": {\"x\": 1}}", "`goal` must be [x, y]"),
+            ("{\"resolution\": \"1\"}", "`resolution` must be a number"),
+            ("[1, 2]", "expected an object"),
+        ] {
+            let e = apply_sidecar(&mut m, bad).unwrap_err().to_string();
+            assert!(e.contains(needle), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn yaml_flow_depth_ignores_quotes_and_comments() {
+        assert_eq!(yaml_flow_depth("a: [[1], {b: [2]}]"), 3);
+        assert_eq!(yaml_flow_depth("a: '[[[' # [[[[\nb: \"[\\\"[\""), 0);
+        assert_eq!(yaml_flow_depth("a: it's [1]"), 1);
+        assert_eq!(yaml_flow_depth(&"[".repeat(100)), 100);
     }
 
     #[test]

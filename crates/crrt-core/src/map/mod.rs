@@ -6,9 +6,12 @@
 
 mod generate;
 mod load;
+mod read;
 
 pub use generate::{GeneratedMap, MapGenParams, generate_map};
-pub use load::{MapSidecar, apply_sidecar, load_map, load_map_bytes};
+pub use load::{
+    LoadedMap, MAX_YAML_DEPTH, MapSidecar, apply_sidecar, load_map, load_map_bytes, load_map_file,
+};
 
 use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, v2};
