@@ -190,3 +190,23 @@ def test_sizes_from_input_are_bounded(corridor_track, kwargs, match):
 def test_robot_sections_are_bounded():
     with pytest.raises(crrt.InputError, match=r"`sections`"):
         crrt.Robot(sections=2**32)
+
+
+def test_unknown_sidecar_keys_warn_and_wrong_types_raise(tmp_path, maps_dir):
+    """SPEC §1: keys beyond start/goal/resolution/radius are ignored with a warning
+    naming them; a known key of the wrong type is an error."""
+    import json
+    import shutil
+
+    shutil.copy(maps_dir / "lab.png", tmp_path / "lab.png")
+    side = json.loads((maps_dir / "lab.json").read_text())
+    (tmp_path / "lab.json").write_text(json.dumps({**side, "generator": {"seed": 1}}))
+    with pytest.warns(UserWarning, match="generator"):
+        m = crrt.GridMap.from_file(tmp_path / "lab.png")
+    assert m.start == pytest.approx(side["start"])
+    png = (maps_dir / "lab.png").read_bytes()
+    with pytest.warns(UserWarning, match="speed"):
+        crrt.GridMap.from_bytes(png, sidecar=json.dumps({**side, "speed": 3}))
+    (tmp_path / "lab.json").write_text(json.dumps({**side, "start": [30, 30, 0]}))
+    with pytest.raises(crrt.MapError, match=r"`start` must be \[x, y\]"):
+        crrt.GridMap.from_file(tmp_path / "lab.png")

@@ -7,7 +7,7 @@ use crrt_core::collision::CollisionChecker;
 use crrt_core::error::check_non_negative;
 use crrt_core::geom::Vec2;
 use crrt_core::map::{
-    GridMap, MapGenParams, apply_sidecar, generate_map, load_map, load_map_bytes,
+    GridMap, MapGenParams, apply_sidecar, generate_map, load_map_bytes, load_map_file,
 };
 use numpy::ndarray::Array2;
 use numpy::{
@@ -150,8 +150,9 @@ impl PyGridMap {
     #[staticmethod]
     #[pyo3(signature = (path, resolution=None))]
     fn from_file(py: Python<'_>, path: PathBuf, resolution: Option<f64>) -> PyResult<Self> {
-        let map = detached(py, move || load_map(&path, resolution))?;
-        Ok(Self::wrap(map))
+        let loaded = detached(py, move || load_map_file(&path, resolution))?;
+        warn_ignored(py, loaded.warning())?;
+        Ok(Self::wrap(loaded.map))
     }
 
     /// Decodes an in-memory PNG/PGM image; ``sidecar`` is optional sidecar JSON text
@@ -165,13 +166,17 @@ impl PyGridMap {
         sidecar: Option<String>,
     ) -> PyResult<Self> {
         let bytes = data.as_bytes().to_vec();
-        let map = detached(py, move || {
+        let (map, ignored) = detached(py, move || {
             let mut map = load_map_bytes(&bytes, resolution)?;
-            if let Some(s) = sidecar {
-                apply_sidecar(&mut map, &s)?;
-            }
-            Ok(map)
+            let ignored = match sidecar {
+                Some(s) => apply_sidecar(&mut map, &s)?,
+                None => Vec::new(),
+            };
+            Ok((map, ignored))
         })?;
+        let warning = (!ignored.is_empty())
+            .then(|| format!("ignored unknown sidecar keys: {}", ignored.join(", ")));
+        warn_ignored(py, warning)?;
         Ok(Self::wrap(map))
     }
 
@@ -370,5 +375,18 @@ impl PyGridMap {
             o.y,
             m.occupied_count()
         )
+    }
+}
+
+/// Issues a Python `UserWarning` with `message`, if any (unknown map keys, SPEC §1).
+fn warn_ignored(py: Python<'_>, message: Option<String>) -> PyResult<()> {
+    match message {
+        Some(m) => {
+            let text = std::ffi::CString::new(m.replace('\0', " "))
+                .unwrap_or_else(|_| c"ignored unknown map keys".to_owned());
+            let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+            PyErr::warn(py, &category, &text, 1)
+        }
+        None => Ok(()),
     }
 }
