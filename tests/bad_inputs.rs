@@ -1424,3 +1424,112 @@ fn map_files_are_read_with_bounded_memory() {
     assert!(err.contains("more than a 10x10 image can hold"), "{err}");
     assert!(!Path::new(&out).exists());
 }
+
+/// An output that is one of the command's inputs (the map, its sidecar, a YAML's
+/// image, the plan, the smooth file), however spelled, is refused and left intact.
+#[test]
+fn outputs_that_are_inputs_are_refused() {
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let plan = s.p("plan.json");
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &free,
+        "--out",
+        &plan,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let smooth = s.p("smooth.json");
+    let (code, _, err) = cli(&["smooth", "--map", &free, "--plan", &plan, "--out", &smooth]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::hard_link(s.path("free.png"), s.path("alias.png")).unwrap();
+    s.mkdir("sub");
+    let respelled = s.p("sub/../free.json");
+    let yaml = s.write("m.yaml", b"image: free.png\nresolution: 0.001\n");
+    let inputs = [
+        "free.png",
+        "free.json",
+        "plan.json",
+        "smooth.json",
+        "m.yaml",
+    ];
+    let before: Vec<Vec<u8>> = inputs
+        .iter()
+        .map(|n| std::fs::read(s.path(n)).unwrap())
+        .collect();
+    let cases: Vec<Vec<String>> = vec![
+        strings(&["plan", "--map", &free, "--out", &free]),
+        strings(&["plan", "--map", &free, "--out", &s.p("free.json")]),
+        strings(&["plan", "--map", &free, "--out", &respelled]),
+        strings(&["plan", "--map", &free, "--png", &s.p("alias.png")]),
+        strings(&[
+            "plan",
+            "--map",
+            &yaml,
+            "--out",
+            &s.p("o.json"),
+            "--png",
+            &free,
+        ]),
+        strings(&["plan", "--map", &yaml, "--out", &yaml]),
+        strings(&["smooth", "--map", &free, "--plan", &plan, "--out", &plan]),
+        strings(&["smooth", "--map", &free, "--plan", &plan, "--png", &free]),
+        strings(&[
+            "track", "--map", &free, "--smooth", &smooth, "--out", &smooth,
+        ]),
+        strings(&["track", "--map", &free, "--smooth", &smooth, "--png", &free]),
+    ];
+    for args in &cases {
+        let (code, _, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("is the input"), "{args:?}: {err}");
+    }
+    let after: Vec<Vec<u8>> = inputs
+        .iter()
+        .map(|n| std::fs::read(s.path(n)).unwrap())
+        .collect();
+    assert!(before == after, "an input was changed");
+    // run: a map inside the output folder, under one of run's names.
+    let od = s.mkdir("out");
+    std::fs::copy(s.path("free.png"), s.path("out/plan.png")).unwrap();
+    std::fs::copy(s.path("free.json"), s.path("out/plan.json")).unwrap();
+    let (code, _, err) = cli(&["run", "--map", &s.p("out/plan.png"), "--out-dir", &od]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is the input"), "{err}");
+    assert_eq!(std::fs::read(s.path("out/plan.png")).unwrap(), before[0]);
+    // bench: --out onto a map sidecar (bias) or onto a file --save-maps writes (table2).
+    let (code, _, err) = cli(&[
+        "bench",
+        "bias",
+        "--maps",
+        "1",
+        "--repeats",
+        "1",
+        "--no-shipped",
+        "--map",
+        &free,
+        "--out",
+        &s.p("free.json"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is the input"), "{err}");
+    let d = s.mkdir("saved");
+    let (code, _, err) = cli(&[
+        "bench",
+        "table2",
+        "--maps",
+        "2",
+        "--seed",
+        "5",
+        "--save-maps",
+        &d,
+        "--out",
+        &s.p("saved/map-6.json"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--save-maps"), "{err}");
+    assert!(s.names("saved").is_empty());
+}

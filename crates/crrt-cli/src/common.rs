@@ -1,6 +1,6 @@
 //! Pieces shared by the subcommands: map loading, planner parameters, summaries.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::{GridMap, apply_sidecar, load_map_bytes, load_map_file};
@@ -8,6 +8,7 @@ use crrt_core::planner::{PlannerParams, TurnConstraint};
 
 use crate::Failure;
 use crate::args::{MapArgs, PlannerArgs};
+use crate::output::check_not_inputs;
 
 /// The paper-like 1000 x 1000 map built into the binary (maps/paper.png), used by
 /// `crrt run` when no `--map` is given.
@@ -15,14 +16,24 @@ const BUILTIN_PNG: &[u8] = include_bytes!("../../../maps/paper.png");
 /// Its sidecar (start (40, 40), goal (960, 960), body radius 15 mm).
 const BUILTIN_JSON: &str = include_str!("../../../maps/paper.json");
 
-/// Loads the map named by `args`, or the built-in map when `allow_builtin` and no file is given.
-pub fn load(args: &MapArgs, allow_builtin: bool) -> Result<(GridMap, String), Failure> {
-    match &args.map {
+/// Loads the map named by `args`, or the built-in map when `allow_builtin` and no file
+/// is given, refusing an output that is one of the command's inputs: the map file, its
+/// sidecar or YAML image, or one of `inputs` (e.g. the plan file), compared as files
+/// (device and inode), not as spellings.
+pub fn load(
+    args: &MapArgs,
+    allow_builtin: bool,
+    outputs: &[&Path],
+    inputs: &[&Path],
+) -> Result<(GridMap, String), Failure> {
+    let mut files: Vec<PathBuf> = inputs.iter().map(|p| p.to_path_buf()).collect();
+    let result = match &args.map {
         Some(path) => {
             let loaded = load_map_file(path, args.resolution)?;
             if let Some(w) = loaded.warning() {
                 eprintln!("warning: {w}");
             }
+            files.extend(loaded.files);
             Ok((loaded.map, path.display().to_string()))
         }
         None if allow_builtin => {
@@ -31,7 +42,31 @@ pub fn load(args: &MapArgs, allow_builtin: bool) -> Result<(GridMap, String), Fa
             Ok((map, "built-in paper-like map (maps/paper.png)".to_string()))
         }
         None => Err(Failure::input("--map FILE is required")),
-    }
+    }?;
+    check_not_inputs(outputs, &files)?;
+    Ok(result)
+}
+
+/// The output paths of a command: `first` and those of `more` that are given.
+pub fn outputs<'a>(first: &'a Path, more: &[&'a Option<PathBuf>]) -> Vec<&'a Path> {
+    std::iter::once(first)
+        .chain(more.iter().filter_map(|p| p.as_deref()))
+        .collect()
+}
+
+/// The files `crrt run` may write in `dir`.
+pub fn run_outputs(dir: &Path) -> Vec<PathBuf> {
+    [
+        "plan.json",
+        "plan.png",
+        "smooth.json",
+        "smooth.png",
+        "track.json",
+        "track.png",
+        "track.gif",
+    ]
+    .map(|f| dir.join(f))
+    .into()
 }
 
 /// Planner parameters, start and goal from the arguments and the map's defaults.

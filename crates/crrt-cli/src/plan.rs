@@ -19,7 +19,7 @@ pub fn run(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
         common::check_ext(p, "png", "--png")?;
         check_writable(p)?;
     }
-    let (map, _name) = common::load(&c.map, false)?;
+    let (map, _name) = common::load(&c.map, false, &common::outputs(&c.out, &[&c.png]), &[])?;
     let (mut params, start, goal) = common::planner_setup(&c.planner, &map)?;
     params.record_tree = c.tree || c.png.is_some();
     let checker = CollisionChecker::new(&map);

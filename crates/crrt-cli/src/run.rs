@@ -2,6 +2,7 @@
 //! smooth.json, track.json and their pictures.
 
 use std::io::Write;
+use std::path::{Path, PathBuf};
 
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::Vec2;
@@ -16,7 +17,9 @@ use crate::plan::{plan_picture, report};
 use crate::{Failure, common, smooth, track};
 
 pub fn run(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
-    let (map, name) = common::load(&c.map, true)?;
+    let outs = common::run_outputs(&c.out_dir);
+    let outs: Vec<&Path> = outs.iter().map(PathBuf::as_path).collect();
+    let (map, name) = common::load(&c.map, true, &outs, &[])?;
     let (mut params, start, goal) = common::planner_setup(&c.planner, &map)?;
     if !(c.margin.is_finite() && c.margin >= 0.0) {
         return Err(Failure::input(format!(

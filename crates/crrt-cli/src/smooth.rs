@@ -24,7 +24,12 @@ pub fn run(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("cannot read plan {}: {e}", c.plan.display())))?;
     let plan = PlanFile::from_json(&text)?;
     let path = plan.usable_path()?;
-    let (map, _) = common::load(&c.map, false)?;
+    let (map, _) = common::load(
+        &c.map,
+        false,
+        &common::outputs(&c.out, &[&c.png]),
+        &[&c.plan],
+    )?;
     let params = smooth_params(
         &c.smooth,
         c.radius.unwrap_or(plan.params.radius),

@@ -33,7 +33,12 @@ pub fn run(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     })?;
     let smoothed: SmoothResult = serde_json::from_str(text.trim_start_matches('\u{feff}'))
         .map_err(|e| Failure::input(format!("invalid trajectory: malformed smooth JSON: {e}")))?;
-    let (map, _) = common::load(&c.map, false)?;
+    let (map, _) = common::load(
+        &c.map,
+        false,
+        &common::outputs(&c.out, &[&c.png, &c.gif]),
+        &[&c.smooth],
+    )?;
     let robot = robot(&c.track, c.radius.unwrap_or(smoothed.radius))?;
     let params = track_params(&c.track, c.seed, !c.no_timings)?;
     let checker = CollisionChecker::new(&map);

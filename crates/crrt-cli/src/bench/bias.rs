@@ -14,7 +14,7 @@ use std::time::Instant;
 use clap::Args;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::Vec2;
-use crrt_core::map::{GridMap, apply_sidecar, load_map, load_map_bytes};
+use crrt_core::map::{GridMap, apply_sidecar, load_map_bytes, load_map_file};
 use crrt_core::planner::{Algorithm, PlannerParams, TurnConstraint, plan_with_checker};
 use crrt_core::rng::Rng64;
 use rayon::prelude::*;
@@ -262,9 +262,16 @@ fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
         fixed.push(("maze".into(), fixed_map(MAZE_PNG, MAZE_JSON)?));
         fixed.push(("bugtrap".into(), fixed_map(BUGTRAP_PNG, BUGTRAP_JSON)?));
     }
+    let mut inputs = Vec::new();
     for p in &c.map {
-        fixed.push((p.display().to_string(), load_map(p, None)?));
+        let loaded = load_map_file(p, None)?;
+        inputs.extend(loaded.files);
+        fixed.push((p.display().to_string(), loaded.map));
     }
+    crate::output::check_not_inputs(
+        &c.out.iter().map(|p| p.as_path()).collect::<Vec<_>>(),
+        &inputs,
+    )?;
     let mut maps: Vec<GridMap> = (0..c.maps)
         .into_par_iter()
         .map(|i| paper_like_map(c.seed + i as u64, c.radius).map(|g| g.map))
