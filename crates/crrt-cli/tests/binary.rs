@@ -404,3 +404,56 @@ fn unknown_map_keys_are_a_warning_naming_them() {
         "{err}"
     );
 }
+
+/// Ctrl-C during `bench table2 --save-maps` exits 130 like `track` and `run` (not 1,
+/// the "no path" code), and does not claim that nothing was written when maps were.
+#[cfg(unix)]
+#[test]
+fn bench_table2_interrupted_exits_130() {
+    let d = scratch("table2-sigint");
+    let saved = d.join("maps");
+    let mut child = Command::new(CRRT)
+        .args([
+            "bench",
+            "table2",
+            "--maps",
+            "2000",
+            "--no-timings",
+            "--save-maps",
+        ])
+        .arg(&saved)
+        .current_dir(&d)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run crrt");
+    // Wait (without sleeping) until the first map is saved: the Ctrl-C handler is
+    // installed by then.
+    let saved_one = || {
+        std::fs::read_dir(&saved).is_ok_and(|mut r| {
+            r.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().ends_with(".json")))
+        })
+    };
+    while !saved_one() {
+        assert!(child.try_wait().unwrap().is_none(), "bench ended early");
+        std::thread::yield_now();
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(!err.contains("nothing written"), "{err}");
+    assert!(err.contains("maps saved so far"), "{err}");
+    assert!(o.stdout.is_empty(), "{}", text(&o.stdout));
+    // Every saved map is complete, and no temporary file is left.
+    for e in std::fs::read_dir(&saved).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with('.'), "temporary file {name} left");
+    }
+}

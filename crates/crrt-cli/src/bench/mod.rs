@@ -168,14 +168,21 @@ pub(crate) fn progress(len: usize, what: &str) -> ProgressBar {
     pb
 }
 
-/// Fails with exit code 1 when Ctrl-C was pressed (nothing is written).
+/// Fails with exit code 130 when Ctrl-C was pressed (like `track` and `run`); no
+/// result file is written after it.
 pub(crate) fn check_interrupt() -> Result<(), Failure> {
     if crate::interrupt::interrupted() {
-        Err(Failure::no_solution(
-            "interrupted (Ctrl-C); nothing written",
-        ))
+        Err(interrupted())
     } else {
         Ok(())
+    }
+}
+
+/// The failure of an interrupted experiment.
+pub(crate) fn interrupted() -> Failure {
+    Failure {
+        message: "interrupted (Ctrl-C); no results written".into(),
+        ..Failure::interrupted()
     }
 }
 

@@ -301,6 +301,7 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
             let checker = CollisionChecker::new(&g.map);
             let mut runs = Vec::with_capacity(3);
             for (k, alg) in Algorithm::ALL.into_iter().enumerate() {
+                check_interrupt()?;
                 let seed = planner_seed(map_seed, k);
                 let r = plan_with_checker(&g.map, &checker, start, goal, &params(c, alg, seed))?;
                 runs.push(Run {
@@ -317,7 +318,16 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
         })
         .collect();
     pb.finish_and_clear();
-    check_interrupt()?;
+    check_interrupt().map_err(|mut f| {
+        if let Some(dir) = &c.save_maps {
+            f.message = format!(
+                "{}; the maps saved so far stay in {}",
+                f.message,
+                dir.display()
+            );
+        }
+        f
+    })?;
     let mut runs = Vec::with_capacity(3 * c.maps);
     for r in per_map {
         runs.extend(r?);

@@ -270,6 +270,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
     let maps: Vec<_> = (0..c.scenes)
         .into_par_iter()
         .map(|i| {
+            check_interrupt()?;
             let g = paper_like_map(c.seed + i as u64, c.radius)?;
             let checker = CollisionChecker::new(&g.map);
             Ok((g.map, checker))
@@ -304,12 +305,13 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
             // complete on a scene is that pipeline's failure there.
             let stage = |what: &str, e: CrrtError| -> Result<String, Failure> {
                 match e {
-                    CrrtError::Interrupted => Err(Failure::no_solution("interrupted (Ctrl-C)")),
+                    CrrtError::Interrupted => Err(super::interrupted()),
                     CrrtError::InvalidParameter { .. } => Err(e.into()),
                     other => Ok(format!("{what}: {other}")),
                 }
             };
             let plan = plan_with_checker(map, checker, start, goal, &plan_params(turn, map_seed))?;
+            check_interrupt()?;
             let result = if !plan.success {
                 Err(format!(
                     "plan: {}",
