@@ -301,11 +301,6 @@ fn sidecar_corpus() {
             br#"{"start": "20,20", "goal": [180, 130]}"#,
             "malformed sidecar",
         ),
-        (
-            "unknown",
-            br#"{"start": [20, 20], "goal": [180, 130], "speed": 3}"#,
-            "speed",
-        ),
         ("array", b"[20, 20]", "malformed sidecar"),
         ("empty", b"", "malformed sidecar"),
         (
@@ -1059,4 +1054,482 @@ fn smooth_json_whose_curve_length_overflows_is_refused() {
         "accepted, length {}",
         curve.map(|c| c.length()).unwrap_or(0.0)
     );
+}
+
+// Hardening (issue 15).
+
+/// Whether `p` is still a symbolic link (an output must not replace it).
+fn is_symlink(p: &Path) -> bool {
+    std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_symlink())
+}
+
+#[cfg(unix)]
+#[test]
+fn outputs_never_replace_devices_or_fifos() {
+    use std::os::unix::fs::FileTypeExt;
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let plan = |out: &str, png: Option<&str>| {
+        let mut args = vec![
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            &free,
+            "--out",
+            out,
+        ];
+        if let Some(p) = png {
+            args.extend(["--png", p]);
+        }
+        cli(&args)
+    };
+    // A link to /dev/null: written in place, the link (and /dev/null) stay.
+    let null = s.path("mynull");
+    std::os::unix::fs::symlink("/dev/null", &null).unwrap();
+    let (code, _, err) = plan(&s.p("mynull"), None);
+    assert_eq!(code, 0, "{err}");
+    assert!(is_symlink(&null), "the link to /dev/null was replaced");
+    let dev_null = std::fs::metadata("/dev/null").unwrap().file_type();
+    assert!(dev_null.is_char_device());
+    // A full device: the write fails, so the command must not succeed.
+    if Path::new("/dev/full").exists() {
+        let full = s.path("myfull");
+        std::os::unix::fs::symlink("/dev/full", &full).unwrap();
+        let (code, _, err) = plan(&s.p("myfull"), None);
+        assert_eq!(code, 2, "a full device reported success: {err}");
+        assert!(err.contains("myfull"), "{err}");
+        assert!(is_symlink(&full));
+        let fullpng = s.path("myfull.png");
+        std::os::unix::fs::symlink("/dev/full", &fullpng).unwrap();
+        let (code, _, err) = plan(&s.p("ok.json"), Some(&s.p("myfull.png")));
+        assert_eq!(code, 2, "a full device reported success: {err}");
+        assert!(is_symlink(&fullpng));
+    }
+    // A FIFO is refused before any work (opening it would wait for a reader).
+    let fifo = s.path("fifo.json");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|st| st.success());
+    if made {
+        let (code, _, err) = plan(&s.p("fifo.json"), None);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("FIFO"), "{err}");
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    }
+}
+
+#[test]
+fn an_unwritable_second_output_leaves_the_first_unwritten() {
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let ok = s.p("ok.json");
+    s.write("file", b"a regular file");
+    // Root may write anywhere in a normal folder, but not under a regular file or
+    // into /proc.
+    let mut targets = vec![s.p("file/o.png")];
+    if Path::new("/proc/self").is_dir() {
+        targets.push("/proc/crrt-h15-unwritable.png".to_string());
+    }
+    for png in &targets {
+        let (code, _, err) = cli(&[
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            &free,
+            "--out",
+            &ok,
+            "--png",
+            png,
+        ]);
+        assert_eq!(code, 2, "{png}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(!Path::new(&ok).exists(), "{png}: ok.json was written");
+        assert!(!Path::new(png).exists());
+    }
+    assert_eq!(s.names(""), ["file", "free.json", "free.png"]);
+}
+
+/// Sizes from input that would size an allocation (swarm, sections, iterations) are
+/// bounded with an error naming them, in `track` and in `run` before anything is written.
+#[test]
+fn sizes_from_input_are_bounded() {
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let (plan, smooth) = (s.p("plan.json"), s.p("smooth.json"));
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &free,
+        "--out",
+        &plan,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = cli(&["smooth", "--map", &free, "--plan", &plan, "--out", &smooth]);
+    assert_eq!(code, 0, "{err}");
+    let out = s.path("track.json");
+    let od = s.path("run-out");
+    let cases: [(&[&str], &str); 6] = [
+        (&["--particles", "4294967296"], "particles"),
+        (&["--particles", "100000000"], "particles"),
+        (&["--pso-iterations", "18446744073709551615"], "iterations"),
+        (&["--patience", "1000000000000"], "patience"),
+        (&["--sections", "4294967296"], "sections"),
+        (&["--sections", "100000", "--spacing", "1e9"], "sections"),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec![
+            "track",
+            "--map",
+            &free,
+            "--smooth",
+            &smooth,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let (code, _, err) = cli_within(&args, 60).unwrap_or_else(|| panic!("{args:?} hangs"));
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!out.exists());
+        let mut args = vec!["run", "--map", &free, "--out-dir", od.to_str().unwrap()];
+        args.extend(extra);
+        let (code, _, err) = cli(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!od.exists(), "{args:?}: run created its folder");
+    }
+    // Stored bodies: steps x body points is bounded too (before any step is solved).
+    let args = [
+        "track",
+        "--map",
+        &free,
+        "--smooth",
+        &smooth,
+        "--feed-step",
+        "0.001",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (code, _, err) = cli_within(&args, 60).expect("refused up front");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("include_body") && err.contains("body points"),
+        "{err}"
+    );
+}
+
+/// Sidecar keys beyond start, goal, resolution and radius are ignored (SPEC §1; the
+/// warning naming them is checked on the real binary's stderr in binary.rs); a known
+/// key of the wrong type stays an error, with a message saying what it must be.
+#[test]
+fn sidecars_ignore_unknown_keys_and_explain_wrong_types() {
+    let s = Scratch::new();
+    let png = block_png(200, 150);
+    let out = s.path("plan-out.json");
+    let plan = |map: &str| {
+        cli(&[
+            "plan",
+            "--turn-constraint",
+            "angle",
+            "--map",
+            map,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let map = s.write("extra.png", &png);
+    s.write(
+        "extra.json",
+        br#"{"start": [20, 20], "goal": [180, 130], "speed": 3, "generator": {"seed": 1}}"#,
+    );
+    let (code, _, err) = plan(&map);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["start"], serde_json::json!([20.0, 20.0]));
+    std::fs::remove_file(&out).unwrap();
+    for (name, side, needle) in [
+        (
+            "three",
+            &br#"{"start": [30, 30, 0], "goal": [180, 130]}"#[..],
+            "`start` must be [x, y]",
+        ),
+        (
+            "goalstr",
+            br#"{"start": [20, 20], "goal": "180,130"}"#,
+            "`goal` must be [x, y]",
+        ),
+        (
+            "radiusstr",
+            br#"{"start": [20, 20], "goal": [180, 130], "radius": "big"}"#,
+            "`radius` must be a number",
+        ),
+    ] {
+        let map = s.write(&format!("{name}.png"), &png);
+        s.write(&format!("{name}.json"), side);
+        plan_refused(&s, &map, &[], needle);
+    }
+}
+
+/// A UTF-8 byte-order mark is accepted at the start of a sidecar, a YAML map, a plan
+/// and a smooth file.
+#[test]
+fn a_byte_order_mark_is_accepted() {
+    let s = Scratch::new();
+    let png = block_png(200, 150);
+    let bom = |text: &[u8]| [b"\xef\xbb\xbf".as_slice(), text].concat();
+    let map = s.write("bom.png", &png);
+    s.write(
+        "bom.json",
+        &bom(br#"{"start": [20, 20], "goal": [180, 130]}"#),
+    );
+    let plan = s.p("plan.json");
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &map,
+        "--out",
+        &plan,
+    ]);
+    assert_eq!(code, 0, "sidecar with a BOM: {err}");
+    let yaml = s.write(
+        "bom.yaml",
+        &bom(b"image: bom.png\nresolution: 0.001\norigin: [0, 0, 0]\n"),
+    );
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &yaml,
+        "--start",
+        "20,20",
+        "--goal",
+        "180,130",
+        "--out",
+        &s.p("plan2.json"),
+    ]);
+    assert_eq!(code, 0, "YAML with a BOM: {err}");
+    let bom_plan = s.write("bomplan.json", &bom(&std::fs::read(&plan).unwrap()));
+    let smooth = s.p("smooth.json");
+    let (code, _, err) = cli(&[
+        "smooth", "--map", &map, "--plan", &bom_plan, "--out", &smooth,
+    ]);
+    assert_eq!(code, 0, "plan with a BOM: {err}");
+    let bom_smooth = s.write("bomsmooth.json", &bom(&std::fs::read(&smooth).unwrap()));
+    let (code, _, err) = cli(&[
+        "track",
+        "--map",
+        &map,
+        "--smooth",
+        &bom_smooth,
+        "--feed-step",
+        "50",
+        "--particles",
+        "5",
+        "--pso-iterations",
+        "5",
+        "--out",
+        &s.p("track.json"),
+    ]);
+    assert_eq!(code, 0, "smooth file with a BOM: {err}");
+}
+
+/// YAML: deep nesting is refused before parsing (it took the parser 49 s), and a
+/// three-element start is explained.
+#[test]
+fn yaml_nesting_is_bounded_and_points_explained() {
+    let s = Scratch::new();
+    s.write("img.png", &block_png(40, 30));
+    let base = "image: img.png\nresolution: 0.05\n";
+    let deep = format!(
+        "{base}unused: {}{}\n",
+        "[".repeat(100_000),
+        "]".repeat(100_000)
+    );
+    let file = s.write("deep.yaml", deep.as_bytes());
+    let out = s.p("o.json");
+    refused_quickly(&["plan", "--map", &file, "--out", &out]);
+    let (_, _, err) = cli(&["plan", "--map", &file, "--out", &out]);
+    assert!(err.contains("nested") && err.contains("limit"), "{err}");
+    // Nesting within the limit still loads (and the unknown key is ignored).
+    let ok = format!("{base}unused: {}{}\n", "[".repeat(60), "]".repeat(60));
+    let file = s.write("ok.yaml", ok.as_bytes());
+    let (code, _, err) = cli(&[
+        "plan",
+        "--map",
+        &file,
+        "--start",
+        "100,100",
+        "--goal",
+        "1900,1400",
+        "--out",
+        &out,
+    ]);
+    assert_ne!(code, 2, "{err}");
+    let three = format!("{base}start: [30, 30, 0]\n");
+    let file = s.write("three.yaml", three.as_bytes());
+    plan_refused(&s, &file, &[], "`start` must be [x, y]");
+}
+
+/// Map files are read with bounded memory: devices and FIFOs are refused without
+/// reading (or blocking), an image's header is checked before the rest is read, and a
+/// file longer than its header can justify is refused.
+#[cfg(unix)]
+#[test]
+fn map_files_are_read_with_bounded_memory() {
+    let s = Scratch::new();
+    let out = s.p("o.json");
+    let zero = s.path("zero.png");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    let z = s.p("zero.png");
+    refused_quickly(&["plan", "--map", &z, "--out", &out]);
+    let (_, _, err) = cli(&["plan", "--map", &z, "--out", &out]);
+    assert!(err.contains("not a regular file"), "{err}");
+    let yaml = s.write("zero.yaml", b"image: /dev/zero\nresolution: 0.05\n");
+    refused_quickly(&["plan", "--map", &yaml, "--out", &out]);
+    let fifo = s.path("fifo.png");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|st| st.success());
+    if made {
+        refused_quickly(&["plan", "--map", &s.p("fifo.png"), "--out", &out]);
+        let yaml = s.write("fifo.yaml", b"image: fifo.png\nresolution: 0.05\n");
+        refused_quickly(&["plan", "--map", &yaml, "--out", &out]);
+    }
+    // A sparse 3 GB file with a 60000 x 60000 header, and a 10 x 10 header followed
+    // by 1 GB: both refused without reading the bulk.
+    let sparse = |name: &str, header: &[u8], len: u64| {
+        let p = s.path(name);
+        let mut f = std::fs::File::create(&p).unwrap();
+        std::io::Write::write_all(&mut f, header).unwrap();
+        f.set_len(len).unwrap();
+        s.p(name)
+    };
+    let big = sparse("big.pgm", b"P5\n60000 60000\n255\n", 3 << 30);
+    refused_quickly(&["plan", "--map", &big, "--out", &out]);
+    let (_, _, err) = cli(&["plan", "--map", &big, "--out", &out]);
+    assert!(err.contains("above the limit"), "{err}");
+    let long = sparse("long.pgm", b"P5\n10 10\n255\n", 1 << 30);
+    refused_quickly(&["plan", "--map", &long, "--out", &out]);
+    let (_, _, err) = cli(&["plan", "--map", &long, "--out", &out]);
+    assert!(err.contains("more than a 10x10 image can hold"), "{err}");
+    assert!(!Path::new(&out).exists());
+}
+
+/// An output that is one of the command's inputs (the map, its sidecar, a YAML's
+/// image, the plan, the smooth file), however spelled, is refused and left intact.
+#[test]
+fn outputs_that_are_inputs_are_refused() {
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let plan = s.p("plan.json");
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &free,
+        "--out",
+        &plan,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let smooth = s.p("smooth.json");
+    let (code, _, err) = cli(&["smooth", "--map", &free, "--plan", &plan, "--out", &smooth]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::hard_link(s.path("free.png"), s.path("alias.png")).unwrap();
+    s.mkdir("sub");
+    let respelled = s.p("sub/../free.json");
+    let yaml = s.write("m.yaml", b"image: free.png\nresolution: 0.001\n");
+    let inputs = [
+        "free.png",
+        "free.json",
+        "plan.json",
+        "smooth.json",
+        "m.yaml",
+    ];
+    let before: Vec<Vec<u8>> = inputs
+        .iter()
+        .map(|n| std::fs::read(s.path(n)).unwrap())
+        .collect();
+    let cases: Vec<Vec<String>> = vec![
+        strings(&["plan", "--map", &free, "--out", &free]),
+        strings(&["plan", "--map", &free, "--out", &s.p("free.json")]),
+        strings(&["plan", "--map", &free, "--out", &respelled]),
+        strings(&["plan", "--map", &free, "--png", &s.p("alias.png")]),
+        strings(&[
+            "plan",
+            "--map",
+            &yaml,
+            "--out",
+            &s.p("o.json"),
+            "--png",
+            &free,
+        ]),
+        strings(&["plan", "--map", &yaml, "--out", &yaml]),
+        strings(&["smooth", "--map", &free, "--plan", &plan, "--out", &plan]),
+        strings(&["smooth", "--map", &free, "--plan", &plan, "--png", &free]),
+        strings(&[
+            "track", "--map", &free, "--smooth", &smooth, "--out", &smooth,
+        ]),
+        strings(&["track", "--map", &free, "--smooth", &smooth, "--png", &free]),
+    ];
+    for args in &cases {
+        let (code, _, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("is the input"), "{args:?}: {err}");
+    }
+    let after: Vec<Vec<u8>> = inputs
+        .iter()
+        .map(|n| std::fs::read(s.path(n)).unwrap())
+        .collect();
+    assert!(before == after, "an input was changed");
+    // run: a map inside the output folder, under one of run's names.
+    let od = s.mkdir("out");
+    std::fs::copy(s.path("free.png"), s.path("out/plan.png")).unwrap();
+    std::fs::copy(s.path("free.json"), s.path("out/plan.json")).unwrap();
+    let (code, _, err) = cli(&["run", "--map", &s.p("out/plan.png"), "--out-dir", &od]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is the input"), "{err}");
+    assert_eq!(std::fs::read(s.path("out/plan.png")).unwrap(), before[0]);
+    // bench: --out onto a map sidecar (bias) or onto a file --save-maps writes (table2).
+    let (code, _, err) = cli(&[
+        "bench",
+        "bias",
+        "--maps",
+        "1",
+        "--repeats",
+        "1",
+        "--no-shipped",
+        "--map",
+        &free,
+        "--out",
+        &s.p("free.json"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is the input"), "{err}");
+    let d = s.mkdir("saved");
+    let (code, _, err) = cli(&[
+        "bench",
+        "table2",
+        "--maps",
+        "2",
+        "--seed",
+        "5",
+        "--save-maps",
+        &d,
+        "--out",
+        &s.p("saved/map-6.json"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--save-maps"), "{err}");
+    assert!(s.names("saved").is_empty());
 }

@@ -47,7 +47,7 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
         Output::json(&c.out, "--out"),
         Output::png(c.png.as_deref(), "--png"),
     ])?;
-    let (map, _name) = common::load(&c.map, false)?;
+    let (map, _name) = common::load(&c.map, false, &common::outputs(&c.out, &[&c.png]), &[])?;
     let robot = c.robot.resolve(Robot::default().body_radius)?;
     let mut setup = c.plan.resolve(&map, &robot)?;
     setup.params.record_tree = c.tree || c.png.is_some();

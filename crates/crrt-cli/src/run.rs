@@ -13,7 +13,7 @@ use crrt_core::pipeline::{
 };
 
 use crate::args::MapArgs;
-use crate::output::{check_writable, write_atomic};
+use crate::output::{check_writable, write_all_atomic};
 use crate::plan::{plan_picture, report};
 use crate::{Failure, common, interrupt, smooth, track};
 
@@ -51,17 +51,6 @@ pub struct RunCmd {
     pub no_timings: bool,
 }
 
-/// Every file a run may write; those a run does not produce are removed.
-const MEMBERS: [&str; 7] = [
-    "plan.json",
-    "plan.png",
-    "smooth.json",
-    "smooth.png",
-    "track.json",
-    "track.png",
-    "track.gif",
-];
-
 impl RunCmd {
     /// The pipeline's options from the flags.
     pub fn options(&self) -> RunOptions {
@@ -87,7 +76,9 @@ pub fn exec(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
             c.margin
         )));
     }
-    let (map, name) = common::load(&c.map, true)?;
+    let outs = common::run_outputs(&c.out_dir);
+    let outs: Vec<&Path> = outs.iter().map(PathBuf::as_path).collect();
+    let (map, name) = common::load(&c.map, true, &outs, &[])?;
     let pipeline = Pipeline::new(&map, &c.options())?;
     let _ = writeln!(out, "map: {name}, {}x{} cells", map.width(), map.height());
     interrupt::install();
@@ -124,50 +115,53 @@ fn write_outputs(
         ))
     })?;
     let dir = |f: &str| c.out_dir.join(f);
-    let mut written: Vec<&str> = vec!["plan.json", "plan.png"];
-    if run.smooth.is_some() {
-        written.extend(["smooth.json", "smooth.png", "track.json", "track.png"]);
+    let timings = !c.no_timings;
+    // Everything is rendered first, checked, then written together.
+    let mut files: Vec<(&str, Vec<u8>)> = vec![
+        ("plan.json", run.plan.to_json(timings, false).into_bytes()),
+        ("plan.png", plan_picture(map, &run.plan).png_bytes()?),
+    ];
+    let tracked = run.smooth.as_ref().zip(run.track.as_ref());
+    if let Some((smoothed, tracked)) = tracked {
+        let checker = pipeline.checker();
+        files.push(("smooth.json", smoothed.to_json().into_bytes()));
+        files.push((
+            "smooth.png",
+            smooth::smooth_picture(map, &run.plan.path, smoothed).png_bytes()?,
+        ));
+        files.push(("track.json", tracked.to_json().into_bytes()));
+        files.push((
+            "track.png",
+            track::track_picture(map, checker, smoothed, tracked).png_bytes()?,
+        ));
         if c.gif {
-            written.push("track.gif");
+            files.push((
+                "track.gif",
+                track::track_gif(map, checker, smoothed, tracked)?,
+            ));
         }
     }
-    // Every output must be writable before any is written or any stale one removed.
-    for name in &written {
-        check_writable(&dir(name))?;
+    let paths: Vec<PathBuf> = files.iter().map(|(name, _)| dir(name)).collect();
+    for p in &paths {
+        check_writable(p)?;
     }
-    remove_stale(&c.out_dir, &written)?;
-    let timings = !c.no_timings;
-    write_atomic(
-        &dir("plan.json"),
-        run.plan.to_json(timings, false).as_bytes(),
-    )?;
-    write_atomic(&dir("plan.png"), &plan_picture(map, &run.plan).png_bytes()?)?;
+    let names: Vec<&str> = files.iter().map(|(name, _)| *name).collect();
+    remove_stale(&c.out_dir, &names)?;
+    let batch: Vec<(&Path, &[u8])> = paths
+        .iter()
+        .zip(&files)
+        .map(|(p, (_, bytes))| (p.as_path(), bytes.as_slice()))
+        .collect();
+    write_all_atomic(&batch)?;
     report(&run.plan, &dir("plan.json").display().to_string(), out)?;
-    let (Some(smoothed), Some(tracked)) = (&run.smooth, &run.track) else {
+    let Some((smoothed, tracked)) = tracked else {
         return Err(Failure::no_solution(
             run.failure
                 .clone()
                 .unwrap_or_else(|| "no trajectory".into()),
         ));
     };
-    let checker = pipeline.checker();
-    write_atomic(&dir("smooth.json"), smoothed.to_json().as_bytes())?;
-    write_atomic(
-        &dir("smooth.png"),
-        &smooth::smooth_picture(map, &run.plan.path, smoothed).png_bytes()?,
-    )?;
     smooth::summary(smoothed, &dir("smooth.json").display().to_string(), out);
-    write_atomic(&dir("track.json"), tracked.to_json().as_bytes())?;
-    write_atomic(
-        &dir("track.png"),
-        &track::track_picture(map, checker, smoothed, tracked).png_bytes()?,
-    )?;
-    if c.gif {
-        write_atomic(
-            &dir("track.gif"),
-            &track::track_gif(map, checker, smoothed, tracked)?,
-        )?;
-    }
     track::summary(tracked, &dir("track.json").display().to_string(), out);
     Ok(())
 }
@@ -175,9 +169,12 @@ fn write_outputs(
 /// Removes the members of a previous run that this run will not write, so the folder
 /// never mixes two runs' files.
 fn remove_stale(dir: &Path, written: &[&str]) -> Result<(), Failure> {
-    for name in MEMBERS.iter().filter(|m| !written.contains(m)) {
-        let path = dir.join(name);
-        if path.is_file() {
+    for path in common::run_outputs(dir) {
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        if !written.contains(&name) && path.is_file() {
             std::fs::remove_file(&path).map_err(|e| {
                 Failure::input(format!("cannot remove stale {}: {e}", path.display()))
             })?;

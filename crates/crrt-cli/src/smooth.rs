@@ -56,7 +56,12 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("cannot read plan {}: {e}", c.plan.display())))?;
     let plan = PlanResult::from_json(&text)?;
     let path = plan.usable_path()?;
-    let (map, _) = common::load(&c.map, false)?;
+    let (map, _) = common::load(
+        &c.map,
+        false,
+        &common::outputs(&c.out, &[&c.png]),
+        &[&c.plan],
+    )?;
     let options = SmoothOptions {
         radius: c.radius,
         min_turn_radius: c.min_turn_radius,

@@ -68,7 +68,12 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
         ))
     })?;
     let smoothed = SmoothResult::from_json(&text)?;
-    let (map, _) = common::load(&c.map, false)?;
+    let (map, _) = common::load(
+        &c.map,
+        false,
+        &common::outputs(&c.out, &[&c.png, &c.gif]),
+        &[&c.smooth],
+    )?;
     let robot = c.robot.resolve(c.radius.unwrap_or(smoothed.radius))?;
     let params = TrackOptions {
         seed: Some(c.seed),

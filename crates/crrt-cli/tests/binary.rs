@@ -364,3 +364,96 @@ fn track_and_bench_are_byte_identical_when_they_exist() {
         assert_deterministic("bench-table2", &args);
     }
 }
+
+/// Unknown sidecar and YAML keys are ignored with one warning line on stderr naming
+/// them (SPEC §1); the plan itself succeeds.
+#[test]
+fn unknown_map_keys_are_a_warning_naming_them() {
+    let d = scratch("unknown-keys");
+    std::fs::copy(map("lab.png"), d.join("lab.png")).unwrap();
+    let side = std::fs::read_to_string(map("lab.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&side).unwrap();
+    v["generator"] = serde_json::json!({"seed": 7});
+    v["speed"] = serde_json::json!(3);
+    std::fs::write(d.join("lab.json"), v.to_string()).unwrap();
+    let o = crrt_in(&d, None, &["plan", "--map", "lab.png", "--out", "p.json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("warning:") && err.contains("generator") && err.contains("speed"),
+        "{err}"
+    );
+    std::fs::write(
+        d.join("lab.yaml"),
+        "image: lab.png\nresolution: 0.001\norigin: [0, 0, 0]\nmap_id: 4\n",
+    )
+    .unwrap();
+    let o = crrt_in(
+        &d,
+        None,
+        &[
+            "plan", "--map", "lab.yaml", "--start", "70,70", "--goal", "1020,800", "--out",
+            "q.json",
+        ],
+    );
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.starts_with("warning:") && err.contains("map_id"),
+        "{err}"
+    );
+}
+
+/// Ctrl-C during `bench table2 --save-maps` exits 130 like `track` and `run` (not 1,
+/// the "no path" code), and does not claim that nothing was written when maps were.
+#[cfg(unix)]
+#[test]
+fn bench_table2_interrupted_exits_130() {
+    let d = scratch("table2-sigint");
+    let saved = d.join("maps");
+    let mut child = Command::new(CRRT)
+        .args([
+            "bench",
+            "table2",
+            "--maps",
+            "2000",
+            "--no-timings",
+            "--save-maps",
+        ])
+        .arg(&saved)
+        .current_dir(&d)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run crrt");
+    // Wait (without sleeping) until the first map is saved: the Ctrl-C handler is
+    // installed by then.
+    let saved_one = || {
+        std::fs::read_dir(&saved).is_ok_and(|mut r| {
+            r.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().ends_with(".json")))
+        })
+    };
+    while !saved_one() {
+        assert!(child.try_wait().unwrap().is_none(), "bench ended early");
+        std::thread::yield_now();
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(!err.contains("nothing written"), "{err}");
+    assert!(err.contains("maps saved so far"), "{err}");
+    assert!(o.stdout.is_empty(), "{}", text(&o.stdout));
+    // Every saved map is complete, and no temporary file is left.
+    for e in std::fs::read_dir(&saved).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with('.'), "temporary file {name} left");
+    }
+}

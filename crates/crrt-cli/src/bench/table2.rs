@@ -1,7 +1,7 @@
 //! `crrt bench table2`: the paper's Table II on N seeded random paper-like maps.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
@@ -242,7 +242,34 @@ fn validate(c: &Table2Cmd) -> Result<(), Failure> {
     if c.seed.checked_add(c.maps as u64 - 1).is_none() {
         return Err(Failure::input("--seed + --maps overflows a 64-bit seed"));
     }
+    if let (Some(dir), Some(out)) = (&c.save_maps, &c.out) {
+        check_not_a_saved_map(c, dir, out)?;
+    }
     Ok(())
+}
+
+/// Refuses an `--out` that one of the `--save-maps` files would overwrite (or that
+/// would overwrite one), `DIR/map-SEED.json` for a seed of this run.
+fn check_not_a_saved_map(c: &Table2Cmd, dir: &Path, out: &Path) -> Result<(), Failure> {
+    let canon = |d: &Path| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf());
+    let out_dir = out.parent().filter(|d| !d.as_os_str().is_empty());
+    if canon(out_dir.unwrap_or(Path::new("."))) != canon(dir) {
+        return Ok(());
+    }
+    let name = out.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let seed = name
+        .strip_prefix("map-")
+        .and_then(|n| n.strip_suffix(".json"))
+        .and_then(|n| n.parse::<u64>().ok());
+    match seed {
+        Some(s) if (c.seed..=c.seed + (c.maps as u64 - 1)).contains(&s) => {
+            Err(Failure::input(format!(
+                "--out `{}` is the sidecar --save-maps writes for map seed {s}",
+                out.display()
+            )))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Runs the experiment; the report and the OMPL log text.
@@ -274,6 +301,7 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
             let checker = CollisionChecker::new(&g.map);
             let mut runs = Vec::with_capacity(3);
             for (k, alg) in Algorithm::ALL.into_iter().enumerate() {
+                check_interrupt()?;
                 let seed = planner_seed(map_seed, k);
                 let r = plan_with_checker(&g.map, &checker, start, goal, &params(c, alg, seed))?;
                 runs.push(Run {
@@ -290,7 +318,16 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
         })
         .collect();
     pb.finish_and_clear();
-    check_interrupt()?;
+    check_interrupt().map_err(|mut f| {
+        if let Some(dir) = &c.save_maps {
+            f.message = format!(
+                "{}; the maps saved so far stay in {}",
+                f.message,
+                dir.display()
+            );
+        }
+        f
+    })?;
     let mut runs = Vec::with_capacity(3 * c.maps);
     for r in per_map {
         runs.extend(r?);

@@ -287,6 +287,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
     let maps: Vec<_> = (0..c.scenes)
         .into_par_iter()
         .map(|i| {
+            check_interrupt()?;
             let g = paper_like_map(c.seed + i as u64, c.radius)?;
             let checker = CollisionChecker::new(&g.map);
             Ok((g.map, checker))
@@ -328,7 +329,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
                 .and_then(|p| p.run(&hooks));
             let result = match outcome {
                 Err(CrrtError::Interrupted) => {
-                    return Err(Failure::no_solution("interrupted (Ctrl-C)"));
+                    return Err(super::interrupted());
                 }
                 Err(e @ CrrtError::InvalidParameter { .. }) => return Err(e.into()),
                 Err(e) => Err(format!("pipeline: {e}")),
