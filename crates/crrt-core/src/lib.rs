@@ -16,6 +16,7 @@ pub mod map;
 pub mod nn;
 pub mod pipeline;
 pub mod planner;
+pub mod preset;
 pub mod pso;
 pub mod rng;
 pub mod sampling;

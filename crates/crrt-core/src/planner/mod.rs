@@ -22,7 +22,7 @@ mod turn;
 pub use clearance::{ClearanceField, RadiusReach};
 pub use document::{PlanFile, check_path};
 pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, Resolution};
-pub use optimize::optimize_path;
+pub use optimize::{NodeScan, optimize_path, optimize_path_with};
 pub use search::{plan, plan_with_checker};
 pub use tree::Tree;
 pub use turn::{TurnConstraint, TurnTest};
@@ -139,6 +139,11 @@ pub struct PlannerParams {
     pub start_heading: Option<f64>,
     /// Run node optimisation (default: only for continuum-RRT*).
     pub optimize: Option<bool>,
+    /// Which node a node-optimisation pass jumps to: the farthest valid one (default) or
+    /// the paper's forward scan to the first blocked one ([`NodeScan`]). Written to JSON
+    /// only when not the default.
+    #[serde(skip_serializing_if = "NodeScan::is_farthest")]
+    pub node_scan: NodeScan,
     /// Extra clearance (mm) that node-optimisation shortcuts keep beyond `radius`, so
     /// the smoother has room to round the corners they create (beyond the paper).
     pub optimize_margin: f64,
@@ -186,6 +191,7 @@ impl Default for PlannerParams {
             min_turn_radius: DEFAULT_MIN_TURN_RADIUS,
             start_heading: None,
             optimize: None,
+            node_scan: NodeScan::Farthest,
             optimize_margin: 2.0,
             refine_iterations: 0,
             refine_time_s: None,

@@ -6,7 +6,7 @@ use super::clearance::{ClearanceField, RadiusReach};
 use super::lattice::{Lattice, LatticeOutcome, MARGIN as LATTICE_MARGIN};
 use super::tree::Tree;
 use super::turn::{TurnConstraint, TurnTest};
-use super::{Algorithm, PlanResult, PlanStats, PlannerParams, optimize_path};
+use super::{Algorithm, PlanResult, PlanStats, PlannerParams, optimize_path_with};
 use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, max_turn, polyline_length, v2};
@@ -110,12 +110,13 @@ pub fn plan_with_checker(
     stats.solver = solver.to_string();
     let t1 = Instant::now();
     let path = if params.optimize() {
-        optimize_path(
+        optimize_path_with(
             &raw_path,
             checker,
             params.radius + params.optimize_margin,
             params.turn_test().as_ref(),
             search.start_dir,
+            params.node_scan,
         )
     } else {
         raw_path.clone()
