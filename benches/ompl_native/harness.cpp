@@ -241,6 +241,28 @@ namespace
             return true;
         }
 
+        // The same predicate by brute force over every occupied cell (no lower bound):
+        // the oracle of --self-test.
+        bool free_brute(double x, double y) const
+        {
+            double wmm = g_.w * g_.res, hmm = g_.h * g_.res;
+            if (!(x - r_ >= 0.0 && x + r_ <= wmm && y - r_ >= 0.0 && y + r_ <= hmm))
+                return false;
+            for (int rr = 0; rr < g_.h; ++rr)
+                for (int cc = 0; cc < g_.w; ++cc)
+                {
+                    if (!g_.occupied(cc, rr))
+                        continue;
+                    double lo_x = cc * g_.res, hi_x = (cc + 1) * g_.res;
+                    double lo_y = rr * g_.res, hi_y = (rr + 1) * g_.res;
+                    double dx = std::max({lo_x - x, 0.0, x - hi_x});
+                    double dy = std::max({lo_y - y, 0.0, y - hi_y});
+                    if (dx * dx + dy * dy <= r_ * r_)
+                        return false;
+                }
+            return true;
+        }
+
         mutable unsigned long long calls = 0;
 
     private:
@@ -265,6 +287,7 @@ namespace
         double first_limit = 10.0;
         double anytime_s = 1.0;
         std::string out;
+        int self_test = 0;
     };
 
     std::vector<std::string> split(const std::string &s)
@@ -326,11 +349,13 @@ namespace
                 o.anytime_s = std::stod(val());
             else if (a == "--out")
                 o.out = val();
+            else if (a == "--self-test")
+                o.self_test = std::stoi(val());
             else
                 throw std::runtime_error("unknown option " + a);
         }
-        if (o.map.empty() || o.out.empty())
-            throw std::runtime_error("--map and --out are required");
+        if (o.map.empty() || (o.out.empty() && o.self_test == 0))
+            throw std::runtime_error("--map and --out (or --self-test N) are required");
         if (!(o.radius >= 0) || !(o.range > 0) || !(o.motion_res > 0) || o.repeats < 1 || !(o.res > 0))
             throw std::runtime_error("bad --radius, --range, --motion-res, --repeats or --resolution");
         return o;
@@ -437,6 +462,37 @@ int main(int argc, char **argv)
     {
         std::cerr << "ompl_native: start or goal is not valid for radius " << o.radius << " on " << o.map << "\n";
         return 2;
+    }
+
+    if (o.self_test > 0)
+    {
+        // Random states, every other one within the radius + 2 cells of an occupied cell: the O(1) fast path must agree with
+        // the brute-force predicate everywhere.
+        ompl::RNG rng;
+        std::vector<size_t> cells;
+        for (size_t i = 0; i < g.occ.size(); ++i)
+            if (g.occ[i])
+                cells.push_back(i);
+        int disagree = 0, blocked = 0;
+        for (int k = 0; k < o.self_test; ++k)
+        {
+            double x = rng.uniformReal(0.0, g.w * g.res), y = rng.uniformReal(0.0, g.h * g.res);
+            if (k % 2 == 1 && !cells.empty())  // near an occupied cell, within the radius + 2 cells
+            {
+                size_t i = cells[static_cast<size_t>(rng.uniformInt(0, static_cast<int>(cells.size()) - 1))];
+                int c = static_cast<int>(i % g.w), r = static_cast<int>(i / g.w);
+                double reach = o.radius + 2.0 * g.res;
+                x = std::min(std::max((c + 0.5) * g.res + rng.uniformReal(-reach, reach), 0.0), g.w * g.res);
+                y = std::min(std::max((r + 0.5) * g.res + rng.uniformReal(-reach, reach), 0.0), g.h * g.res);
+            }
+            bool fast = checker->free(x, y), brute = checker->free_brute(x, y);
+            blocked += !brute;
+            if (fast != brute && ++disagree <= 5)
+                std::cerr << "disagree at (" << x << ", " << y << "): fast " << fast << ", brute " << brute << "\n";
+        }
+        std::cout << "self-test: " << o.self_test << " states, " << blocked << " blocked, " << disagree
+                  << " disagreements\n";
+        return disagree == 0 ? 0 : 1;
     }
 
     std::vector<Run> runs;

@@ -4,6 +4,8 @@
 //!   an optional export in OMPL's benchmark log format ([`ompl_log`]).
 //! - [`bias`]: the bias coefficient ε × `max_turn` trade-off of Fig. 8.
 //! - [`tracking`]: Table III, plan → smooth → track on random scenes.
+//! - [`timing`]: continuum-RRT\* variants timed per map, one thread (crrt's side of
+//!   `benches/ompl_native/compare.py`).
 //!
 //! Every experiment is deterministic: the maps and planner seeds derive from `--seed`,
 //! the work is spread over maps with rayon and collected in map order, so the output is
@@ -13,6 +15,7 @@
 mod bias;
 mod ompl_log;
 mod table2;
+mod timing;
 mod tracking;
 
 use std::io::{IsTerminal, Write};
@@ -47,6 +50,10 @@ pub enum BenchWhich {
     /// Table III: plan, smooth and track on random scenes; max tip and path error in %
     /// of the robot length, per pipeline (turn test x smoother).
     Tracking(tracking::TrackingCmd),
+    /// continuum-RRT* variants (defaults, angle test, paper preset, with refinement)
+    /// timed per map on table2's maps, one thread: crrt's side of the native OMPL
+    /// comparison (benches/ompl_native/compare.py).
+    Timing(timing::TimingCmd),
 }
 
 /// Runs an experiment.
@@ -55,6 +62,7 @@ pub fn run(c: &BenchCmd, out: &mut dyn Write) -> Result<(), Failure> {
         BenchWhich::Table2(t) => table2::run(t, out),
         BenchWhich::Bias(b) => bias::run(b, out),
         BenchWhich::Tracking(t) => tracking::run(t, out),
+        BenchWhich::Timing(t) => timing::run(t, out),
     }
 }
 
