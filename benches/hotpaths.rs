@@ -257,7 +257,7 @@ fn whole_track(c: &mut Criterion) {
     };
     plain.pso.patience = None;
     group.bench_function(
-        "whole track, paper's plain swarm 40 x 100 (baseline)",
+        "whole track, plain swarm 40 x 100 (standard PSO as in the paper; baseline)",
         |b| b.iter(|| black_box(track(&traj, &checker, &robot, &plain, &|_, _| true).unwrap())),
     );
     let default = TrackParams {

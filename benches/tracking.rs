@@ -2,7 +2,7 @@
 //! follow-the-leader tracking of a 1500 mm lines-and-arcs trajectory at a 10 mm feed
 //! (151 steps, default robot and swarm: 40 particles, at most 100 iterations per step,
 //! patience 20) on a free map, serially and with rayon in the same run; and the same
-//! with the paper's swarm (every iteration run, no patience).
+//! with a swarm that runs every iteration (no patience, as a standard PSO).
 //! Run with `cargo bench --bench tracking` (`RAYON_NUM_THREADS` sets the pool size).
 
 use std::hint::black_box;
@@ -86,14 +86,14 @@ fn tracking(c: &mut Criterion) {
         s.evaluations,
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
-    // The paper's swarm runs all 100 iterations: the errors are the same on this
+    // Without patience every swarm runs all 100 iterations: the errors are the same on this
     // trajectory (the locally descended heading guess is usually the swarm's best).
-    let paper = |parallel: bool| {
+    let no_patience = |parallel: bool| {
         let mut p = params(parallel);
         p.pso.patience = None;
         p
     };
-    let full = track(&traj, &checker, &robot, &paper(true), &|_, _| true).unwrap();
+    let full = track(&traj, &checker, &robot, &no_patience(true), &|_, _| true).unwrap();
     eprintln!(
         "without patience: max E_path {:.2} mm, max E_tip {:.3} mm, {} evaluations",
         full.summary.max_e_path_mm, full.summary.max_e_tip_mm, full.summary.evaluations
@@ -102,8 +102,8 @@ fn tracking(c: &mut Criterion) {
     for (name, p) in [
         ("serial (baseline)", params(false)),
         ("parallel", params(true)),
-        ("serial, no patience", paper(false)),
-        ("parallel, no patience", paper(true)),
+        ("serial, no patience", no_patience(false)),
+        ("parallel, no patience", no_patience(true)),
     ] {
         group.bench_function(name, |b| {
             b.iter(|| black_box(track(&traj, &checker, &robot, &p, &|_, _| true).unwrap()))

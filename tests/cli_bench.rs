@@ -47,10 +47,20 @@ fn table2_json_has_the_rows_and_is_identical_for_one_and_two_threads() {
         .iter()
         .map(|r| r["algorithm"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["continuum-rrt-star", "rrt-star", "rrt"]);
+    // crrt's defaults and the paper preset side by side, then the baselines.
+    assert_eq!(
+        names,
+        [
+            "continuum-rrt-star",
+            "continuum-rrt-star-paper",
+            "rrt-star",
+            "rrt"
+        ]
+    );
     for r in rows {
         for key in [
             "mean_path_length_mm",
+            "mean_raw_path_length_mm",
             "mean_iterations",
             "mean_tree_nodes",
             "mean_time_s",
@@ -65,7 +75,18 @@ fn table2_json_has_the_rows_and_is_identical_for_one_and_two_threads() {
         assert!((0.0..=1.0).contains(&rate));
     }
     let cuts = v["cuts"].as_array().unwrap();
-    assert_eq!(cuts.len(), 2);
+    assert_eq!(cuts.len(), 4);
+    for (c, (of, against)) in cuts.iter().zip([
+        ("continuum-rrt-star", "rrt-star"),
+        ("continuum-rrt-star", "rrt"),
+        ("continuum-rrt-star-paper", "rrt-star"),
+        ("continuum-rrt-star-paper", "rrt"),
+    ]) {
+        assert_eq!(
+            (c["of"].as_str(), c["against"].as_str()),
+            (Some(of), Some(against))
+        );
+    }
     assert_eq!(cuts[0]["against"], "rrt-star");
     assert_eq!(cuts[0]["paper_length_pct"], -2.21);
     assert_eq!(cuts[0]["paper_iterations_pct"], -67.76);
@@ -73,17 +94,25 @@ fn table2_json_has_the_rows_and_is_identical_for_one_and_two_threads() {
     assert_eq!(cuts[1]["paper_iterations_pct"], -69.75);
     assert_eq!(v["paper"].as_array().unwrap().len(), 3);
     assert_eq!(v["paper"][0]["path_length_mm"], 1506.56);
-    // 3 maps x 3 planners, in map order; map i from seed 5 + i.
+    // 3 maps x 4 planners, in map order; map i from seed 5 + i.
     let runs = v["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 9);
+    assert_eq!(runs.len(), 12);
     for (k, r) in runs.iter().enumerate() {
-        assert_eq!(r["map"], (k / 3) as u64);
-        assert_eq!(r["map_seed"], (5 + k / 3) as u64);
+        assert_eq!(r["map"], (k / 4) as u64);
+        assert_eq!(r["map_seed"], (5 + k / 4) as u64);
     }
-    // The cut is recomputed from the rows.
-    let mean_it = |i: usize| rows[i]["mean_iterations"].as_f64().unwrap();
-    let cut = (mean_it(0) - mean_it(1)) / mean_it(1) * 100.0;
-    assert!((cuts[0]["iterations_pct"].as_f64().unwrap() - cut).abs() < 1e-9);
+    // The cuts are recomputed from the rows (rows: defaults, paper, RRT*, RRT).
+    let mean = |i: usize, key: &str| rows[i][key].as_f64().unwrap();
+    for (c, of, base) in [(0, 0, 2), (2, 1, 2), (3, 1, 3)] {
+        for (key, cut_key) in [
+            ("mean_iterations", "iterations_pct"),
+            ("mean_path_length_mm", "length_pct"),
+            ("mean_raw_path_length_mm", "raw_length_pct"),
+        ] {
+            let want = (mean(of, key) - mean(base, key)) / mean(base, key) * 100.0;
+            assert!((cuts[c][cut_key].as_f64().unwrap() - want).abs() < 1e-9);
+        }
+    }
 }
 
 #[test]
@@ -523,15 +552,21 @@ fn the_ompl_log_follows_the_format_and_matches_the_json() {
     let names: Vec<&str> = parsed.planners.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(
         names,
-        ["crrt_RRT", "crrt_RRTstar", "crrt_continuum_RRTstar"]
+        [
+            "crrt_RRT",
+            "crrt_RRTstar",
+            "crrt_continuum_RRTstar",
+            "crrt_continuum_RRTstar_paper_preset"
+        ]
     );
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let runs = v["runs"].as_array().unwrap();
-    for (p, alg) in parsed
-        .planners
-        .iter()
-        .zip(["rrt", "rrt-star", "continuum-rrt-star"])
-    {
+    for (p, alg) in parsed.planners.iter().zip([
+        "rrt",
+        "rrt-star",
+        "continuum-rrt-star",
+        "continuum-rrt-star-paper",
+    ]) {
         assert_eq!(p.common["range"], "30");
         assert_eq!(p.runs.len(), 3);
         let mine: Vec<&Value> = runs.iter().filter(|r| r["algorithm"] == alg).collect();
@@ -568,9 +603,14 @@ fn the_ompl_log_follows_the_format_and_matches_the_json() {
             }
         }
     }
-    if let Some(p) = parsed.planners.last() {
-        assert_eq!(p.common["turn_constraint"], "angle");
-    }
+    // crrt's defaults, then the paper preset.
+    let (defaults, paper) = (&parsed.planners[2], &parsed.planners[3]);
+    assert_eq!(defaults.common["turn_constraint"], "curvature");
+    assert_eq!(defaults.common["node_scan"], "farthest");
+    assert_eq!(paper.common["turn_constraint"], "angle");
+    assert_eq!(paper.common["node_scan"], "forward");
+    assert_eq!(paper.common["uniform_mix"], "0");
+    assert_eq!(paper.common["optimize_margin"], "0");
 }
 
 #[test]

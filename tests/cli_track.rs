@@ -347,7 +347,7 @@ fn run_plans_with_the_tracking_margin_and_tracks_with_the_body_radius() {
     );
     assert_eq!(plan["params"]["radius"], 15.0);
     assert_eq!(track["robot"]["body_radius"], 15.0);
-    // --margin 0 and --no-repair give the paper's pipeline.
+    // --margin 0 and --no-repair: planned and smoothed with the bare body radius, no repair.
     let (_, plan, smooth, track) = run_builtin(&["--margin", "0", "--no-repair"]);
     assert_eq!(
         (&plan["params"]["radius"], &smooth["radius"]),

@@ -20,8 +20,10 @@ What it does:
 3. Runs the harness on every map: OMPL's RRT, RRTstar, InformedRRTstar, BITstar and
    RRTConnect, ``--repeats`` runs each to the first exact solution (path-length
    objective with an infinite cost threshold; 10 s limit), then RRTstar,
-   InformedRRTstar and BITstar for ``--anytime`` seconds each (threshold 0) for their
-   best path. Same start (20, 20), goal (990, 990), body radius (the disc against the
+   InformedRRTstar and BITstar for ``--anytime`` seconds of the planner thread's CPU
+   time each (threshold 0) for their best path (CPU time, so that a loaded machine does
+   not shorten OMPL's budget; crrt's refinement budget is wall-clock, which favours
+   OMPL when the machine is loaded). Same start (20, 20), goal (990, 990), body radius (the disc against the
    grid, map border a wall; see harness.cpp), ``range`` = step (BITstar has none),
    motion checks every 1 mm, OMPL's defaults otherwise (goal bias 0.05).
 4. Per map: median time over the repeats and mean length, for every planner and

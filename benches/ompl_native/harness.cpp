@@ -15,7 +15,10 @@
 // Timing: each run gets a fresh ProblemDefinition and planner; the clock runs from just
 // before planner->setup() to the return of planner->solve() (map loading, the distance
 // transform and the SpaceInformation set-up are excluded, as crrt's timing excludes map
-// loading and indexing). Single-threaded.
+// loading and indexing). Single-threaded. `time_s` is wall-clock time (crrt's is too);
+// `cpu_time_s` the thread's CPU time. First-solution runs stop at the first exact
+// solution or after --first-limit wall seconds; anytime runs after --anytime seconds of
+// the thread's CPU time (so a loaded machine does not shorten OMPL's budget).
 //
 // Output: one JSON object on --out with every run (see write_json below).
 
@@ -34,6 +37,8 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 #include <ompl/config.h>
+
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -397,10 +402,19 @@ namespace
         std::string planner, mode;
         int rep = 0;
         bool solved = false, exact = false;
-        double time_s = 0, length = NAN, simplified_length = NAN, simplify_time_s = NAN;
+        double time_s = 0, cpu_time_s = 0, length = NAN, simplified_length = NAN, simplify_time_s = NAN;
         unsigned long long states = 0, validity_calls = 0;
         size_t path_states = 0;
     };
+
+    // CPU time of the calling thread (s): the anytime budget, so that "1 s" means one
+    // second of computation whatever the machine's load.
+    double thread_cpu_s()
+    {
+        timespec ts{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+        return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+    }
 
     std::string num(double x)
     {
@@ -512,14 +526,17 @@ int main(int argc, char **argv)
         run.mode = mode;
         run.rep = rep;
         unsigned long long calls0 = checker->calls;
+        double c0 = thread_cpu_s();
+        double budget = o.anytime_s;
         auto ptc = first ? ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(o.first_limit),
                                                             ob::exactSolnPlannerTerminationCondition(pdef)) :
-                           ob::timedPlannerTerminationCondition(o.anytime_s);
+                           ob::PlannerTerminationCondition([c0, budget] { return thread_cpu_s() - c0 >= budget; });
         auto t0 = std::chrono::steady_clock::now();
         planner->setup();
         ob::PlannerStatus status = planner->solve(ptc);
         auto t1 = std::chrono::steady_clock::now();
         run.time_s = std::chrono::duration<double>(t1 - t0).count();
+        run.cpu_time_s = thread_cpu_s() - c0;
         run.validity_calls = checker->calls - calls0;
         run.solved = static_cast<bool>(status);
         run.exact = pdef->hasExactSolution();
@@ -560,7 +577,8 @@ int main(int argc, char **argv)
         const Run &r = runs[i];
         js << "    {\"planner\": \"" << r.planner << "\", \"mode\": \"" << r.mode << "\", \"rep\": " << r.rep
            << ", \"solved\": " << (r.solved ? "true" : "false") << ", \"exact\": " << (r.exact ? "true" : "false")
-           << ", \"time_s\": " << num(r.time_s) << ", \"length\": " << num(r.length)
+           << ", \"time_s\": " << num(r.time_s) << ", \"cpu_time_s\": " << num(r.cpu_time_s)
+           << ", \"length\": " << num(r.length)
            << ", \"simplified_length\": " << num(r.simplified_length)
            << ", \"simplify_time_s\": " << num(r.simplify_time_s) << ", \"graph_states\": " << r.states
            << ", \"path_states\": " << r.path_states << ", \"validity_calls\": " << r.validity_calls << "}"

@@ -14,8 +14,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{CrrtError, Result, check_non_negative, check_positive};
 use crate::rng::Rng64;
 
-/// Parameters of [`minimize`]. The defaults are the paper's swarm (40 particles,
-/// 100 iterations) with the standard constriction coefficients:
+/// Parameters of [`minimize`]. The defaults are 40 particles and 100 iterations (crrt's
+/// choice: the paper names a "standard PSO" but gives no swarm size or iteration count)
+/// with the standard constriction coefficients:
 ///
 /// ```
 /// use crrt_core::pso::PsoConfig;

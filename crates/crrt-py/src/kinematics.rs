@@ -77,10 +77,10 @@ fn pose_of(base: (f64, f64, f64)) -> Pose2 {
     Pose2::new(base.0, base.1, base.2)
 }
 
-/// Geometry of a multi-section tendon-driven continuum robot (SPEC §2). The defaults
-/// are the paper's robot: 4 sections of arc length 300 mm, connectors of 15 mm,
-/// max bend 2π/3, tendons 8 mm from the backbone, body radius 15 mm, body points every
-/// 5 mm. Every argument is validated (the error names the bad one).
+/// Geometry of a multi-section tendon-driven continuum robot (SPEC §2). The defaults:
+/// 4 sections of arc length 300 mm, connectors of 15 mm, max bend 2π/3 and body points
+/// every 5 mm (the paper's numbers; ℓ = 1260 mm, where the paper's robot is 1333 mm
+/// long), tendons 8 mm from the backbone and body radius 15 mm (crrt's choices). Every argument is validated (the error names the bad one).
 ///
 /// Bends are planar signed angles β (rad, positive turning left), as an array of shape
 /// ``(..., sections)``; leading axes are vectorised over.

@@ -271,7 +271,7 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// overrides the body radius of either. ``None`` keywords take the core's defaults:
 /// ``feed_step`` 10 mm, ``lambda_`` (λ) 1, ``particles`` 40, ``pso_iterations`` 100,
 /// ``patience`` 20 (a step's swarm stops after that many iterations without
-/// improvement; 0 runs every iteration, the paper's swarm) and the standard swarm
+/// improvement; 0 runs every iteration, as the paper's standard PSO does) and the standard swarm
 /// constants. ``repair`` (default on) re-solves a step whose body touches an obstacle
 /// with a penalty on the penetration and keeps the result when it is collision-free. ``timings=False`` writes 0 for the time (byte-stable
 /// JSON). ``progress(done, total)`` is called as steps complete (``(0, total)`` first,

@@ -236,15 +236,6 @@ impl BenchmarkLog {
     }
 }
 
-/// OMPL-style planner names (the database's planner configurations).
-fn planner_name(a: Algorithm) -> &'static str {
-    match a {
-        Algorithm::Rrt => "crrt_RRT",
-        Algorithm::RrtStar => "crrt_RRTstar",
-        Algorithm::ContinuumRrtStar => "crrt_continuum_RRTstar",
-    }
-}
-
 const RUN_PROPERTIES: [(&str, PropType); 12] = [
     ("time", PropType::Real),
     ("solved", PropType::Boolean),
@@ -289,8 +280,9 @@ pub(crate) fn table2_log(c: &Table2Cmd, r: &Table2Report, started: &str) -> Stri
         format!("rayon threads: {}", r.threads),
     ];
     let mut planners = Vec::new();
-    for alg in Algorithm::ALL {
-        let p = super::table2::params(c, alg, 0);
+    for v in super::table2::variants(c) {
+        let p = v.params;
+        let alg = p.algorithm;
         let mut common = vec![
             ("range".to_string(), real(p.step)),
             ("goal_bias".to_string(), real(p.goal_bias)),
@@ -311,13 +303,19 @@ pub(crate) fn table2_log(c: &Table2Cmd, r: &Table2Report, started: &str) -> Stri
             common.push(("adaptive_mix".into(), u8::from(p.adaptive_mix).to_string()));
             common.push(("max_turn".into(), real(t.max_turn)));
             common.push(("turn_constraint".into(), t.kind.name().to_string()));
+            common.push(("optimize_margin".into(), real(p.optimize_margin)));
+            common.push((
+                "node_scan".into(),
+                if p.node_scan.is_farthest() {
+                    "farthest"
+                } else {
+                    "forward"
+                }
+                .into(),
+            ));
         }
         common.sort();
-        let mine: Vec<_> = r
-            .runs
-            .iter()
-            .filter(|x| x.algorithm == alg.name())
-            .collect();
+        let mine: Vec<_> = r.runs.iter().filter(|x| x.algorithm == v.name).collect();
         let timed = r.total_time_s > 0.0;
         let runs = mine
             .iter()
@@ -365,7 +363,7 @@ pub(crate) fn table2_log(c: &Table2Cmd, r: &Table2Report, started: &str) -> Stri
             })
             .collect();
         planners.push(PlannerData {
-            name: planner_name(alg).into(),
+            name: v.log_name.into(),
             common,
             properties: RUN_PROPERTIES.to_vec(),
             runs,

@@ -7,7 +7,8 @@ use std::time::Instant;
 use clap::Args;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::v2;
-use crrt_core::planner::{Algorithm, PlanStats, PlannerParams, TurnConstraint, plan_with_checker};
+use crrt_core::planner::{Algorithm, PlanStats, PlannerParams, plan_with_checker};
+use crrt_core::preset::Preset;
 use crrt_core::rng::Rng64;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -128,8 +129,10 @@ pub struct Run {
 pub struct Row {
     /// Planner.
     pub algorithm: &'static str,
-    /// Mean optimised path length over successful runs (mm).
+    /// Mean returned path length over successful runs (mm).
     pub mean_path_length_mm: Option<f64>,
+    /// Mean raw tree path length over successful runs (mm).
+    pub mean_raw_path_length_mm: Option<f64>,
     /// Mean iterations over all runs.
     pub mean_iterations: Option<f64>,
     /// Mean tree nodes over all runs.
@@ -147,10 +150,14 @@ pub struct Row {
 /// Relative cuts of continuum-RRT* against one baseline (percent; negative = fewer).
 #[derive(Debug, Clone, Serialize)]
 pub struct Cut {
+    /// Which continuum-RRT* row (defaults or the paper preset).
+    pub of: &'static str,
     /// The baseline.
     pub against: &'static str,
-    /// Path length change (%).
+    /// Path length change (%): the returned paths (node-optimised against raw).
     pub length_pct: Option<f64>,
+    /// Path length change of the raw tree paths (%).
+    pub raw_length_pct: Option<f64>,
     /// Iterations change (%).
     pub iterations_pct: Option<f64>,
     /// The paper's path length change (%).
@@ -189,9 +196,10 @@ pub struct Setup {
 pub struct Table2Report {
     /// What was run.
     pub setup: Setup,
-    /// One row per planner: continuum-RRT*, RRT*, RRT.
+    /// One row per planner: continuum-RRT* (defaults), continuum-RRT* (paper preset),
+    /// RRT*, RRT.
     pub rows: Vec<Row>,
-    /// continuum-RRT* against RRT* and RRT, beside the paper's cuts.
+    /// Both continuum-RRT* rows against RRT* and RRT, beside the paper's cuts.
     pub cuts: Vec<Cut>,
     /// The paper's Table II for reference.
     pub paper: Vec<PaperRow>,
@@ -202,30 +210,69 @@ pub struct Table2Report {
     pub threads: usize,
     /// How the means are taken.
     pub notes: Vec<&'static str>,
-    /// Every run, in map order, then planner order (RRT, RRT*, continuum-RRT*).
+    /// Every run, in map order, then planner order (RRT, RRT*, continuum-RRT*,
+    /// continuum-RRT* with the paper preset).
     pub runs: Vec<Run>,
 }
 
-/// Table order: the paper's (continuum-RRT* first).
-const ORDER: [Algorithm; 3] = [
-    Algorithm::ContinuumRrtStar,
-    Algorithm::RrtStar,
-    Algorithm::Rrt,
-];
+/// One planner configuration of the table.
+#[derive(Debug, Clone)]
+pub(crate) struct Variant {
+    /// Row and run name (`algorithm` in the JSON).
+    pub name: &'static str,
+    /// Planner name in the OMPL benchmark log.
+    pub log_name: &'static str,
+    /// Parameters (seed 0).
+    pub params: PlannerParams,
+}
 
-/// Planner parameters of one run (the defaults apart from step, radius and budget).
-pub(crate) fn params(c: &Table2Cmd, algorithm: Algorithm, seed: u64) -> PlannerParams {
-    PlannerParams {
-        algorithm,
-        seed,
+/// The planners in run order (RRT, RRT*, continuum-RRT* with crrt's defaults,
+/// continuum-RRT* with the paper preset); run k of a map uses planner seed stream k.
+/// All share the step, radius and budget; the baselines and the defaults row use
+/// crrt's defaults (the curvature test, the mixed sampler, a 2 mm optimisation margin),
+/// the paper row [`Preset::Paper`] (angle test, pure Gaussian, forward scan, no margin).
+pub(crate) fn variants(c: &Table2Cmd) -> [Variant; 4] {
+    let scenario = |p: PlannerParams| PlannerParams {
         step: c.step,
         radius: c.radius,
         max_iterations: c.max_iterations,
-        // Table II reproduces the paper's algorithm: the angle turn test.
-        turn_constraint: TurnConstraint::Angle,
-        ..PlannerParams::default()
-    }
+        ..p
+    };
+    let with = |algorithm| {
+        scenario(PlannerParams {
+            algorithm,
+            ..Preset::Defaults.planner()
+        })
+    };
+    [
+        Variant {
+            name: Algorithm::Rrt.name(),
+            log_name: "crrt_RRT",
+            params: with(Algorithm::Rrt),
+        },
+        Variant {
+            name: Algorithm::RrtStar.name(),
+            log_name: "crrt_RRTstar",
+            params: with(Algorithm::RrtStar),
+        },
+        Variant {
+            name: Algorithm::ContinuumRrtStar.name(),
+            log_name: "crrt_continuum_RRTstar",
+            params: with(Algorithm::ContinuumRrtStar),
+        },
+        Variant {
+            name: PAPER_ROW,
+            log_name: "crrt_continuum_RRTstar_paper_preset",
+            params: scenario(Preset::Paper.planner()),
+        },
+    ]
 }
+
+/// Row name of continuum-RRT* with the paper preset.
+pub const PAPER_ROW: &str = "continuum-rrt-star-paper";
+
+/// Table order: continuum-RRT* first (defaults, then the paper preset), as in the paper.
+const ORDER: [usize; 4] = [2, 3, 1, 0];
 
 /// Seed of planner `k` on the map of seed `map_seed` (independent streams per planner).
 fn planner_seed(map_seed: u64, k: usize) -> u64 {
@@ -234,8 +281,8 @@ fn planner_seed(map_seed: u64, k: usize) -> u64 {
 
 fn validate(c: &Table2Cmd) -> Result<(), Failure> {
     check_count("--maps", c.maps)?;
-    for alg in Algorithm::ALL {
-        params(c, alg, 0).validate()?;
+    for v in variants(c) {
+        v.params.validate()?;
     }
     check_out(c.out.as_deref(), "json", "--out")?;
     check_out(c.ompl_log.as_deref(), "log", "--ompl-log")?;
@@ -272,14 +319,15 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
                 save_map(dir, &format!("map-{map_seed}"), &g.map)?;
             }
             let checker = CollisionChecker::new(&g.map);
-            let mut runs = Vec::with_capacity(3);
-            for (k, alg) in Algorithm::ALL.into_iter().enumerate() {
+            let mut runs = Vec::with_capacity(4);
+            for (k, v) in variants(c).into_iter().enumerate() {
                 let seed = planner_seed(map_seed, k);
-                let r = plan_with_checker(&g.map, &checker, start, goal, &params(c, alg, seed))?;
+                let p = PlannerParams { seed, ..v.params };
+                let r = plan_with_checker(&g.map, &checker, start, goal, &p)?;
                 runs.push(Run {
                     map: i,
                     map_seed,
-                    algorithm: alg.name(),
+                    algorithm: v.name,
                     planner_seed: seed,
                     success: r.success,
                     stats: strip_times(r.stats, timings),
@@ -291,7 +339,7 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
         .collect();
     pb.finish_and_clear();
     check_interrupt()?;
-    let mut runs = Vec::with_capacity(3 * c.maps);
+    let mut runs = Vec::with_capacity(4 * c.maps);
     for r in per_map {
         runs.extend(r?);
     }
@@ -300,16 +348,22 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
     } else {
         0.0
     };
-    let rows: Vec<Row> = ORDER.iter().map(|&a| row(a, &runs)).collect();
+    let vars = variants(c);
+    let rows: Vec<Row> = ORDER.iter().map(|&k| row(vars[k].name, &runs)).collect();
     let find = |name: &str| rows.iter().find(|r| r.algorithm == name);
-    let ours = find("continuum-rrt-star");
-    let cut = |against: &'static str, pl: f64, pi: f64| {
+    let cut = |of: &'static str, against: &'static str, pl: f64, pi: f64| {
+        let ours = find(of);
         let base = find(against);
         Cut {
+            of,
             against,
             length_pct: pct_change(
                 ours.and_then(|r| r.mean_path_length_mm),
                 base.and_then(|r| r.mean_path_length_mm),
+            ),
+            raw_length_pct: pct_change(
+                ours.and_then(|r| r.mean_raw_path_length_mm),
+                base.and_then(|r| r.mean_raw_path_length_mm),
             ),
             iterations_pct: pct_change(
                 ours.and_then(|r| r.mean_iterations),
@@ -319,7 +373,13 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
             paper_iterations_pct: pi,
         }
     };
-    let cuts = vec![cut("rrt-star", -2.21, -67.76), cut("rrt", -11.27, -69.75)];
+    let ours = Algorithm::ContinuumRrtStar.name();
+    let cuts = vec![
+        cut(ours, "rrt-star", -2.21, -67.76),
+        cut(ours, "rrt", -11.27, -69.75),
+        cut(PAPER_ROW, "rrt-star", -2.21, -67.76),
+        cut(PAPER_ROW, "rrt", -11.27, -69.75),
+    ];
     let report = Table2Report {
         setup: Setup {
             maps: c.maps,
@@ -342,6 +402,9 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
             "time_s is planning time (search + node optimisation), excluding map generation and indexing",
             "path length is the returned path: node-optimised for continuum-RRT*, the raw tree path for RRT and RRT* (as in the paper)",
             "each planner has its own random stream per map (planner_seed), so RRT and RRT* grow different trees",
+            "continuum-rrt-star is crrt's defaults: curvature turn test, Gaussian (eps = d/4) with a uniform share of 0.1 raised adaptively and 5 % goal samples, node optimisation jumping to the farthest valid node with a 2 mm margin",
+            "continuum-rrt-star-paper is the paper preset: angle turn test, the truncated Gaussian alone (eps = d/4, no uniform share, no goal samples), the paper's forward-scan node optimisation with no margin",
+            "length_pct compares the returned paths (optimised continuum-RRT* against raw baselines, as the paper does); raw_length_pct compares raw tree paths",
         ],
         runs,
     };
@@ -349,14 +412,15 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
     Ok((report, log))
 }
 
-/// Aggregates the runs of `alg`.
-fn row(alg: Algorithm, runs: &[Run]) -> Row {
-    let mine: Vec<&Run> = runs.iter().filter(|r| r.algorithm == alg.name()).collect();
+/// Aggregates the runs named `name`.
+fn row(name: &'static str, runs: &[Run]) -> Row {
+    let mine: Vec<&Run> = runs.iter().filter(|r| r.algorithm == name).collect();
     let ok = || mine.iter().filter(|r| r.success);
     let n = mine.len().max(1) as f64;
     Row {
-        algorithm: alg.name(),
+        algorithm: name,
         mean_path_length_mm: mean(ok().map(|r| r.stats.path_length_mm)),
+        mean_raw_path_length_mm: mean(ok().map(|r| r.stats.raw_path_length_mm)),
         mean_iterations: mean(mine.iter().map(|r| r.stats.iterations as f64)),
         mean_tree_nodes: mean(mine.iter().map(|r| r.stats.tree_nodes as f64)),
         mean_time_s: mean(mine.iter().map(|r| r.stats.time_s)),
@@ -441,9 +505,11 @@ fn print_table(r: &Table2Report, out: &mut dyn Write) {
     for c in &r.cuts {
         let _ = writeln!(
             out,
-            "continuum-rrt-star vs {:<9} length {:>8} % (paper {:+.2} %), iterations {:>8} % (paper {:+.2} %)",
+            "{:<24} vs {:<9} length {:>8} % (raw {:>8} %; paper {:+.2} %), iterations {:>8} % (paper {:+.2} %)",
+            c.of,
             c.against,
             signed(c.length_pct),
+            signed(c.raw_length_pct),
             c.paper_length_pct,
             signed(c.iterations_pct),
             c.paper_iterations_pct

@@ -18,7 +18,11 @@ pub const MAX_BODY_POINTS: usize = 1_000_000;
 ///
 /// Each section is a straight rigid connector of length `connector_length` followed by a
 /// constant-curvature arc of length `arc_length`, driven by three tendons at
-/// `tendon_radius` from the backbone. The defaults are the paper's robot:
+/// `tendon_radius` from the backbone. The defaults take the paper's four sections,
+/// L = 300 mm, θmax = 2π/3, body points every 5 mm and Eq. 14's 15 mm of straight points
+/// before each arc, so ℓ = 1260 mm (the paper's physical robot is 1333 mm long; the
+/// paper preset, [`crate::preset::Preset::Paper`], matches that length); the tendon
+/// radius and the body radius are crrt's choices (the paper gives neither):
 ///
 /// ```
 /// use crrt_core::kinematics::Robot;

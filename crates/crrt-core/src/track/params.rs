@@ -13,12 +13,14 @@ pub const MAX_STEPS: usize = 1_000_000;
 /// the swarm's best after which a step's swarm stops.
 pub const DEFAULT_PATIENCE: usize = 20;
 
-/// Parameters of [`track`](super::track). The defaults are the paper's set-up (10 mm
-/// feed, λ = 1, a 40-particle swarm run for at most 100 iterations) plus what is beyond
-/// the paper: the warm start, the local refinement, and a swarm that stops after
-/// [`DEFAULT_PATIENCE`] iterations without improvement (a third of the work for the
-/// same errors on the tracking benchmark; the warm-started, descended particle is
-/// usually the best already):
+/// Parameters of [`track`](super::track). The defaults: a 10 mm feed, λ = 1 and a
+/// 40-particle swarm run for at most 100 iterations (crrt's choices: the paper gives
+/// none of these numbers), plus what is beyond the paper: the warm start, the local
+/// refinement, the collision repair, and a swarm that stops after [`DEFAULT_PATIENCE`]
+/// iterations without improvement (a third of the work for the same errors on the
+/// tracking benchmark; the warm-started, descended particle is usually the best
+/// already). The paper's plain swarm is [`Preset::Paper`](crate::preset::Preset::Paper)'s
+/// `track()`: all four off.
 ///
 /// ```
 /// use crrt_core::pso::PsoConfig;
@@ -44,7 +46,7 @@ pub struct TrackParams {
     /// step's swarm seed derives from [`TrackParams::seed`], and its `parallel` is not
     /// used: parallelism is across steps, see [`TrackParams::parallel`]). Default:
     /// [`PsoConfig::default`] with `patience` [`DEFAULT_PATIENCE`] (`None` runs every
-    /// iteration, the paper's swarm).
+    /// iteration, as the paper's standard PSO does).
     pub pso: PsoConfig,
     /// Seed of the run: step `i`'s swarm is seeded from `(seed, i)`. Default 0.
     pub seed: u64,
@@ -53,7 +55,8 @@ pub struct TrackParams {
     /// Start each step's swarm with an informed particle besides the random ones, the
     /// bends read off the trajectory (each section's heading change over its arc's
     /// target span), and let the previous step's bends, descended locally, replace a
-    /// step's when they are better. Off gives the paper's plain swarm. Default true.
+    /// step's when they are better. Off (with `refine`, `repair` and the patience off
+    /// too) gives the paper's plain swarm. Default true.
     pub warm_start: bool,
     /// Solve the steps' swarms concurrently with rayon (one swarm per task). The result
     /// is bit-identical either way and for any thread count. Default true.
