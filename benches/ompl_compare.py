@@ -1,5 +1,11 @@
 #!/usr/bin/env python3
-"""crrt against OMPL on the same maps, side by side, in one run.
+"""crrt against OMPL through OMPL's Python API (the ompl 2.0.1 bindings), same maps, one run.
+
+This is the view through OMPL's Python bindings: OMPL's state validity checks are
+Python callbacks, so its times mostly measure Python (step 4 estimates how much). For
+OMPL's C++ library with a C++ validity checker on the same maps, run
+``benches/ompl_native/compare.py``. crrt's continuum-RRT* here is table2's
+``continuum-rrt-star`` row (crrt's defaults).
 
 Usage (from the repository root)::
 

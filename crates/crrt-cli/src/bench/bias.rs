@@ -44,8 +44,9 @@ pub struct BiasCmd {
     #[arg(long, default_value_t = 10)]
     pub repeats: usize,
     /// Bias coefficients epsilon as fractions of the start-goal distance (comma-separated).
-    /// Each runs with the default uniform share and as a pure Gaussian; pure uniform
-    /// sampling is always added.
+    /// Each runs with the default uniform share and with none ("pure": the Gaussian
+    /// with the default 5 % goal samples, unlike the paper preset, which has none);
+    /// uniform sampling (5 % goal samples) is always added.
     #[arg(long, default_value = "0.1,0.25,0.5,0.75,1.0")]
     pub sigmas: String,
     /// Turn limits max_turn in degrees (comma-separated), each in (0, 180].
@@ -91,7 +92,8 @@ pub struct BiasCmd {
 /// How continuum-RRT* samples.
 #[derive(Debug, Clone, Serialize)]
 pub struct Variant {
-    /// Short name: `uniform`, `eps=0.25` (default mix) or `eps=0.25 pure`.
+    /// Short name: `uniform`, `eps=0.25` (default mix) or `eps=0.25 pure` (no uniform
+    /// share; the 5 % goal samples stay).
     pub name: String,
     /// ε as a fraction of the start-goal distance (`None` for uniform sampling).
     pub sigma_fraction: Option<f64>,
