@@ -20,8 +20,9 @@ pub const MAX_PARTICLES: usize = 10_000;
 /// `patience`).
 pub const MAX_ITERATIONS: usize = 1_000_000;
 
-/// Parameters of [`minimize`]. The defaults are the paper's swarm (40 particles,
-/// 100 iterations) with the standard constriction coefficients:
+/// Parameters of [`minimize`]. The defaults are 40 particles and 100 iterations (crrt's
+/// choice: the paper names a "standard PSO" but gives no swarm size or iteration count)
+/// with the standard constriction coefficients:
 ///
 /// ```
 /// use crrt_core::pso::PsoConfig;
