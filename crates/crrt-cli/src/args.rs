@@ -3,7 +3,6 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use crrt_core::pipeline::parse_point;
 
 /// crrt: planning and follow-the-leader tracking for multi-section continuum robots.
 ///
@@ -29,7 +28,7 @@ pub enum Command {
     /// Plan, smooth and track on a map in one go (the main job).
     Run(Box<crate::run::RunCmd>),
     /// Write a seeded random confined multi-obstacle map and its sidecar JSON.
-    GenMap(Box<GenMapCmd>),
+    GenMap(Box<crate::gen_map::GenMapCmd>),
     /// Reproduce the paper's experiments (Table II, Table III, the bias trade-off).
     Bench(Box<crate::bench::BenchCmd>),
 }
@@ -43,36 +42,4 @@ pub struct MapArgs {
     /// Map resolution in mm per cell (overrides the sidecar or YAML).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub resolution: Option<f64>,
-}
-
-/// `crrt gen-map`.
-#[derive(Debug, Args)]
-pub struct GenMapCmd {
-    /// Random seed.
-    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
-    pub seed: u64,
-    /// Width in cells.
-    #[arg(long, default_value_t = 1000, allow_hyphen_values = true)]
-    pub width: usize,
-    /// Height in cells.
-    #[arg(long, default_value_t = 1000, allow_hyphen_values = true)]
-    pub height: usize,
-    /// mm per cell.
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub resolution: f64,
-    /// Number of obstacles (default: 15 per square metre).
-    #[arg(long, allow_hyphen_values = true)]
-    pub obstacles: Option<usize>,
-    /// Body radius the map must be solvable for, mm.
-    #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
-    pub radius: f64,
-    /// Start X,Y in mm (default 30 mm in from the lower-left corner).
-    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
-    pub start: Option<[f64; 2]>,
-    /// Goal X,Y in mm (default 30 mm in from the upper-right corner).
-    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
-    pub goal: Option<[f64; 2]>,
-    /// Output PNG; the sidecar is written beside it with the extension .json.
-    #[arg(long, value_name = "FILE.png")]
-    pub out: PathBuf,
 }

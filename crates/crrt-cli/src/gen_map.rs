@@ -1,15 +1,50 @@
-//! `crrt gen-map`.
+//! `crrt gen-map`: its options and its one `exec`.
 
 use std::io::Write;
+use std::path::PathBuf;
 
+use clap::Args;
 use crrt_core::geom::v2;
 use crrt_core::map::{MapGenParams, MapSidecar, generate_map};
+use crrt_core::pipeline::parse_point;
 
 use crate::Failure;
-use crate::args::GenMapCmd;
 use crate::output::{check_not_inputs, check_writable, write_all_atomic};
 
-pub fn run(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
+/// `crrt gen-map`.
+#[derive(Debug, Args)]
+pub struct GenMapCmd {
+    /// Random seed.
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    pub seed: u64,
+    /// Width in cells.
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true)]
+    pub width: usize,
+    /// Height in cells.
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true)]
+    pub height: usize,
+    /// mm per cell.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub resolution: f64,
+    /// Number of obstacles (default: 15 per square metre).
+    #[arg(long, allow_hyphen_values = true)]
+    pub obstacles: Option<usize>,
+    /// Body radius the map must be solvable for, mm.
+    #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
+    pub radius: f64,
+    /// Start X,Y in mm (default 30 mm in from the lower-left corner).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    pub start: Option<[f64; 2]>,
+    /// Goal X,Y in mm (default 30 mm in from the upper-right corner).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    pub goal: Option<[f64; 2]>,
+    /// Output PNG; the sidecar is written beside it with the extension .json.
+    #[arg(long, value_name = "FILE.png")]
+    pub out: PathBuf,
+}
+
+/// Writes the map and its sidecar.
+pub fn exec(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
     crate::output::check_ext(&c.out, "png", "--out")?;
     check_writable(&c.out)?;
     check_writable(&c.out.with_extension("json"))?;

@@ -5,7 +5,7 @@
 pub mod args;
 mod bench;
 mod common;
-mod gen_map;
+pub mod gen_map;
 mod interrupt;
 pub mod output;
 pub mod plan;
@@ -110,7 +110,7 @@ where
         args::Command::Smooth(c) => smooth::exec(&c, out),
         args::Command::Track(c) => track::exec(&c, out),
         args::Command::Run(c) => run::exec(&c, out),
-        args::Command::GenMap(c) => gen_map::run(&c, out),
+        args::Command::GenMap(c) => gen_map::exec(&c, out),
         args::Command::Bench(c) => bench::run(&c, out),
     };
     match result {

@@ -20,6 +20,7 @@ use crrt_core::rng::Rng64;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::BenchArgs;
 use super::{
     check_count, check_interrupt, check_out, fmt_opt, mean, median, paper_like_map, parse_list,
     progress, write_json,
@@ -34,12 +35,12 @@ const BUGTRAP_JSON: &str = include_str!("../../../../maps/bugtrap.json");
 /// `crrt bench bias`.
 #[derive(Debug, Args)]
 pub struct BiasCmd {
+    #[command(flatten)]
+    /// Seed, step, radius, iterations, output, timings, threads.
+    pub common: BenchArgs,
     /// Number of random paper-like maps (map i from seed S+i, one planner run each).
     #[arg(long, default_value_t = 10)]
     pub maps: usize,
-    /// Seed S of the first random map.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
     /// Planner runs (seeds) per fixed map: the shipped maze and bug trap and any --map.
     #[arg(long, default_value_t = 10)]
     pub repeats: usize,
@@ -52,41 +53,19 @@ pub struct BiasCmd {
     /// Turn limits max_turn in degrees (comma-separated), each in (0, 180].
     #[arg(long, default_value = "30,60,90,120")]
     pub turns_deg: String,
-    /// Steering step in mm.
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 30.0,
-        allow_hyphen_values = true
-    )]
-    pub step: f64,
-    /// Body radius in mm on the random maps (fixed maps use their sidecar radius).
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 10.0,
-        allow_hyphen_values = true
-    )]
-    pub radius: f64,
-    /// Samples drawn before a run gives up.
-    #[arg(long, default_value_t = 20_000)]
-    pub max_iterations: usize,
     /// Leave out the shipped maze and bug trap.
     #[arg(long)]
     pub no_shipped: bool,
     /// Extra fixed maps (with sidecar start and goal), loaded like `crrt plan --map`.
     #[arg(long, value_name = "FILE")]
     pub map: Vec<PathBuf>,
-    /// Write the sweep as JSON.
-    #[arg(long, value_name = "F.json")]
-    pub out: Option<PathBuf>,
-    /// Write 0 for every time field, so identical runs give identical files.
-    #[arg(long)]
-    pub no_timings: bool,
-    /// Worker threads (default: RAYON_NUM_THREADS or one per core); outputs do not
-    /// depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
+}
+
+impl BiasCmd {
+    /// The body radius: `--radius`, default 10.0 mm.
+    pub fn radius(&self) -> f64 {
+        self.common.radius.unwrap_or(10.0)
+    }
 }
 
 /// How continuum-RRT* samples.
@@ -213,12 +192,12 @@ fn fixed_map(png: &[u8], json: &str) -> Result<GridMap, Failure> {
 
 /// `crrt bench bias`.
 pub fn run(c: &BiasCmd, out: &mut dyn Write) -> Result<(), Failure> {
-    let report = super::in_pool(c.threads, || sweep(c))?;
-    if let Some(p) = &c.out {
+    let report = super::in_pool(c.common.threads, || sweep(c))?;
+    if let Some(p) = &c.common.out {
         write_json(p, &report)?;
     }
     print_report(&report, out);
-    if let Some(p) = &c.out {
+    if let Some(p) = &c.common.out {
         let _ = writeln!(out, "-> {}", p.display());
     }
     Ok(())
@@ -228,7 +207,7 @@ pub fn run(c: &BiasCmd, out: &mut dyn Write) -> Result<(), Failure> {
 fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
     check_count("--maps", c.maps)?;
     check_count("--repeats", c.repeats)?;
-    check_out(c.out.as_deref(), "json", "--out")?;
+    check_out(c.common.out.as_deref(), "json", "--out")?;
     let sigmas = parse_list("--sigmas", &c.sigmas)?;
     if let Some(bad) = sigmas.iter().find(|&&f| f <= 0.0) {
         return Err(Failure::input(format!("--sigmas: {bad} is not > 0")));
@@ -240,9 +219,9 @@ fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
     let base = PlannerParams {
         algorithm: Algorithm::ContinuumRrtStar,
         turn_constraint: TurnConstraint::Angle,
-        step: c.step,
-        radius: c.radius,
-        max_iterations: c.max_iterations,
+        step: c.common.step,
+        radius: c.radius(),
+        max_iterations: c.common.max_iterations,
         ..PlannerParams::default()
     };
     for &t in &turns {
@@ -256,7 +235,7 @@ fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
     base.validate()?;
     crate::interrupt::install();
     let clock = Instant::now();
-    let timings = !c.no_timings;
+    let timings = !c.common.no_timings;
 
     // Fixed maps first (cheap to load, errors surface before the long part).
     let mut fixed: Vec<(String, GridMap)> = Vec::new();
@@ -271,17 +250,17 @@ fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
         fixed.push((p.display().to_string(), loaded.map));
     }
     crate::output::check_not_inputs(
-        &c.out.iter().map(|p| p.as_path()).collect::<Vec<_>>(),
+        &c.common.out.iter().map(|p| p.as_path()).collect::<Vec<_>>(),
         &inputs,
     )?;
     let mut maps: Vec<GridMap> = (0..c.maps)
         .into_par_iter()
-        .map(|i| paper_like_map(c.seed + i as u64, c.radius).map(|g| g.map))
+        .map(|i| paper_like_map(c.common.seed + i as u64, c.radius()).map(|g| g.map))
         .collect::<Result<_, _>>()?;
     let mut groups = vec![Group {
         name: "random".into(),
         runs_per_cell: c.maps,
-        radius: c.radius,
+        radius: c.radius(),
         distance_mm: 0.0,
     }];
     let mut problems = Vec::new();
@@ -293,8 +272,8 @@ fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
             map: i,
             start: s,
             goal: g,
-            radius: c.radius,
-            seed: c.seed + i as u64,
+            radius: c.radius(),
+            seed: c.common.seed + i as u64,
         });
     }
     for (name, m) in fixed {
@@ -318,7 +297,7 @@ fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
                 start: s,
                 goal: g,
                 radius,
-                seed: Rng64::fork(c.seed, k as u64).next_u64(),
+                seed: Rng64::fork(c.common.seed, k as u64).next_u64(),
             });
         }
     }
@@ -394,8 +373,8 @@ fn sweep(c: &BiasCmd) -> Result<BiasReport, Failure> {
         groups,
         variants: vars,
         turns_rad: turns,
-        step: c.step,
-        max_iterations: c.max_iterations,
+        step: c.common.step,
+        max_iterations: c.common.max_iterations,
         default_variant: "eps=0.25".into(),
         cells,
         total_time_s: if timings {

@@ -31,6 +31,39 @@ use serde::Serialize;
 use crate::Failure;
 use crate::output::{check_writable, write_atomic};
 
+/// The options every bench subcommand takes (one declaration, flattened into each).
+#[derive(Debug, Args, Clone)]
+pub struct BenchArgs {
+    /// Seed S of the first map or scene (planner and swarm seeds derive from it).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Steering step in mm, the same for every planner.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 30.0,
+        allow_hyphen_values = true
+    )]
+    pub step: f64,
+    /// Body radius in mm [default: 10; 8 for tracking] (the random maps' goal is 10 mm
+    /// from the border).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+    /// Samples drawn before a planner gives up.
+    #[arg(long, default_value_t = 20_000)]
+    pub max_iterations: usize,
+    /// Write the results as JSON.
+    #[arg(long, value_name = "F.json")]
+    pub out: Option<PathBuf>,
+    /// Write 0 for every time field, so identical runs give identical files.
+    #[arg(long)]
+    pub no_timings: bool,
+    /// Worker threads (default: RAYON_NUM_THREADS or one per core); outputs do not
+    /// depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
 /// `crrt bench`.
 #[derive(Debug, Args)]
 pub struct BenchCmd {

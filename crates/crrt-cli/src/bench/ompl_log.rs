@@ -377,7 +377,7 @@ pub(crate) fn table2_log(c: &Table2Cmd, r: &Table2Report, started: &str) -> Stri
         date: started.into(),
         setup,
         cpuinfo: cpuinfo(),
-        seed: c.seed,
+        seed: c.common.seed,
         time_limit: f64::INFINITY,
         memory_limit: f64::INFINITY,
         runs_per_planner: c.maps,

@@ -13,6 +13,7 @@ use crrt_core::rng::Rng64;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::BenchArgs;
 use super::{
     GOAL, START, check_count, check_interrupt, check_out, fmt_opt, mean, median, ompl_log,
     paper_like_map, pct_change, progress, save_map, strip_times, write_json,
@@ -22,34 +23,12 @@ use crate::Failure;
 /// `crrt bench table2`.
 #[derive(Debug, Args)]
 pub struct Table2Cmd {
+    #[command(flatten)]
+    /// Seed, step, radius, iterations, output, timings, threads.
+    pub common: BenchArgs,
     /// Number of random maps; map i is generated from seed S+i.
     #[arg(long, default_value_t = 50)]
     pub maps: usize,
-    /// Seed S of the first map (planner seeds derive from the map seeds).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Steering step in mm, the same for all three planners.
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 30.0,
-        allow_hyphen_values = true
-    )]
-    pub step: f64,
-    /// Body radius in mm (the goal is 10 mm from the border, so at most 10).
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 10.0,
-        allow_hyphen_values = true
-    )]
-    pub radius: f64,
-    /// Samples drawn before a planner gives up.
-    #[arg(long, default_value_t = 20_000)]
-    pub max_iterations: usize,
-    /// Write the results as JSON (per-algorithm rows, cuts, every run).
-    #[arg(long, value_name = "F.json")]
-    pub out: Option<PathBuf>,
     /// Also write the runs in OMPL's benchmark log format (ompl_benchmark_statistics.py,
     /// Planner Arena).
     #[arg(long, value_name = "F.log")]
@@ -58,13 +37,13 @@ pub struct Table2Cmd {
     /// benches/ompl_compare.py); DIR is created.
     #[arg(long, value_name = "DIR")]
     pub save_maps: Option<PathBuf>,
-    /// Write 0 for every time field, so identical runs give identical files.
-    #[arg(long)]
-    pub no_timings: bool,
-    /// Worker threads (default: RAYON_NUM_THREADS or one per core); outputs do not
-    /// depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
+}
+
+impl Table2Cmd {
+    /// The body radius: `--radius`, default 10.0 mm.
+    pub fn radius(&self) -> f64 {
+        self.common.radius.unwrap_or(10.0)
+    }
 }
 
 /// The paper's Table II (continuum-RRT*, RRT*, RRT).
@@ -233,9 +212,9 @@ pub(crate) struct Variant {
 /// the paper row [`Preset::Paper`] (angle test, pure Gaussian, forward scan, no margin).
 pub(crate) fn variants(c: &Table2Cmd) -> [Variant; 4] {
     let scenario = |p: PlannerParams| PlannerParams {
-        step: c.step,
-        radius: c.radius,
-        max_iterations: c.max_iterations,
+        step: c.common.step,
+        radius: c.radius(),
+        max_iterations: c.common.max_iterations,
         ..p
     };
     let with = |algorithm| {
@@ -284,12 +263,12 @@ fn validate(c: &Table2Cmd) -> Result<(), Failure> {
     for v in variants(c) {
         v.params.validate()?;
     }
-    check_out(c.out.as_deref(), "json", "--out")?;
+    check_out(c.common.out.as_deref(), "json", "--out")?;
     check_out(c.ompl_log.as_deref(), "log", "--ompl-log")?;
-    if c.seed.checked_add(c.maps as u64 - 1).is_none() {
+    if c.common.seed.checked_add(c.maps as u64 - 1).is_none() {
         return Err(Failure::input("--seed + --maps overflows a 64-bit seed"));
     }
-    if let (Some(dir), Some(out)) = (&c.save_maps, &c.out) {
+    if let (Some(dir), Some(out)) = (&c.save_maps, &c.common.out) {
         check_not_a_saved_map(c, dir, out)?;
     }
     Ok(())
@@ -309,7 +288,7 @@ fn check_not_a_saved_map(c: &Table2Cmd, dir: &Path, out: &Path) -> Result<(), Fa
         .and_then(|n| n.strip_suffix(".json"))
         .and_then(|n| n.parse::<u64>().ok());
     match seed {
-        Some(s) if (c.seed..=c.seed + (c.maps as u64 - 1)).contains(&s) => {
+        Some(s) if (c.common.seed..=c.common.seed + (c.maps as u64 - 1)).contains(&s) => {
             Err(Failure::input(format!(
                 "--out `{}` is the sidecar --save-maps writes for map seed {s}",
                 out.display()
@@ -331,7 +310,7 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
         })?;
     }
     crate::interrupt::install();
-    let timings = !c.no_timings;
+    let timings = !c.common.no_timings;
     let clock = Instant::now();
     let started = ompl_log::now_iso8601();
     let pb = progress(c.maps, "table2 maps");
@@ -340,8 +319,8 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
         .into_par_iter()
         .map(|i| {
             check_interrupt()?;
-            let map_seed = c.seed + i as u64;
-            let g = paper_like_map(map_seed, c.radius)?;
+            let map_seed = c.common.seed + i as u64;
+            let g = paper_like_map(map_seed, c.radius())?;
             if let Some(dir) = &c.save_maps {
                 save_map(dir, &format!("map-{map_seed}"), &g.map)?;
             }
@@ -420,13 +399,13 @@ fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
     let report = Table2Report {
         setup: Setup {
             maps: c.maps,
-            seed: c.seed,
+            seed: c.common.seed,
             map_size: [super::SIDE, super::SIDE],
             start: START,
             goal: GOAL,
-            step: c.step,
-            radius: c.radius,
-            max_iterations: c.max_iterations,
+            step: c.common.step,
+            radius: c.radius(),
+            max_iterations: c.common.max_iterations,
             threads: timings.then(rayon::current_num_threads),
         },
         rows,
@@ -469,15 +448,15 @@ fn row(name: &'static str, runs: &[Run]) -> Row {
 
 /// `crrt bench table2`.
 pub fn run(c: &Table2Cmd, out: &mut dyn Write) -> Result<(), Failure> {
-    let (report, log) = super::in_pool(c.threads, || experiment(c))?;
-    if let Some(p) = &c.out {
+    let (report, log) = super::in_pool(c.common.threads, || experiment(c))?;
+    if let Some(p) = &c.common.out {
         write_json(p, &report)?;
     }
     if let Some(p) = &c.ompl_log {
         crate::output::write_atomic(p, log.as_bytes())?;
     }
     print_table(&report, out);
-    if let Some(p) = &c.out {
+    if let Some(p) = &c.common.out {
         let _ = writeln!(out, "-> {}", p.display());
     }
     if let Some(p) = &c.ompl_log {

@@ -8,7 +8,6 @@
 //! paper's physical-robot 1.57–2.46 % (tip) and 2.51–3.91 % (path).
 
 use std::io::Write;
-use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
@@ -25,6 +24,7 @@ use crrt_core::track::TrackParams;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::BenchArgs;
 use super::{
     GOAL, START, check_count, check_interrupt, check_out, fmt_opt, mean, paper_like_map, progress,
     write_json,
@@ -34,30 +34,12 @@ use crate::Failure;
 /// `crrt bench tracking`.
 #[derive(Debug, Args)]
 pub struct TrackingCmd {
+    #[command(flatten)]
+    /// Seed, step, radius, iterations, output, timings, threads.
+    pub common: BenchArgs,
     /// Number of random scenes; scene i is the paper-like map of seed S+i.
     #[arg(long, default_value_t = 6)]
     pub scenes: usize,
-    /// Seed S of the first scene (planner and swarm seeds derive from the scene seeds).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Body radius in mm, for planning, smoothing and the body collision check. Below
-    /// 10: the goal is 10 mm from the border, and a B-spline needs some room there to
-    /// round the last corner (8 is the built-in map's suggested radius).
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 8.0,
-        allow_hyphen_values = true
-    )]
-    pub radius: f64,
-    /// Steering step of the planner in mm.
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 30.0,
-        allow_hyphen_values = true
-    )]
-    pub step: f64,
     /// Feed step of the tip along the trajectory in mm.
     #[arg(
         long,
@@ -72,16 +54,13 @@ pub struct TrackingCmd {
     /// Iterations of each step's swarm.
     #[arg(long, default_value_t = 100)]
     pub pso_iterations: usize,
-    /// Write the results as JSON (per pipeline and per scene).
-    #[arg(long, value_name = "F.json")]
-    pub out: Option<PathBuf>,
-    /// Write 0 for every time field, so identical runs give identical files.
-    #[arg(long)]
-    pub no_timings: bool,
-    /// Worker threads (default: RAYON_NUM_THREADS or one per core); outputs do not
-    /// depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
+}
+
+impl TrackingCmd {
+    /// The body radius: `--radius`, default 8.0 mm.
+    pub fn radius(&self) -> f64 {
+        self.common.radius.unwrap_or(8.0)
+    }
 }
 
 /// A pipeline: the planner's turn test and the smoother.
@@ -216,12 +195,12 @@ fn range(xs: impl Iterator<Item = f64>) -> Option<[f64; 2]> {
 
 /// `crrt bench tracking`.
 pub fn run(c: &TrackingCmd, out: &mut dyn Write) -> Result<(), Failure> {
-    let report = super::in_pool(c.threads, || experiment(c))?;
-    if let Some(p) = &c.out {
+    let report = super::in_pool(c.common.threads, || experiment(c))?;
+    if let Some(p) = &c.common.out {
         write_json(p, &report)?;
     }
     print_report(&report, out);
-    if let Some(p) = &c.out {
+    if let Some(p) = &c.common.out {
         let _ = writeln!(out, "-> {}", p.display());
     }
     Ok(())
@@ -229,10 +208,10 @@ pub fn run(c: &TrackingCmd, out: &mut dyn Write) -> Result<(), Failure> {
 
 fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
     check_count("--scenes", c.scenes)?;
-    check_out(c.out.as_deref(), "json", "--out")?;
-    let timings = !c.no_timings;
+    check_out(c.common.out.as_deref(), "json", "--out")?;
+    let timings = !c.common.no_timings;
     let robot = Robot {
-        body_radius: c.radius,
+        body_radius: c.radius(),
         ..Robot::default()
     };
     robot.validate()?;
@@ -247,8 +226,9 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
                 goal: Some(goal),
                 algorithm: Some(Algorithm::ContinuumRrtStar),
                 seed: Some(map_seed),
-                step: Some(c.step),
-                radius: Some(c.radius),
+                step: Some(c.common.step),
+                radius: Some(c.radius()),
+                max_iterations: Some(c.common.max_iterations),
                 turn_constraint: Some(turn),
                 ..PlanOptions::default()
             },
@@ -269,11 +249,11 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
             record_tree: false,
         }
     };
-    if c.seed.checked_add(c.scenes as u64 - 1).is_none() {
+    if c.common.seed.checked_add(c.scenes as u64 - 1).is_none() {
         return Err(Failure::input("--seed + --scenes overflows a 64-bit seed"));
     }
-    let first = paper_like_map(c.seed, c.radius)?;
-    let track_params = RunPipeline::new(&first.map, &options(0, c.seed))?
+    let first = paper_like_map(c.common.seed, c.radius())?;
+    let track_params = RunPipeline::new(&first.map, &options(0, c.common.seed))?
         .track_params()
         .clone();
     crate::interrupt::install();
@@ -288,7 +268,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
         .into_par_iter()
         .map(|i| {
             check_interrupt()?;
-            let g = paper_like_map(c.seed + i as u64, c.radius)?;
+            let g = paper_like_map(c.common.seed + i as u64, c.radius())?;
             let checker = CollisionChecker::new(&g.map);
             Ok((g.map, checker))
         })
@@ -299,7 +279,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
             check_interrupt()?;
             let (map, checker) = &maps[i];
             let name = PIPELINES[k].2;
-            let map_seed = c.seed + i as u64;
+            let map_seed = c.common.seed + i as u64;
             let t0 = Instant::now();
             let mut run = SceneRun {
                 scene: i,
@@ -400,7 +380,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
         .collect();
     Ok(TrackingReport {
         scenes: c.scenes,
-        seed: c.seed,
+        seed: c.common.seed,
         robot_length_mm: length,
         robot,
         track_params,

@@ -8,7 +8,7 @@ use crate::collision::CollisionChecker;
 use crate::geom::{Vec2, signed_turn, turn_angle, v2};
 
 /// Default maximum bend of one section, 2π/3 (the paper's θmax).
-pub const DEFAULT_MAX_TURN: f64 = 2.0 * std::f64::consts::FRAC_PI_3;
+pub const DEFAULT_MAX_TURN: f64 = 2.0 * std::f64::consts::PI / 3.0;
 /// Default smallest fillet radius L/θmax = 300 / (2π/3) ≈ 143.24 mm.
 pub const DEFAULT_MIN_TURN_RADIUS: f64 = 300.0 / DEFAULT_MAX_TURN;
 
