@@ -1533,3 +1533,118 @@ fn outputs_that_are_inputs_are_refused() {
     assert!(err.contains("--save-maps"), "{err}");
     assert!(s.names("saved").is_empty());
 }
+
+/// Messages (issue 15): huge numbers print compactly and blame the right parameter;
+/// gen-map refuses a start on the goal; a huge ds is refused and a ds longer than the
+/// curve still leaves both ends; a nearly reversing path is refused like a reversal.
+#[test]
+fn messages_for_extreme_values() {
+    let s = Scratch::new();
+    let free = s.p("free.png");
+    let out = s.path("o.json");
+    let o = out.display().to_string();
+    for (args, needle) in [
+        (
+            vec!["plan", "--map", &free, "--radius", "1e308", "--out", &o],
+            "`radius`",
+        ),
+        (
+            vec!["plan", "--map", &free, "--step", "1e300", "--out", &o],
+            "`step`",
+        ),
+        (
+            vec![
+                "run",
+                "--map",
+                &free,
+                "--arc-length",
+                "1e308",
+                "--out-dir",
+                &o,
+            ],
+            "`arc_length`",
+        ),
+        (
+            vec![
+                "run",
+                "--map",
+                &free,
+                "--connector-length",
+                "1e308",
+                "--out-dir",
+                &o,
+            ],
+            "`connector_length`",
+        ),
+        (
+            vec!["run", "--map", &free, "--ds", "1e308", "--out-dir", &o],
+            "`ds`",
+        ),
+        (
+            vec![
+                "gen-map",
+                "--width",
+                "100",
+                "--height",
+                "100",
+                "--start",
+                "50,50",
+                "--goal",
+                "50,50",
+                "--out",
+                &s.p("g.png"),
+            ],
+            "coincides",
+        ),
+    ] {
+        assert_bad_input(&args, needle, &out);
+        let (_, _, err) = cli(&args);
+        assert!(err.len() < 200, "{args:?}: long message: {err}");
+        assert!(!err.contains("0000000000"), "{args:?}: {err}");
+    }
+    assert!(!s.path("g.png").exists() && !s.path("g.json").exists());
+    // A plan, then smoothing with a ds longer than the curve: both ends are sampled.
+    let plan = s.p("plan.json");
+    let (code, _, err) = cli(&[
+        "plan",
+        "--turn-constraint",
+        "angle",
+        "--map",
+        &free,
+        "--out",
+        &plan,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let sm = s.p("smooth.json");
+    let (code, _, err) = cli(&[
+        "smooth", "--map", &free, "--plan", &plan, "--ds", "100000", "--out", &sm,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sm).unwrap()).unwrap();
+    let samples = v["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 2, "{samples:?}");
+    assert_eq!(samples[0][0], 0.0);
+    assert_eq!(samples[1][0], v["length"]);
+    // A path turning back by π − 2.5e-7 rad.
+    let mut p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    p["path"] = serde_json::json!([[20.0, 20.0], [180.0, 20.0], [20.0, 20.0001]]);
+    let near = s.write("near.json", p.to_string().as_bytes());
+    let out2 = s.path("near-smooth.json");
+    assert_bad_input(
+        &[
+            "smooth",
+            "--map",
+            &free,
+            "--plan",
+            &near,
+            "--radius",
+            "5",
+            "--out",
+            out2.to_str().unwrap(),
+        ],
+        "reverses",
+        &out2,
+    );
+}

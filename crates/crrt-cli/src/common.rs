@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crrt_core::geom::Vec2;
 use crrt_core::map::{GridMap, apply_sidecar, load_map_bytes, load_map_file};
 
 use crate::Failure;
@@ -65,4 +66,39 @@ pub fn run_outputs(dir: &Path) -> Vec<PathBuf> {
     ]
     .map(|f| dir.join(f))
     .into()
+}
+
+/// Prints [`units_hint`]'s warning on stderr, if any.
+pub fn warn_units(map: &GridMap, start: Vec2, goal: Vec2) {
+    if let Some(hint) = units_hint(map, start, goal) {
+        eprintln!("warning: {hint}");
+    }
+}
+
+/// A hint when start and goal look like metres on a metre-scale map (cells of 10 mm or
+/// more): they are far closer together than the map is large, and read as metres both
+/// would lie inside the map.
+pub fn units_hint(map: &GridMap, start: Vec2, goal: Vec2) -> Option<String> {
+    let (w, h) = map.size_mm();
+    let diag = w.hypot(h);
+    let apart = (goal - start).norm();
+    let as_m = |p: Vec2| p * 1000.0;
+    let suspicious = map.resolution() >= 10.0
+        && apart < diag / 100.0
+        && map.contains(as_m(start))
+        && map.contains(as_m(goal));
+    // Metres to mm, rounded to a micrometre so that -16.8 prints as -16800.
+    let mm = |v: f64| (v * 1e6).round() / 1e3;
+    suspicious.then(|| {
+        format!(
+            "start and goal are {apart:.1} mm apart on a {:.1} x {:.1} m map: coordinates \
+             are in mm (if you meant metres, pass --start {},{} --goal {},{})",
+            w / 1000.0,
+            h / 1000.0,
+            mm(start.x),
+            mm(start.y),
+            mm(goal.x),
+            mm(goal.y)
+        )
+    })
 }

@@ -50,6 +50,7 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let (map, _name) = common::load(&c.map, false, &common::outputs(&c.out, &[&c.png]), &[])?;
     let robot = c.robot.resolve(Robot::default().body_radius)?;
     let mut setup = c.plan.resolve(&map, &robot)?;
+    common::warn_units(&map, setup.start, setup.goal);
     setup.params.record_tree = c.tree || c.png.is_some();
     let checker = crrt_core::collision::CollisionChecker::new(&map);
     let result = plan_with_checker(&map, &checker, setup.start, setup.goal, &setup.params)?;

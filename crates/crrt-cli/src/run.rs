@@ -80,6 +80,7 @@ pub fn exec(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let outs: Vec<&Path> = outs.iter().map(PathBuf::as_path).collect();
     let (map, name) = common::load(&c.map, true, &outs, &[])?;
     let pipeline = Pipeline::new(&map, &c.options())?;
+    common::warn_units(&map, pipeline.setup().start, pipeline.setup().goal);
     let _ = writeln!(out, "map: {name}, {}x{} cells", map.width(), map.height());
     interrupt::install();
     let bar = interrupt::bar(0, "track");

@@ -457,3 +457,45 @@ fn bench_table2_interrupted_exits_130() {
         assert!(!name.starts_with('.'), "temporary file {name} left");
     }
 }
+
+/// A start and goal given in metres on a metre-scale ROS map (a 34 mm path on a 55 m
+/// map) get a warning that coordinates are in mm; the same points in mm do not.
+#[test]
+fn metre_coordinates_on_a_ros_map_get_a_units_hint() {
+    let d = scratch("units-hint");
+    std::fs::copy(map("lab.png"), d.join("lab.png")).unwrap();
+    std::fs::write(
+        d.join("site.yaml"),
+        "image: lab.png\nresolution: 0.05\norigin: [-10.0, -20.0, 0.0]\n",
+    )
+    .unwrap();
+    let plan = |start: &str, goal: &str| {
+        let o = crrt_in(
+            &d,
+            None,
+            &[
+                "plan",
+                "--map",
+                "site.yaml",
+                "--start",
+                start,
+                "--goal",
+                goal,
+                "--out",
+                "p.json",
+            ],
+        );
+        text(&o.stderr)
+    };
+    let err = plan("-5.5,-16.8", "-4.0,-15.0");
+    assert!(
+        err.contains("warning:") && err.contains("coordinates are in mm"),
+        "{err}"
+    );
+    assert!(
+        err.contains("--start -5500,-16800 --goal -4000,-15000"),
+        "{err}"
+    );
+    let err = plan("-5500,-16800", "-4000,-15000");
+    assert!(!err.contains("coordinates are in mm"), "{err}");
+}

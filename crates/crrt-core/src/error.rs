@@ -89,6 +89,24 @@ impl CrrtError {
 /// Result alias used throughout crrt-core.
 pub type Result<T, E = CrrtError> = std::result::Result<T, E>;
 
+/// `v` for a message, compactly: in exponent form (`1e308`, `2.5e-9`) when plain
+/// digits would be long, as Rust's `{}` otherwise.
+///
+/// ```
+/// use crrt_core::error::fmt_num;
+/// assert_eq!(fmt_num(1e308), "1e308");
+/// assert_eq!(fmt_num(15.5), "15.5");
+/// assert_eq!(fmt_num(-3e-12), "-3e-12");
+/// ```
+pub fn fmt_num(v: f64) -> String {
+    let a = v.abs();
+    if a.is_finite() && (a >= 1e9 || (a > 0.0 && a < 1e-6)) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub fn check_positive(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
@@ -96,7 +114,7 @@ pub fn check_positive(name: &str, value: f64) -> Result<f64> {
     } else {
         Err(CrrtError::param(
             name,
-            format!("must be a finite number > 0, got {value}"),
+            format!("must be a finite number > 0, got {}", fmt_num(value)),
         ))
     }
 }
@@ -108,7 +126,23 @@ pub fn check_non_negative(name: &str, value: f64) -> Result<f64> {
     } else {
         Err(CrrtError::param(
             name,
-            format!("must be a finite number >= 0, got {value}"),
+            format!("must be a finite number >= 0, got {}", fmt_num(value)),
+        ))
+    }
+}
+
+/// Checks that `value` is at most `max` (a length in mm), after the checks above.
+pub fn check_at_most(name: &str, value: f64, max: f64) -> Result<f64> {
+    if value <= max {
+        Ok(value)
+    } else {
+        Err(CrrtError::param(
+            name,
+            format!(
+                "must be at most {} mm, got {}",
+                fmt_num(max),
+                fmt_num(value)
+            ),
         ))
     }
 }

@@ -16,6 +16,9 @@ pub const MAX_BODY_POINTS: usize = 1_000_000;
 /// Largest number of sections [`Robot::validate`] accepts (every posture and swarm
 /// particle holds one bend per section).
 pub const MAX_SECTIONS: usize = 100;
+/// Largest length (mm) of a section's arc or connector, of the tendon and body radii
+/// and of the point spacing (1 km: keeps every derived length finite).
+pub const MAX_ROBOT_LENGTH_MM: f64 = 1e6;
 
 /// Geometry of a multi-section tendon-driven continuum robot. Units: mm and rad.
 ///
@@ -104,6 +107,15 @@ impl Robot {
         check_positive("tendon_radius", self.tendon_radius)?;
         check_non_negative("body_radius", self.body_radius)?;
         check_positive("spacing", self.spacing)?;
+        for (name, v) in [
+            ("arc_length", self.arc_length),
+            ("connector_length", self.connector_length),
+            ("tendon_radius", self.tendon_radius),
+            ("body_radius", self.body_radius),
+            ("spacing", self.spacing),
+        ] {
+            crate::error::check_at_most(name, v, MAX_ROBOT_LENGTH_MM)?;
+        }
         let per_section = piece_point_count(self.connector_length, self.spacing) as f64
             + piece_point_count(self.arc_length, self.spacing) as f64;
         let points = 1.0 + self.sections as f64 * per_section;

@@ -134,6 +134,14 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
             });
         }
     }
+    if goal == start {
+        return Err(CrrtError::InvalidPoint {
+            which: "goal".into(),
+            x: goal.x,
+            y: goal.y,
+            reason: "coincides with the start (the planner would refuse the map)".into(),
+        });
+    }
     let area = wmm * hmm;
     let count = p
         .obstacles

@@ -207,6 +207,9 @@ impl PlannerParams {
     pub fn validate(&self) -> Result<()> {
         check_positive("step", self.step)?;
         crate::error::check_non_negative("radius", self.radius)?;
+        let max = crate::map::MAX_EXTENT_MM;
+        crate::error::check_at_most("step", self.step, max)?;
+        crate::error::check_at_most("radius", self.radius, max)?;
         if self.max_iterations == 0 || self.max_iterations > 100_000_000 {
             return Err(CrrtError::param(
                 "max_iterations",

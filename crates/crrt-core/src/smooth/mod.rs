@@ -53,6 +53,10 @@ use result::ResultParts;
 /// exhausting memory.
 pub const MAX_SAMPLES: f64 = 10_000_000.0;
 
+/// A turn closer than this to π (rad) counts as a reversal: no curve of bounded
+/// curvature follows it (a fillet would need segments about 2/gap times its radius).
+pub const REVERSAL_GAP: f64 = 1e-3;
+
 /// Most points an input path may have.
 pub const MAX_PATH_POINTS: usize = 1_000_000;
 
@@ -272,9 +276,15 @@ pub fn validate_path(path: &[Vec2], checker: &CollisionChecker, r: f64) -> Resul
                 a.y
             ));
         }
-        if i + 2 < path.len() && turn_angle(b - a, path[i + 2] - b) >= std::f64::consts::PI - 1e-9 {
+        let turn = if i + 2 < path.len() {
+            turn_angle(b - a, path[i + 2] - b)
+        } else {
+            0.0
+        };
+        if turn >= std::f64::consts::PI - REVERSAL_GAP {
             return bad(format!(
-                "the path reverses at point {} ({:.3}, {:.3})",
+                "the path reverses at point {} ({:.3}, {:.3}): it turns by {turn:.6} rad, \
+                 within {REVERSAL_GAP} rad of a full reversal",
                 i + 1,
                 b.x,
                 b.y

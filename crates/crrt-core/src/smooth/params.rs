@@ -119,6 +119,7 @@ impl SmoothParams {
             ));
         }
         check_positive("ds", self.ds)?;
+        crate::error::check_at_most("ds", self.ds, crate::map::MAX_EXTENT_MM)?;
         check_m("m_min", self.m_min)?;
         check_m("m_max", self.m_max)?;
         if self.m_max < self.m_min {

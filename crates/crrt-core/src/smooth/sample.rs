@@ -118,10 +118,11 @@ impl SmoothCurve {
     }
 
     /// The arc lengths `0, ds, 2ds, …` below the length, then the length itself
-    /// (`ds > 0`; a point closer than 1e-9·ds to the end is replaced by the end).
+    /// (`ds > 0`; a point closer than 1e-9·ds to the end is replaced by the end; the
+    /// start and the end are always both there, however large `ds`).
     pub fn sample_positions(&self, ds: f64) -> Vec<f64> {
         let len = self.length();
-        let n = ((len / ds) - 1e-9).ceil().max(0.0) as usize;
+        let n = ((len / ds) - 1e-9).ceil().max(1.0) as usize;
         let mut v: Vec<f64> = (0..n).map(|i| i as f64 * ds).collect();
         v.push(len);
         v
