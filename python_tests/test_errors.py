@@ -203,7 +203,7 @@ def test_unknown_sidecar_keys_warn_and_wrong_types_raise(tmp_path, maps_dir):
     (tmp_path / "lab.json").write_text(json.dumps({**side, "generator": {"seed": 1}}))
     with pytest.warns(UserWarning, match="generator"):
         m = crrt.GridMap.from_file(tmp_path / "lab.png")
-    assert m.start == pytest.approx(side["start"])
+    assert m.start == pytest.approx(tuple(side["start"]))
     png = (maps_dir / "lab.png").read_bytes()
     with pytest.warns(UserWarning, match="speed"):
         crrt.GridMap.from_bytes(png, sidecar=json.dumps({**side, "speed": 3}))
