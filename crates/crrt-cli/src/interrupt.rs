@@ -32,3 +32,18 @@ pub fn bar(len: u64, what: &str) -> ProgressBar {
     pb.set_message(what.to_string());
     pb
 }
+
+/// Runs `f` with a tracking progress hook: Ctrl-C handling installed, a progress bar on
+/// stderr following `(done, total)`, and `false` (stop) once Ctrl-C was pressed.
+pub fn with_track_progress<T>(f: impl FnOnce(&dyn Fn(usize, usize) -> bool) -> T) -> T {
+    install();
+    let bar = bar(0, "track");
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        !interrupted()
+    };
+    let out = f(&progress);
+    bar.finish_and_clear();
+    out
+}

@@ -82,19 +82,12 @@ pub fn exec(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let pipeline = Pipeline::new(&map, &c.options())?;
     common::warn_units(&map, pipeline.setup().start, pipeline.setup().goal);
     let _ = writeln!(out, "map: {name}, {}x{} cells", map.width(), map.height());
-    interrupt::install();
-    let bar = interrupt::bar(0, "track");
-    let progress = |done: usize, total: usize| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-        !interrupt::interrupted()
-    };
-    let hooks = Hooks {
-        track_progress: &progress,
-        ..Hooks::default()
-    };
-    let run = pipeline.run(&hooks);
-    bar.finish_and_clear();
+    let run = interrupt::with_track_progress(|progress| {
+        pipeline.run(&Hooks {
+            track_progress: progress,
+            ..Hooks::default()
+        })
+    });
     let run = run?;
     for note in &run.notes {
         let _ = writeln!(out, "note: {note}");

@@ -105,15 +105,8 @@ pub fn run_tracking(
     params: &TrackParams,
 ) -> Result<TrackResult, Failure> {
     let traj = Trajectory::from_smooth_result(smoothed)?;
-    interrupt::install();
-    let bar = interrupt::bar(0, "track");
-    let progress = |done: usize, total: usize| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-        !interrupt::interrupted()
-    };
-    let result = track(&traj, checker, robot, params, &progress);
-    bar.finish_and_clear();
+    let result =
+        interrupt::with_track_progress(|progress| track(&traj, checker, robot, params, progress));
     Ok(result?)
 }
 

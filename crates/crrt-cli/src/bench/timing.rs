@@ -27,6 +27,7 @@ use crrt_core::preset::Preset;
 use crrt_core::rng::Rng64;
 use serde::Serialize;
 
+use super::BenchArgs;
 use super::{
     GOAL, START, check_count, check_interrupt, check_out, fmt_opt, mean, median, paper_like_map,
     parse_list, progress, save_map, write_json,
@@ -36,31 +37,13 @@ use crate::Failure;
 /// `crrt bench timing`.
 #[derive(Debug, Args)]
 pub struct TimingCmd {
+    #[command(flatten)]
+    /// Seed, step, radius, iterations, output (timings are always measured here; one
+    /// thread).
+    pub common: BenchArgs,
     /// Number of random maps; map i is table2's map of seed S+i.
     #[arg(long, default_value_t = 50)]
     pub maps: usize,
-    /// Seed S of the first map.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Steering step in mm.
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 30.0,
-        allow_hyphen_values = true
-    )]
-    pub step: f64,
-    /// Body radius in mm (the goal is 10 mm from the border, so at most 10).
-    #[arg(
-        long,
-        value_name = "MM",
-        default_value_t = 10.0,
-        allow_hyphen_values = true
-    )]
-    pub radius: f64,
-    /// Samples drawn before a planner gives up.
-    #[arg(long, default_value_t = 20_000)]
-    pub max_iterations: usize,
     /// Plans per map and variant (repeat k uses the same planner seed for every variant).
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
@@ -71,9 +54,13 @@ pub struct TimingCmd {
     /// Write every map as DIR/map-SEED.pgm with its sidecar (DIR is created).
     #[arg(long, value_name = "DIR")]
     pub save_maps: Option<PathBuf>,
-    /// Write every run as JSON.
-    #[arg(long, value_name = "F.json")]
-    pub out: Option<PathBuf>,
+}
+
+impl TimingCmd {
+    /// The body radius: `--radius`, default 10 mm.
+    pub fn radius(&self) -> f64 {
+        self.common.radius.unwrap_or(10.0)
+    }
 }
 
 /// One plan.
@@ -128,9 +115,9 @@ pub struct TimingReport {
 
 fn variants(c: &TimingCmd) -> Result<Vec<(String, PlannerParams)>, Failure> {
     let scenario = |p: PlannerParams| PlannerParams {
-        step: c.step,
-        radius: c.radius,
-        max_iterations: c.max_iterations,
+        step: c.common.step,
+        radius: c.radius(),
+        max_iterations: c.common.max_iterations,
         ..p
     };
     let defaults = scenario(Preset::Defaults.planner());
@@ -171,8 +158,8 @@ fn variants(c: &TimingCmd) -> Result<Vec<(String, PlannerParams)>, Failure> {
 pub fn run(c: &TimingCmd, out: &mut dyn Write) -> Result<(), Failure> {
     check_count("--maps", c.maps)?;
     check_count("--repeats", c.repeats)?;
-    check_out(c.out.as_deref(), "json", "--out")?;
-    if c.seed.checked_add(c.maps as u64 - 1).is_none() {
+    check_out(c.common.out.as_deref(), "json", "--out")?;
+    if c.common.seed.checked_add(c.maps as u64 - 1).is_none() {
         return Err(Failure::input("--seed + --maps overflows a 64-bit seed"));
     }
     let vars = variants(c)?;
@@ -191,8 +178,8 @@ pub fn run(c: &TimingCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let mut runs = Vec::with_capacity(c.maps * c.repeats * vars.len());
     for i in 0..c.maps {
         check_interrupt()?;
-        let map_seed = c.seed + i as u64;
-        let g = paper_like_map(map_seed, c.radius)?;
+        let map_seed = c.common.seed + i as u64;
+        let g = paper_like_map(map_seed, c.radius())?;
         if let Some(dir) = &c.save_maps {
             save_map(dir, &format!("map-{map_seed}"), &g.map)?;
         }
@@ -222,27 +209,27 @@ pub fn run(c: &TimingCmd, out: &mut dyn Write) -> Result<(), Failure> {
     pb.finish_and_clear();
     let report = TimingReport {
         maps: c.maps,
-        seed: c.seed,
+        seed: c.common.seed,
         start: START,
         goal: GOAL,
-        step: c.step,
-        radius: c.radius,
+        step: c.common.step,
+        radius: c.radius(),
         repeats: c.repeats,
         variants: vars,
         runs,
     };
-    if let Some(p) = &c.out {
+    if let Some(p) = &c.common.out {
         write_json(p, &report)?;
     }
     let _ = writeln!(
         out,
         "timing: {} maps (seeds {}..={}), {} repeat(s), step {} mm, body radius {} mm, one thread, {:.2} s",
         c.maps,
-        c.seed,
-        c.seed + c.maps as u64 - 1,
+        c.common.seed,
+        c.common.seed + c.maps as u64 - 1,
         c.repeats,
-        c.step,
-        c.radius,
+        c.common.step,
+        c.radius(),
         clock.elapsed().as_secs_f64()
     );
     let _ = writeln!(
@@ -264,7 +251,7 @@ pub fn run(c: &TimingCmd, out: &mut dyn Write) -> Result<(), Failure> {
             ok.count() as f64 / n * 100.0
         );
     }
-    if let Some(p) = &c.out {
+    if let Some(p) = &c.common.out {
         let _ = writeln!(out, "-> {}", p.display());
     }
     Ok(())
