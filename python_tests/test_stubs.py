@@ -55,6 +55,8 @@ def test_stub_class_members_match():
 def _stub_params(fn):
     a = fn.args
     names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
+    if a.kwarg is not None:
+        names.append(a.kwarg.arg)
     return [n for n in names if n not in ("self", "cls")]
 
 

@@ -245,7 +245,7 @@ def test_smooth_auto_stays_within_the_bending_limit(corridor):
     # Two 15-degree turns 60 mm apart: the B-spline's corners are too tight, the
     # fillets (tangents of 143 tan 7.5 = 18.8 mm each) fit.
     path = [[40.0, 100.0], [300.0, 100.0], [358.0, 115.5], [658.0, 288.7]]
-    spline = crrt.smooth(m, path, radius=10.0)
+    spline = crrt.smooth(m, path, radius=10.0, method="bspline")
     assert len(spline.exceeds_limit) > 0 and spline.method == "bspline"
     auto = crrt.smooth(m, path, radius=10.0, method="auto")
     assert auto.method == "fillet" and len(auto.exceeds_limit) == 0

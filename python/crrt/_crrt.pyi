@@ -367,6 +367,9 @@ def plan(
     refine_time_s: Optional[float] = None,
     record_tree: bool = False,
     robot: Optional[Robot] = None,
+    node_scan: Optional[str] = None,
+    fallback_after: Optional[int] = None,
+    max_neighbours: Optional[int] = None,
 ) -> PlanResult:
     """Plans a collision-free path (None = the core's default for each keyword)."""
 

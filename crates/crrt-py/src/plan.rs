@@ -159,6 +159,8 @@ impl PyPlanResult {
 crate::uint_arg!(seed_arg, "seed", u64);
 crate::uint_arg!(opt max_iterations_arg, "max_iterations", usize);
 crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
+crate::uint_arg!(opt fallback_after_arg, "fallback_after", usize);
+crate::uint_arg!(opt max_neighbours_arg, "max_neighbours", usize);
 
 /// Plans a collision-free path on ``map`` from ``start`` to ``goal`` (mm; default the
 /// map's sidecar start and goal). Every ``PlannerParams`` field is a keyword; ``None``
@@ -166,7 +168,9 @@ crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
 /// or 15 mm, ``max_iterations`` 20000, ``goal_bias`` 0.05, ``uniform_mix`` 0.1,
 /// ``max_turn`` the robot's ``max_bend`` (2π/3), ``min_turn_radius`` the robot's
 /// ``arc_length / max_bend`` (300/(2π/3) mm; ``robot`` is a :class:`Robot`, default
-/// ``Robot()``), ``optimize_margin`` 2 mm (extra
+/// ``Robot()``), ``node_scan`` ``"farthest"`` (``"forward"`` is the paper's scan),
+/// ``fallback_after`` 3000 iterations (then the flood fill and heading lattice; 0 off),
+/// ``max_neighbours`` 64, ``optimize_margin`` 2 mm (extra
 /// clearance node optimisation keeps for the smoother), ``refine_time_s`` none (a time
 /// budget for improving the first solution; results then depend on the machine). The GIL is released while
 /// planning. Returns a :class:`PlanResult`; an unreachable goal gives
@@ -178,7 +182,8 @@ crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
     rewire_gamma=None, goal_bias=None, bias_sigma=None, uniform_mix=None,
     adaptive_mix=true, max_turn=None, turn_constraint="curvature", min_turn_radius=None,
     start_heading=None, optimize=None, optimize_margin=None, refine_iterations=0,
-    refine_time_s=None, record_tree=false, robot=None
+    refine_time_s=None, record_tree=false, robot=None, node_scan=None, fallback_after=None,
+    max_neighbours=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn plan(
@@ -208,6 +213,9 @@ pub fn plan(
     refine_time_s: Option<f64>,
     record_tree: bool,
     robot: Option<&Bound<'_, PyRobot>>,
+    node_scan: Option<&str>,
+    #[pyo3(from_py_with = fallback_after_arg)] fallback_after: Option<usize>,
+    #[pyo3(from_py_with = max_neighbours_arg)] max_neighbours: Option<usize>,
 ) -> PyResult<PyPlanResult> {
     let grid = map.get();
     let m = grid.map();
@@ -234,6 +242,9 @@ pub fn plan(
         optimize_margin,
         refine_iterations: Some(refine_iterations),
         refine_time_s,
+        node_scan: node_scan.map(str::parse).transpose().map_err(py_err)?,
+        fallback_after,
+        max_neighbours,
     };
     let robot = robot.map_or_else(Robot::default, |r| r.get().robot.clone());
     let mut setup = options.resolve(m, &robot).map_err(py_err)?;

@@ -11,7 +11,7 @@ use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, v2};
 use crate::kinematics::Robot;
 use crate::map::GridMap;
-use crate::planner::{Algorithm, PlannerParams, TurnConstraint};
+use crate::planner::{Algorithm, NodeScan, PlannerParams, TurnConstraint};
 use crate::pso::PsoConfig;
 use crate::smooth::{SmoothMethod, SmoothParams};
 use crate::track::TrackParams;
@@ -108,6 +108,17 @@ pub struct PlanOptions {
     /// Node optimisation: on or off (default: on for continuum-rrt-star only).
     #[cfg_attr(feature = "clap", arg(long))]
     pub optimize: Option<bool>,
+    /// Node optimisation's jump: farthest (default: the farthest valid later node) or
+    /// forward (the paper's scan to the first blocked node).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "SCAN"))]
+    pub node_scan: Option<NodeScan>,
+    /// Iterations without a solution after which the planner checks the map (flood
+    /// fill; heading lattice for the curvature test) [default: 3000; 0 turns it off].
+    #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
+    pub fallback_after: Option<usize>,
+    /// Most neighbours parent choice and rewiring consider [default: 64; 0 = no cap].
+    #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
+    pub max_neighbours: Option<usize>,
     /// Extra clearance in mm that node-optimisation shortcuts keep beyond the body
     /// radius (room for the smoother to round corners; default 2).
     #[cfg_attr(
@@ -175,6 +186,9 @@ impl PlanOptions {
             min_turn_radius: self.min_turn_radius.unwrap_or(robot.min_turn_radius()),
             start_heading: self.start_heading,
             optimize: self.optimize,
+            node_scan: self.node_scan.unwrap_or(d.node_scan),
+            fallback_after: self.fallback_after.unwrap_or(d.fallback_after),
+            max_neighbours: self.max_neighbours.unwrap_or(d.max_neighbours),
             optimize_margin: self.optimize_margin.unwrap_or(d.optimize_margin),
             refine_iterations: self.refine_iterations.unwrap_or(d.refine_iterations),
             refine_time_s: self.refine_time_s,

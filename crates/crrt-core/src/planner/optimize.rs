@@ -28,6 +28,20 @@ impl NodeScan {
     }
 }
 
+impl std::str::FromStr for NodeScan {
+    type Err = crate::CrrtError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "farthest" => Ok(NodeScan::Farthest),
+            "forward" => Ok(NodeScan::Forward),
+            _ => Err(crate::CrrtError::param(
+                "node_scan",
+                format!("unknown `{s}` (expected farthest or forward)"),
+            )),
+        }
+    }
+}
+
 /// Shortcuts `path` greedily: from each kept node, jump to the farthest later node whose
 /// segment is collision-free (body radius `radius`) and keeps every corner within
 /// `turn` (if given; `start_dir` is the optional start heading). Repeats until a pass
