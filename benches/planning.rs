@@ -56,6 +56,68 @@ fn planners(c: &mut Criterion) {
     group.finish();
 }
 
+/// Issue 13's maps: 50 generated 1000 × 1000 maps (15–40 obstacles), start (20, 20),
+/// goal (990, 990), body radius 10 mm; each criterion iteration plans on the next map
+/// (seed 3), so the figure is a mean over maps. Defaults (curvature test, lattice
+/// fallback) against the same without the fallback and neighbour cap, and the angle test.
+fn generated_maps(c: &mut Criterion) {
+    use crrt_core::map::{MapGenParams, generate_map};
+    use crrt_core::planner::TurnConstraint;
+    let maps: Vec<_> = (0..50u64)
+        .map(|m| {
+            let map = generate_map(&MapGenParams {
+                obstacles: Some(15 + (m * 7 % 26) as usize),
+                start: Some(v2(20.0, 20.0)),
+                goal: Some(v2(990.0, 990.0)),
+                radius: 10.0,
+                seed: 500 + m,
+                ..Default::default()
+            })
+            .expect("generated map")
+            .map;
+            let checker = CollisionChecker::new(&map);
+            (map, checker)
+        })
+        .collect();
+    let base = PlannerParams {
+        seed: 3,
+        radius: 10.0,
+        ..Default::default()
+    };
+    let variants = [
+        ("continuum-rrt-star curvature (default)", base.clone()),
+        (
+            "continuum-rrt-star curvature, no fallback or cap",
+            PlannerParams {
+                fallback_after: 0,
+                max_neighbours: 0,
+                ..base.clone()
+            },
+        ),
+        (
+            "continuum-rrt-star angle",
+            PlannerParams {
+                turn_constraint: TurnConstraint::Angle,
+                ..base.clone()
+            },
+        ),
+    ];
+    let mut group = c.benchmark_group("plan/generated maps r=10");
+    for (name, p) in variants {
+        let mut k = 0usize;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % maps.len();
+                let (map, checker) = &maps[k];
+                black_box(
+                    plan_with_checker(map, checker, v2(20.0, 20.0), v2(990.0, 990.0), &p).unwrap(),
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
 fn queries(c: &mut Criterion) {
     let map = paper_map();
     let checker = CollisionChecker::new(&map);
@@ -127,6 +189,6 @@ fn queries(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
-    targets = load_and_index, planners, queries
+    targets = load_and_index, planners, generated_maps, queries
 }
 criterion_main!(benches);

@@ -178,6 +178,71 @@ fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
     assert!(path_clear(&map, &res.path, 7.0));
 }
 
+/// Issue 15 items 10 and 13: an unreachable goal is answered at the stall point however
+/// large the iteration cap, and a refinement says which limit ended it (a time budget
+/// alone is not capped by `max_iterations`).
+#[test]
+fn limits_are_named_and_unreachable_goals_do_not_use_the_cap() {
+    let boxed = carve(
+        400,
+        400,
+        &[
+            (0.0, 0.0, 400.0, 200.0),
+            (0.0, 200.0, 180.0, 400.0),
+            (220.0, 200.0, 400.0, 400.0),
+            (185.0, 300.0, 215.0, 390.0),
+        ],
+    );
+    let res = plan(
+        &boxed,
+        v2(50.0, 50.0),
+        v2(200.0, 350.0),
+        &PlannerParams {
+            max_iterations: 100_000_000,
+            ..params(0)
+        },
+    )
+    .unwrap();
+    assert_eq!(res.stats.ended_by, "radius-unreachable", "{:?}", res.reason);
+    assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+
+    let free = GridMap::new(400, 300, 1.0, [0.0, 0.0], vec![false; 400 * 300]).unwrap();
+    let (s, g) = (v2(30.0, 30.0), v2(370.0, 270.0));
+    let first = plan(&free, s, g, &params(0)).unwrap();
+    assert_eq!(first.stats.ended_by, "first-solution");
+    let by_count = plan(
+        &free,
+        s,
+        g,
+        &PlannerParams {
+            refine_iterations: 40,
+            refine_time_s: Some(1e6),
+            ..params(0)
+        },
+    )
+    .unwrap();
+    assert_eq!(by_count.stats.ended_by, "refine-iterations");
+    assert_eq!(by_count.stats.iterations, first.stats.iterations + 40);
+    let by_time = plan(
+        &free,
+        s,
+        v2(90.0, 90.0),
+        &PlannerParams {
+            max_iterations: 200,
+            refine_time_s: Some(0.1),
+            ..params(0)
+        },
+    )
+    .unwrap();
+    assert!(by_time.success);
+    assert_eq!(by_time.stats.ended_by, "refine-time");
+    assert!(
+        by_time.stats.iterations > 200,
+        "{}",
+        by_time.stats.iterations
+    );
+}
+
 /// Maps where continuum-RRT*'s (x, y) tree stalls: the corridor must be entered with
 /// a heading the tree's nodes near its mouth never have.
 fn stall_maps() -> Vec<(&'static str, GridMap, Vec2, Vec2)> {
@@ -308,6 +373,51 @@ fn soak_generated_paper_style_maps() {
 #[test]
 #[ignore]
 fn report_generated_paper_style_maps() {
+    report(15..41);
+}
+
+/// The same on denser maps (40–99 obstacles), where the tree stalls more often.
+#[test]
+#[ignore]
+fn report_generated_dense_maps() {
+    report(40..100);
+}
+
+/// The shipped maps with their sidecars (start, goal, radius), seeds 0–3.
+#[test]
+#[ignore]
+fn report_shipped_maps() {
+    use std::time::Instant;
+    for name in ["paper", "lab", "narrow", "bugtrap", "maze"] {
+        let path = crrt_suite::shipped_map(&format!("{name}.png"));
+        let map = crrt_core::map::load_map(&path, None).unwrap();
+        let (s, g, r) = (map.start.unwrap(), map.goal.unwrap(), map.radius.unwrap());
+        let checker = CollisionChecker::new(&map);
+        for seed in 0..4 {
+            for (label, fa) in [("default", DEFAULT_FALLBACK_AFTER), ("no fallback", 0)] {
+                let p = PlannerParams {
+                    seed,
+                    radius: r,
+                    fallback_after: fa,
+                    ..Default::default()
+                };
+                let t = Instant::now();
+                let res = plan_with_checker(&map, &checker, s, g, &p).unwrap();
+                println!(
+                    "{name} seed {seed} {label}: {} {:.2} ms {} iterations, {}, {}",
+                    res.success,
+                    t.elapsed().as_secs_f64() * 1e3,
+                    res.stats.iterations,
+                    res.stats.ended_by,
+                    res.reason.unwrap_or_default()
+                );
+            }
+        }
+    }
+}
+
+fn report(obstacles: std::ops::Range<usize>) {
+    let span = (obstacles.end - obstacles.start) as u64;
     use crrt_core::geom::polyline_length;
     use crrt_core::planner::{ClearanceField, Lattice, LatticeOutcome, TurnConstraint};
     use std::time::Instant;
@@ -323,7 +433,7 @@ fn report_generated_paper_style_maps() {
     let (mut feasible, mut ok_new, mut ok_old, mut runs_feasible) = (0, 0, 0, 0);
     let mut t_infeasible = vec![];
     for m in 0..50u64 {
-        let map = generated(1000, 15 + (m * 7 % 26) as usize, 500 + m);
+        let map = generated(1000, obstacles.start + (m * 7 % span) as usize, 500 + m);
         let (s, g) = (map.start.unwrap(), map.goal.unwrap());
         let checker = CollisionChecker::new(&map);
         let oracle = lattice_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R);
@@ -367,10 +477,11 @@ fn report_generated_paper_style_maps() {
                 ratios.push(new.stats.path_length_mm / l);
             }
             println!(
-                "map {m} seed {seed}: oracle {oracle} new {} {:.2} ms {} old {} {:.2} ms angle {:.2} ms ratio {:.4}",
+                "map {m} seed {seed}: oracle {oracle} new {} {:.2} ms {} {} old {} {:.2} ms angle {:.2} ms ratio {:.4}",
                 new.success,
                 tn,
                 new.stats.ended_by,
+                new.stats.iterations,
                 old.success,
                 to,
                 ta,

@@ -77,25 +77,45 @@ impl PointIndex {
 
 impl PointIndex {
     /// Ids of the `max` points nearest to `p` within distance `radius` (all of them for
-    /// `max = 0`), sorted by id. Ties at the cut are broken by the index, deterministically.
+    /// `max = 0`), sorted by id.
+    ///
+    /// A small index answers with a radius query (O(log n + k) for k points in the
+    /// radius, at most [`SMALL_INDEX`]); a larger one asks for the `max` nearest
+    /// (O(log n + max)) and keeps those within the radius, so the cost does not grow
+    /// with the density of points around `p`.
     pub fn within_nearest(&self, p: Vec2, radius: f64, max: usize) -> Vec<usize> {
         if max == 0 {
             return self.within(p, radius);
         }
-        // The `max` nearest (O(log n + max)), then the radius: scanning every point within
-        // the radius first would grow with the tree's density.
         let r2 = radius * radius;
-        let mut ids: Vec<usize> = self
-            .tree
-            .nearest_n::<SquaredEuclidean>(&[p.x, p.y], max)
-            .into_iter()
-            .filter(|n| n.distance <= r2)
-            .map(|n| n.item as usize)
-            .collect();
+        let mut found: Vec<(f64, usize)> = if self.len <= SMALL_INDEX {
+            self.tree
+                .within_unsorted::<SquaredEuclidean>(&[p.x, p.y], r2)
+                .into_iter()
+                .map(|n| (n.distance, n.item as usize))
+                .collect()
+        } else {
+            // One more than asked, so that a tie at the cut is seen and broken by id
+            // as in the radius query.
+            self.tree
+                .nearest_n::<SquaredEuclidean>(&[p.x, p.y], max + 1)
+                .into_iter()
+                .filter(|n| n.distance <= r2)
+                .map(|n| (n.distance, n.item as usize))
+                .collect()
+        };
+        if found.len() > max {
+            found.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            found.truncate(max);
+        }
+        let mut ids: Vec<usize> = found.into_iter().map(|(_, id)| id).collect();
         ids.sort_unstable();
         ids
     }
 }
+
+/// Index size up to which [`PointIndex::within_nearest`] uses a radius query.
+pub const SMALL_INDEX: usize = 4096;
 
 #[cfg(test)]
 mod tests {
@@ -139,29 +159,32 @@ mod tests {
 
     #[test]
     fn nearest_within_keeps_the_closest() {
-        let mut idx = PointIndex::new();
-        let pts: Vec<Vec2> = (0..400)
-            .map(|i| {
-                v2(
-                    (i % 20) as f64 * 3.0,
-                    (i / 20) as f64 * 3.0 + 0.01 * i as f64,
-                )
-            })
-            .collect();
-        for (i, p) in pts.iter().enumerate() {
-            idx.insert(*p, i);
+        // Below and above SMALL_INDEX (the two ways of answering).
+        for n in [400usize, 5000] {
+            let mut idx = PointIndex::new();
+            let pts: Vec<Vec2> = (0..n)
+                .map(|i| {
+                    v2(
+                        (i % 70) as f64 * 3.0,
+                        (i / 70) as f64 * 3.0 + 1e-4 * i as f64,
+                    )
+                })
+                .collect();
+            for (i, p) in pts.iter().enumerate() {
+                idx.insert(*p, i);
+            }
+            let q = v2(30.2, 8.7);
+            let mut by_dist: Vec<usize> = (0..pts.len())
+                .filter(|&i| (pts[i] - q).norm() <= 12.0)
+                .collect();
+            by_dist.sort_by(|&a, &b| (pts[a] - q).norm().total_cmp(&(pts[b] - q).norm()));
+            assert!(by_dist.len() > 10);
+            let mut want = by_dist[..10].to_vec();
+            want.sort_unstable();
+            assert_eq!(idx.within_nearest(q, 12.0, 10), want, "{n} points");
+            assert_eq!(idx.within_nearest(q, 12.0, 0), idx.within(q, 12.0));
+            assert_eq!(idx.within_nearest(q, 12.0, 1000), idx.within(q, 12.0));
         }
-        let q = v2(30.2, 29.7);
-        let mut by_dist: Vec<usize> = (0..pts.len())
-            .filter(|&i| (pts[i] - q).norm() <= 12.0)
-            .collect();
-        by_dist.sort_by(|&a, &b| (pts[a] - q).norm().total_cmp(&(pts[b] - q).norm()));
-        assert!(by_dist.len() > 10);
-        let mut want = by_dist[..10].to_vec();
-        want.sort_unstable();
-        assert_eq!(idx.within_nearest(q, 12.0, 10), want);
-        assert_eq!(idx.within_nearest(q, 12.0, 0), idx.within(q, 12.0));
-        assert_eq!(idx.within_nearest(q, 12.0, 1000), idx.within(q, 12.0));
     }
 
     #[test]

@@ -7,10 +7,12 @@
 //!
 //! Every motion becomes one polyline corner (the arc's tangent lines meet there), so the
 //! lattice path is a polyline whose fillets of radius R_min are (up to the radius slack)
-//! the lattice's own arcs. A motion's two polyline legs must keep the body radius plus
-//! [`MARGIN`] clear (the [`ClearanceField`] bound, else the exact checker); the finished
-//! polyline is checked again with the exact tests of the planner (segments, tangent
-//! lengths, fillet arcs).
+//! the lattice's own arcs. A motion passes the planner's own tests: its polyline legs
+//! and the fillet arc of radius R_min keep the body radius clear (judged first by the
+//! [`ClearanceField`] bound, with the arc's stand-off from the legs added, else by the
+//! exact checker), so the lattice is as strict as the tree and no stricter. The finished
+//! polyline is checked again with the exact tests (segments, tangent lengths, fillet
+//! arcs).
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -32,9 +34,6 @@ const TURN_BINS: usize = 2;
 /// Lattice arcs have radius R_min·(1 + slack), so the polyline's corners fit the
 /// tangent lengths of R_min with room for rounding.
 const RADIUS_SLACK: f64 = 1e-3;
-/// Clearance (mm) kept beyond the body radius by the lattice's own motion checks: covers
-/// the 0.55 mm a 10° corner stands off its arc.
-pub const MARGIN: f64 = 1.0;
 /// Most (x, y, heading) bins; larger maps get coarser position bins.
 pub const MAX_BINS: usize = 8_000_000;
 /// Default weight of the distance-to-goal heuristic (1 = A*; above 1 trades length for
@@ -94,6 +93,8 @@ pub struct Lattice<'a> {
     tan_step: f64,
     /// Length of a straight motion (= the arc length of a turning one).
     len_step: f64,
+    /// How far a turning motion's arc stands off its polyline corner (mm).
+    bulge: f64,
     /// Heuristic weight.
     weight: f64,
 }
@@ -138,6 +139,7 @@ impl<'a> Lattice<'a> {
             r_lat,
             tan_step: r_lat * (0.5 * sweep).tan(),
             len_step: r_lat * sweep,
+            bulge: r_lat * (1.0 / (0.5 * sweep).cos() - 1.0),
             weight: HEURISTIC_WEIGHT,
         }
     }
@@ -166,11 +168,27 @@ impl<'a> Lattice<'a> {
         (ix < self.nx && iy < self.ny).then(|| (iy * self.nx + ix) * LATTICE_HEADINGS + k)
     }
 
-    /// The distance-transform bound first (cheap, conservative by up to 2.1 cells), the
-    /// exact test where it is not conclusive.
-    fn clear(&self, a: Vec2, b: Vec2) -> bool {
-        let r = self.radius + MARGIN;
-        self.field.segment_clear(a, b, r) || self.checker.segment_free(a, b, r)
+    /// Whether a straight motion keeps the body radius clear: the distance-transform
+    /// bound first (cheap, conservative by up to 2.1 cells), the exact test where it is
+    /// not conclusive.
+    fn straight_clear(&self, a: Vec2, b: Vec2) -> bool {
+        self.field.segment_clear(a, b, self.radius) || self.checker.segment_free(a, b, self.radius)
+    }
+
+    /// Whether a turning motion (legs `p`–`c`–`q`) passes: the bound with the arc's
+    /// stand-off added (every arc point lies within it of a leg, and clearance is
+    /// 1-Lipschitz), else the exact legs and the exact fillet arc of radius R_min.
+    fn turn_clear(&self, p: Vec2, c: Vec2, q: Vec2) -> bool {
+        let r = self.radius;
+        if self.field.segment_clear(p, c, r + self.bulge)
+            && self.field.segment_clear(c, q, r + self.bulge)
+        {
+            return true;
+        }
+        self.checker.segment_free(p, c, r)
+            && self.checker.segment_free(c, q, r)
+            && corner_arc(c, c - p, q - c, self.turn.min_radius)
+                .is_none_or(|a| arc_free(self.checker, &a, r, ARC_CHECK_STEP))
     }
 
     /// The motions from (`p`, `k`): (end point, heading, corner, cost).
@@ -186,12 +204,15 @@ impl<'a> Lattice<'a> {
                 let u = self.dirs[k];
                 if dk == 0 {
                     let q = p + u * self.len_step;
-                    return self.clear(p, q).then_some((q, k, None, self.len_step));
+                    return self
+                        .straight_clear(p, q)
+                        .then_some((q, k, None, self.len_step));
                 }
                 let k2 = (k + dk) % h;
                 let c = p + u * self.tan_step;
                 let q = c + self.dirs[k2] * self.tan_step;
-                (self.clear(p, c) && self.clear(c, q)).then_some((q, k2, Some(c), self.len_step))
+                self.turn_clear(p, c, q)
+                    .then_some((q, k2, Some(c), self.len_step))
             })
     }
 

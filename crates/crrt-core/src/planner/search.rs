@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use super::clearance::{ClearanceField, RadiusReach};
-use super::lattice::{Lattice, LatticeOutcome, MARGIN as LATTICE_MARGIN};
+use super::lattice::{Lattice, LatticeOutcome};
 use super::tree::Tree;
 use super::turn::{TurnConstraint, TurnTest};
 use super::{Algorithm, PlanResult, PlanStats, PlannerParams, optimize_path_with};
@@ -194,16 +194,10 @@ fn fallback(
                 format!(
                     "the goal is reachable for body radius {r} mm, but not with turns of radius \
                      >= {:.2} mm (R_min = L/θmax): a heading lattice over {:.0} mm x {:.0}° bins \
-                     (arcs of R_min, clearance {r} + {} mm) finds no such path; the closest they \
-                     come to the goal is ({:.0}, {:.0}), {:.0} mm from it, so the passage or pocket \
-                     there is too tight to turn in",
-                    turn.min_radius,
-                    res.cell,
-                    res.heading_deg,
-                    LATTICE_MARGIN,
-                    nearest.x,
-                    nearest.y,
-                    distance
+                     (arcs of R_min) finds no such path; the closest they come to the goal is \
+                     ({:.0}, {:.0}), {:.0} mm from it, so the passage or pocket there is too \
+                     tight to turn in",
+                    turn.min_radius, res.cell, res.heading_deg, nearest.x, nearest.y, distance
                 ),
                 "turn-infeasible",
             )
