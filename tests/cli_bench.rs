@@ -761,13 +761,22 @@ fn tracking_reports_table3_errors_per_pipeline_identically_for_any_thread_count(
             "angle+bspline",
             "curvature+bspline",
             "curvature+fillet",
-            "run defaults"
+            "run defaults",
+            "paper preset"
         ]
     );
+    assert_eq!(rows[4]["pipeline"]["preset"], "paper");
+    assert_eq!(rows[0]["pipeline"]["preset"], "defaults");
+    assert_eq!(v["robot_length_mm"], 1260.0);
+    assert_eq!(v["paper_robot"]["connector_length"], 33.25);
+    assert_eq!(v["paper_track_params"]["warm_start"], false);
+    assert_eq!(v["paper_track_params"]["refine"], false);
+    assert_eq!(v["paper_track_params"]["repair"], false);
+    assert!(v["paper_track_params"]["pso"]["patience"].is_null());
     assert_eq!(v["paper_max_e_tip_pct_range"][0], 1.57);
     assert_eq!(v["paper_max_e_path_pct_range"][1], 3.91);
     let runs = v["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 8);
+    assert_eq!(runs.len(), 10); // 2 scenes x 5 pipelines
     for r in runs {
         if r["tracked"].as_bool().unwrap() {
             let tip = r["max_e_tip_pct"].as_f64().unwrap();

@@ -115,6 +115,57 @@ fn every_algorithm_and_turn_test_runs_from_the_cli() {
 }
 
 #[test]
+fn preset_paper_plans_with_the_papers_algorithm_and_explicit_flags_override_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = |n: &str| dir.path().join(n).display().to_string();
+    let shipped = map("paper.png");
+    let params = |args: &[&str], name: &str| {
+        let path = out(name);
+        let mut all = vec!["plan", "--map", shipped.as_str(), "--out", path.as_str()];
+        all.extend_from_slice(args);
+        let (code, err) = cli(&all);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        v["params"].clone()
+    };
+    let p = params(&["--preset", "paper"], "paper.json");
+    assert_eq!(p["turn_constraint"], "angle");
+    assert_eq!(p["node_scan"], "forward");
+    assert_eq!(
+        (p["goal_bias"].as_f64(), p["uniform_mix"].as_f64()),
+        (Some(0.0), Some(0.0))
+    );
+    assert_eq!(
+        (p["adaptive_mix"].as_bool(), p["optimize_margin"].as_f64()),
+        (Some(false), Some(0.0))
+    );
+    let p = params(
+        &["--preset", "paper", "--turn-constraint", "curvature"],
+        "mixed.json",
+    );
+    assert_eq!(
+        (&p["turn_constraint"], &p["node_scan"]),
+        (&"curvature".into(), &"forward".into())
+    );
+    // Without a preset the defaults: no node_scan key (farthest is the default).
+    let p = params(&[], "defaults.json");
+    assert_eq!(p["turn_constraint"], "curvature");
+    assert!(p.get("node_scan").is_none());
+    let (code, err) = cli(&[
+        "plan",
+        "--map",
+        &map("paper.png"),
+        "--preset",
+        "papers",
+        "--out",
+        &out("x.json"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("papers"), "{err}");
+}
+
+#[test]
 fn unreachable_goal_exits_1_and_records_the_failure() {
     let dir = tempfile::tempdir().unwrap();
     // A 200 x 200 map with a closed box around the goal.

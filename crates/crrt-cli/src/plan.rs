@@ -49,7 +49,11 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
     ])?;
     let (map, _name) = common::load(&c.map, false, &common::outputs(&c.out, &[&c.png]), &[])?;
     let robot = c.robot.resolve(Robot::default().body_radius)?;
-    let mut setup = c.plan.resolve(&map, &robot)?;
+    let mut setup = c
+        .plan
+        .clone()
+        .or_preset(c.robot.preset)
+        .resolve(&map, &robot)?;
     common::warn_units(&map, setup.start, setup.goal);
     setup.params.record_tree = c.tree || c.png.is_some();
     let checker = crrt_core::collision::CollisionChecker::new(&map);

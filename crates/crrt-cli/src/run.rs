@@ -8,8 +8,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use crrt_core::pipeline::{
-    DEFAULT_MARGIN, Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, RunResult,
-    SmoothOptions, TrackOptions,
+    Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, RunResult, SmoothOptions, TrackOptions,
 };
 
 use crate::args::MapArgs;
@@ -37,9 +36,10 @@ pub struct RunCmd {
     pub track: TrackOptions,
     /// Clearance in mm kept by the planner and the smoother on top of the body radius:
     /// room for the tracking error (the body itself is checked with its radius). If no
-    /// path keeps it, the body radius alone is used (and a note printed).
-    #[arg(long, value_name = "MM", default_value_t = DEFAULT_MARGIN, allow_hyphen_values = true)]
-    pub margin: f64,
+    /// path keeps it, the body radius alone is used (and a note printed). [default: 10;
+    /// 0 with --preset paper]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub margin: Option<f64>,
     /// Also write out-dir/track.gif, an animation of the robot feeding along the path.
     #[arg(long)]
     pub gif: bool,
@@ -62,7 +62,7 @@ impl RunCmd {
                 no_timings: self.no_timings,
                 ..self.track.clone()
             },
-            margin: Some(self.margin),
+            margin: self.margin,
             record_tree: true,
         }
     }
@@ -70,10 +70,11 @@ impl RunCmd {
 
 /// Runs the pipeline and writes its documents and pictures.
 pub fn exec(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
-    if !(c.margin.is_finite() && c.margin >= 0.0) {
+    if let Some(m) = c.margin
+        && !(m.is_finite() && m >= 0.0)
+    {
         return Err(Failure::input(format!(
-            "invalid --margin {}: must be a finite number of mm, at least 0",
-            c.margin
+            "invalid --margin {m}: must be a finite number of mm, at least 0"
         )));
     }
     let outs = common::run_outputs(&c.out_dir);

@@ -65,6 +65,7 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let options = SmoothOptions {
         radius: c.radius,
         min_turn_radius: c.min_turn_radius,
+        preset: c.smooth.preset.or(c.robot.preset),
         ..c.smooth.clone()
     };
     let robot = c.robot.resolve(plan.params.radius)?;

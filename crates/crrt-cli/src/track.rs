@@ -78,6 +78,7 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let params = TrackOptions {
         seed: Some(c.seed),
         no_timings: c.no_timings,
+        preset: c.track.preset.or(c.robot.preset),
         ..c.track.clone()
     }
     .resolve()?;

@@ -266,6 +266,72 @@ mod tests {
         );
     }
 
+    /// The pipeline's options resolve unset fields from the preset; explicit ones win.
+    #[test]
+    fn pipeline_options_resolve_from_the_preset() {
+        use crate::map::GridMap;
+        use crate::pipeline::{PlanOptions, RobotOptions, SmoothOptions, TrackOptions};
+        let map = GridMap::new(100, 100, 1.0, [0.0, 0.0], vec![false; 100 * 100]).unwrap();
+        let paper = Some(Preset::Paper);
+        let robot = RobotOptions {
+            preset: paper,
+            ..RobotOptions::default()
+        }
+        .resolve(15.0)
+        .unwrap();
+        assert_eq!(robot, Preset::Paper.robot());
+        let plan = PlanOptions {
+            start: Some([10.0, 10.0]),
+            goal: Some([90.0, 90.0]),
+            ..PlanOptions::default()
+        };
+        let p = plan
+            .clone()
+            .or_preset(paper)
+            .resolve(&map, &robot)
+            .unwrap()
+            .params;
+        assert_eq!(
+            (
+                p.turn_constraint,
+                p.node_scan,
+                p.goal_bias,
+                p.uniform_mix,
+                p.adaptive_mix
+            ),
+            (TurnConstraint::Angle, NodeScan::Forward, 0.0, 0.0, false)
+        );
+        assert_eq!(p.optimize_margin, 0.0);
+        // An explicit option overrides the preset.
+        let p = PlanOptions {
+            turn_constraint: Some(TurnConstraint::Curvature),
+            ..plan.or_preset(paper)
+        }
+        .resolve(&map, &robot)
+        .unwrap()
+        .params;
+        assert_eq!(
+            (p.turn_constraint, p.node_scan),
+            (TurnConstraint::Curvature, NodeScan::Forward)
+        );
+        let s = SmoothOptions::default()
+            .or_preset(paper)
+            .resolve(&robot, None, None)
+            .unwrap();
+        assert_eq!((s.method, s.m), (SmoothMethod::Bspline, Some(17.0)));
+        let t = TrackOptions::default().or_preset(paper).resolve().unwrap();
+        assert!(!t.warm_start && !t.refine && !t.repair && t.pso.patience.is_none());
+        // Without a preset: crrt's defaults (the pipeline's smoother is `auto`).
+        let s = SmoothOptions::default()
+            .resolve(&robot, None, None)
+            .unwrap();
+        assert_eq!((s.method, s.m), (SmoothMethod::Auto, None));
+        assert_eq!(
+            TrackOptions::default().resolve().unwrap(),
+            TrackParams::default()
+        );
+    }
+
     #[test]
     fn defaults_preset_is_the_defaults_and_names_parse() {
         let d = Preset::Defaults;

@@ -19,6 +19,7 @@ use crrt_core::pipeline::{
     SmoothOptions, TrackOptions,
 };
 use crrt_core::planner::{Algorithm, TurnConstraint};
+use crrt_core::preset::Preset;
 use crrt_core::smooth::SmoothMethod;
 use crrt_core::track::TrackParams;
 use rayon::prelude::*;
@@ -66,40 +67,56 @@ impl TrackingCmd {
 /// A pipeline: the planner's turn test and the smoother.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Pipeline {
-    /// `angle+bspline`, `curvature+bspline` or `curvature+fillet`.
+    /// `angle+bspline`, `curvature+bspline`, `curvature+fillet`, `run defaults` or
+    /// `paper preset`.
     pub name: &'static str,
+    /// The preset the unset options come from: `defaults` or `paper`.
+    pub preset: &'static str,
     /// Turn test of continuum-RRT*.
     pub turn_constraint: &'static str,
     /// Smoother.
     pub smoother: &'static str,
 }
 
-/// (turn test, smoother, name, margin): the three pipelines without margin, and the
-/// main job's defaults (`crrt run`: curvature test, `auto` smoother, 10 mm margin).
-const PIPELINES: [(TurnConstraint, SmoothMethod, &str, f64); 4] = [
+/// (turn test, smoother, name, margin, preset): the three pipelines without margin, the
+/// main job's defaults (`crrt run`: curvature test, `auto` smoother, 10 mm margin), and
+/// the paper preset (`crrt run --preset paper`: angle test, pure Gaussian, forward scan,
+/// m = 17 B-spline, plain swarm, the 1333 mm robot, no margin).
+const PIPELINES: [(TurnConstraint, SmoothMethod, &str, f64, Preset); 5] = [
     (
         TurnConstraint::Angle,
         SmoothMethod::Bspline,
         "angle+bspline",
         0.0,
+        Preset::Defaults,
     ),
     (
         TurnConstraint::Curvature,
         SmoothMethod::Bspline,
         "curvature+bspline",
         0.0,
+        Preset::Defaults,
     ),
     (
         TurnConstraint::Curvature,
         SmoothMethod::Fillet,
         "curvature+fillet",
         0.0,
+        Preset::Defaults,
     ),
     (
         TurnConstraint::Curvature,
         SmoothMethod::Auto,
         "run defaults",
         DEFAULT_MARGIN,
+        Preset::Defaults,
+    ),
+    (
+        TurnConstraint::Angle,
+        SmoothMethod::Bspline,
+        "paper preset",
+        0.0,
+        Preset::Paper,
     ),
 ];
 
@@ -174,6 +191,10 @@ pub struct TrackingReport {
     pub robot_length_mm: f64,
     /// Tracking parameters (the swarm seed is per scene).
     pub track_params: TrackParams,
+    /// The robot of the `paper preset` pipeline (the paper preset's, ℓ = 1333 mm).
+    pub paper_robot: Robot,
+    /// Tracking parameters of the `paper preset` pipeline (the plain swarm).
+    pub paper_track_params: TrackParams,
     /// One row per pipeline.
     pub rows: Vec<PipelineRow>,
     /// The paper's Table III ranges (physical robot): tip 1.57–2.46 %, path 2.51–3.91 %.
@@ -219,7 +240,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
     // One pipeline set-up per (scene seed, pipeline); the options are validated here
     // once, on the first scene's map, so bad flags fail before any work.
     let options = |k: usize, map_seed: u64| {
-        let (turn, method, _, margin) = PIPELINES[k];
+        let (turn, method, _, margin, preset) = PIPELINES[k];
         RunOptions {
             plan: PlanOptions {
                 start: Some(start),
@@ -236,7 +257,10 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
                 method: Some(method),
                 ..SmoothOptions::default()
             },
-            robot: RobotOptions::default(),
+            robot: RobotOptions {
+                preset: Some(preset),
+                ..RobotOptions::default()
+            },
             track: TrackOptions {
                 feed_step: Some(c.feed_step),
                 particles: Some(c.particles),
@@ -256,6 +280,8 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
     let track_params = RunPipeline::new(&first.map, &options(0, c.common.seed))?
         .track_params()
         .clone();
+    let paper = RunPipeline::new(&first.map, &options(PIPELINES.len() - 1, c.common.seed))?;
+    let (paper_robot, paper_track_params) = (paper.robot().clone(), paper.track_params().clone());
     crate::interrupt::install();
     let clock = Instant::now();
     let length = robot.length();
@@ -279,6 +305,11 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
             check_interrupt()?;
             let (map, checker) = &maps[i];
             let name = PIPELINES[k].2;
+            let length = Robot {
+                body_radius: c.radius(),
+                ..PIPELINES[k].4.robot()
+            }
+            .length();
             let map_seed = c.common.seed + i as u64;
             let t0 = Instant::now();
             let mut run = SceneRun {
@@ -354,13 +385,14 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
     let runs: Vec<SceneRun> = results.into_iter().collect::<Result<_, _>>()?;
     let rows = PIPELINES
         .iter()
-        .map(|&(turn, method, name, _)| {
+        .map(|&(turn, method, name, _, preset)| {
             let mine: Vec<&SceneRun> = runs.iter().filter(|r| r.pipeline == name).collect();
             let ok = || mine.iter().filter(|r| r.tracked);
             let n = mine.len().max(1) as f64;
             PipelineRow {
                 pipeline: Pipeline {
                     name,
+                    preset: preset.name(),
                     turn_constraint: turn.name(),
                     smoother: method.name(),
                 },
@@ -384,6 +416,8 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
         robot_length_mm: length,
         robot,
         track_params,
+        paper_robot,
+        paper_track_params,
         rows,
         paper_max_e_tip_pct_range: [1.57, 2.46],
         paper_max_e_path_pct_range: [2.51, 3.91],
@@ -421,8 +455,18 @@ fn print_report(r: &TrackingReport, out: &mut dyn Write) {
         r.track_params.feed_step,
         r.total_time_s
     );
+    let _ = writeln!(
+        out,
+        "paper preset: the paper's pipeline (angle test, pure Gaussian, forward scan, m = 17 B-spline, no margin), plain swarm {} x {} without warm start, descent, patience or repair, robot {} x ({} + {}) mm = {} mm",
+        r.paper_track_params.pso.particles,
+        r.paper_track_params.pso.iterations,
+        r.paper_robot.sections,
+        r.paper_robot.connector_length,
+        r.paper_robot.arc_length,
+        r.paper_robot.length()
+    );
     let _ = write!(out, "{:<6}", "scene");
-    for (_, _, name, _) in PIPELINES {
+    for (_, _, name, _, _) in PIPELINES {
         let _ = write!(out, " | {:^30}", name);
     }
     let _ = writeln!(out);
@@ -437,7 +481,7 @@ fn print_report(r: &TrackingReport, out: &mut dyn Write) {
     let _ = writeln!(out);
     for i in 0..r.scenes {
         let _ = write!(out, "{:<6}", i);
-        for (_, _, name, _) in PIPELINES {
+        for (_, _, name, _, _) in PIPELINES {
             if let Some(run) = r.runs.iter().find(|x| x.scene == i && x.pipeline == name) {
                 if run.tracked {
                     let _ = write!(

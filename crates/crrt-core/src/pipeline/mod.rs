@@ -55,7 +55,8 @@ pub struct RunOptions {
     /// Tracking options (the swarm seed defaults to the planner's seed).
     pub track: TrackOptions,
     /// Clearance (mm) kept beyond the body radius by the planner and the smoother;
-    /// default [`DEFAULT_MARGIN`]; 0 plans and smooths with the body radius.
+    /// default [`DEFAULT_MARGIN`] (0 with the paper preset, which has no margin); 0
+    /// plans and smooths with the body radius.
     pub margin: Option<f64>,
     /// Record the planner's tree (for pictures).
     pub record_tree: bool,
@@ -138,13 +139,24 @@ impl<'m> Pipeline<'m> {
         checker: Cow<'m, CollisionChecker>,
         options: &RunOptions,
     ) -> Result<Self> {
+        // `--preset` (the robot options' preset) for every stage that names none.
+        let preset = options.robot.preset;
+        let options = &RunOptions {
+            plan: options.plan.clone().or_preset(preset),
+            smooth: options.smooth.clone().or_preset(preset),
+            track: options.track.clone().or_preset(preset),
+            ..options.clone()
+        };
         // The body radius: the planner's option, else the map's suggestion, else the
         // robot's default.
         let robot_default = options.robot.resolve(Robot::default().body_radius)?;
         let mut setup = options.plan.resolve(map, &robot_default)?;
         setup.params.record_tree = options.record_tree;
         let robot = options.robot.resolve(setup.params.radius)?;
-        let margin = options.margin.unwrap_or(DEFAULT_MARGIN);
+        let margin = options.margin.unwrap_or(match preset.unwrap_or_default() {
+            crate::preset::Preset::Defaults => DEFAULT_MARGIN,
+            crate::preset::Preset::Paper => 0.0,
+        });
         if !(margin.is_finite() && margin >= 0.0) {
             return Err(CrrtError::param(
                 "margin",

@@ -12,6 +12,7 @@ use crate::geom::{Vec2, v2};
 use crate::kinematics::Robot;
 use crate::map::GridMap;
 use crate::planner::{Algorithm, NodeScan, PlannerParams, TurnConstraint};
+use crate::preset::Preset;
 use crate::pso::PsoConfig;
 use crate::smooth::{SmoothMethod, SmoothParams};
 use crate::track::TrackParams;
@@ -136,6 +137,10 @@ pub struct PlanOptions {
         arg(long = "refine-seconds", value_name = "S", allow_hyphen_values = true)
     )]
     pub refine_time_s: Option<f64>,
+    /// The preset the unset options come from (default [`Preset::Defaults`]). On the
+    /// CLI it is `--preset` (of [`RobotOptions`], shared by every command).
+    #[cfg_attr(feature = "clap", arg(skip))]
+    pub preset: Option<Preset>,
 }
 
 /// A planning problem resolved from [`PlanOptions`]: where from, where to, and how.
@@ -150,6 +155,12 @@ pub struct PlanSetup {
 }
 
 impl PlanOptions {
+    /// These options with `preset` filled in unless they name their own.
+    pub fn or_preset(mut self, preset: Option<Preset>) -> Self {
+        self.preset = self.preset.or(preset);
+        self
+    }
+
     /// The planning problem on `map` for `robot`: start and goal from the options or
     /// the map's defaults; the body radius from the options, the map's suggestion or
     /// the robot; the largest turn and the fillet radius from the robot unless set.
@@ -167,7 +178,7 @@ impl PlanOptions {
     pub fn resolve(&self, map: &GridMap, robot: &Robot) -> Result<PlanSetup> {
         let start = point(self.start, map.start, "start")?;
         let goal = point(self.goal, map.goal, "goal")?;
-        let d = PlannerParams::default();
+        let d = self.preset.unwrap_or_default().planner();
         let params = PlannerParams {
             algorithm: self.algorithm.unwrap_or(d.algorithm),
             seed: self.seed.unwrap_or(d.seed),
@@ -180,7 +191,7 @@ impl PlanOptions {
             goal_bias: self.goal_bias.unwrap_or(d.goal_bias),
             bias_sigma: self.bias_sigma,
             uniform_mix: self.uniform_mix.unwrap_or(d.uniform_mix),
-            adaptive_mix: !self.fixed_mix,
+            adaptive_mix: d.adaptive_mix && !self.fixed_mix,
             max_turn: self.max_turn.unwrap_or(robot.max_bend),
             turn_constraint: self.turn_constraint.unwrap_or(d.turn_constraint),
             min_turn_radius: self.min_turn_radius.unwrap_or(robot.min_turn_radius()),
@@ -266,9 +277,19 @@ pub struct SmoothOptions {
     /// Return a curve that is not proven clear (flagged) instead of failing.
     #[cfg_attr(feature = "clap", arg(skip))]
     pub allow_unproven: bool,
+    /// The preset the unset options come from (default [`Preset::Defaults`]; its
+    /// smoother is `auto` here, the paper preset's the B-spline with m = 17).
+    #[cfg_attr(feature = "clap", arg(skip))]
+    pub preset: Option<Preset>,
 }
 
 impl SmoothOptions {
+    /// These options with `preset` filled in unless they name their own.
+    pub fn or_preset(mut self, preset: Option<Preset>) -> Self {
+        self.preset = self.preset.or(preset);
+        self
+    }
+
     /// The smoothing parameters for a path planned with `plan` (its radius and fillet
     /// radius are the defaults) on `map` for `robot`.
     ///
@@ -287,7 +308,8 @@ impl SmoothOptions {
         plan: Option<&PlannerParams>,
         map_radius: Option<f64>,
     ) -> Result<SmoothParams> {
-        let d = SmoothParams::default();
+        let preset = self.preset.unwrap_or_default();
+        let d = preset.smooth();
         let min_turn_radius = self
             .min_turn_radius
             .or(plan.map(|p| p.min_turn_radius))
@@ -300,12 +322,15 @@ impl SmoothOptions {
             1.0 / min_turn_radius
         };
         let p = SmoothParams {
-            method: self.method.unwrap_or(SmoothMethod::Auto),
+            method: self.method.unwrap_or(match preset {
+                Preset::Defaults => SmoothMethod::Auto,
+                Preset::Paper => d.method,
+            }),
             degree: self.degree.unwrap_or(d.degree),
             ds: self.ds.unwrap_or(d.ds),
             m_min: self.m_min.unwrap_or(d.m_min),
             m_max: self.m_max.unwrap_or(d.m_max),
-            m: self.m,
+            m: self.m.or(d.m),
             radius: self
                 .radius
                 .or(plan.map(|p| p.radius))
@@ -360,12 +385,18 @@ pub struct RobotOptions {
         arg(long, value_name = "MM", allow_hyphen_values = true)
     )]
     pub spacing: Option<f64>,
+    /// Parameter preset of every stage: defaults (crrt's) or paper (the paper's
+    /// pipeline as it describes it: angle test, pure Gaussian, forward-scan node
+    /// optimisation without margin, m = 17 B-spline, plain swarm, 1333 mm robot; see
+    /// crrt_core::preset). Options given explicitly override it.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "NAME"))]
+    pub preset: Option<Preset>,
 }
 
 impl RobotOptions {
     /// The robot with body radius `body_radius`, validated.
     pub fn resolve(&self, body_radius: f64) -> Result<Robot> {
-        let d = Robot::default();
+        let d = self.preset.unwrap_or_default().robot();
         let r = Robot {
             sections: self.sections.unwrap_or(d.sections),
             arc_length: self.arc_length.unwrap_or(d.arc_length),
@@ -442,12 +473,21 @@ pub struct TrackOptions {
     /// Write 0 for the time fields (the CLI's `--no-timings`).
     #[cfg_attr(feature = "clap", arg(skip))]
     pub no_timings: bool,
+    /// The preset the unset options come from (default [`Preset::Defaults`]).
+    #[cfg_attr(feature = "clap", arg(skip))]
+    pub preset: Option<Preset>,
 }
 
 impl TrackOptions {
+    /// These options with `preset` filled in unless they name their own.
+    pub fn or_preset(mut self, preset: Option<Preset>) -> Self {
+        self.preset = self.preset.or(preset);
+        self
+    }
+
     /// The tracking parameters, validated.
     pub fn resolve(&self) -> Result<TrackParams> {
-        let d = TrackParams::default();
+        let d = self.preset.unwrap_or_default().track();
         let p = TrackParams {
             feed_step: self.feed_step.unwrap_or(d.feed_step),
             lambda: self.lambda.unwrap_or(d.lambda),
@@ -468,7 +508,7 @@ impl TrackOptions {
             warm_start: self.warm_start.unwrap_or(d.warm_start),
             parallel: self.parallel.unwrap_or(d.parallel),
             refine: self.refine.unwrap_or(d.refine),
-            repair: !self.no_repair,
+            repair: d.repair && !self.no_repair,
             check_feeder: self.check_feeder.unwrap_or(d.check_feeder),
             timings: !self.no_timings,
         };
