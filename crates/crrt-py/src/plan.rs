@@ -245,6 +245,8 @@ pub fn plan(
         node_scan: node_scan.map(str::parse).transpose().map_err(py_err)?,
         fallback_after,
         max_neighbours,
+        // `--preset` is not a Python keyword yet: crrt's defaults.
+        preset: None,
     };
     let robot = robot.map_or_else(Robot::default, |r| r.get().robot.clone());
     let mut setup = options.resolve(m, &robot).map_err(py_err)?;

@@ -177,6 +177,7 @@ pub fn run(
                 max_bend: Some(r.max_bend),
                 tendon_radius: Some(r.tendon_radius),
                 spacing: Some(r.spacing),
+                preset: None,
             }
         }
         None => dimensions,

@@ -267,6 +267,7 @@ pub fn smooth(
         min_turn_radius,
         check_step,
         allow_unproven: !require_collision_free,
+        preset: None,
     };
     let robot = robot.map_or_else(Robot::default, |r| r.get().robot.clone());
     let params = options

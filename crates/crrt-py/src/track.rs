@@ -342,6 +342,7 @@ pub fn track(
         refine,
         check_feeder,
         no_timings: !timings,
+        preset: None,
     }
     .resolve()
     .map_err(py_err)?;
