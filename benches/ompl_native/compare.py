@@ -12,12 +12,13 @@ What it does:
    system's OMPL, e.g. Debian's ``libompl-dev``, OMPL 1.5.x). Without OMPL it prints why
    and exits 0: nothing else in the repository needs OMPL, and CI never runs this.
 2. Builds ``crrt`` (``cargo build --release -p crrt-cli``) unless ``--crrt`` names a
-   binary, then runs ``crrt bench timing``: continuum-RRT* on N seeded random
+   binary. Map by map (so that both sides of a per-map ratio run back to back, under
+   the same load), runs ``crrt bench timing --maps 1``: continuum-RRT* on N seeded random
    1000 x 1000 maps (table2's maps), one thread, ``--repeats`` plans per map for each
    variant (``defaults``: crrt's defaults, the curvature test; ``angle``: defaults with
    the paper's angle test; ``paper``: the paper preset; ``refine-5ms``: defaults with
    5 ms of refinement), writing every map as a PGM.
-3. Runs the harness on every map: OMPL's RRT, RRTstar, InformedRRTstar, BITstar and
+3. Runs the harness on that map: OMPL's RRT, RRTstar, InformedRRTstar, BITstar and
    RRTConnect, ``--repeats`` runs each to the first exact solution (path-length
    objective with an infinite cost threshold; 10 s limit), then RRTstar,
    InformedRRTstar and BITstar for ``--anytime`` seconds of the planner thread's CPU
@@ -127,14 +128,13 @@ def fmt(x, spec=".2f", none="–"):
 # --------------------------------------------------------------------------- runs
 
 
-def run_crrt(a, crrt: Path, maps_dir: Path, out: Path) -> dict:
+def run_crrt(a, crrt: Path, maps_dir: Path, out: Path, seed: int, maps: int) -> dict:
     cmd = [
-        str(crrt), "bench", "timing", "--maps", str(a.maps), "--seed", str(a.seed),
+        str(crrt), "bench", "timing", "--maps", str(maps), "--seed", str(seed),
         "--repeats", str(a.repeats), "--step", str(a.step), "--radius", str(a.radius),
         "--refine-ms", f"{a.refine_ms:g}", "--save-maps", str(maps_dir), "--out", str(out),
     ]
-    print("$", " ".join(cmd), file=sys.stderr)
-    subprocess.check_call(cmd, stdout=sys.stderr)
+    subprocess.check_call(cmd, stdout=subprocess.DEVNULL)
     return json.loads(out.read_text())
 
 
@@ -358,16 +358,24 @@ def main() -> None:
     started = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     t0 = time.time()
     loads = {"before": load()}
-    crrt_data = run_crrt(a, crrt, maps_dir, a.out_dir / "crrt_timing.json")
-    loads["after_crrt"] = load()
+    # Map by map, crrt then OMPL back to back, so that both sides of every per-map ratio
+    # see the same load.
+    crrt_data = None
     native: dict[int, list] = {}
     for i in range(a.maps):
         seed = a.seed + i
+        one = run_crrt(a, crrt, maps_dir, a.out_dir / "runs" / f"crrt-{seed}.json", seed, 1)
+        for r in one["runs"]:
+            r["map"] = i
+        if crrt_data is None:
+            crrt_data = {**one, "maps": a.maps, "seed": a.seed, "runs": []}
+        crrt_data["runs"] += one["runs"]
         r = run_harness(a, exe, maps_dir / f"map-{seed}.pgm", seed + 1, a.out_dir / "runs" / f"first-{seed}.json", True)
         native[i] = r["runs"]
-        print(f"\rOMPL first solutions: map {i + 1}/{a.maps}", end="", file=sys.stderr)
+        print(f"\rcrrt and OMPL first solutions: map {i + 1}/{a.maps}", end="", file=sys.stderr)
     print(file=sys.stderr)
-    loads["after_ompl_first"] = load()
+    (a.out_dir / "crrt_timing.json").write_text(json.dumps(crrt_data, indent=1) + "\n")
+    loads["after_first_solutions"] = load()
     if a.anytime > 0:
         for i in range(a.maps):
             seed = a.seed + i
