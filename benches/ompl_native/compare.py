@@ -78,6 +78,10 @@ def parse_args() -> argparse.Namespace:
     )
     p.add_argument("--crrt", type=Path, help="crrt binary (default: build target/release/crrt)")
     p.add_argument("--out-dir", type=Path, default=REPO / "target" / "ompl_native")
+    p.add_argument(
+        "--summarise-only", action="store_true",
+        help="run nothing: summarise the per-map files of an earlier run in --out-dir/runs",
+    )
     a = p.parse_args()
     if a.maps < 1 or a.repeats < 1:
         p.error("--maps and --repeats must be at least 1")
@@ -176,6 +180,7 @@ def summarise(a, crrt: dict, native: dict[int, list]) -> dict:
             m["ompl_first"][p] = {
                 "success": len(ok) / len(rs) if rs else 0.0,
                 "median_time_s": med(r["time_s"] for r in rs),
+                "median_cpu_time_s": med(r["cpu_time_s"] for r in rs),
                 "mean_length_mm": avg(r["length"] for r in ok),
                 "mean_simplified_length_mm": avg(r["simplified_length"] for r in ok),
                 "mean_graph_states": avg(r["graph_states"] for r in rs),
@@ -199,10 +204,17 @@ def summarise(a, crrt: dict, native: dict[int, list]) -> dict:
             "planner": p,
             "success": sum(r["exact"] for r in firsts) / max(1, len(firsts)),
             "median_time_s": med(r["time_s"] for r in firsts),
+            "median_cpu_time_s": med(r["cpu_time_s"] for r in firsts),
             "mean_length_mm": avg(r["length"] for r in firsts if r["exact"]),
             "mean_simplified_length_mm": avg(r["simplified_length"] for r in firsts if r["exact"]),
         }
         for v in ("defaults", "angle", "paper"):
+            # OMPL's thread CPU time against crrt's wall-clock time: on a loaded machine
+            # the scheduler stretches OMPL's longer runs' wall-clock time far more than
+            # crrt's sub-millisecond ones, and crrt's wall-clock time is at least its CPU
+            # time, so this ratio is the one that does not favour crrt.
+            tc = [ratio(m["ompl_first"][p]["median_cpu_time_s"], crrt_t(m, v)) for m in per_map]
+            row[f"cpu_time_ratio_vs_{v}"] = med(tc)
             tr = [ratio(m["ompl_first"][p]["median_time_s"], crrt_t(m, v)) for m in per_map]
             lr = [ratio(m["ompl_first"][p]["mean_length_mm"], crrt_l(m, v)) for m in per_map]
             row[f"time_ratio_vs_{v}"] = med(tr)
@@ -235,9 +247,9 @@ def summarise(a, crrt: dict, native: dict[int, list]) -> dict:
     defaults_len = next(r for r in crrt_rows if r["variant"] == "defaults")["mean_length_mm"]
     goals = {
         "faster_than_bitstar": {
-            "measured": bit["time_ratio_vs_defaults"],
-            "target": ">= 1 (per-map median of BITstar time / continuum-RRT* defaults time)",
-            "met": bit["time_ratio_vs_defaults"] is not None and bit["time_ratio_vs_defaults"] >= 1,
+            "measured": {"cpu": bit["cpu_time_ratio_vs_defaults"], "wall": bit["time_ratio_vs_defaults"]},
+            "target": ">= 1 (per-map median of BITstar's CPU time / continuum-RRT* defaults' wall-clock time)",
+            "met": bit["cpu_time_ratio_vs_defaults"] is not None and bit["cpu_time_ratio_vs_defaults"] >= 1,
         },
         "paths_no_longer_than_bitstar": {
             "measured": {"crrt_mean_mm": defaults_len, "bitstar_mean_mm": bit["mean_length_mm"],
@@ -247,9 +259,9 @@ def summarise(a, crrt: dict, native: dict[int, list]) -> dict:
             and defaults_len <= bit["mean_length_mm"],
         },
         "10x_faster_than_rrtstar": {
-            "measured": rrtstar["time_ratio_vs_defaults"],
-            "target": ">= 10 (per-map median of RRTstar time / continuum-RRT* defaults time)",
-            "met": rrtstar["time_ratio_vs_defaults"] is not None and rrtstar["time_ratio_vs_defaults"] >= 10,
+            "measured": {"cpu": rrtstar["cpu_time_ratio_vs_defaults"], "wall": rrtstar["time_ratio_vs_defaults"]},
+            "target": ">= 10 (per-map median of RRTstar's CPU time / continuum-RRT* defaults' wall-clock time)",
+            "met": rrtstar["cpu_time_ratio_vs_defaults"] is not None and rrtstar["cpu_time_ratio_vs_defaults"] >= 10,
         },
     }
     if a.anytime > 0:
@@ -272,12 +284,14 @@ def print_tables(a, s: dict, loads: dict) -> None:
     for r in s["crrt"]:
         print(f"| {r['variant']} | {r['success']:.0%} | {fmt(r['median_time_s'] and r['median_time_s'] * 1e3, '.3f')} ms "
               f"| {fmt(r['mean_length_mm'], '.1f')} | {fmt(r['mean_iterations'], '.0f')} |")
-    print("\n| OMPL (native) | success | median time | ÷ defaults | ÷ angle | mean length (mm) "
-          "| length ÷ defaults | ÷ angle | simplified length (mm) |")
+    print("\n| OMPL (native) | success | median time (CPU) | ÷ defaults, CPU (wall) | ÷ angle, CPU (wall) "
+          "| mean length (mm) | length ÷ defaults | ÷ angle | simplified length (mm) |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in s["ompl_first"]:
         print(f"| {r['planner']} | {r['success']:.0%} | {fmt(r['median_time_s'] and r['median_time_s'] * 1e3, '.3f')} ms "
-              f"| {fmt(r['time_ratio_vs_defaults'])} | {fmt(r['time_ratio_vs_angle'])} "
+              f"({fmt(r['median_cpu_time_s'] and r['median_cpu_time_s'] * 1e3, '.3f')}) "
+              f"| {fmt(r['cpu_time_ratio_vs_defaults'])} ({fmt(r['time_ratio_vs_defaults'])}) "
+              f"| {fmt(r['cpu_time_ratio_vs_angle'])} ({fmt(r['time_ratio_vs_angle'])}) "
               f"| {fmt(r['mean_length_mm'], '.1f')} | {fmt(r['length_ratio_vs_defaults'], '.3f')} "
               f"| {fmt(r['length_ratio_vs_angle'], '.3f')} | {fmt(r['mean_simplified_length_mm'], '.1f')} |")
     if s["ompl_anytime"] and a.anytime > 0:
@@ -343,9 +357,38 @@ def ompl_log(a, crrt: dict, native: dict[int, list], started: str, total: float,
     return "\n".join(out) + "\n"
 
 
+def summarise_only(a: argparse.Namespace) -> None:
+    """Re-summarises the per-map files an earlier run left in ``--out-dir/runs``."""
+    runs = a.out_dir / "runs"
+    crrt_data = None
+    native: dict[int, list] = {}
+    for i in range(a.maps):
+        seed = a.seed + i
+        one = json.loads((runs / f"crrt-{seed}.json").read_text())
+        for r in one["runs"]:
+            r["map"] = i
+        if crrt_data is None:
+            crrt_data = {**one, "maps": a.maps, "seed": a.seed, "runs": []}
+        crrt_data["runs"] += one["runs"]
+        native[i] = json.loads((runs / f"first-{seed}.json").read_text())["runs"]
+        anytime = runs / f"anytime-{seed}.json"
+        if a.anytime > 0 and anytime.exists():
+            native[i] += json.loads(anytime.read_text())["runs"]
+    old = json.loads((a.out_dir / "compare.json").read_text()) if (a.out_dir / "compare.json").exists() else {}
+    loads = old.get("setup", {}).get("load_average_1min", {})
+    s = summarise(a, crrt_data, native)
+    report = {**old, **s}
+    (a.out_dir / "compare.json").write_text(json.dumps(report, indent=1) + "\n")
+    print_tables(a, s, loads)
+    print(f"\n-> {a.out_dir / 'compare.json'} (re-summarised)")
+
+
 def main() -> None:
     a = parse_args()
     a.out_dir.mkdir(parents=True, exist_ok=True)
+    if a.summarise_only:
+        summarise_only(a)
+        return
     exe = build_harness(a.out_dir)
     if exe is None:
         print("compare.py: skipped: the native OMPL harness cannot be built here "
