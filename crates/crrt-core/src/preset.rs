@@ -109,6 +109,10 @@ impl Preset {
                 adaptive_mix: false,
                 node_scan: NodeScan::Forward,
                 optimize_margin: 0.0,
+                // crrt's stall checks (flood fill, heading lattice) and neighbour cap are
+                // not the paper's: off.
+                fallback_after: 0,
+                max_neighbours: 0,
                 ..PlannerParams::default()
             },
         }
