@@ -125,6 +125,15 @@ pub fn summary(r: &TrackResult, path: &str, out: &mut dyn Write) {
         s.colliding_steps,
         s.time_s
     );
+    if s.swarm_improved_steps == Some(0) {
+        let _ = writeln!(
+            out,
+            "track: the swarm never improved on the warm start (the heading guess, descended) \
+             in any of the {} steps, so --seed, --particles, --pso-iterations and --patience \
+             do not change the postures",
+            s.steps
+        );
+    }
 }
 
 fn body_points(step: &crrt_core::track::TrackStep) -> Vec<Vec2> {

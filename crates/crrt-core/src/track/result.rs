@@ -91,6 +91,13 @@ pub struct TrackSummary {
     pub trajectory_length_mm: f64,
     /// Cost evaluations made (swarm and refinement).
     pub evaluations: usize,
+    /// Steps whose swarm found a posture better than its warm start (the heading guess,
+    /// descended locally); every step when `warm_start` is off. When 0, no posture
+    /// depends on the swarm's settings (seed, particles, iterations, patience): the
+    /// warm starts decided them all. Absent in files written before it existed
+    /// (read as `None`).
+    #[serde(default)]
+    pub swarm_improved_steps: Option<usize>,
     /// Wall-clock time of the run (s); 0 when `timings` is off.
     pub time_s: f64,
 }

@@ -127,6 +127,7 @@ pub fn track(
         solved
     };
     let mut evaluations: usize = solved.iter().map(|s| s.evaluations).sum();
+    let swarm_improved_steps = solved.iter().filter(|s| s.swarm_improved).count();
 
     // Pass 2: follow-the-leader continuity. Step i's candidate is the previous step's
     // final posture, descended locally on step i's problem; it replaces the swarm's
@@ -200,7 +201,7 @@ pub fn track(
             }
         }
     }
-    let summary = summarise(
+    let mut summary = summarise(
         &steps,
         robot.length(),
         traj.length(),
@@ -211,6 +212,7 @@ pub fn track(
             0.0
         },
     );
+    summary.swarm_improved_steps = Some(swarm_improved_steps);
     Ok(TrackResult {
         robot: robot.clone(),
         steps,
@@ -286,6 +288,9 @@ struct Solved {
     bend: Vec<f64>,
     cost: f64,
     evaluations: usize,
+    /// Whether the swarm found a better posture than its warm start (always with no
+    /// warm start; never for carried postures).
+    swarm_improved: bool,
 }
 
 /// Everything a step needs, shared read-only by the pass-1 workers.
@@ -331,6 +336,7 @@ impl Context<'_> {
             bend,
             cost,
             evaluations,
+            swarm_improved: false,
         }
     }
 
@@ -388,6 +394,15 @@ impl Context<'_> {
         let starts: Vec<&[f64]> = initial.iter().map(Vec::as_slice).collect();
         let swarm = pso::minimize(&config, &self.bounds, &starts, |b| problem.cost(b))?;
         evaluations += swarm.evaluations;
+        // The swarm keeps its start unless a strictly lower cost turns up (ties go to
+        // the start, particle 0), so an unchanged best means no improvement.
+        let swarm_improved = initial.first().is_none_or(|start| {
+            let clamped = start
+                .iter()
+                .zip(&self.bounds)
+                .map(|(v, &(lo, hi))| v.clamp(lo, hi));
+            !clamped.eq(swarm.best_position.iter().copied())
+        });
         let mut bend = swarm.best_position;
         let mut cost = swarm.best_cost;
         if params.refine {
@@ -397,6 +412,7 @@ impl Context<'_> {
             bend,
             cost,
             evaluations,
+            swarm_improved,
         })
     }
 
@@ -500,6 +516,7 @@ fn summarise(
         robot_length_mm: robot_length,
         trajectory_length_mm: trajectory_length,
         evaluations,
+        swarm_improved_steps: None,
         time_s,
     }
 }
