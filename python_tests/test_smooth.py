@@ -27,8 +27,9 @@ def test_samples_shape_and_contract(smoothed, planned):
     assert np.all(np.diff(s[:, 0]) > 0) and np.all(np.diff(s[:, 0]) <= smoothed.ds + 1e-9)
     np.testing.assert_allclose(s[0, 1:3], planned.path[0], atol=1e-9)
     np.testing.assert_allclose(s[-1, 1:3], planned.path[-1], atol=1e-9)
-    assert smoothed.max_curvature == np.abs(s[:, 4]).max()
-    assert smoothed.peak_curvature >= smoothed.max_curvature
+    # max_curvature comes from the exact curve, so it is at least the samples' maximum.
+    assert smoothed.max_curvature >= np.abs(s[:, 4]).max() * (1 - 1e-12)
+    assert smoothed.peak_curvature == smoothed.max_curvature
     assert smoothed.curvature_limit == pytest.approx((2 * np.pi / 3) / 300)
     assert smoothed.collision_free and smoothed.radius == planned.radius
     assert smoothed.method == "bspline" and smoothed.degree == 3

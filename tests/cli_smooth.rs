@@ -73,8 +73,10 @@ fn smooth_output_is_clear_and_consistent() {
         let chord: f64 = pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
         let s_end = samples.last().unwrap()[0];
         assert!((chord - s_end).abs() <= 0.005 * s_end, "{chord} vs {s_end}");
-        let max = samples.iter().map(|s| s[4].abs()).fold(0.0, f64::max);
-        assert_eq!(v["max_curvature"].as_f64().unwrap(), max);
+        // max_curvature is the exact curve's, so at least the samples' (up to rounding).
+        let sampled = samples.iter().map(|s| s[4].abs()).fold(0.0, f64::max);
+        let max = v["max_curvature"].as_f64().unwrap();
+        assert!(max >= sampled * (1.0 - 1e-12) - 1e-12, "{max} < {sampled}");
         assert!(
             (v["curvature_limit"].as_f64().unwrap() - 2.0 * std::f64::consts::PI / 3.0 / 300.0)
                 .abs()

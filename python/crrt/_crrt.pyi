@@ -168,10 +168,10 @@ class SmoothResult:
         """K x 2 control points."""
     @property
     def max_curvature(self) -> float:
-        """Largest sampled |curvature| (1/mm)."""
+        """Largest |curvature| of the exact curve, not just the samples (1/mm)."""
     @property
     def peak_curvature(self) -> float:
-        """Largest |curvature| found densely (1/mm)."""
+        """The same value as max_curvature (1/mm)."""
     @property
     def curvature_limit(self) -> float:
         """The robot's curvature limit (1/mm)."""

@@ -54,13 +54,13 @@ impl PySmoothResult {
         pairs(py, &self.result.control_points)
     }
 
-    /// Largest |κ| over the samples (1/mm).
+    /// Largest |κ| over the exact curve (1/mm), not just the samples.
     #[getter]
     fn max_curvature(&self) -> f64 {
         self.result.max_curvature
     }
 
-    /// Largest |κ| found densely along the curve (1/mm), at least ``max_curvature``.
+    /// The same value as ``max_curvature`` (1/mm).
     #[getter]
     fn peak_curvature(&self) -> f64 {
         self.result.peak_curvature

@@ -3,6 +3,7 @@
 //! bracketed Newton correction.
 
 use super::bspline::{BSpline, SpanPoly, curvature};
+use super::kappa;
 use crate::geom::Vec2;
 
 /// A point of a smooth curve at arc length `s`.
@@ -73,6 +74,10 @@ pub struct BsplineCurve {
     spline: BSpline,
     spans: Vec<SpanPoly>,
     rows: Vec<Row>,
+    /// First row of each span, then the number of rows.
+    span_rows: Vec<u32>,
+    /// Largest |κ| of each span (exact, see [`kappa`]).
+    span_peaks: Vec<f64>,
     length: f64,
     step: f64,
     peak_curvature: f64,
@@ -84,9 +89,11 @@ impl BsplineCurve {
     pub fn new(spline: BSpline, step: f64) -> Self {
         let spans = spline.power_spans();
         let mut rows = Vec::new();
+        let mut span_rows = Vec::with_capacity(spans.len() + 1);
+        let mut span_peaks = Vec::with_capacity(spans.len());
         let mut s = 0.0;
-        let mut peak: f64 = 0.0;
         for (j, poly) in spans.iter().enumerate() {
+            span_rows.push(rows.len() as u32);
             let n = subdivisions(poly, step);
             let (mut t0, mut v0) = (0.0, poly.speed(0.0));
             for i in 1..=n {
@@ -105,23 +112,21 @@ impl BsplineCurve {
                     piece,
                 });
                 s += piece.len;
-                let (_, d1, d2) = poly.derivs(t0);
-                let (_, e1, e2) = poly.derivs(0.5 * (t0 + t1));
-                peak = peak
-                    .max(curvature(d1, d2).abs())
-                    .max(curvature(e1, e2).abs());
                 (t0, v0) = (t1, v1);
             }
-            let (_, d1, d2) = poly.derivs(1.0);
-            peak = peak.max(curvature(d1, d2).abs());
+            span_peaks.push(kappa::span_peak(poly));
         }
+        span_rows.push(rows.len() as u32);
+        let peak_curvature = span_peaks.iter().copied().fold(0.0, f64::max);
         BsplineCurve {
             spline,
             spans,
             rows,
+            span_rows,
+            span_peaks,
             length: s,
             step,
-            peak_curvature: peak,
+            peak_curvature,
         }
     }
 
@@ -145,9 +150,54 @@ impl BsplineCurve {
         self.step
     }
 
-    /// Largest |κ| at the table's nodes and mid-points (a dense estimate of the peak).
+    /// Largest |κ| over the whole curve: exact up to rounding (per span, at its ends and
+    /// at the roots of κ's derivative, found to 1e-15 in the span parameter).
     pub fn peak_curvature(&self) -> f64 {
         self.peak_curvature
+    }
+
+    /// The arc-length intervals `[s0, s1]` where `|κ| > threshold`, ascending,
+    /// disjoint and merged across span joints: exact up to rounding (the ends are the
+    /// crossings, found to 1e-15 in the span parameter, converted by the arc-length
+    /// table's Gauss–Legendre integral).
+    pub fn exceeding(&self, threshold: f64) -> Vec<[f64; 2]> {
+        let mut out: Vec<[f64; 2]> = Vec::new();
+        let mut local = Vec::new();
+        for (j, span) in self.spans.iter().enumerate() {
+            if self.span_peaks[j] <= threshold {
+                continue;
+            }
+            local.clear();
+            kappa::span_exceeding(span, threshold, &mut local);
+            for iv in &local {
+                let piece = [self.arc_length_at(j, iv[0]), self.arc_length_at(j, iv[1])];
+                match out.last_mut() {
+                    Some(last) if last[1] >= piece[0] - 1e-12 * (1.0 + piece[0]) => {
+                        last[1] = piece[1].max(last[1]);
+                    }
+                    _ => out.push(piece),
+                }
+            }
+        }
+        out
+    }
+
+    /// Arc length at local parameter `t` of span `j` (`t = 0` and `t = 1` give the
+    /// table's span ends exactly).
+    fn arc_length_at(&self, j: usize, t: f64) -> f64 {
+        let (lo, hi) = (self.span_rows[j] as usize, self.span_rows[j + 1] as usize);
+        let rows = &self.rows[lo..hi];
+        if t >= 1.0 {
+            let last = &rows[rows.len() - 1];
+            return (last.s0 + last.piece.len).min(self.length);
+        }
+        let i = rows.partition_point(|r| r.piece.t0 <= t).saturating_sub(1);
+        let row = &rows[i];
+        if t <= row.piece.t0 {
+            return row.s0;
+        }
+        let ds = gl_length(&self.spans[j], row.piece.t0, t.min(row.piece.t1));
+        (row.s0 + ds.min(row.piece.len)).min(self.length)
     }
 
     /// Position, heading and curvature at arc length `s` (clamped to `[0, length]`;

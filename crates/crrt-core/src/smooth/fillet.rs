@@ -192,6 +192,25 @@ impl FilletCurve {
         }
     }
 
+    /// The arc-length intervals `[s0, s1]` where `|κ| > threshold`: the arcs, if
+    /// `1/radius` exceeds it (exact; touching arcs merged), else none.
+    pub fn exceeding(&self, threshold: f64) -> Vec<[f64; 2]> {
+        let mut out: Vec<[f64; 2]> = Vec::new();
+        if 1.0 / self.radius <= threshold {
+            return out;
+        }
+        for (p, &s0) in self.pieces.iter().zip(&self.starts) {
+            if let FilletPiece::Arc { .. } = p {
+                let s1 = (s0 + p.length()).min(self.length);
+                match out.last_mut() {
+                    Some(last) if last[1] >= s0 => last[1] = s1,
+                    _ => out.push([s0, s1]),
+                }
+            }
+        }
+        out
+    }
+
     /// Position, heading and curvature at arc length `s` (clamped; exact, O(log n)).
     pub fn eval(&self, s: f64) -> CurvePoint {
         let s = if s.is_nan() {

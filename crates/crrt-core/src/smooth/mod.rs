@@ -28,6 +28,7 @@ pub(crate) mod check;
 mod control;
 mod curve;
 mod fillet;
+mod kappa;
 mod params;
 mod result;
 mod sample;
@@ -88,8 +89,10 @@ fn check_sample_count(length: f64, ds: f64) -> Result<()> {
 ///   (else `InvalidInput`); arcs have exactly that radius; collision as above;
 /// - with `require_collision_free = false` a colliding curve is returned with
 ///   `collision_free = false` instead of an error;
-/// - `max_curvature` is the max of the sampled |κ|; `exceeds_limit` lists where the
-///   samples exceed `curvature_limit`.
+/// - `max_curvature` is the exact max of |κ| over the curve and `exceeds_limit` lists
+///   where the exact curve exceeds `curvature_limit` (not the samples: a coarse `ds`
+///   misses nothing); `samples` are the sampled output;
+/// - `auto` judges the B-spline by those exact values.
 ///
 /// ```
 /// use crrt_core::geom::v2;
@@ -104,8 +107,8 @@ fn check_sample_count(length: f64, ds: f64) -> Result<()> {
 /// // Open space: the corner gets the most rounding the search allows (m = m_min).
 /// assert_eq!(res.m, vec![2.0]);
 /// assert_eq!(res.samples.last().unwrap()[0], curve.length());
-/// let max = res.samples.iter().map(|s| s[4].abs()).fold(0.0, f64::max);
-/// assert_eq!(res.max_curvature, max);
+/// let sampled = res.samples.iter().map(|s| s[4].abs()).fold(0.0, f64::max);
+/// assert!(res.max_curvature >= sampled);
 /// ```
 pub fn smooth_path(
     path: &[Vec2],

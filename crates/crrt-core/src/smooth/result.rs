@@ -3,7 +3,6 @@
 use serde::{Deserialize, Serialize};
 
 use super::SmoothMethod;
-use super::curve::CurvePoint;
 use super::sample::SmoothCurve;
 
 /// Relative tolerance on the curvature limit (so an arc of exactly `R_min` does not
@@ -18,23 +17,30 @@ pub struct SmoothResult {
     pub method: SmoothMethod,
     /// `[s, x, y, heading, curvature]` every `ds` mm of arc length, the last sample
     /// exactly at the end (mm, rad, 1/mm; heading in (−π, π], curvature signed,
-    /// positive turning left).
+    /// positive turning left): the sampled output. Every other curvature field below
+    /// comes from the exact curve, so a coarse `ds` can miss a bend in the samples but
+    /// never in `max_curvature` or `exceeds_limit`.
     pub samples: Vec<[f64; 5]>,
     /// Control points `[x, y]`: the spline's control polygon (`A_0, B_1, A_1, B_1', …`),
     /// or the path nodes for `fillet`.
     pub control_points: Vec<[f64; 2]>,
-    /// Largest |κ| over the samples (exactly the max of the sampled curvature column).
+    /// Largest |κ| over the whole curve (1/mm), exact up to rounding: for `fillet`
+    /// 1/radius (0 without arcs); for `bspline` the maximum over every polynomial span,
+    /// taken at its ends and at the roots of κ's derivative (isolated exactly, located
+    /// to 1e-15 in the span parameter). At least the max of the sampled column.
     pub max_curvature: f64,
-    /// Largest |κ| found densely (table nodes and mid-points, or exact for fillets);
-    /// at least `max_curvature`.
+    /// The same value as `max_curvature` (once a dense estimate; kept for readers of
+    /// the key).
     pub peak_curvature: f64,
     /// The robot's curvature limit κmax = θmax / L (1/mm).
     pub curvature_limit: f64,
     /// Whether the curve keeps `radius` clear of obstacles (conservative exact test
     /// along the dense curve).
     pub collision_free: bool,
-    /// Arc-length intervals `[s0, s1]` where the sampled |κ| exceeds the limit; the ends
-    /// are interpolated between the samples around each run of exceeding samples.
+    /// Arc-length intervals `[s0, s1]` (mm) where the exact curve's |κ| exceeds
+    /// `curvature_limit` (by more than a relative 1e-9, so an arc of exactly `R_min`
+    /// does not count): `fillet` arcs whole, `bspline` from the exact crossings
+    /// (located to 1e-15 in the span parameter); ascending and disjoint.
     pub exceeds_limit: Vec<[f64; 2]>,
     /// Body radius kept clear (mm).
     pub radius: f64,
@@ -50,7 +56,6 @@ pub struct SmoothResult {
     pub length: f64,
 }
 
-/// Intervals where `|κ| > limit` over the samples.
 impl SmoothResult {
     /// The `smooth.json` text (pretty JSON with a final newline).
     pub fn to_json(&self) -> String {
@@ -61,45 +66,6 @@ impl SmoothResult {
     pub fn from_json(text: &str) -> crate::Result<Self> {
         crate::json::from_text(text, "trajectory", "smooth")
     }
-}
-
-pub(crate) fn exceed_intervals(samples: &[CurvePoint], limit: f64) -> Vec<[f64; 2]> {
-    let over = |p: &CurvePoint| p.curvature.abs() > limit * (1.0 + LIMIT_TOL);
-    // Arc length where |κ| crosses the limit between samples a and b (linear).
-    let cross = |a: &CurvePoint, b: &CurvePoint| {
-        let (ka, kb) = (a.curvature.abs(), b.curvature.abs());
-        if (kb - ka).abs() > 0.0 {
-            let x = ((limit - ka) / (kb - ka)).clamp(0.0, 1.0);
-            a.s + x * (b.s - a.s)
-        } else {
-            0.5 * (a.s + b.s)
-        }
-    };
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < samples.len() {
-        if !over(&samples[i]) {
-            i += 1;
-            continue;
-        }
-        let first = i;
-        while i + 1 < samples.len() && over(&samples[i + 1]) {
-            i += 1;
-        }
-        let s0 = if first == 0 {
-            samples[0].s
-        } else {
-            cross(&samples[first - 1], &samples[first])
-        };
-        let s1 = if i + 1 == samples.len() {
-            samples[i].s
-        } else {
-            cross(&samples[i], &samples[i + 1])
-        };
-        out.push([s0, s1]);
-        i += 1;
-    }
-    out
 }
 
 /// Fills a [`SmoothResult`] from a finished curve.
@@ -118,17 +84,19 @@ pub(crate) struct ResultParts<'a> {
 impl ResultParts<'_> {
     pub(crate) fn finish(self) -> SmoothResult {
         let pts = self.curve.sample(self.ds);
-        let max_curvature = pts.iter().map(|p| p.curvature.abs()).fold(0.0, f64::max);
+        let max_curvature = self.curve.peak_curvature();
         SmoothResult {
             method: self.curve.method(),
-            exceeds_limit: exceed_intervals(&pts, self.curvature_limit),
+            exceeds_limit: self
+                .curve
+                .exceeding(self.curvature_limit * (1.0 + LIMIT_TOL)),
             samples: pts
                 .iter()
                 .map(|p| [p.s, p.pos.x, p.pos.y, p.heading, p.curvature])
                 .collect(),
             control_points: self.control_points,
             max_curvature,
-            peak_curvature: self.curve.peak_curvature().max(max_curvature),
+            peak_curvature: max_curvature,
             curvature_limit: self.curvature_limit,
             collision_free: self.collision_free,
             radius: self.radius,
@@ -138,35 +106,5 @@ impl ResultParts<'_> {
             ds: self.ds,
             length: self.curve.length(),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::geom::v2;
-
-    fn pt(s: f64, k: f64) -> CurvePoint {
-        CurvePoint {
-            s,
-            pos: v2(s, 0.0),
-            heading: 0.0,
-            curvature: k,
-        }
-    }
-
-    #[test]
-    fn intervals_bracket_runs_of_exceeding_samples() {
-        let pts = [
-            pt(0.0, 0.0),
-            pt(1.0, 2.0),
-            pt(2.0, -3.0),
-            pt(3.0, 0.0),
-            pt(4.0, 1.0),
-            pt(5.0, 5.0),
-        ];
-        let iv = exceed_intervals(&pts, 1.0);
-        assert_eq!(iv, vec![[0.5, 8.0 / 3.0], [4.0, 5.0]]);
-        assert!(exceed_intervals(&pts, 10.0).is_empty());
     }
 }

@@ -108,12 +108,23 @@ impl SmoothCurve {
         }
     }
 
-    /// Largest |κ| found densely along the curve (exact for fillets; at the table's
-    /// nodes and mid-points for splines). At least the max over any sampling.
+    /// Largest |κ| over the whole curve, exact up to rounding (fillets: 1/radius or 0;
+    /// splines: per polynomial span at its ends and the roots of κ's derivative). At
+    /// least the max over any sampling.
     pub fn peak_curvature(&self) -> f64 {
         match self {
             SmoothCurve::Bspline(c) => c.peak_curvature(),
             SmoothCurve::Fillet(c) => c.peak_curvature(),
+        }
+    }
+
+    /// The arc-length intervals `[s0, s1]` where the curve's `|κ| > threshold`,
+    /// ascending and disjoint, from the exact curve (not from samples): fillets' arcs,
+    /// or the splines' exact crossings.
+    pub fn exceeding(&self, threshold: f64) -> Vec<[f64; 2]> {
+        match self {
+            SmoothCurve::Bspline(c) => c.exceeding(threshold),
+            SmoothCurve::Fillet(c) => c.exceeding(threshold),
         }
     }
 

@@ -73,9 +73,11 @@ fn check_result(map: &GridMap, curve: &SmoothCurve, res: &SmoothResult) -> f64 {
             res.length
         );
     }
-    let max = res.samples.iter().map(|q| q[4].abs()).fold(0.0, f64::max);
-    assert_eq!(res.max_curvature, max);
-    assert!(res.peak_curvature >= res.max_curvature);
+    let sampled = res.samples.iter().map(|q| q[4].abs()).fold(0.0, f64::max);
+    // Up to rounding (straight curves sample |κ| ~ 1e-18 of noise).
+    assert!(res.max_curvature >= sampled * (1.0 - 1e-12) - 1e-12);
+    assert_eq!(res.peak_curvature, res.max_curvature);
+    check_exact_curvature(curve, res);
     // Independent clearance check every 0.5 mm (and at every sample).
     let reach = res.radius + 5.0;
     let mut min_clear = f64::INFINITY;
@@ -95,6 +97,87 @@ fn check_result(map: &GridMap, curve: &SmoothCurve, res: &SmoothResult) -> f64 {
         );
     }
     min_clear
+}
+
+/// `max_curvature` and `exceeds_limit` against an independent dense evaluation: for
+/// splines, |κ| by de Boor on the hodographs at 400 parameters per span, the best one
+/// refined by ternary search; for every curve, |κ| every 0.25 mm of arc length lies
+/// inside an interval exactly where it exceeds the limit.
+pub(super) fn check_exact_curvature(curve: &SmoothCurve, res: &SmoothResult) {
+    let kappa_u = |b: &BSpline, u: f64| {
+        let (_, d1, d2) = b.eval_derivs(u);
+        curvature(d1, d2).abs()
+    };
+    match curve {
+        SmoothCurve::Bspline(c) => {
+            let b = c.spline();
+            let (u0, u1) = b.domain();
+            let per = 400;
+            let n = (u1 - u0).round() as usize * per;
+            let h = (u1 - u0) / n as f64;
+            let (mut best, mut at) = (0.0, u0);
+            for i in 0..=n {
+                let u = u0 + i as f64 * h;
+                let k = kappa_u(b, u);
+                if k > best {
+                    (best, at) = (k, u);
+                }
+            }
+            assert!(
+                res.max_curvature >= best * (1.0 - 1e-12) - 1e-12,
+                "{} < dense {best}",
+                res.max_curvature
+            );
+            // Ternary search near the best sample (|κ| is unimodal there).
+            let (mut lo, mut hi) = ((at - h).max(u0), (at + h).min(u1));
+            for _ in 0..200 {
+                let (a, z) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                if kappa_u(b, a) < kappa_u(b, z) {
+                    lo = a;
+                } else {
+                    hi = z;
+                }
+            }
+            let refined = kappa_u(b, 0.5 * (lo + hi)).max(best);
+            assert!(
+                (res.max_curvature - refined).abs() <= 1e-7 * refined + 1e-12,
+                "exact {} vs refined dense {refined}",
+                res.max_curvature
+            );
+        }
+        SmoothCurve::Fillet(f) => {
+            let arcs = f
+                .pieces()
+                .iter()
+                .any(|p| matches!(p, FilletPiece::Arc { .. }));
+            let expect = if arcs { 1.0 / f.radius() } else { 0.0 };
+            assert_eq!(res.max_curvature, expect);
+        }
+    }
+    let limit = res.curvature_limit * (1.0 + 1e-9);
+    let iv = &res.exceeds_limit;
+    assert!(
+        iv.windows(2).all(|w| w[0][1] < w[1][0]),
+        "intervals overlap: {iv:?}"
+    );
+    assert!(
+        iv.iter()
+            .all(|i| 0.0 <= i[0] && i[0] <= i[1] && i[1] <= res.length)
+    );
+    let n = (curve.length() / 0.25).ceil() as usize;
+    for k in 0..=n {
+        let s = curve.length() * k as f64 / n as f64;
+        let over = curve.eval(s).curvature.abs() > limit;
+        let inside = iv.iter().any(|i| i[0] <= s && s <= i[1]);
+        let near = iv
+            .iter()
+            .any(|i| (s - i[0]).abs() < 1e-6 || (s - i[1]).abs() < 1e-6);
+        assert!(
+            over == inside || near,
+            "s = {s}: over {over}, intervals {iv:?}"
+        );
+    }
+    assert_eq!(iv.is_empty(), res.max_curvature <= limit);
 }
 
 /// A seeded 400×400 map and its optimised continuum-RRT* path.
