@@ -45,10 +45,10 @@ impl ControlPolygon {
         for k in 1..n {
             let (a, b) = (path[k - 1], path[k]);
             if k >= 2 {
-                c.push(a + (b - a) / m[k - 2], None);
+                c.push(local_node(a, b, m[k - 2]), None);
             }
             if k + 1 < n {
-                c.push(b + (a - b) / m[k - 1], None);
+                c.push(local_node(b, a, m[k - 1]), None);
             }
             c.push(b, Some(k));
         }
@@ -71,6 +71,23 @@ impl ControlPolygon {
         c
     }
 
+    /// Whether the polygon has its plain layout `A_0, B_1, A_1, B_1', …, A_n` (no
+    /// padding): then `B_k` and `B_k'` sit just before and after `A_k`, and
+    /// [`Self::set_m`] can move them in place.
+    pub fn is_plain(&self, path_len: usize) -> bool {
+        path_len >= 3 && self.points.len() == 3 * path_len - 4
+    }
+
+    /// Moves corner `k`'s local nodes to `m` in place (a plain polygon of `path`, see
+    /// [`Self::is_plain`]), exactly as [`Self::build`] would place them; returns the
+    /// indices of the two points moved.
+    pub fn set_m(&mut self, path: &[Vec2], k: usize, m: f64) -> [usize; 2] {
+        let c = self.node_index[k];
+        self.points[c - 1] = local_node(path[k], path[k - 1], m);
+        self.points[c + 1] = local_node(path[k], path[k + 1], m);
+        [c - 1, c + 1]
+    }
+
     fn push(&mut self, p: Vec2, node: Option<usize>) {
         self.points.push(p);
         self.node.push(node);
@@ -90,6 +107,12 @@ impl ControlPolygon {
             .copied()
             .filter(move |&k| k >= 1 && k + 1 < path_len)
     }
+}
+
+/// The local node `node + (toward − node)/m` on the segment from `node` to `toward`.
+#[inline]
+fn local_node(node: Vec2, toward: Vec2, m: f64) -> Vec2 {
+    node + (toward - node) / m
 }
 
 /// The sorted candidate values of `m` for the adaptive search: `m_min`, every integer

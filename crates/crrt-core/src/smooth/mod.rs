@@ -34,6 +34,8 @@ mod result;
 mod sample;
 
 #[cfg(test)]
+mod search_tests;
+#[cfg(test)]
 mod tests;
 
 pub use bspline::{BSpline, MAX_DEGREE, SpanPoly, curvature};
