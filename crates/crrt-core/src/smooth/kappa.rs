@@ -195,14 +195,10 @@ fn curvature_polys(span: &SpanPoly) -> (Poly, Poly) {
     // Derivative k of each coordinate: coefficient of t^i is c_{i+k}·(i+k)!/i!.
     let deriv = |k: usize, coord: usize| {
         let mut a = [0.0; CAP];
-        let mut n = 0;
-        for i in 0..=p.saturating_sub(k) {
-            if i + k > p {
-                break;
-            }
+        let n = (p + 1).saturating_sub(k);
+        for (i, ai) in a.iter_mut().enumerate().take(n) {
             let fall: f64 = (i + 1..=i + k).map(|v| v as f64).product();
-            a[i] = span.c[i + k][coord] * s * fall;
-            n = i + 1;
+            *ai = span.c[i + k][coord] * s * fall;
         }
         Poly::from(&a[..n])
     };

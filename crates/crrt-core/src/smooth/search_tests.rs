@@ -112,18 +112,6 @@ fn fast(
     ((out.m, out.free, out.failing, out.polygon.points), work)
 }
 
-/// A 500×500 map with a 100×100 block in the middle.
-fn centre_block() -> CollisionChecker {
-    let (w, h) = (500, 500);
-    let mut occ = vec![false; w * h];
-    for from_bottom in 200..300 {
-        for col in 200..300 {
-            occ[(h - 1 - from_bottom) * w + col] = true;
-        }
-    }
-    CollisionChecker::new(&GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap())
-}
-
 /// A zig-zag of `corners` corners 300 mm apart between y = 60 and y = 340 (turns of
 /// 86°), with one obstacle cell 35 mm inside each corner on its bisector: the segments
 /// stay 25 mm clear, but the spline at m = 2 passes 12 mm from it (so every corner

@@ -461,6 +461,15 @@ fn bad_paths_are_input_errors() {
             "`{err}` should mention `{what}`"
         );
     }
+    // Too many points: refused before any work.
+    let long: Vec<Vec2> = (0..=MAX_PATH_POINTS)
+        .map(|i| v2(30.0 + (i % 2) as f64, 30.0 + i as f64 * 1e-4))
+        .collect();
+    let err = smooth_path(&long, &checker, &p).unwrap_err();
+    assert!(
+        err.to_string().contains("above the limit of 1000000"),
+        "{err}"
+    );
     let bad = SmoothParams {
         ds: -1.0,
         ..SmoothParams::default()
