@@ -19,6 +19,7 @@ pub mod planner;
 pub mod preset;
 pub mod pso;
 pub mod rng;
+pub mod safety;
 pub mod sampling;
 pub mod smooth;
 pub mod track;

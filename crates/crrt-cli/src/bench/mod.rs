@@ -6,6 +6,7 @@
 //! - [`tracking`]: Table III, plan → smooth → track on random scenes.
 //! - [`timing`]: continuum-RRT\* variants timed per map, one thread (crrt's side of
 //!   `benches/ompl_native/compare.py`).
+//! - [`safety`]: whole-body safety of the main job on cluttered random maps.
 //!
 //! Every experiment is deterministic: the maps and planner seeds derive from `--seed`,
 //! the work is spread over maps with rayon and collected in map order, so the output is
@@ -14,6 +15,7 @@
 
 mod bias;
 mod ompl_log;
+mod safety;
 mod table2;
 mod timing;
 mod tracking;
@@ -87,6 +89,9 @@ pub enum BenchWhich {
     /// timed per map on table2's maps, one thread: crrt's side of the native OMPL
     /// comparison (benches/ompl_native/compare.py).
     Timing(timing::TimingCmd),
+    /// Whole-body safety: the main job on N cluttered random maps (15-40 obstacles,
+    /// start and goal 10 mm from the border); safe runs, penetration, path error, time.
+    Safety(safety::SafetyCmd),
 }
 
 /// Runs an experiment.
@@ -96,6 +101,7 @@ pub fn run(c: &BenchCmd, out: &mut dyn Write) -> Result<(), Failure> {
         BenchWhich::Bias(b) => bias::run(b, out),
         BenchWhich::Tracking(t) => tracking::run(t, out),
         BenchWhich::Timing(t) => timing::run(t, out),
+        BenchWhich::Safety(s) => safety::run(s, out),
     }
 }
 

@@ -138,6 +138,51 @@ impl CollisionChecker {
         best2.sqrt()
     }
 
+    /// Signed clearance of segment `ab`: the exact distance from the segment to the
+    /// nearest obstacle rectangle (0 if it meets one), or its distance to the map border
+    /// if that is smaller (negative where the segment leaves the map), searching up to
+    /// `max` (returns `max` if nothing is closer). A capsule of radius `r` around `ab`
+    /// penetrates obstacles or the border by `r − segment_clearance(a, b, r)` when that
+    /// is positive.
+    ///
+    /// ```
+    /// use crrt_core::collision::CollisionChecker;
+    /// use crrt_core::geom::v2;
+    /// use crrt_core::map::GridMap;
+    /// let mut cells = vec![false; 100];
+    /// cells[5 * 10 + 5] = true; // the cell x ∈ [5, 6), y ∈ [4, 5)
+    /// let c = CollisionChecker::new(&GridMap::new(10, 10, 1.0, [0.0, 0.0], cells).unwrap());
+    /// assert_eq!(c.segment_clearance(v2(3.0, 2.0), v2(3.0, 7.0), 9.0), 2.0);
+    /// assert_eq!(c.segment_clearance(v2(3.0, 4.5), v2(8.0, 4.5), 9.0), 0.0);
+    /// assert_eq!(c.segment_clearance(v2(-1.0, 8.0), v2(3.0, 8.0), 9.0), -1.0);
+    /// assert_eq!(c.segment_clearance(v2(2.0, 8.0), v2(3.0, 8.0), 0.5), 0.5);
+    /// ```
+    pub fn segment_clearance(&self, a: Vec2, b: Vec2, max: f64) -> f64 {
+        // The distance to each side of the map is linear along the segment: its
+        // smallest value is at an endpoint.
+        let border = |p: Vec2| {
+            (p.x - self.lo.x)
+                .min(self.hi.x - p.x)
+                .min(p.y - self.lo.y)
+                .min(self.hi.y - p.y)
+        };
+        let max = max.min(border(a)).min(border(b));
+        if max <= 0.0 || max.is_nan() {
+            return if max.is_nan() { f64::NEG_INFINITY } else { max };
+        }
+        let query = Aabb::new(
+            Vector::new(a.x.min(b.x) - max, a.y.min(b.y) - max),
+            Vector::new(a.x.max(b.x) + max, a.y.max(b.y) + max),
+        );
+        let mut best2 = max * max;
+        for leaf in self.bvh.intersect_aabb(&query) {
+            let o = &self.obstacles[leaf as usize];
+            let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
+            best2 = best2.min(segment_box_dist2(a, b, o.centre - h, o.centre + h));
+        }
+        best2.sqrt()
+    }
+
     /// Exact distance from `p` to the nearest obstacle rectangle or the map border,
     /// searching up to `max` (returns `max` if nothing is closer; 0 outside the map).
     ///

@@ -12,7 +12,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
-use super::lm::{Model, body_model, fd_step, minimise};
+use super::lm::{Model, WEIGHT_FLOOR, body_model, fd_step, minimise};
 use crate::geom::Vec2;
 
 /// Largest number of accepted or rejected steps.
@@ -67,7 +67,7 @@ impl Model for Descent<'_, '_> {
                 *dj = (*dj - rk) / step;
             }
         }
-        body_model(&self.jac, &self.r, self.lambda, h, g);
+        body_model(&self.jac, &self.r, self.lambda, WEIGHT_FLOOR, h, g);
         Some(x.len() + 1)
     }
 

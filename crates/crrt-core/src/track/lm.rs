@@ -10,8 +10,9 @@ use crate::geom::Vec2;
 /// Forward-difference step (rad).
 pub(crate) const FD_STEP: f64 = 1e-7;
 
-/// Floor of √A and √B in the weights (mm), so an exact tip keeps a finite weight.
-const WEIGHT_FLOOR: f64 = 1e-9;
+/// Floor of √A and √B in the weights (mm) of the local descent, so an exact tip keeps
+/// a finite weight.
+pub(crate) const WEIGHT_FLOOR: f64 = 1e-9;
 
 /// A problem for [`minimise`]: an objective and its Gauss–Newton model.
 pub(crate) trait Model {
@@ -100,20 +101,21 @@ pub(crate) fn fd_step(x: &[f64], j: usize, bounds: &[(f64, f64)]) -> f64 {
 
 /// Sets `H = Σ_k w_k J_kᵀJ_k` and `g = Σ_k w_k J_kᵀr_k` over the body residuals `r`
 /// (base to tip) with the majorising weights of `F = √A + λ·√B`:
-/// `w = 1/(2√A·N)` for every point, plus `λ/(2√B)` at the tip. `jac[j][k]` is
-/// ∂r_k/∂β_j.
+/// `w = 1/(2√A·N)` for every point, plus `λ/(2√B)` at the tip, with √A and √B floored
+/// at `floor` (mm). `jac[j][k]` is ∂r_k/∂β_j.
 pub(crate) fn body_model(
     jac: &[Vec<Vec2>],
     r: &[Vec2],
     lambda: f64,
+    floor: f64,
     h: &mut DMatrix<f64>,
     g: &mut DVector<f64>,
 ) {
     let (n, m) = (jac.len(), r.len());
     let a = r.iter().map(|v| v.norm_squared()).sum::<f64>() / m as f64;
     let b = r[m - 1].norm_squared();
-    let wp = 1.0 / (2.0 * a.sqrt().max(WEIGHT_FLOOR) * m as f64);
-    let wt = lambda / (2.0 * b.sqrt().max(WEIGHT_FLOOR));
+    let wp = 1.0 / (2.0 * a.sqrt().max(floor) * m as f64);
+    let wt = lambda / (2.0 * b.sqrt().max(floor));
     let weighted = |u: &[Vec2], v: &[Vec2]| -> f64 {
         let w = |k: usize| if k == m - 1 { wp + wt } else { wp };
         u.iter()

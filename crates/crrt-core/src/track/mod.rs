@@ -34,7 +34,7 @@ pub mod trajectory;
 #[cfg(test)]
 mod tests;
 
-pub use params::{DEFAULT_PATIENCE, MAX_STEPS, TrackParams};
-pub use result::{TrackResult, TrackStep, TrackSummary};
+pub use params::{DEFAULT_PATIENCE, DEFAULT_REPAIR_BOUND_PCT, MAX_STEPS, TrackParams};
+pub use result::{CONTACT_TOLERANCE_MM, TrackResult, TrackStep, TrackSummary};
 pub use tracker::track;
 pub use trajectory::{CONSISTENCY_TOLERANCE, CURVE_SAMPLE_STEP, MAX_SAMPLE_TURN, Trajectory};

@@ -69,10 +69,16 @@ pub struct TrackParams {
     /// obstacle is descended locally on F plus a penalty on the body's penetration
     /// into the body radius + 1 mm, and the result replaces the posture if the exact
     /// check then finds it collision-free and it still follows the path: neither
-    /// E_path nor E_tip grows by more than the body radius (a posture that clears an
-    /// obstacle only by leaving the path is not a repair). Off reports the best-F
-    /// posture whatever it touches. Default true.
+    /// E_path nor E_tip grows by more than the body radius, or each stays within
+    /// `repair_bound_pct` of the robot length (a posture that clears an obstacle only
+    /// by leaving the path is not a repair). Off reports the best-F posture whatever it
+    /// touches. Default true.
     pub repair: bool,
+    /// Error bound (% of the robot length ℓ) within which a repaired posture is kept
+    /// even if its E_path or E_tip grew by more than the body radius: whole-body safety
+    /// is worth path error up to this bound. Default 2.51, the paper's best physical
+    /// max path error (Table III); 0 keeps only the body-radius rule.
+    pub repair_bound_pct: f64,
     /// Also check the part of the body that is still on the feeder line (whose targets
     /// lie before the trajectory's start) against obstacles and the map border. It is
     /// the insertion channel, usually outside the map, so it is not checked by default.
@@ -82,6 +88,10 @@ pub struct TrackParams {
     /// give byte-identical output. Default true.
     pub timings: bool,
 }
+
+/// Default [`TrackParams::repair_bound_pct`]: the paper's best physical max path error,
+/// 2.51 % of the robot length (Table III).
+pub const DEFAULT_REPAIR_BOUND_PCT: f64 = 2.51;
 
 impl Default for TrackParams {
     fn default() -> Self {
@@ -98,6 +108,7 @@ impl Default for TrackParams {
             parallel: true,
             refine: true,
             repair: true,
+            repair_bound_pct: DEFAULT_REPAIR_BOUND_PCT,
             check_feeder: false,
             timings: true,
         }
@@ -119,6 +130,7 @@ impl TrackParams {
     pub fn validate(&self) -> Result<()> {
         check_positive("feed_step", self.feed_step)?;
         check_non_negative("lambda", self.lambda)?;
+        check_non_negative("repair_bound_pct", self.repair_bound_pct)?;
         self.pso.validate().map_err(|e| match e {
             CrrtError::InvalidParameter { name, reason } => {
                 CrrtError::param(&format!("pso.{name}"), reason)

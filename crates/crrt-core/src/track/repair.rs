@@ -23,6 +23,11 @@ const PENALTY: f64 = 10.0;
 /// default 5 mm and 15 mm) with room to spare.
 pub(crate) const SAFETY: f64 = 1.0;
 
+/// Floor (mm) of the errors in the majorising weights of F: an exact tip (E_tip ≈ 0,
+/// as at the goal) would otherwise weigh so much that the model allows no step away
+/// from it, and a body touching the border at the goal could never be repaired.
+const WEIGHT_FLOOR: f64 = 0.1;
+
 /// Largest number of accepted or rejected steps.
 const MAX_ITERATIONS: usize = 40;
 
@@ -147,7 +152,7 @@ impl Model for Repair<'_, '_> {
                 *d = (a - b) / step;
             }
         }
-        body_model(&self.jac_r, &self.cur.r, self.lambda, h, g);
+        body_model(&self.jac_r, &self.cur.r, self.lambda, WEIGHT_FLOOR, h, g);
         let dot = |u: &[f64], v: &[f64]| -> f64 { u.iter().zip(v).map(|(p, q)| p * q).sum() };
         for i in 0..x.len() {
             for l in 0..=i {

@@ -5,6 +5,12 @@ use serde::{Deserialize, Serialize};
 use super::params::TrackParams;
 use crate::kinematics::Robot;
 
+/// Depth (mm) up to which a body reaching into its clearance still counts as safe
+/// (touching, not penetrating): 10 µm, for rounding and for the tip error of a few µm
+/// the tracker leaves at a goal exactly one body radius from a wall (the tip cannot
+/// back off along a straight body), far below any map resolution in use.
+pub const CONTACT_TOLERANCE_MM: f64 = 0.01;
+
 /// The outcome of [`track`](super::track), serialised as `track.json`: the stable keys
 /// of SPEC §7 plus the extra keys documented here.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -61,6 +67,12 @@ pub struct TrackStep {
     /// touches an obstacle or leaves the map, the feeder part excepted unless
     /// `check_feeder` is set.
     pub collision: bool,
+    /// How deep the body reaches into its clearance at this step (mm): the largest
+    /// `body_radius − d` over the checked capsules, `d` the exact distance of a capsule's
+    /// axis to the nearest obstacle (0 when it meets one) or its signed distance to the
+    /// map border (negative outside); 0 when the step is free.
+    #[serde(default)]
+    pub penetration_mm: f64,
     /// The body points `[x, y]`, base to tip (mm); absent when `include_body` is off.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub body: Option<Vec<[f64; 2]>>,
@@ -83,6 +95,16 @@ pub struct TrackSummary {
     pub max_e_tip_pct: f64,
     /// Number of steps whose `collision` flag is set.
     pub colliding_steps: usize,
+    /// Whole-body safety (SPEC §6): every checked body point keeps the body radius from
+    /// every obstacle and the map border (the feeder part outside the map excepted), up
+    /// to [`CONTACT_TOLERANCE_MM`]: `max_penetration_mm <= CONTACT_TOLERANCE_MM`. A step
+    /// that touches within the tolerance still counts in `colliding_steps`. False when
+    /// read from a file that lacks it.
+    #[serde(default)]
+    pub safe: bool,
+    /// Largest `penetration_mm` over the steps (mm); 0 for a safe track.
+    #[serde(default)]
+    pub max_penetration_mm: f64,
     /// Number of steps.
     pub steps: usize,
     /// Robot length ℓ (mm).
@@ -93,4 +115,74 @@ pub struct TrackSummary {
     pub evaluations: usize,
     /// Wall-clock time of the run (s); 0 when `timings` is off.
     pub time_s: f64,
+}
+
+impl TrackResult {
+    /// The safety verdict as one line: `None` for a safe track, else how many steps
+    /// touch, where (the tip's arc-length ranges of the touching runs of steps) and how
+    /// deep (the deepest step, its tip position and penetration).
+    ///
+    /// ```
+    /// # use crrt_core::track::TrackResult;
+    /// # fn show(r: &TrackResult) {
+    /// match r.safety_message() {
+    ///     None => println!("safe"),
+    ///     Some(m) => eprintln!("{m}"),
+    /// }
+    /// # }
+    /// ```
+    pub fn safety_message(&self) -> Option<String> {
+        let s = &self.summary;
+        if s.safe {
+            return None;
+        }
+        // Runs of consecutive touching steps, as tip arc-length ranges.
+        let mut runs: Vec<(f64, f64)> = Vec::new();
+        let mut previous = false;
+        let touching = |st: &TrackStep| st.collision && st.penetration_mm > CONTACT_TOLERANCE_MM;
+        for step in &self.steps {
+            if touching(step) {
+                match runs.last_mut() {
+                    Some(run) if previous => run.1 = step.s,
+                    _ => runs.push((step.s, step.s)),
+                }
+            }
+            previous = touching(step);
+        }
+        let count = self.steps.iter().filter(|st| touching(st)).count();
+        let shown: Vec<String> = runs
+            .iter()
+            .take(4)
+            .map(|&(a, b)| {
+                if a == b {
+                    format!("{a:.0}")
+                } else {
+                    format!("{a:.0}-{b:.0}")
+                }
+            })
+            .collect();
+        let more = if runs.len() > 4 {
+            format!(" and {} more", runs.len() - 4)
+        } else {
+            String::new()
+        };
+        let deepest = self
+            .steps
+            .iter()
+            .filter(|st| st.collision)
+            .max_by(|a, b| a.penetration_mm.total_cmp(&b.penetration_mm));
+        let depth = deepest.map_or(String::new(), |st| {
+            format!(
+                "; deepest {:.3} mm into the {} mm clearance at s = {:.0} mm (tip at ({:.1}, {:.1}))",
+                st.penetration_mm, self.robot.body_radius, st.s, st.tip[0], st.tip[1]
+            )
+        });
+        Some(format!(
+            "unsafe: the body reaches into its clearance (obstacles, map border) at {} of {} \
+             steps (tip at s = {}{more} mm){depth}",
+            count,
+            s.steps,
+            shown.join(", "),
+        ))
+    }
 }

@@ -10,7 +10,7 @@ use super::cost::StepProblem;
 use super::fit::descend;
 use super::params::{MAX_STEPS, TrackParams};
 use super::repair::{Clearance, SAFETY, repair};
-use super::result::{TrackResult, TrackStep, TrackSummary};
+use super::result::{CONTACT_TOLERANCE_MM, TrackResult, TrackStep, TrackSummary};
 use super::trajectory::Trajectory;
 use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result};
@@ -176,7 +176,7 @@ pub fn track(
 
     // Repair: colliding steps descended on F plus a penetration penalty, kept when
     // the exact check then finds them free and they still follow the path (neither
-    // error grows by more than the body radius).
+    // error grows by more than the body radius, or each stays within the bound).
     if params.repair {
         let colliding: Vec<usize> = (0..total).filter(|&i| steps[i].collision).collect();
         let repaired = ctx.map_steps(0..colliding.len(), |c| {
@@ -186,14 +186,16 @@ pub fn track(
             (i, step, evals)
         });
         let slack = robot.body_radius;
+        let bound = params.repair_bound_pct / 100.0 * robot.length();
+        let within = |new: f64, was: f64| new <= was + slack || new <= bound;
         for (i, step, evals) in repaired {
             evaluations += evals;
             if let Some(step) = step? {
                 evaluations += 1;
                 let was = &steps[i];
                 if !step.collision
-                    && step.e_path <= was.e_path + slack
-                    && step.e_tip <= was.e_tip + slack
+                    && within(step.e_path, was.e_path)
+                    && within(step.e_tip, was.e_tip)
                 {
                     steps[i] = step;
                 }
@@ -414,10 +416,22 @@ impl Context<'_> {
         let base = problem.base();
         let tip = self.layout.planar_into(base, &bend, body)?.position();
         let start = self.traj.start() - 1e-9;
-        let collision = body.windows(2).enumerate().any(|(k, w)| {
-            (params.check_feeder || problem.target_s(k + 1) >= start)
-                && !self.checker.segment_free(w[0], w[1], robot.body_radius)
-        });
+        let checked = |k: usize| params.check_feeder || problem.target_s(k + 1) >= start;
+        let r = robot.body_radius;
+        let collision = body
+            .windows(2)
+            .enumerate()
+            .any(|(k, w)| checked(k) && !self.checker.segment_free(w[0], w[1], r));
+        // The depth is measured only where the exact test found contact.
+        let penetration_mm = if collision {
+            body.windows(2)
+                .enumerate()
+                .filter(|&(k, _)| checked(k))
+                .map(|(_, w)| r - self.checker.segment_clearance(w[0], w[1], r))
+                .fold(0.0, f64::max)
+        } else {
+            0.0
+        };
         let bends: Vec<Bend> = bend.iter().map(|&b| Bend::from_planar(b)).collect();
         Ok(TrackStep {
             s: s_t,
@@ -431,6 +445,7 @@ impl Context<'_> {
             e_tip: errors.e_tip,
             cost: errors.cost,
             collision,
+            penetration_mm,
             body: params
                 .include_body
                 .then(|| body.iter().map(|p| [p.x, p.y]).collect()),
@@ -488,6 +503,8 @@ fn summarise(
     let mean = |f: fn(&TrackStep) -> f64| steps.iter().map(f).sum::<f64>() / n;
     let max_e_path_mm = max(|s| s.e_path);
     let max_e_tip_mm = max(|s| s.e_tip);
+    let colliding_steps = steps.iter().filter(|s| s.collision).count();
+    let max_penetration_mm = max(|s| s.penetration_mm);
     TrackSummary {
         max_e_path_mm,
         max_e_tip_mm,
@@ -495,7 +512,9 @@ fn summarise(
         mean_e_tip_mm: mean(|s| s.e_tip),
         max_e_path_pct: 100.0 * max_e_path_mm / robot_length,
         max_e_tip_pct: 100.0 * max_e_tip_mm / robot_length,
-        colliding_steps: steps.iter().filter(|s| s.collision).count(),
+        colliding_steps,
+        safe: max_penetration_mm <= CONTACT_TOLERANCE_MM,
+        max_penetration_mm,
         steps: steps.len(),
         robot_length_mm: robot_length,
         trajectory_length_mm: trajectory_length,

@@ -1,0 +1,364 @@
+//! `crrt bench safety`: whole-body safety of the main job on cluttered random maps.
+//!
+//! Map i is a 1000 × 1000 map (1 mm cells) of 15–40 obstacles (the count drawn from
+//! its seed S + i) with start (20, 20) and goal (990, 990), 10 mm from the border,
+//! solvable for the body radius. On each, the main job (plan → smooth → track with the
+//! clearance policy of [`crrt_core::safety`], all defaults, planner and swarm seeded
+//! from the map seed) runs once, the maps one after another so each run has the whole
+//! machine. Reported: runs, runs that planned, safe runs, safe runs within the path
+//! error bound, colliding steps, the deepest penetration, max and median path error
+//! and the time per run.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use crrt_core::CrrtError;
+use crrt_core::collision::CollisionChecker;
+use crrt_core::geom::v2;
+use crrt_core::kinematics::Robot;
+use crrt_core::map::{MapGenParams, generate_map};
+use crrt_core::planner::PlannerParams;
+use crrt_core::rng::Rng64;
+use crrt_core::safety::{Job, SafetyParams, Strategy, plan_smooth_track};
+use crrt_core::smooth::{SmoothMethod, SmoothParams};
+use crrt_core::track::TrackParams;
+use serde::Serialize;
+
+use super::{
+    GOAL, SIDE, START, check_count, check_interrupt, check_out, fmt_opt, median, write_json,
+};
+use crate::Failure;
+
+/// `crrt bench safety`.
+#[derive(Debug, Args)]
+pub struct SafetyCmd {
+    /// Number of random maps; map i has seed S+i.
+    #[arg(long, default_value_t = 20)]
+    pub maps: usize,
+    /// Seed S of the first map (planner and swarm seeds are the map seeds).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Body radius (mm) the maps are solvable for and the robot has.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 10.0,
+        allow_hyphen_values = true
+    )]
+    pub radius: f64,
+    /// Clearance policy: `ramped` (the main job's default) or `uniform` (one margin,
+    /// else the bare radius: the policy before whole-body safety).
+    #[arg(long, default_value = "ramped")]
+    pub strategy: String,
+    /// Extra clearance (mm) asked where the map has room.
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub margin: Option<f64>,
+    /// Further rounds after a touching track (`ramped` only).
+    #[arg(long)]
+    pub rounds: Option<usize>,
+    /// Turn the tracker's collision repair off.
+    #[arg(long)]
+    pub no_repair: bool,
+    /// Also write each map as DIR/map-SEED.pgm with its sidecar (start, goal, radius),
+    /// to rerun one with `crrt run --map`.
+    #[arg(long, value_name = "DIR")]
+    pub save_maps: Option<PathBuf>,
+    /// Write the results as JSON (summary and per map).
+    #[arg(long, value_name = "F.json")]
+    pub out: Option<PathBuf>,
+    /// Write 0 for every time field, so identical runs give identical files.
+    #[arg(long)]
+    pub no_timings: bool,
+}
+
+/// The main job on one map.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapRun {
+    /// Map index i.
+    pub map: usize,
+    /// Map seed S + i (also the planner's and the swarm's).
+    pub map_seed: u64,
+    /// Obstacles drawn.
+    pub obstacles: usize,
+    /// Whether a path and a track were found.
+    pub completed: bool,
+    /// Why not (`None` when completed).
+    pub failure: Option<String>,
+    /// Whole-body safety of the track.
+    pub safe: bool,
+    /// Steps whose body touches.
+    pub colliding_steps: usize,
+    /// Steps.
+    pub steps: usize,
+    /// Deepest penetration into the body radius (mm).
+    pub max_penetration_mm: f64,
+    /// Max path error (% of ℓ).
+    pub max_e_path_pct: f64,
+    /// Max tip error (% of ℓ).
+    pub max_e_tip_pct: f64,
+    /// Plan-smooth-track rounds run.
+    pub rounds: usize,
+    /// Largest extra clearance planned with in the chosen round (mm).
+    pub extra_clearance_mm: f64,
+    /// The track's safety message (`None` when safe).
+    pub message: Option<String>,
+    /// Time of the whole run (s).
+    pub time_s: f64,
+}
+
+/// `safety.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SafetyReport {
+    /// Maps.
+    pub maps: usize,
+    /// Seed of the first map.
+    pub seed: u64,
+    /// Body radius (mm).
+    pub radius: f64,
+    /// Clearance policy.
+    pub safety: SafetyParams,
+    /// Tracking parameters (the seed is per map).
+    pub track_params: TrackParams,
+    /// Runs that produced a track.
+    pub completed: usize,
+    /// Completed runs whose track is safe.
+    pub safe: usize,
+    /// Safe runs with max path error within `safety.max_e_path_pct`.
+    pub safe_within_bound: usize,
+    /// Colliding steps over all runs.
+    pub colliding_steps: usize,
+    /// Deepest penetration over all runs (mm).
+    pub max_penetration_mm: f64,
+    /// Largest and median per-run max path error (% of ℓ).
+    pub max_e_path_pct: Option<f64>,
+    /// See `max_e_path_pct`.
+    pub median_e_path_pct: Option<f64>,
+    /// Mean and largest time per run (s).
+    pub mean_time_s: Option<f64>,
+    /// See `mean_time_s`.
+    pub max_time_s: Option<f64>,
+    /// Every map.
+    pub runs: Vec<MapRun>,
+}
+
+/// `crrt bench safety`.
+pub fn run(c: &SafetyCmd, out: &mut dyn Write) -> Result<(), Failure> {
+    let report = experiment(c)?;
+    if let Some(p) = &c.out {
+        write_json(p, &report)?;
+    }
+    print_report(&report, out);
+    if let Some(p) = &c.out {
+        let _ = writeln!(out, "-> {}", p.display());
+    }
+    Ok(())
+}
+
+/// The obstacle count of map seed `seed`: uniform in 15..=40.
+fn obstacles(seed: u64) -> usize {
+    15 + (Rng64::fork(seed, 0x5afe).next_u64() % 26) as usize
+}
+
+fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
+    check_count("--maps", c.maps)?;
+    check_out(c.out.as_deref(), "json", "--out")?;
+    if c.seed.checked_add(c.maps as u64 - 1).is_none() {
+        return Err(Failure::input("--seed + --maps overflows a 64-bit seed"));
+    }
+    let d = SafetyParams::default();
+    let safety = SafetyParams {
+        strategy: match c.strategy.as_str() {
+            "ramped" => Strategy::Ramped,
+            "uniform" => Strategy::Uniform,
+            s => {
+                return Err(Failure::input(format!(
+                    "--strategy: unknown `{s}` (expected ramped or uniform)"
+                )));
+            }
+        },
+        margin: c.margin.unwrap_or(d.margin),
+        rounds: c.rounds.unwrap_or(d.rounds),
+        ..d
+    };
+    safety.validate()?;
+    let robot = Robot {
+        body_radius: c.radius,
+        ..Robot::default()
+    };
+    robot.validate()?;
+    let timings = !c.no_timings;
+    let track_params = TrackParams {
+        include_body: false,
+        repair: !c.no_repair,
+        timings,
+        ..TrackParams::default()
+    };
+    let smooth = SmoothParams {
+        method: SmoothMethod::Auto,
+        radius: c.radius,
+        ..SmoothParams::default()
+    };
+    let planner = PlannerParams {
+        radius: c.radius,
+        ..PlannerParams::default()
+    };
+    planner.validate()?;
+    crate::interrupt::install();
+    let pb = super::progress(c.maps, "safety maps");
+    let mut runs = Vec::with_capacity(c.maps);
+    for i in 0..c.maps {
+        check_interrupt()?;
+        let map_seed = c.seed + i as u64;
+        let count = obstacles(map_seed);
+        let generated = generate_map(&MapGenParams {
+            width: SIDE,
+            height: SIDE,
+            resolution: 1.0,
+            obstacles: Some(count),
+            start: Some(v2(START[0], START[1])),
+            goal: Some(v2(GOAL[0], GOAL[1])),
+            radius: c.radius,
+            seed: map_seed,
+        })
+        .map_err(|e| Failure::input(format!("map seed {map_seed}: {e}")))?;
+        if let Some(dir) = &c.save_maps {
+            super::save_map(dir, &format!("map-{map_seed}"), &generated.map)?;
+        }
+        let t0 = Instant::now();
+        let map = &generated.map;
+        let checker = CollisionChecker::new(map);
+        let job = Job {
+            map,
+            checker: &checker,
+            start: v2(START[0], START[1]),
+            goal: v2(GOAL[0], GOAL[1]),
+            planner: PlannerParams {
+                seed: map_seed,
+                ..planner.clone()
+            },
+            smooth: smooth.clone(),
+            robot: robot.clone(),
+            track: TrackParams {
+                seed: map_seed,
+                ..track_params.clone()
+            },
+        };
+        let mut run = MapRun {
+            map: i,
+            map_seed,
+            obstacles: count,
+            completed: false,
+            failure: None,
+            safe: false,
+            colliding_steps: 0,
+            steps: 0,
+            max_penetration_mm: 0.0,
+            max_e_path_pct: 0.0,
+            max_e_tip_pct: 0.0,
+            rounds: 0,
+            extra_clearance_mm: 0.0,
+            message: None,
+            time_s: 0.0,
+        };
+        match plan_smooth_track(&job, &safety, &|_, _| !crate::interrupt::interrupted()) {
+            Ok(done) => {
+                let s = &done.track.summary;
+                run.completed = true;
+                run.safe = s.safe;
+                run.colliding_steps = s.colliding_steps;
+                run.steps = s.steps;
+                run.max_penetration_mm = s.max_penetration_mm;
+                run.max_e_path_pct = s.max_e_path_pct;
+                run.max_e_tip_pct = s.max_e_tip_pct;
+                run.rounds = done.rounds;
+                run.extra_clearance_mm = done.extra_clearance_mm;
+                run.message = done.track.safety_message();
+            }
+            Err(CrrtError::Interrupted) => {
+                return Err(Failure::no_solution("interrupted (Ctrl-C)"));
+            }
+            Err(e @ CrrtError::InvalidParameter { .. }) => return Err(e.into()),
+            Err(e) => run.failure = Some(e.to_string()),
+        }
+        if timings {
+            run.time_s = t0.elapsed().as_secs_f64();
+        }
+        runs.push(run);
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let done: Vec<&MapRun> = runs.iter().filter(|r| r.completed).collect();
+    let safe: Vec<&&MapRun> = done.iter().filter(|r| r.safe).collect();
+    let times = || runs.iter().map(|r| r.time_s);
+    Ok(SafetyReport {
+        maps: c.maps,
+        seed: c.seed,
+        radius: c.radius,
+        track_params,
+        completed: done.len(),
+        safe: safe.len(),
+        safe_within_bound: safe
+            .iter()
+            .filter(|r| r.max_e_path_pct <= safety.max_e_path_pct)
+            .count(),
+        safety,
+        colliding_steps: done.iter().map(|r| r.colliding_steps).sum(),
+        max_penetration_mm: done
+            .iter()
+            .map(|r| r.max_penetration_mm)
+            .fold(0.0, f64::max),
+        max_e_path_pct: done.iter().map(|r| r.max_e_path_pct).reduce(f64::max),
+        median_e_path_pct: median(done.iter().map(|r| r.max_e_path_pct)),
+        mean_time_s: super::mean(times()),
+        max_time_s: times().reduce(f64::max),
+        runs,
+    })
+}
+
+fn print_report(r: &SafetyReport, out: &mut dyn Write) {
+    let _ = writeln!(
+        out,
+        "whole-body safety, {} maps from seed {}, body radius {} mm, strategy {:?}, margin {} mm, rounds {}",
+        r.maps, r.seed, r.radius, r.safety.strategy, r.safety.margin, r.safety.rounds
+    );
+    let _ = writeln!(
+        out,
+        "completed {}, safe {}, safe with max path error <= {} %: {}",
+        r.completed, r.safe, r.safety.max_e_path_pct, r.safe_within_bound
+    );
+    let _ = writeln!(
+        out,
+        "colliding steps {}, deepest penetration {:.2} mm, max path error {} % (median {} %), time per run mean {} s, max {} s",
+        r.colliding_steps,
+        r.max_penetration_mm,
+        fmt_opt(r.max_e_path_pct, 2),
+        fmt_opt(r.median_e_path_pct, 2),
+        fmt_opt(r.mean_time_s, 3),
+        fmt_opt(r.max_time_s, 3),
+    );
+    for m in &r.runs {
+        let _ = writeln!(
+            out,
+            "  map {:>3} seed {:>4} obstacles {:>2}: {}",
+            m.map,
+            m.map_seed,
+            m.obstacles,
+            match &m.failure {
+                Some(f) => format!("failed: {f}"),
+                None => format!(
+                    "{} {:>3}/{:>3} touching, depth {:5.2} mm, e_path {:.2} %, rounds {}, extra {:.1} mm, {:.3} s",
+                    if m.safe { "safe  " } else { "UNSAFE" },
+                    m.colliding_steps,
+                    m.steps,
+                    m.max_penetration_mm,
+                    m.max_e_path_pct,
+                    m.rounds,
+                    m.extra_clearance_mm,
+                    m.time_s
+                ),
+            }
+        );
+    }
+}

@@ -1,0 +1,131 @@
+//! Required clearance as a field over the map: obstacles (and the map border) grown by
+//! an extra clearance that may vary from place to place, so that a planner and smoother
+//! that keep the bare body radius on the grown map keep `radius + extra` on the real
+//! one.
+
+use crate::collision::distance_transform;
+use crate::error::Result;
+use crate::geom::Vec2;
+use crate::map::GridMap;
+
+/// Extra clearance (mm) required around each cell, beyond the body radius.
+#[derive(Debug, Clone)]
+pub struct ClearanceField {
+    width: usize,
+    height: usize,
+    extra: Vec<f32>,
+}
+
+impl ClearanceField {
+    /// A field that asks `margin` everywhere except near `start` and `goal`: within
+    /// `hold` mm of either it asks nothing, and from there it ramps up linearly to
+    /// `margin` over `ramp` mm, so a path can leave an endpoint that sits close to a
+    /// wall or an obstacle.
+    pub fn ramped(
+        map: &GridMap,
+        start: Vec2,
+        goal: Vec2,
+        margin: f64,
+        hold: f64,
+        ramp: f64,
+    ) -> Self {
+        let (width, height) = (map.width(), map.height());
+        let mut extra = vec![0f32; width * height];
+        for row in 0..height {
+            for col in 0..width {
+                let c = centre(map, col, row);
+                extra[row * width + col] =
+                    (margin * ramp_factor(c, start, goal, hold, ramp)) as f32;
+            }
+        }
+        ClearanceField {
+            width,
+            height,
+            extra,
+        }
+    }
+
+    /// Raises the extra clearance to at least `extra · ramp_factor` on the cells within
+    /// `reach` mm of `p` (the ramp keeps the endpoints reachable).
+    #[allow(clippy::too_many_arguments)]
+    pub fn raise_near(
+        &mut self,
+        map: &GridMap,
+        p: Vec2,
+        reach: f64,
+        extra: f64,
+        start: Vec2,
+        goal: Vec2,
+        hold: f64,
+        ramp: f64,
+    ) {
+        let res = map.resolution();
+        let o = map.origin();
+        let col0 = (((p.x - reach - o.x) / res).floor().max(0.0)) as usize;
+        let col1 = ((((p.x + reach - o.x) / res).ceil()).max(0.0) as usize).min(self.width);
+        let yb0 = (((p.y - reach - o.y) / res).floor().max(0.0)) as usize;
+        let yb1 = ((((p.y + reach - o.y) / res).ceil()).max(0.0) as usize).min(self.height);
+        for yb in yb0..yb1 {
+            let row = self.height - 1 - yb;
+            for col in col0..col1 {
+                let c = centre(map, col, row);
+                if (c - p).norm() <= reach {
+                    let want = (extra * ramp_factor(c, start, goal, hold, ramp)) as f32;
+                    let e = &mut self.extra[row * self.width + col];
+                    *e = e.max(want);
+                }
+            }
+        }
+    }
+
+    /// Largest extra clearance asked anywhere (mm).
+    pub fn max_extra(&self) -> f64 {
+        self.extra.iter().copied().fold(0.0, f32::max) as f64
+    }
+
+    /// The map with every free cell whose centre lies closer than its extra clearance
+    /// to an obstacle cell or to the map border marked occupied. A body of radius r
+    /// kept clear on the grown map keeps about `r + extra` on `map` (up to half a cell).
+    pub fn grow(&self, map: &GridMap) -> Result<GridMap> {
+        let (w, h) = (self.width, self.height);
+        let res = map.resolution();
+        let field = distance_transform(w, h, map.occupancy());
+        let (lo, hi) = map.bounds();
+        let mut occ = map.occupancy().to_vec();
+        for row in 0..h {
+            for col in 0..w {
+                let i = row * w + col;
+                let e = self.extra[i] as f64;
+                if occ[i] || e <= 0.0 {
+                    continue;
+                }
+                let c = centre(map, col, row);
+                // Distance from the centre to the nearest obstacle cell's edge.
+                let obstacle = field[i] as f64 * res - 0.5 * res;
+                let border = (c.x - lo.x).min(hi.x - c.x).min(c.y - lo.y).min(hi.y - c.y);
+                if obstacle < e || border < e {
+                    occ[i] = true;
+                }
+            }
+        }
+        let mut grown = GridMap::new(w, h, res, [map.origin().x, map.origin().y], occ)?;
+        grown.start = map.start;
+        grown.goal = map.goal;
+        grown.radius = map.radius;
+        Ok(grown)
+    }
+}
+
+/// 0 within `hold` of `start` or `goal`, rising linearly to 1 over `ramp` mm beyond.
+pub fn ramp_factor(p: Vec2, start: Vec2, goal: Vec2, hold: f64, ramp: f64) -> f64 {
+    let d = (p - start).norm().min((p - goal).norm()) - hold;
+    if ramp <= 0.0 {
+        return if d > 0.0 { 1.0 } else { 0.0 };
+    }
+    (d / ramp).clamp(0.0, 1.0)
+}
+
+fn centre(map: &GridMap, col: usize, row: usize) -> Vec2 {
+    let (min, max) = map.cell_rect(col, row);
+    (min + max) * 0.5
+}

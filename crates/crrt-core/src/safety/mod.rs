@@ -1,0 +1,417 @@
+//! Whole-body safety (SPEC §6, beyond the paper): plan, smooth and track so that the
+//! tracked body — not only the planned centreline — keeps its radius clear of
+//! obstacles and inside the map.
+//!
+//! Planning and smoothing with the body radius keep the *curve* clear, but a
+//! constant-curvature body deviates from the curve (tens of mm where the curve's
+//! curvature changes within one section length), so the body sweeps into obstacles the
+//! curve passes closely. [`plan_smooth_track`] therefore
+//!
+//! 1. plans and smooths on the map with its obstacles and border grown by a
+//!    [`ClearanceField`]: `margin` everywhere except near the start and the goal, where
+//!    it ramps up from 0 (an endpoint 10 mm from a wall cannot keep a margin, but the
+//!    rest of the path can) — clearance as a quantity rather than all or nothing;
+//! 2. tracks on the real map, measures every touching body point exactly, and where the
+//!    body touched raises the required clearance near the touching points' targets by
+//!    the body's measured deviation there (plus [`SAFETY_MM`]), then plans again — a
+//!    bounded number of rounds;
+//! 3. keeps the best track: safe with the path error within bound, else safe, else the
+//!    shallowest contact.
+//!
+//! The tracker's own collision repair (see [`crate::track`]) runs inside every round.
+//! [`Strategy::Uniform`] is the earlier policy (one uniform margin, falling back to the
+//! bare radius), kept for comparison.
+
+mod clearance;
+
+pub use clearance::{ClearanceField, ramp_factor};
+
+use serde::{Deserialize, Serialize};
+
+use crate::collision::CollisionChecker;
+use crate::error::{CrrtError, Result, check_non_negative};
+use crate::geom::Vec2;
+use crate::kinematics::{Pose2, Robot};
+use crate::map::GridMap;
+use crate::planner::{PlanResult, PlannerParams, plan_with_checker};
+use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
+use crate::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
+
+/// Clearance (mm) added beyond a touching point's measured deviation when the required
+/// clearance is raised near a contact.
+pub const SAFETY_MM: f64 = 2.0;
+
+/// How the main job chooses the clearance it plans with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Strategy {
+    /// Body radius + `margin` everywhere; if no path keeps it, the bare radius
+    /// everywhere (the policy before whole-body safety). One round.
+    Uniform,
+    /// A [`ClearanceField`] ramped from the endpoints, raised near contacts over up to
+    /// `rounds` further rounds.
+    #[default]
+    Ramped,
+}
+
+/// Parameters of [`plan_smooth_track`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SafetyParams {
+    /// The policy.
+    pub strategy: Strategy,
+    /// Clearance (mm) asked beyond the body radius where the map has room.
+    pub margin: f64,
+    /// Distance (mm) from the start and the goal within which no margin is asked.
+    pub hold: f64,
+    /// Length (mm) over which the margin ramps up beyond `hold`.
+    pub ramp: f64,
+    /// Further plan–smooth–track rounds after touching tracks (0: one round only).
+    pub rounds: usize,
+    /// Path-error bound (% of the robot length) a track must keep to be accepted
+    /// without looking further (the paper's best physical figure, 2.51 %).
+    pub max_e_path_pct: f64,
+}
+
+impl Default for SafetyParams {
+    fn default() -> Self {
+        SafetyParams {
+            strategy: Strategy::Ramped,
+            margin: 10.0,
+            hold: 5.0,
+            ramp: 40.0,
+            rounds: 3,
+            max_e_path_pct: 2.51,
+        }
+    }
+}
+
+impl SafetyParams {
+    /// Checks every field (finite, non-negative, bounded rounds).
+    pub fn validate(&self) -> Result<()> {
+        check_non_negative("margin", self.margin)?;
+        check_non_negative("hold", self.hold)?;
+        check_non_negative("ramp", self.ramp)?;
+        check_non_negative("max_e_path_pct", self.max_e_path_pct)?;
+        if self.rounds > 20 {
+            return Err(CrrtError::param(
+                "rounds",
+                format!("{} is too many (at most 20)", self.rounds),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What the main job runs: the map, endpoints and each stage's parameters. The body
+/// radius is `planner.radius`; the smoother's and the robot's radius are set from it.
+#[derive(Debug, Clone)]
+pub struct Job<'a> {
+    /// The map.
+    pub map: &'a GridMap,
+    /// Its collision checker.
+    pub checker: &'a CollisionChecker,
+    /// Start (mm).
+    pub start: Vec2,
+    /// Goal (mm).
+    pub goal: Vec2,
+    /// Planner parameters; `radius` is the body radius.
+    pub planner: PlannerParams,
+    /// Smoother parameters (`radius` is overwritten with the body radius).
+    pub smooth: SmoothParams,
+    /// The robot (`body_radius` is overwritten with the body radius).
+    pub robot: Robot,
+    /// Tracking parameters.
+    pub track: TrackParams,
+}
+
+/// The outcome of [`plan_smooth_track`]: the chosen round's three results.
+#[derive(Debug, Clone)]
+pub struct SafeRun {
+    /// The plan of the chosen round.
+    pub plan: PlanResult,
+    /// The planner parameters it was planned with.
+    pub plan_params: PlannerParams,
+    /// Its smoothed trajectory.
+    pub smooth: SmoothResult,
+    /// Its track (on the real map).
+    pub track: TrackResult,
+    /// The largest extra clearance (mm) the chosen round planned with.
+    pub extra_clearance_mm: f64,
+    /// Rounds run (plan + smooth + track), and the chosen one (0-based).
+    pub rounds: usize,
+    /// Index of the chosen round.
+    pub chosen: usize,
+    /// Notes for the user (fallbacks, rounds).
+    pub notes: Vec<String>,
+}
+
+/// Plans, smooths and tracks `job` with the clearance policy of `safety` (see the
+/// module docs). `progress(done, total)` is the tracker's progress of each round.
+///
+/// Errors: invalid parameters, a start or goal without room for the body, or no path
+/// with the bare body radius (the planner's result then says why: `Ok` with
+/// `plan.success = false` is not returned, the error is [`CrrtError::Infeasible`]
+/// carrying the planner's reason); Ctrl-C through `progress`.
+pub fn plan_smooth_track(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    progress: &dyn Fn(usize, usize) -> bool,
+) -> Result<SafeRun> {
+    safety.validate()?;
+    match safety.strategy {
+        Strategy::Uniform => uniform(job, safety, progress),
+        Strategy::Ramped => ramped(job, safety, progress),
+    }
+}
+
+/// One plan → smooth → track round on a planning map (`grown`) and the real map.
+struct Round {
+    plan: PlanResult,
+    plan_params: PlannerParams,
+    smooth: SmoothResult,
+    traj: Trajectory,
+    track: TrackResult,
+    extra: f64,
+}
+
+fn round(
+    job: &Job<'_>,
+    grown: &GridMap,
+    grown_checker: &CollisionChecker,
+    plan_params: PlannerParams,
+    extra: f64,
+    progress: &dyn Fn(usize, usize) -> bool,
+) -> Result<Option<Round>> {
+    let plan = match plan_with_checker(grown, grown_checker, job.start, job.goal, &plan_params) {
+        Ok(p) if p.success => p,
+        Ok(_) | Err(CrrtError::InvalidPoint { .. }) | Err(CrrtError::Infeasible(_)) => {
+            return Ok(None);
+        }
+        Err(e) => return Err(e),
+    };
+    let smooth_params = SmoothParams {
+        radius: plan_params.radius,
+        ..job.smooth.clone()
+    };
+    let smooth = match smooth_path(&plan.path, grown_checker, &smooth_params) {
+        Ok((_, s)) => s,
+        Err(CrrtError::Infeasible(_)) => return Ok(None),
+        Err(e) => return Err(e),
+    };
+    let traj = Trajectory::from_smooth_result(&smooth)?;
+    let robot = Robot {
+        body_radius: job.planner.radius,
+        ..job.robot.clone()
+    };
+    let track = track(&traj, job.checker, &robot, &job.track, progress)?;
+    Ok(Some(Round {
+        plan,
+        plan_params,
+        smooth,
+        traj,
+        track,
+        extra,
+    }))
+}
+
+/// Ranks a round: safe within the path-error bound first, then safe, then shallow.
+fn rank(r: &Round, bound_pct: f64) -> (u8, f64) {
+    let s = &r.track.summary;
+    let class = match (s.safe, s.max_e_path_pct <= bound_pct) {
+        (true, true) => 0,
+        (true, false) => 1,
+        _ => 2,
+    };
+    let key = if class == 2 {
+        s.max_penetration_mm
+    } else {
+        s.max_e_path_pct
+    };
+    (class, key)
+}
+
+fn finish(rounds: Vec<Round>, bound_pct: f64, mut notes: Vec<String>) -> Result<SafeRun> {
+    let n = rounds.len();
+    let chosen = (0..n)
+        .min_by(|&a, &b| {
+            let (ca, ka) = rank(&rounds[a], bound_pct);
+            let (cb, kb) = rank(&rounds[b], bound_pct);
+            ca.cmp(&cb).then(ka.total_cmp(&kb))
+        })
+        .ok_or_else(|| CrrtError::Infeasible("no round completed".into()))?;
+    if n > 1 {
+        notes.push(format!(
+            "whole-body safety: {n} plan-smooth-track rounds, kept round {}",
+            chosen + 1
+        ));
+    }
+    let r = rounds.into_iter().nth(chosen).expect("chosen < n");
+    Ok(SafeRun {
+        plan: r.plan,
+        plan_params: r.plan_params,
+        smooth: r.smooth,
+        track: r.track,
+        extra_clearance_mm: r.extra,
+        rounds: n,
+        chosen,
+        notes,
+    })
+}
+
+/// The earlier policy: radius + margin on the real map, else the bare radius.
+fn uniform(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    progress: &dyn Fn(usize, usize) -> bool,
+) -> Result<SafeRun> {
+    let r = job.planner.radius;
+    let mut notes = Vec::new();
+    if safety.margin > 0.0 {
+        let wide = PlannerParams {
+            radius: r + safety.margin,
+            ..job.planner.clone()
+        };
+        if let Some(round) = round(job, job.map, job.checker, wide, safety.margin, progress)? {
+            return finish(vec![round], safety.max_e_path_pct, notes);
+        }
+        notes.push(format!(
+            "no path keeps the {} mm tracking margin around the {r} mm body; planning with \
+             the body radius alone (the body may touch obstacles)",
+            safety.margin
+        ));
+    }
+    let bare = bare_round(job, progress)?;
+    finish(vec![bare], safety.max_e_path_pct, notes)
+}
+
+/// Plans with the bare radius on the real map; no path is an error with the
+/// planner's reason.
+fn bare_round(job: &Job<'_>, progress: &dyn Fn(usize, usize) -> bool) -> Result<Round> {
+    let plan = plan_with_checker(job.map, job.checker, job.start, job.goal, &job.planner)?;
+    if !plan.success {
+        return Err(CrrtError::Infeasible(
+            plan.reason
+                .clone()
+                .unwrap_or_else(|| "the planner found no path".into()),
+        ));
+    }
+    round(
+        job,
+        job.map,
+        job.checker,
+        job.planner.clone(),
+        0.0,
+        progress,
+    )?
+    .ok_or_else(|| CrrtError::Infeasible("no collision-free curve along the planned path".into()))
+}
+
+/// The ramped field, raised near contacts round after round.
+fn ramped(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    progress: &dyn Fn(usize, usize) -> bool,
+) -> Result<SafeRun> {
+    let r = job.planner.radius;
+    let (start, goal) = (job.start, job.goal);
+    let (hold, ramp) = (r + safety.hold, safety.ramp);
+    let mut notes = Vec::new();
+    let mut rounds: Vec<Round> = Vec::new();
+    let mut margin = safety.margin;
+    let mut field = ClearanceField::ramped(job.map, start, goal, margin, hold, ramp);
+    // The field before the latest raise, to return to if no path keeps the raise.
+    let mut before: Option<ClearanceField> = None;
+    for k in 0..=safety.rounds {
+        let grown = field.grow(job.map)?;
+        let checker = CollisionChecker::new(&grown);
+        let params = PlannerParams {
+            seed: job.planner.seed.wrapping_add(k as u64),
+            ..job.planner.clone()
+        };
+        let done = round(job, &grown, &checker, params, field.max_extra(), progress)?;
+        let Some(done) = done else {
+            if let Some(previous) = before.take() {
+                // No path keeps the latest raise: back to the field before it (the
+                // next round plans with another seed).
+                field = previous;
+                continue;
+            }
+            // No path keeps the margin: halve it, down to the bare radius.
+            if margin <= 0.0 {
+                break;
+            }
+            margin = if margin > 2.0 { margin * 0.5 } else { 0.0 };
+            notes.push(format!(
+                "no path keeps the required clearance; retrying with a {margin} mm margin"
+            ));
+            field = ClearanceField::ramped(job.map, start, goal, margin, hold, ramp);
+            continue;
+        };
+        let s = &done.track.summary;
+        let good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
+        if !s.safe && k < safety.rounds {
+            before = Some(field.clone());
+            raise_at_contacts(&mut field, job, &done, hold, ramp)?;
+        }
+        rounds.push(done);
+        if good {
+            break;
+        }
+    }
+    if rounds.is_empty() {
+        rounds.push(bare_round(job, progress)?);
+        notes.push(format!(
+            "no path keeps any margin around the {r} mm body; planned with the body radius alone"
+        ));
+    }
+    finish(rounds, safety.max_e_path_pct, notes)
+}
+
+/// Raises the required clearance near the target of every touching body point by that
+/// point's deviation from its target plus its penetration and [`SAFETY_MM`].
+fn raise_at_contacts(
+    field: &mut ClearanceField,
+    job: &Job<'_>,
+    done: &Round,
+    hold: f64,
+    ramp: f64,
+) -> Result<()> {
+    let robot = &done.track.robot;
+    let r = robot.body_radius;
+    let layout = robot.body_layout()?;
+    let length = robot.length();
+    let start_s = done.traj.start() - 1e-9;
+    for step in done.track.steps.iter().filter(|s| s.collision) {
+        let base = Pose2 {
+            x: step.base[0],
+            y: step.base[1],
+            heading: step.base[2],
+        };
+        let pts = layout.planar(base, &step.bend)?;
+        for (k, w) in pts.windows(2).enumerate() {
+            let s_k = step.s - length + layout.d()[k + 1];
+            if !job.track.check_feeder && s_k < start_s {
+                continue;
+            }
+            let pen = r - job.checker.segment_clearance(w[0], w[1], r);
+            if pen <= CONTACT_TOLERANCE_MM {
+                continue;
+            }
+            let (q, _) = done.traj.eval(s_k);
+            let dev = (w[1] - q).norm();
+            let extra = done.extra + dev + pen + SAFETY_MM;
+            field.raise_near(
+                job.map,
+                q,
+                r + extra + 20.0,
+                extra,
+                job.start,
+                job.goal,
+                hold,
+                ramp,
+            );
+        }
+    }
+    Ok(())
+}
