@@ -262,20 +262,25 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             message: None,
             time_s: 0.0,
         };
-        match plan_smooth_track(&job, &safety, &|_, _| !crate::interrupt::interrupted()) {
-            Ok(done) => {
-                let s = &done.track.summary;
-                run.completed = true;
-                run.safe = s.safe;
-                run.colliding_steps = s.colliding_steps;
-                run.steps = s.steps;
-                run.max_penetration_mm = s.max_penetration_mm;
-                run.max_e_path_pct = s.max_e_path_pct;
-                run.max_e_tip_pct = s.max_e_tip_pct;
-                run.rounds = done.rounds;
-                run.extra_clearance_mm = done.extra_clearance_mm;
-                run.message = done.track.safety_message();
-            }
+        match plan_smooth_track(&job, &safety, &|_| {}, &|_, _| {
+            !crate::interrupt::interrupted()
+        }) {
+            Ok(done) => match (&done.track, &done.failure) {
+                (Some(track), None) => {
+                    let s = &track.summary;
+                    run.completed = true;
+                    run.safe = s.safe;
+                    run.colliding_steps = s.colliding_steps;
+                    run.steps = s.steps;
+                    run.max_penetration_mm = s.max_penetration_mm;
+                    run.max_e_path_pct = s.max_e_path_pct;
+                    run.max_e_tip_pct = s.max_e_tip_pct;
+                    run.rounds = done.rounds;
+                    run.extra_clearance_mm = done.extra_clearance_mm;
+                    run.message = track.safety_message();
+                }
+                _ => run.failure = done.failure.clone(),
+            },
             Err(CrrtError::Interrupted) => {
                 return Err(Failure::no_solution("interrupted (Ctrl-C)"));
             }

@@ -4,9 +4,12 @@
 //! arguments and write files.
 //!
 //! Policy beyond the paper, all in [`Pipeline::run`]:
-//! - the planner and the smoother keep the body radius plus [`RunOptions::margin`]
-//!   (default [`DEFAULT_MARGIN`]) clear of obstacles, room for the tracking error, and
-//!   fall back to the body radius alone (with a note) when no path keeps the margin;
+//! - whole-body safety ([`crate::safety`]): the planner and the smoother keep the body
+//!   radius plus [`RunOptions::margin`] (default [`DEFAULT_MARGIN`]) clear of obstacles
+//!   where the map has room, ramped down to the bare radius near the start and the
+//!   goal; where the tracked body touches, the required clearance is raised by the
+//!   body's measured deviation and the job re-planned (bounded rounds, the best track
+//!   kept); the margin is halved down to 0 (with a note) when no path keeps it;
 //!   tracking checks the body with its radius;
 //! - the smoother defaults to [`SmoothMethod::Auto`](crate::smooth::SmoothMethod::Auto);
 //! - every stage's limits come from one [`Robot`].
@@ -36,9 +39,10 @@ use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result};
 use crate::kinematics::Robot;
 use crate::map::GridMap;
-use crate::planner::{PlanResult, PlannerParams, plan_with_checker};
-use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
-use crate::track::{TrackParams, TrackResult, Trajectory, track};
+use crate::planner::{PlanResult, PlannerParams};
+use crate::safety::{Job, SafetyParams, plan_smooth_track};
+use crate::smooth::{SmoothParams, SmoothResult};
+use crate::track::{TrackParams, TrackResult};
 
 /// Default clearance (mm) kept by the planner and the smoother beyond the body radius.
 pub const DEFAULT_MARGIN: f64 = 10.0;
@@ -204,75 +208,34 @@ impl<'m> Pipeline<'m> {
         self.smooth.resolve(&self.robot, Some(plan), None)
     }
 
-    /// Runs the stages. Errors only on interruption or on input found bad by a stage;
-    /// a stage that finds no solution ends the run with [`RunResult::failure`] set.
+    /// Runs the stages with the whole-body safety policy of [`crate::safety`]
+    /// (planning and smoothing on obstacles grown by the margin, ramped from the
+    /// endpoints; re-planning near contacts over bounded rounds). Errors only on
+    /// interruption or on input found bad by a stage; a stage that finds no solution
+    /// ends the run with [`RunResult::failure`] set. A track that is not safe is still
+    /// returned: see [`TrackResult::safety_message`].
     pub fn run(&self, hooks: &Hooks) -> Result<RunResult> {
-        (hooks.on_stage)(Stage::Plan);
-        let mut notes = Vec::new();
-        let plan = self.plan_with_margin(&mut notes)?;
-        let mut run = RunResult {
-            plan,
-            smooth: None,
-            track: None,
-            notes,
-            failure: None,
+        let job = Job {
+            map: self.map,
+            checker: self.checker.as_ref(),
+            start: self.setup.start,
+            goal: self.setup.goal,
+            planner: self.setup.params.clone(),
+            smooth: self.smooth_params(&self.setup.params)?,
+            robot: self.robot.clone(),
+            track: self.track.clone(),
         };
-        if !run.plan.success {
-            run.failure = Some(
-                run.plan
-                    .reason
-                    .clone()
-                    .unwrap_or_else(|| "no path found".into()),
-            );
-            return Ok(run);
-        }
-        (hooks.on_stage)(Stage::Smooth);
-        let params = self.smooth_params(&run.plan.params)?;
-        let smoothed = match smooth_path(&run.plan.path, self.checker.as_ref(), &params) {
-            Ok((_, s)) => s,
-            Err(e) if !e.is_input_error() && !matches!(e, CrrtError::Interrupted) => {
-                run.failure = Some(e.to_string());
-                return Ok(run);
-            }
-            Err(e) => return Err(e),
+        let safety = SafetyParams {
+            margin: self.margin,
+            ..SafetyParams::default()
         };
-        (hooks.on_stage)(Stage::Track);
-        let traj = Trajectory::from_smooth_result(&smoothed)?;
-        let tracked = track(
-            &traj,
-            self.checker.as_ref(),
-            &self.robot,
-            &self.track,
-            hooks.track_progress,
-        )?;
-        run.smooth = Some(smoothed);
-        run.track = Some(tracked);
-        Ok(run)
-    }
-
-    /// Plans with the clearance `radius + margin`; if that finds no path (or the start
-    /// or goal lacks the room), plans with the radius alone and notes it.
-    fn plan_with_margin(&self, notes: &mut Vec<String>) -> Result<PlanResult> {
-        let PlanSetup {
-            start,
-            goal,
-            params,
-        } = &self.setup;
-        if self.margin > 0.0 {
-            let wide = PlannerParams {
-                radius: params.radius + self.margin,
-                ..params.clone()
-            };
-            match plan_with_checker(self.map, self.checker.as_ref(), *start, *goal, &wide) {
-                Ok(result) if result.success => return Ok(result),
-                Err(CrrtError::Interrupted) => return Err(CrrtError::Interrupted),
-                _ => notes.push(format!(
-                    "no path keeps the {} mm tracking margin around the {} mm body; \
-                     planning with the body radius alone (the body may touch obstacles)",
-                    self.margin, params.radius
-                )),
-            }
-        }
-        plan_with_checker(self.map, self.checker.as_ref(), *start, *goal, params)
+        let done = plan_smooth_track(&job, &safety, hooks.on_stage, hooks.track_progress)?;
+        Ok(RunResult {
+            plan: done.plan,
+            smooth: done.smooth,
+            track: done.track,
+            notes: done.notes,
+            failure: done.failure,
+        })
     }
 }

@@ -509,6 +509,7 @@ impl TrackOptions {
             parallel: self.parallel.unwrap_or(d.parallel),
             refine: self.refine.unwrap_or(d.refine),
             repair: d.repair && !self.no_repair,
+            repair_bound_pct: d.repair_bound_pct,
             check_feeder: self.check_feeder.unwrap_or(d.check_feeder),
             timings: !self.no_timings,
         };

@@ -14,6 +14,9 @@ pub struct ClearanceField {
     width: usize,
     height: usize,
     extra: Vec<f32>,
+    ends: [Vec2; 2],
+    hold: f64,
+    ramp: f64,
 }
 
 impl ClearanceField {
@@ -42,23 +45,16 @@ impl ClearanceField {
             width,
             height,
             extra,
+            ends: [start, goal],
+            hold,
+            ramp,
         }
     }
 
-    /// Raises the extra clearance to at least `extra · ramp_factor` on the cells within
-    /// `reach` mm of `p` (the ramp keeps the endpoints reachable).
-    #[allow(clippy::too_many_arguments)]
-    pub fn raise_near(
-        &mut self,
-        map: &GridMap,
-        p: Vec2,
-        reach: f64,
-        extra: f64,
-        start: Vec2,
-        goal: Vec2,
-        hold: f64,
-        ramp: f64,
-    ) {
+    /// Raises the extra clearance to at least `extra` times the endpoints' ramp factor
+    /// on the cells within `reach` mm of `p` (the ramp keeps the endpoints reachable).
+    pub fn raise_near(&mut self, map: &GridMap, p: Vec2, reach: f64, extra: f64) {
+        let ([start, goal], hold, ramp) = (self.ends, self.hold, self.ramp);
         let res = map.resolution();
         let o = map.origin();
         let col0 = (((p.x - reach - o.x) / res).floor().max(0.0)) as usize;

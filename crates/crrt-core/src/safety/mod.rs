@@ -33,6 +33,7 @@ use crate::error::{CrrtError, Result, check_non_negative};
 use crate::geom::Vec2;
 use crate::kinematics::{Pose2, Robot};
 use crate::map::GridMap;
+use crate::pipeline::Stage;
 use crate::planner::{PlanResult, PlannerParams, plan_with_checker};
 use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
 use crate::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
@@ -125,54 +126,71 @@ pub struct Job<'a> {
     pub track: TrackParams,
 }
 
-/// The outcome of [`plan_smooth_track`]: the chosen round's three results.
+/// The outcome of [`plan_smooth_track`]: the chosen round's results, as far as the run
+/// got.
 #[derive(Debug, Clone)]
 pub struct SafeRun {
-    /// The plan of the chosen round.
+    /// The plan of the chosen round (`success = false` when no path was found).
     pub plan: PlanResult,
-    /// The planner parameters it was planned with.
-    pub plan_params: PlannerParams,
-    /// Its smoothed trajectory.
-    pub smooth: SmoothResult,
-    /// Its track (on the real map).
-    pub track: TrackResult,
+    /// Its smoothed trajectory, if smoothing succeeded.
+    pub smooth: Option<SmoothResult>,
+    /// Its track on the real map, if a trajectory was smoothed.
+    pub track: Option<TrackResult>,
     /// The largest extra clearance (mm) the chosen round planned with.
     pub extra_clearance_mm: f64,
-    /// Rounds run (plan + smooth + track), and the chosen one (0-based).
+    /// Plan–smooth–track rounds that produced a track.
     pub rounds: usize,
-    /// Index of the chosen round.
+    /// Index of the chosen round among them.
     pub chosen: usize,
     /// Notes for the user (fallbacks, rounds).
     pub notes: Vec<String>,
+    /// Why the run stopped before tracking (no path, no clear curve); `None` when it
+    /// tracked.
+    pub failure: Option<String>,
 }
 
 /// Plans, smooths and tracks `job` with the clearance policy of `safety` (see the
-/// module docs). `progress(done, total)` is the tracker's progress of each round.
+/// module docs). `on_stage` is called as each round's stages start; `progress(done,
+/// total)` is the tracker's progress of each round (false cancels).
 ///
-/// Errors: invalid parameters, a start or goal without room for the body, or no path
-/// with the bare body radius (the planner's result then says why: `Ok` with
-/// `plan.success = false` is not returned, the error is [`CrrtError::Infeasible`]
-/// carrying the planner's reason); Ctrl-C through `progress`.
+/// Errors: invalid parameters or input a stage finds bad (a start or goal without room
+/// for the body), and [`CrrtError::Interrupted`] through `progress`. A run that finds
+/// no path even with the bare body radius, or no clear curve along it, is `Ok` with
+/// [`SafeRun::failure`] set. Deterministic: round k plans with seed `seed + k`.
 pub fn plan_smooth_track(
     job: &Job<'_>,
     safety: &SafetyParams,
+    on_stage: &dyn Fn(Stage),
     progress: &dyn Fn(usize, usize) -> bool,
 ) -> Result<SafeRun> {
     safety.validate()?;
+    let hooks = RoundHooks { on_stage, progress };
     match safety.strategy {
-        Strategy::Uniform => uniform(job, safety, progress),
-        Strategy::Ramped => ramped(job, safety, progress),
+        Strategy::Uniform => uniform(job, safety, &hooks),
+        Strategy::Ramped => ramped(job, safety, &hooks),
     }
+}
+
+struct RoundHooks<'a> {
+    on_stage: &'a dyn Fn(Stage),
+    progress: &'a dyn Fn(usize, usize) -> bool,
 }
 
 /// One plan → smooth → track round on a planning map (`grown`) and the real map.
 struct Round {
     plan: PlanResult,
-    plan_params: PlannerParams,
     smooth: SmoothResult,
     traj: Trajectory,
     track: TrackResult,
     extra: f64,
+}
+
+/// How a round ended without a track.
+enum Missed {
+    /// No path on the planning map.
+    NoPath(PlanResult),
+    /// A path, but no clear curve along it.
+    NoCurve(PlanResult, String),
 }
 
 fn round(
@@ -181,22 +199,23 @@ fn round(
     grown_checker: &CollisionChecker,
     plan_params: PlannerParams,
     extra: f64,
-    progress: &dyn Fn(usize, usize) -> bool,
-) -> Result<Option<Round>> {
-    let plan = match plan_with_checker(grown, grown_checker, job.start, job.goal, &plan_params) {
-        Ok(p) if p.success => p,
-        Ok(_) | Err(CrrtError::InvalidPoint { .. }) | Err(CrrtError::Infeasible(_)) => {
-            return Ok(None);
-        }
-        Err(e) => return Err(e),
-    };
+    hooks: &RoundHooks<'_>,
+) -> Result<std::result::Result<Round, Missed>> {
+    (hooks.on_stage)(Stage::Plan);
+    let plan = plan_with_checker(grown, grown_checker, job.start, job.goal, &plan_params)?;
+    if !plan.success {
+        return Ok(Err(Missed::NoPath(plan)));
+    }
     let smooth_params = SmoothParams {
         radius: plan_params.radius,
         ..job.smooth.clone()
     };
+    (hooks.on_stage)(Stage::Smooth);
     let smooth = match smooth_path(&plan.path, grown_checker, &smooth_params) {
         Ok((_, s)) => s,
-        Err(CrrtError::Infeasible(_)) => return Ok(None),
+        Err(e) if !e.is_input_error() && !matches!(e, CrrtError::Interrupted) => {
+            return Ok(Err(Missed::NoCurve(plan, e.to_string())));
+        }
         Err(e) => return Err(e),
     };
     let traj = Trajectory::from_smooth_result(&smooth)?;
@@ -204,10 +223,10 @@ fn round(
         body_radius: job.planner.radius,
         ..job.robot.clone()
     };
-    let track = track(&traj, job.checker, &robot, &job.track, progress)?;
-    Ok(Some(Round {
+    (hooks.on_stage)(Stage::Track);
+    let track = track(&traj, job.checker, &robot, &job.track, hooks.progress)?;
+    Ok(Ok(Round {
         plan,
-        plan_params,
         smooth,
         traj,
         track,
@@ -231,7 +250,8 @@ fn rank(r: &Round, bound_pct: f64) -> (u8, f64) {
     (class, key)
 }
 
-fn finish(rounds: Vec<Round>, bound_pct: f64, mut notes: Vec<String>) -> Result<SafeRun> {
+/// The best of `rounds` (at least one).
+fn finish(rounds: Vec<Round>, bound_pct: f64, mut notes: Vec<String>) -> SafeRun {
     let n = rounds.len();
     let chosen = (0..n)
         .min_by(|&a, &b| {
@@ -239,32 +259,52 @@ fn finish(rounds: Vec<Round>, bound_pct: f64, mut notes: Vec<String>) -> Result<
             let (cb, kb) = rank(&rounds[b], bound_pct);
             ca.cmp(&cb).then(ka.total_cmp(&kb))
         })
-        .ok_or_else(|| CrrtError::Infeasible("no round completed".into()))?;
+        .unwrap_or(0);
     if n > 1 {
         notes.push(format!(
             "whole-body safety: {n} plan-smooth-track rounds, kept round {}",
             chosen + 1
         ));
     }
-    let r = rounds.into_iter().nth(chosen).expect("chosen < n");
-    Ok(SafeRun {
+    let r = rounds.into_iter().nth(chosen).expect("at least one round");
+    SafeRun {
         plan: r.plan,
-        plan_params: r.plan_params,
-        smooth: r.smooth,
-        track: r.track,
+        smooth: Some(r.smooth),
+        track: Some(r.track),
         extra_clearance_mm: r.extra,
         rounds: n,
         chosen,
         notes,
-    })
+        failure: None,
+    }
+}
+
+/// A run that ended without a track.
+fn missed(m: Missed, notes: Vec<String>) -> SafeRun {
+    let (plan, failure) = match m {
+        Missed::NoPath(plan) => {
+            let why = plan
+                .reason
+                .clone()
+                .unwrap_or_else(|| "no path found".into());
+            (plan, why)
+        }
+        Missed::NoCurve(plan, why) => (plan, why),
+    };
+    SafeRun {
+        plan,
+        smooth: None,
+        track: None,
+        extra_clearance_mm: 0.0,
+        rounds: 0,
+        chosen: 0,
+        notes,
+        failure: Some(failure),
+    }
 }
 
 /// The earlier policy: radius + margin on the real map, else the bare radius.
-fn uniform(
-    job: &Job<'_>,
-    safety: &SafetyParams,
-    progress: &dyn Fn(usize, usize) -> bool,
-) -> Result<SafeRun> {
+fn uniform(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
     let r = job.planner.radius;
     let mut notes = Vec::new();
     if safety.margin > 0.0 {
@@ -272,8 +312,11 @@ fn uniform(
             radius: r + safety.margin,
             ..job.planner.clone()
         };
-        if let Some(round) = round(job, job.map, job.checker, wide, safety.margin, progress)? {
-            return finish(vec![round], safety.max_e_path_pct, notes);
+        // An endpoint without room for the wider body is no error here.
+        match round(job, job.map, job.checker, wide, safety.margin, hooks) {
+            Ok(Ok(done)) => return Ok(finish(vec![done], safety.max_e_path_pct, notes)),
+            Err(CrrtError::Interrupted) => return Err(CrrtError::Interrupted),
+            _ => {}
         }
         notes.push(format!(
             "no path keeps the {} mm tracking margin around the {r} mm body; planning with \
@@ -281,38 +324,25 @@ fn uniform(
             safety.margin
         ));
     }
-    let bare = bare_round(job, progress)?;
-    finish(vec![bare], safety.max_e_path_pct, notes)
+    bare(job, safety, notes, hooks)
 }
 
-/// Plans with the bare radius on the real map; no path is an error with the
-/// planner's reason.
-fn bare_round(job: &Job<'_>, progress: &dyn Fn(usize, usize) -> bool) -> Result<Round> {
-    let plan = plan_with_checker(job.map, job.checker, job.start, job.goal, &job.planner)?;
-    if !plan.success {
-        return Err(CrrtError::Infeasible(
-            plan.reason
-                .clone()
-                .unwrap_or_else(|| "the planner found no path".into()),
-        ));
-    }
-    round(
-        job,
-        job.map,
-        job.checker,
-        job.planner.clone(),
-        0.0,
-        progress,
-    )?
-    .ok_or_else(|| CrrtError::Infeasible("no collision-free curve along the planned path".into()))
+/// Plans with the bare radius on the real map.
+fn bare(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    notes: Vec<String>,
+    hooks: &RoundHooks<'_>,
+) -> Result<SafeRun> {
+    let params = job.planner.clone();
+    Ok(match round(job, job.map, job.checker, params, 0.0, hooks)? {
+        Ok(done) => finish(vec![done], safety.max_e_path_pct, notes),
+        Err(m) => missed(m, notes),
+    })
 }
 
 /// The ramped field, raised near contacts round after round.
-fn ramped(
-    job: &Job<'_>,
-    safety: &SafetyParams,
-    progress: &dyn Fn(usize, usize) -> bool,
-) -> Result<SafeRun> {
+fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
     let r = job.planner.radius;
     let (start, goal) = (job.start, job.goal);
     let (hold, ramp) = (r + safety.hold, safety.ramp);
@@ -323,13 +353,21 @@ fn ramped(
     // The field before the latest raise, to return to if no path keeps the raise.
     let mut before: Option<ClearanceField> = None;
     for k in 0..=safety.rounds {
+        if margin <= 0.0 && before.is_none() && rounds.is_empty() {
+            break; // the bare radius: planned below, on the real map
+        }
         let grown = field.grow(job.map)?;
         let checker = CollisionChecker::new(&grown);
         let params = PlannerParams {
             seed: job.planner.seed.wrapping_add(k as u64),
             ..job.planner.clone()
         };
-        let done = round(job, &grown, &checker, params, field.max_extra(), progress)?;
+        // An endpoint without room on the grown map counts as no path.
+        let done = match round(job, &grown, &checker, params, field.max_extra(), hooks) {
+            Ok(Ok(done)) => Some(done),
+            Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => None,
+            Err(e) => return Err(e),
+        };
         let Some(done) = done else {
             if let Some(previous) = before.take() {
                 // No path keeps the latest raise: back to the field before it (the
@@ -337,10 +375,10 @@ fn ramped(
                 field = previous;
                 continue;
             }
-            // No path keeps the margin: halve it, down to the bare radius.
-            if margin <= 0.0 {
-                break;
+            if !rounds.is_empty() {
+                continue;
             }
+            // No path keeps the margin: halve it, down to the bare radius.
             margin = if margin > 2.0 { margin * 0.5 } else { 0.0 };
             notes.push(format!(
                 "no path keeps the required clearance; retrying with a {margin} mm margin"
@@ -352,7 +390,7 @@ fn ramped(
         let good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
         if !s.safe && k < safety.rounds {
             before = Some(field.clone());
-            raise_at_contacts(&mut field, job, &done, hold, ramp)?;
+            raise_at_contacts(&mut field, job, &done)?;
         }
         rounds.push(done);
         if good {
@@ -360,23 +398,18 @@ fn ramped(
         }
     }
     if rounds.is_empty() {
-        rounds.push(bare_round(job, progress)?);
         notes.push(format!(
-            "no path keeps any margin around the {r} mm body; planned with the body radius alone"
+            "no path keeps any margin around the {r} mm body; planning with the body radius \
+             alone (the body may touch obstacles)"
         ));
+        return bare(job, safety, notes, hooks);
     }
-    finish(rounds, safety.max_e_path_pct, notes)
+    Ok(finish(rounds, safety.max_e_path_pct, notes))
 }
 
 /// Raises the required clearance near the target of every touching body point by that
 /// point's deviation from its target plus its penetration and [`SAFETY_MM`].
-fn raise_at_contacts(
-    field: &mut ClearanceField,
-    job: &Job<'_>,
-    done: &Round,
-    hold: f64,
-    ramp: f64,
-) -> Result<()> {
+fn raise_at_contacts(field: &mut ClearanceField, job: &Job<'_>, done: &Round) -> Result<()> {
     let robot = &done.track.robot;
     let r = robot.body_radius;
     let layout = robot.body_layout()?;
@@ -401,16 +434,8 @@ fn raise_at_contacts(
             let (q, _) = done.traj.eval(s_k);
             let dev = (w[1] - q).norm();
             let extra = done.extra + dev + pen + SAFETY_MM;
-            field.raise_near(
-                job.map,
-                q,
-                r + extra + 20.0,
-                extra,
-                job.start,
-                job.goal,
-                hold,
-                ramp,
-            );
+            let reach = r + extra + 20.0;
+            field.raise_near(job.map, q, reach, extra);
         }
     }
     Ok(())
