@@ -24,13 +24,16 @@ fn smoothed(dir: &std::path::Path, map: &str) -> String {
     smooth
 }
 
-const FAST: [&str; 6] = [
+/// Fast tracking settings. These tests are not about whole-body safety (tests/safety.rs
+/// is), so they accept tracks that touch (`--allow-contact`: exit 0 either way).
+const FAST: [&str; 7] = [
     "--feed-step",
     "40",
     "--particles",
     "12",
     "--pso-iterations",
     "25",
+    "--allow-contact",
 ];
 
 #[test]
@@ -279,6 +282,7 @@ fn patience_defaults_to_20_and_0_runs_every_iteration() {
     let run = |extra: &[&str]| {
         let out = dir.path().join("t.json");
         let mut args = vec!["track", "--map", &m, "--smooth", &smooth, "--no-body"];
+        args.push("--allow-contact");
         args.extend(["--out", out.to_str().unwrap(), "--feed-step", "80"]);
         args.extend(extra);
         let (code, _, err) = cli(&args);
@@ -329,11 +333,14 @@ fn run_builtin(
 
 #[test]
 fn run_plans_with_the_tracking_margin_and_tracks_with_the_body_radius() {
-    // The built-in map suggests a 15 mm body; the default margin is 10 mm.
+    // The built-in map suggests a 15 mm body; the default margin is 10 mm, kept by
+    // planning and smoothing with the body radius on obstacles grown by the margin
+    // (crrt_core::safety), so the plan and the curve record the body radius.
     let (out, plan, smooth, track) = run_builtin(&[]);
     assert!(!out.contains("note:"), "{out}");
-    assert_eq!(plan["params"]["radius"], 25.0);
-    assert_eq!(smooth["radius"], 25.0);
+    assert_eq!(plan["params"]["radius"], 15.0);
+    assert_eq!(smooth["radius"], 15.0);
+    assert_eq!(track["summary"]["safe"], true);
     assert_eq!(track["robot"]["body_radius"], 15.0);
     assert_eq!(track["params"]["repair"], true);
     // Method auto: a curve within the bending limit.

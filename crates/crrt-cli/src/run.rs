@@ -49,6 +49,10 @@ pub struct RunCmd {
     /// Write 0 for every time field.
     #[arg(long)]
     pub no_timings: bool,
+    /// Exit 0 even when the tracked body touches obstacles or leaves the map (the
+    /// files are written either way; without this flag such a run exits 1).
+    #[arg(long)]
+    pub allow_contact: bool,
 }
 
 impl RunCmd {
@@ -158,7 +162,7 @@ fn write_outputs(
     };
     smooth::summary(smoothed, &dir("smooth.json").display().to_string(), out);
     track::summary(tracked, &dir("track.json").display().to_string(), out);
-    Ok(())
+    track::verdict(tracked, c.allow_contact, out)
 }
 
 /// Removes the members of a previous run that this run will not write, so the folder

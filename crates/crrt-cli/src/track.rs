@@ -52,6 +52,10 @@ pub struct TrackCmd {
     /// Write 0 for every time field.
     #[arg(long)]
     pub no_timings: bool,
+    /// Exit 0 even when the body touches obstacles or leaves the map (the track is
+    /// written either way; without this flag such a track exits 1).
+    #[arg(long)]
+    pub allow_contact: bool,
 }
 
 /// Tracks the trajectory and writes track.json (and the pictures).
@@ -95,7 +99,23 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
         write_atomic(p, &track_gif(&map, &checker, &smoothed, &result)?)?;
     }
     summary(&result, &c.out.display().to_string(), out);
-    Ok(())
+    verdict(&result, c.allow_contact, out)
+}
+
+/// The exit rule of whole-body safety (SPEC §6): a track that is not safe fails with
+/// exit code 1 and its safety message, unless contact is allowed (then the message is
+/// a note). The files are written before.
+pub fn verdict(r: &TrackResult, allow_contact: bool, out: &mut dyn Write) -> Result<(), Failure> {
+    match r.safety_message() {
+        None => Ok(()),
+        Some(m) if allow_contact => {
+            let _ = writeln!(out, "note: {m} (allowed by --allow-contact)");
+            Ok(())
+        }
+        Some(m) => Err(Failure::no_solution(format!(
+            "{m}; the track is written with safe: false (--allow-contact accepts it)"
+        ))),
+    }
 }
 
 /// Tracks the samples of a smoothing result, with a progress bar and Ctrl-C handling.

@@ -335,10 +335,12 @@ fn bare(
     hooks: &RoundHooks<'_>,
 ) -> Result<SafeRun> {
     let params = job.planner.clone();
-    Ok(match round(job, job.map, job.checker, params, 0.0, hooks)? {
-        Ok(done) => finish(vec![done], safety.max_e_path_pct, notes),
-        Err(m) => missed(m, notes),
-    })
+    Ok(
+        match round(job, job.map, job.checker, params, 0.0, hooks)? {
+            Ok(done) => finish(vec![done], safety.max_e_path_pct, notes),
+            Err(m) => missed(m, notes),
+        },
+    )
 }
 
 /// The ramped field, raised near contacts round after round.
@@ -379,10 +381,12 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
                 continue;
             }
             // No path keeps the margin: halve it, down to the bare radius.
-            margin = if margin > 2.0 { margin * 0.5 } else { 0.0 };
+            let half = if margin > 2.0 { margin * 0.5 } else { 0.0 };
             notes.push(format!(
-                "no path keeps the required clearance; retrying with a {margin} mm margin"
+                "no path keeps the {margin} mm tracking margin around the {r} mm body where \
+                 the map has room; trying {half} mm"
             ));
+            margin = half;
             field = ClearanceField::ramped(job.map, start, goal, margin, hold, ramp);
             continue;
         };

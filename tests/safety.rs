@@ -1,0 +1,282 @@
+//! Whole-body safety (SPEC §6) against an independent oracle: the main job's track is
+//! `safe` exactly when a brute-force capsule check of every step's body against every
+//! occupied cell and the map border (the feeder part before the trajectory's start
+//! excepted) finds it clear, up to the documented contact tolerance; and `crrt run` /
+//! `crrt track` exit 1 for an unsafe track unless `--allow-contact`.
+//!
+//! Soak: `CRRT_SOAK=1` runs the main job on 40 paper-style generated maps and checks
+//! the oracle on each.
+
+use crrt_core::geom::{Vec2, v2};
+use crrt_core::map::{GridMap, MapGenParams, generate_map};
+use crrt_core::pipeline::{Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, TrackOptions};
+use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackResult};
+use crrt_suite::{capsule_clear_local, cli};
+
+/// The oracle: whether every capsule of every step's body whose far end lies at or
+/// beyond the trajectory's start (body arc position `s − ℓ + d_k ≥ 0`) clears the
+/// cells and the border with radius `r`.
+fn oracle_clear(map: &GridMap, t: &TrackResult, r: f64) -> Result<(), String> {
+    let layout = t.robot.body_layout().unwrap();
+    let d = layout.d();
+    let length = t.robot.length();
+    for step in &t.steps {
+        let body: Vec<Vec2> = step
+            .body
+            .as_ref()
+            .expect("body points")
+            .iter()
+            .map(|p| v2(p[0], p[1]))
+            .collect();
+        for k in 0..body.len() - 1 {
+            let on_feeder = step.s - length + d[k + 1] < -1e-9;
+            if !on_feeder && !capsule_clear_local(map, body[k], body[k + 1], r) {
+                return Err(format!("step s = {}: capsule {k} touches", step.s));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks the verdict of `t` against the oracle both ways: safe ⇒ clear at
+/// `r − tolerance`; unsafe ⇒ not clear at `r − tolerance`.
+fn check_verdict(map: &GridMap, t: &TrackResult) {
+    let r = t.robot.body_radius;
+    let s = &t.summary;
+    let clear = oracle_clear(map, t, r - CONTACT_TOLERANCE_MM - 1e-9);
+    if s.safe {
+        assert!(clear.is_ok(), "safe, but the oracle says {clear:?}");
+        assert!(s.max_penetration_mm <= CONTACT_TOLERANCE_MM);
+        assert!(t.safety_message().is_none());
+    } else {
+        assert!(
+            clear.is_err(),
+            "unsafe, but the oracle finds the body clear"
+        );
+        assert!(s.max_penetration_mm > CONTACT_TOLERANCE_MM);
+        let m = t.safety_message().expect("a message");
+        assert!(m.contains("steps") && m.contains("deepest"), "{m}");
+    }
+    // Exactly clear (no contact at all) agrees with the collision count.
+    assert_eq!(oracle_clear(map, t, r).is_ok(), s.colliding_steps == 0);
+}
+
+/// A 500 × 400 map of 1 mm cells with rectangular obstacles `[x0, x1) × [y0, y1)`.
+fn rect_map(w: usize, h: usize, rects: &[[usize; 4]]) -> GridMap {
+    let mut cells = vec![false; w * h];
+    for &[x0, x1, y0, y1] in rects {
+        for y in y0..y1 {
+            for x in x0..x1 {
+                cells[(h - 1 - y) * w + x] = true;
+            }
+        }
+    }
+    GridMap::new(w, h, 1.0, [0.0, 0.0], cells).unwrap()
+}
+
+fn options(start: [f64; 2], goal: [f64; 2], radius: f64, seed: u64) -> RunOptions {
+    RunOptions {
+        plan: PlanOptions {
+            start: Some(start),
+            goal: Some(goal),
+            radius: Some(radius),
+            seed: Some(seed),
+            ..Default::default()
+        },
+        track: TrackOptions {
+            no_timings: true,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+fn run_job(map: &GridMap, options: &RunOptions) -> TrackResult {
+    let run = Pipeline::new(map, options)
+        .unwrap()
+        .run(&Hooks::default())
+        .unwrap();
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    run.track.unwrap()
+}
+
+#[test]
+fn cluttered_hand_made_map_is_tracked_safely() {
+    // Start near the lower-left corner, goal 10 mm from the right border; three blocks
+    // to pass between.
+    let map = rect_map(
+        900,
+        500,
+        &[
+            [200, 260, 0, 170],
+            [420, 480, 300, 500],
+            [600, 700, 120, 220],
+        ],
+    );
+    for (radius, seed) in [(10.0, 0), (6.0, 3)] {
+        let t = run_job(&map, &options([20.0, 30.0], [890.0, 420.0], radius, seed));
+        check_verdict(&map, &t);
+        assert!(t.summary.safe, "{:?}", t.safety_message());
+        assert!(
+            t.summary.max_e_path_pct <= 2.51,
+            "{}",
+            t.summary.max_e_path_pct
+        );
+    }
+}
+
+#[test]
+fn smaller_robot_on_a_generated_map_with_corner_endpoints() {
+    let g = generate_map(&MapGenParams {
+        width: 600,
+        height: 600,
+        obstacles: Some(8),
+        start: Some(v2(20.0, 20.0)),
+        goal: Some(v2(590.0, 590.0)),
+        radius: 8.0,
+        seed: 4,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut o = options([20.0, 20.0], [590.0, 590.0], 8.0, 1);
+    o.robot = RobotOptions {
+        sections: Some(3),
+        arc_length: Some(200.0),
+        ..Default::default()
+    };
+    let t = run_job(&g.map, &o);
+    assert_eq!(t.robot.sections, 3);
+    check_verdict(&g.map, &t);
+}
+
+#[test]
+fn the_verdict_matches_the_oracle_on_a_touching_track() {
+    // The trajectory is smoothed for a 5 mm body past a block 8 mm below the path;
+    // tracked with a 15 mm body it touches, and the verdict must say so.
+    let dir = tempfile::tempdir().unwrap();
+    let p = |f: &str| dir.path().join(f).display().to_string();
+    let map = rect_map(800, 300, &[[380, 420, 0, 142]]);
+    let pgm = p("m.pgm");
+    save_pgm(&map, &pgm);
+    let (code, _, err) = cli(&[
+        "plan",
+        "--map",
+        &pgm,
+        "--start",
+        "20,150",
+        "--goal",
+        "780,150",
+        "--radius",
+        "5",
+        "--out",
+        &p("plan.json"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = cli(&[
+        "smooth",
+        "--map",
+        &pgm,
+        "--plan",
+        &p("plan.json"),
+        "--out",
+        &p("smooth.json"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let track_args = |extra: &[&'static str]| {
+        let mut a: Vec<String> = [
+            "track",
+            "--map",
+            &pgm,
+            "--smooth",
+            &p("smooth.json"),
+            "--radius",
+            "15",
+            "--no-timings",
+            "--no-repair",
+            "--out",
+            &p("track.json"),
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let args = track_args(&[]);
+    let (code, _, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 1, "an unsafe track exits 1: {err}");
+    assert!(err.contains("unsafe") && err.contains("deepest"), "{err}");
+    let text = std::fs::read_to_string(p("track.json")).unwrap();
+    let t: TrackResult = serde_json::from_str(&text).unwrap();
+    assert!(!t.summary.safe && text.contains("\"safe\": false"));
+    check_verdict(&map, &t);
+    let args = track_args(&["--allow-contact"]);
+    let (code, out, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("--allow-contact"), "{out}");
+}
+
+#[test]
+fn run_exit_code_follows_the_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out").display().to_string();
+    let pgm = dir.path().join("m.pgm").display().to_string();
+    save_pgm(&rect_map(900, 500, &[[300, 360, 0, 330]]), &pgm);
+    let (code, out, err) = cli(&[
+        "run",
+        "--map",
+        &pgm,
+        "--start",
+        "20,30",
+        "--goal",
+        "890,30",
+        "--radius",
+        "10",
+        "--out-dir",
+        &out_dir,
+        "--no-timings",
+    ]);
+    let text = std::fs::read_to_string(dir.path().join("out/track.json")).unwrap();
+    let t: TrackResult = serde_json::from_str(&text).unwrap();
+    if t.summary.safe {
+        assert_eq!(code, 0, "{err}");
+    } else {
+        assert_eq!(code, 1, "{out}");
+        assert!(err.contains("unsafe"), "{err}");
+    }
+    check_verdict(&rect_map(900, 500, &[[300, 360, 0, 330]]), &t);
+}
+
+fn save_pgm(map: &GridMap, path: &str) {
+    let (w, h) = (map.width(), map.height());
+    let mut bytes = format!("P5\n{w} {h}\n255\n").into_bytes();
+    for row in 0..h {
+        for col in 0..w {
+            bytes.push(if map.is_occupied(col, row) { 0 } else { 255 });
+        }
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn soak_generated_paper_style_maps() {
+    if std::env::var("CRRT_SOAK").is_err() {
+        return;
+    }
+    let mut safe = 0;
+    for seed in 0..40u64 {
+        let g = generate_map(&MapGenParams {
+            obstacles: Some(15 + (seed as usize * 7) % 26),
+            start: Some(v2(20.0, 20.0)),
+            goal: Some(v2(990.0, 990.0)),
+            radius: 10.0,
+            seed,
+            ..Default::default()
+        })
+        .unwrap();
+        let t = run_job(&g.map, &options([20.0, 20.0], [990.0, 990.0], 10.0, seed));
+        check_verdict(&g.map, &t);
+        safe += usize::from(t.summary.safe);
+    }
+    eprintln!("soak: {safe} of 40 maps safe");
+}
