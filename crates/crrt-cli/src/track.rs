@@ -136,7 +136,7 @@ pub fn summary(r: &TrackResult, path: &str, out: &mut dyn Write) {
     let s = &r.summary;
     let _ = writeln!(
         out,
-        "track: {} steps, max path error {:.2} mm ({:.2} % of {:.0} mm), max tip error {:.2} mm ({:.2} %), {} colliding step(s), {:.2} s -> {path}",
+        "track: {} steps, max path error {:.2} mm ({:.2} % of {:.0} mm), max tip error {:.2} mm ({:.2} %), {} colliding step(s), {}, {:.2} s -> {path}",
         s.steps,
         s.max_e_path_mm,
         s.max_e_path_pct,
@@ -144,6 +144,11 @@ pub fn summary(r: &TrackResult, path: &str, out: &mut dyn Write) {
         s.max_e_tip_mm,
         s.max_e_tip_pct,
         s.colliding_steps,
+        if s.safe {
+            "safe".to_string()
+        } else {
+            format!("NOT SAFE (deepest {:.2} mm)", s.max_penetration_mm)
+        },
         s.time_s
     );
 }

@@ -230,6 +230,10 @@ fn small_track_options(sub: &str) -> Vec<&'static str> {
             v.extend([flag, val]);
         }
     }
+    // Determinism, not whole-body safety, is tested here: a touching track exits 0.
+    if help.contains("--allow-contact") {
+        v.push("--allow-contact");
+    }
     v
 }
 

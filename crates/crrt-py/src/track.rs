@@ -176,8 +176,8 @@ impl PyTrackResult {
 
     /// ``max_e_path_mm``, ``max_e_tip_mm``, ``mean_e_path_mm``, ``mean_e_tip_mm``,
     /// ``max_e_path_pct``, ``max_e_tip_pct`` (% of the robot length), ``colliding_steps``,
-    /// ``steps``, ``robot_length_mm``, ``trajectory_length_mm``, ``evaluations``,
-    /// ``time_s``.
+    /// ``safe`` (whole-body safety), ``max_penetration_mm``, ``steps``,
+    /// ``robot_length_mm``, ``trajectory_length_mm``, ``evaluations``, ``time_s``.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         value_to_py(py, serde_json::to_value(&self.result.summary))

@@ -14,6 +14,8 @@ pub struct ClearanceField {
     width: usize,
     height: usize,
     extra: Vec<f32>,
+    /// Distance (cells) from each cell to the nearest obstacle cell of the map.
+    field: std::sync::Arc<Vec<f32>>,
     ends: [Vec2; 2],
     hold: f64,
     ramp: f64,
@@ -45,6 +47,7 @@ impl ClearanceField {
             width,
             height,
             extra,
+            field: std::sync::Arc::new(distance_transform(width, height, map.occupancy())),
             ends: [start, goal],
             hold,
             ramp,
@@ -79,13 +82,14 @@ impl ClearanceField {
         self.extra.iter().copied().fold(0.0, f32::max) as f64
     }
 
-    /// The map with every free cell whose centre lies closer than its extra clearance
-    /// to an obstacle cell or to the map border marked occupied. A body of radius r
-    /// kept clear on the grown map keeps about `r + extra` on `map` (up to half a cell).
+    /// The map (the one the field was made for) with every free cell whose centre lies
+    /// closer than its extra clearance to an obstacle cell or to the map border marked
+    /// occupied. A body of radius r kept clear on the grown map keeps about
+    /// `r + extra` on `map` (up to half a cell).
     pub fn grow(&self, map: &GridMap) -> Result<GridMap> {
         let (w, h) = (self.width, self.height);
         let res = map.resolution();
-        let field = distance_transform(w, h, map.occupancy());
+        let field = &self.field;
         let (lo, hi) = map.bounds();
         let mut occ = map.occupancy().to_vec();
         for row in 0..h {
