@@ -165,7 +165,8 @@ def test_track_json_equals_cli(cli, tmp_path, maps_dir):
         ["smooth", "--map", lab, "--plan", plan_json, "--out", smooth_json],
         ["track", "--map", lab, "--smooth", smooth_json, "--seed", "2", "--no-timings",
          "--feed-step", "60", "--particles", "10", "--pso-iterations", "20", "--sections", "3",
-         "--out", track_json],
+         # This fast 3-section track touches; the test is about equal bytes, not safety.
+         "--allow-contact", "--out", track_json],
     ):
         proc = subprocess.run([str(cli), *map(str, args)], capture_output=True, text=True)
         assert proc.returncode == 0, proc.stderr
