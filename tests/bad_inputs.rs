@@ -1336,6 +1336,8 @@ fn a_byte_order_mark_is_accepted() {
         "5",
         "--pso-iterations",
         "5",
+        // Reading the file is the point, not whole-body safety.
+        "--allow-contact",
         "--out",
         &s.p("track.json"),
     ]);

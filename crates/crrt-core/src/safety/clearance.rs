@@ -129,3 +129,49 @@ fn centre(map: &GridMap, col: usize, row: usize) -> Vec2 {
     let (min, max) = map.cell_rect(col, row);
     (min + max) * 0.5
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::v2;
+
+    /// 100 × 100 cells of 1 mm with the cell x ∈ [50, 51), y ∈ [50, 51) occupied.
+    fn one_cell() -> GridMap {
+        let mut cells = vec![false; 100 * 100];
+        cells[(99 - 50) * 100 + 50] = true;
+        GridMap::new(100, 100, 1.0, [0.0, 0.0], cells).unwrap()
+    }
+
+    #[test]
+    fn ramp_is_zero_near_the_endpoints_and_one_beyond() {
+        let (s, g) = (v2(0.0, 0.0), v2(100.0, 0.0));
+        assert_eq!(ramp_factor(v2(5.0, 0.0), s, g, 10.0, 20.0), 0.0);
+        assert_eq!(ramp_factor(v2(20.0, 0.0), s, g, 10.0, 20.0), 0.5);
+        assert_eq!(ramp_factor(v2(50.0, 0.0), s, g, 10.0, 20.0), 1.0);
+        assert_eq!(ramp_factor(v2(95.0, 0.0), s, g, 10.0, 0.0), 0.0);
+        assert_eq!(ramp_factor(v2(50.0, 0.0), s, g, 10.0, 0.0), 1.0);
+    }
+
+    #[test]
+    fn growing_blocks_cells_within_the_margin_of_obstacles_and_border() {
+        let map = one_cell();
+        let (s, g) = (v2(5.0, 5.0), v2(95.0, 95.0));
+        let field = ClearanceField::ramped(&map, s, g, 5.0, 10.0, 0.0);
+        assert_eq!(field.max_extra(), 5.0);
+        let grown = field.grow(&map).unwrap();
+        let occupied = |x: usize, y: usize| grown.is_occupied(x, 99 - y);
+        // Around the obstacle: centres closer than 5 mm to the cell's edge.
+        assert!(occupied(50, 50) && occupied(54, 50) && occupied(50, 46));
+        assert!(!occupied(56, 50) && !occupied(50, 44));
+        // Along the border, but not within `hold` of the endpoints.
+        assert!(occupied(50, 2) && occupied(97, 50));
+        assert!(!occupied(5, 2) && !occupied(97, 95));
+        assert!(!occupied(50, 20));
+        // Raising near a point grows more there only.
+        let mut raised = field.clone();
+        raised.raise_near(&map, v2(50.5, 50.5), 30.0, 10.0);
+        let grown = raised.grow(&map).unwrap();
+        assert!(grown.is_occupied(58, 99 - 50) && !grown.is_occupied(62, 99 - 50));
+        assert_eq!(raised.max_extra(), 10.0);
+    }
+}

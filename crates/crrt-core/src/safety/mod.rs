@@ -18,6 +18,12 @@
 //! 3. keeps the best track: safe with the path error within bound, else safe, else the
 //!    shallowest contact.
 //!
+//! Where no path keeps the field, a raise is undone (and the next round tries another
+//! planner seed), else the margin is halved down to the bare radius (with a note).
+//! Measured on 20 cluttered maps with the goal 10 mm from the border: 14 safe runs
+//! against 7 for the uniform policy (BENCHMARKS.md, "Whole-body safety"); the rest end
+//! with an unsafe track, which the front ends report (exit 1).
+//!
 //! The tracker's own collision repair (see [`crate::track`]) runs inside every round.
 //! [`Strategy::Uniform`] is the earlier policy (one uniform margin, falling back to the
 //! bare radius), kept for comparison.
