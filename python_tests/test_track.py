@@ -166,7 +166,7 @@ def test_track_json_equals_cli(cli, tmp_path, maps_dir):
         ["track", "--map", lab, "--smooth", smooth_json, "--seed", "2", "--no-timings",
          "--feed-step", "60", "--particles", "10", "--pso-iterations", "20", "--sections", "3",
          # This fast 3-section track touches; the test is about equal bytes, not safety.
-         "--allow-contact", "--out", track_json],
+         "--allow-contact", "--body", "--out", track_json],
     ):
         proc = subprocess.run([str(cli), *map(str, args)], capture_output=True, text=True)
         assert proc.returncode == 0, proc.stderr

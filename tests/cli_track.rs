@@ -58,6 +58,7 @@ fn track_json_is_consistent_with_the_kinematics() {
         "--gif",
         gif.to_str().unwrap(),
         "--no-timings",
+        "--body",
     ]);
     args.extend(FAST);
     let (code, stdout, err) = cli(&args);

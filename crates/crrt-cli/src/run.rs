@@ -53,6 +53,9 @@ pub struct RunCmd {
     /// files are written either way; without this flag such a run exits 1).
     #[arg(long)]
     pub allow_contact: bool,
+    /// Accepted for compatibility: the body points are left out unless `--body`.
+    #[arg(long = "no-body", hide = true, conflicts_with = "no_body")]
+    pub no_body_compat: bool,
 }
 
 impl RunCmd {

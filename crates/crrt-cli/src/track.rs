@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
-use crrt_core::kinematics::Robot;
+use crrt_core::kinematics::{Pose2, Robot};
 use crrt_core::map::GridMap;
 use crrt_core::pipeline::{RobotOptions, TrackOptions};
 use crrt_core::smooth::SmoothResult;
@@ -56,6 +56,9 @@ pub struct TrackCmd {
     /// written either way; without this flag such a track exits 1).
     #[arg(long)]
     pub allow_contact: bool,
+    /// Accepted for compatibility: the body points are left out unless `--body`.
+    #[arg(long = "no-body", hide = true, conflicts_with = "no_body")]
+    pub no_body_compat: bool,
 }
 
 /// Tracks the trajectory and writes track.json (and the pictures).
@@ -162,13 +165,17 @@ pub fn summary(r: &TrackResult, path: &str, out: &mut dyn Write) {
     }
 }
 
-fn body_points(step: &crrt_core::track::TrackStep) -> Vec<Vec2> {
-    step.body
-        .as_deref()
-        .unwrap_or(&[])
-        .iter()
-        .map(|p| v2(p[0], p[1]))
-        .collect()
+/// The body points of `step`: those stored in track.json, or (without `--body`)
+/// recomputed from its base pose and bends with the recorded robot.
+pub fn body_points(robot: &Robot, step: &crrt_core::track::TrackStep) -> Vec<Vec2> {
+    if let Some(body) = &step.body {
+        return body.iter().map(|p| v2(p[0], p[1])).collect();
+    }
+    let base = Pose2::new(step.base[0], step.base[1], step.base[2]);
+    robot
+        .body_layout()
+        .and_then(|layout| layout.planar(base, &step.bend))
+        .unwrap_or_default()
 }
 
 fn posture_colour(t: f64) -> Rgb<u8> {
@@ -185,10 +192,11 @@ fn draw_posture(
     canvas: &mut Canvas,
     checker: &CollisionChecker,
     step: &crrt_core::track::TrackStep,
-    radius: f64,
+    robot: &Robot,
     c: Rgb<u8>,
 ) {
-    let pts = body_points(step);
+    let radius = robot.body_radius;
+    let pts = body_points(robot, step);
     let width = (2.0 * radius * canvas.scale()).max(2.0);
     for w in pts.windows(2) {
         let hit = step.collision && !checker.segment_free(w[0], w[1], radius);
@@ -223,7 +231,7 @@ pub fn track_picture(
             &mut canvas,
             checker,
             step,
-            r.robot.body_radius,
+            &r.robot,
             posture_colour(k as f64 / 7.0),
         );
     }
@@ -255,13 +263,7 @@ pub fn track_gif(
             };
             let step = &r.steps[i];
             let mut canvas = base.clone();
-            draw_posture(
-                &mut canvas,
-                checker,
-                step,
-                r.robot.body_radius,
-                posture_colour(0.3),
-            );
+            draw_posture(&mut canvas, checker, step, &r.robot, posture_colour(0.3));
             let rgba = image::DynamicImage::ImageRgb8(canvas.img).into_rgba8();
             let frame = Frame::from_parts(rgba, 0, 0, Delay::from_numer_denom_ms(80, 1));
             enc.encode_frame(frame)

@@ -435,8 +435,19 @@ pub struct TrackOptions {
     /// 0 runs every iteration].
     #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
     pub patience: Option<usize>,
-    /// Leave the body points out of track.json.
-    #[cfg_attr(feature = "clap", arg(long))]
+    /// Leave the body points out of track.json. They are about 95 % of the file
+    /// (60 MB of 63 MB on a 28 m ROS map), so the CLI leaves them out unless `--body` is
+    /// given; the library and Python keep them by default. Every body can be recomputed
+    /// from its step's `base` and `bend` with the recorded robot.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long = "body",
+            action = clap::ArgAction::SetFalse,
+            help = "Include every step's body points in track.json (left out by default: \
+                    they are ~95 % of the file and follow from `base` and `bend`)"
+        )
+    )]
     pub no_body: bool,
     /// Report the best-fit posture of every step even where it touches an obstacle
     /// (by default such a step is re-solved with a penalty on the body's penetration and
@@ -467,8 +478,18 @@ pub struct TrackOptions {
     /// Local descent of starts and swarm bests (default on).
     #[cfg_attr(feature = "clap", arg(skip))]
     pub refine: Option<bool>,
-    /// Also check the body on the feeder line (default off).
-    #[cfg_attr(feature = "clap", arg(skip))]
+    /// Also check the body on the feeder line, the straight run behind the trajectory's
+    /// start where the robot is fed in (default off: the feeder is assumed clear).
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long,
+            value_name = "BOOL",
+            num_args = 0..=1,
+            default_missing_value = "true",
+            action = clap::ArgAction::Set
+        )
+    )]
     pub check_feeder: Option<bool>,
     /// Write 0 for the time fields (the CLI's `--no-timings`).
     #[cfg_attr(feature = "clap", arg(skip))]
