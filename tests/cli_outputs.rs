@@ -96,3 +96,157 @@ fn check_feeder_flag_reaches_the_tracker() {
     assert_eq!(on["params"]["check_feeder"], true);
     assert_eq!(explicit, off);
 }
+
+fn ros_map(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("maps/ros")
+        .join(name)
+}
+
+#[test]
+fn ros_unknown_cells_are_kept_apart_and_pictures_crop_to_the_known_area() {
+    use crrt_cli::render::{Canvas, colour};
+    let map = crrt_core::map::load_map(&ros_map("tb3_sandbox.yaml"), None).unwrap();
+    let cells = map.width() * map.height();
+    assert!(
+        map.unknown_count() * 10 > cells * 9,
+        "tb3 is mostly unknown"
+    );
+    // Every unknown cell is an obstacle for planning.
+    for row in 0..map.height() {
+        for col in 0..map.width() {
+            assert!(!map.is_unknown(col, row) || map.is_occupied(col, row));
+        }
+    }
+    let canvas = Canvas::new(&map);
+    let ((lo, hi), (klo, khi)) = (canvas.bounds(), map.known_bounds().unwrap());
+    assert!(lo.x <= klo.x && lo.y <= klo.y && hi.x >= khi.x && hi.y >= khi.y);
+    let (wmm, _) = map.size_mm();
+    assert!(hi.x - lo.x < 0.5 * wmm, "cropped: {lo:?}..{hi:?}");
+    let px = canvas.img.pixels();
+    let unknown_px = px.clone().filter(|p| **p == colour::UNKNOWN).count();
+    let wall_px = canvas
+        .img
+        .pixels()
+        .filter(|p| **p == colour::OBSTACLE)
+        .count();
+    let n = (canvas.img.width() * canvas.img.height()) as usize;
+    assert!(unknown_px > 0 && wall_px > 0);
+    assert!(unknown_px * 2 < n, "{unknown_px} of {n} pixels unknown");
+    // depot's free_thresh 0.25 makes its grey 205 free, as map_server reads it.
+    let depot = crrt_core::map::load_map(&ros_map("depot.yaml"), None).unwrap();
+    assert_eq!(depot.unknown_count(), 0);
+    assert_eq!(depot.known_bounds(), Some(depot.bounds()));
+}
+
+/// `crrt run` on tb3_sandbox from inside the arena with the feeder line behind the start
+/// crossing the arena wall.
+fn tb3_run(dir: &std::path::Path, extra: &[&str]) -> (i32, String, String) {
+    let m = ros_map("tb3_sandbox.yaml").display().to_string();
+    let d = dir.display().to_string();
+    let mut args = vec![
+        "run",
+        "--map",
+        &m,
+        "--start",
+        "-1500,-500",
+        "--goal",
+        "1500,500",
+        "--out-dir",
+        &d,
+    ];
+    args.extend(FAST);
+    args.extend(extra);
+    cli(&args)
+}
+
+#[test]
+fn feeder_line_through_a_wall_is_warned_about_and_checked_on_request() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, out, err) = tb3_run(dir.path(), &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("warning: the feeder line") && out.contains("--check-feeder"),
+        "{out}"
+    );
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("track.json")).unwrap())
+            .unwrap();
+    assert_eq!(t["summary"]["colliding_steps"], 0);
+    let checked = tempfile::tempdir().unwrap();
+    let (code, out, err) = tb3_run(checked.path(), &["--check-feeder"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("count as colliding"), "{out}");
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(checked.path().join("track.json")).unwrap())
+            .unwrap();
+    assert!(t["summary"]["colliding_steps"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn pictures_carry_titles_verdicts_units_legends_and_an_inset_when_the_robot_is_small() {
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::smooth::SmoothResult;
+    use crrt_core::track::TrackResult;
+    let dir = tempfile::tempdir().unwrap();
+    let m = ros_map("depot.yaml").display().to_string();
+    let d = dir.path().display().to_string();
+    let mut args = vec![
+        "run",
+        "--map",
+        &m,
+        "--start",
+        "2000,2000",
+        "--goal",
+        "28000,13000",
+        "--out-dir",
+        &d,
+    ];
+    args.extend(FAST);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        !out.contains("feeder"),
+        "depot's feeder line is clear: {out}"
+    );
+    let map = crrt_core::map::load_map(&ros_map("depot.yaml"), None).unwrap();
+    let read = |f: &str| std::fs::read_to_string(dir.path().join(f)).unwrap();
+    let plan = crrt_core::planner::PlanResult::from_json(&read("plan.json")).unwrap();
+    let smoothed = SmoothResult::from_json(&read("smooth.json")).unwrap();
+    let tracked = TrackResult::from_json(&read("track.json")).unwrap();
+    let checker = CollisionChecker::new(&map);
+    let p = crrt_cli::plan::plan_picture(&map, &plan);
+    assert!(p.in_metres(), "a 30 m map is labelled in metres");
+    assert!(
+        p.title.starts_with("plan: path ") && p.title.contains(" m (raw "),
+        "{}",
+        p.title
+    );
+    let labels = |pic: &crrt_cli::render::Picture| -> Vec<String> {
+        pic.legend.iter().map(|(_, l)| l.clone()).collect()
+    };
+    assert!(labels(&p).iter().any(|l| l == "optimised path"));
+    let s = crrt_cli::smooth::smooth_picture(&map, &plan.path, &smoothed);
+    let bar = s.colour_bar.as_ref().expect("a curvature colour bar");
+    assert!(bar.ticks.iter().any(|(_, l)| l.contains("limit")));
+    let t = crrt_cli::track::track_picture(&map, &checker, &smoothed, &tracked);
+    let colliding = tracked.summary.colliding_steps;
+    let verdict = if colliding == 0 {
+        "safe (0 colliding steps)".to_string()
+    } else {
+        format!("NOT SAFE: {colliding} of")
+    };
+    assert!(t.title.contains(&verdict), "{}", t.title);
+    let inset = t
+        .inset
+        .as_ref()
+        .expect("the 1.26 m robot is small on a 30 m map");
+    assert!(inset.canvas.scale() > 5.0 * t.canvas.scale());
+    // The framed image is larger than the map view and decodes as PNG.
+    let img = image::load_from_memory(&t.png_bytes().unwrap()).unwrap();
+    assert!(img.width() > t.canvas.img.width() && img.height() > t.canvas.img.height());
+    // lab.png is labelled in mm and needs no inset.
+    let lab = crrt_core::map::load_map(&shipped_map("lab.png"), None).unwrap();
+    let pic = crrt_cli::render::Picture::new(crrt_cli::render::Canvas::new(&lab), &lab, "x");
+    assert!(!pic.in_metres());
+}

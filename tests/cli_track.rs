@@ -167,6 +167,7 @@ fn track_json_is_consistent_with_the_kinematics() {
         "--out",
         out2.to_str().unwrap(),
         "--no-timings",
+        "--body",
     ];
     args2.extend(FAST);
     assert_eq!(cli(&args2).0, 0);

@@ -5,6 +5,7 @@
 pub mod args;
 mod bench;
 mod common;
+mod font;
 pub mod gen_map;
 mod interrupt;
 pub mod output;

@@ -12,7 +12,7 @@ use crrt_core::planner::{PlanResult, plan_with_checker};
 
 use crate::args::MapArgs;
 use crate::output::{Output, check_outputs, write_atomic};
-use crate::render::{Canvas, colour};
+use crate::render::{Canvas, Picture, Swatch, colour, length_text};
 use crate::{Failure, common};
 
 /// `crrt plan`.
@@ -89,8 +89,9 @@ pub fn report(result: &PlanResult, path: &str, out: &mut dyn Write) -> Result<()
     }
 }
 
-/// Map, tree, raw path, optimised path, start and goal with the body radius.
-pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Canvas {
+/// Map, tree, raw path, optimised path, start and goal with the body radius, framed
+/// with a title (length, nodes, max turn, or why it failed), axes and a legend.
+pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Picture {
     let (start, goal, radius): (Vec2, Vec2, f64) =
         (result.start, result.goal, result.params.radius);
     let mut canvas = Canvas::new(map);
@@ -102,10 +103,47 @@ pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Canvas {
     for p in &result.path {
         canvas.disc_px(*p, 3.5, colour::PATH);
     }
-    canvas.start_goal(start, goal);
     if radius > 0.0 {
         canvas.ring(start, radius, colour::START);
         canvas.ring(goal, radius, colour::GOAL);
     }
-    canvas
+    canvas.start_goal(start, goal);
+    let mut pic = Picture::new(canvas, map, "");
+    let s = &result.stats;
+    let m = pic.in_metres();
+    pic.title = if result.success {
+        format!(
+            "plan: path {} (raw {}), {} nodes, max turn {:.3} rad, {} iterations",
+            length_text(s.path_length_mm, m),
+            length_text(s.raw_path_length_mm, m),
+            s.path_nodes,
+            s.max_turn_rad,
+            s.iterations
+        )
+    } else {
+        format!(
+            "plan: NO PATH - {}",
+            result.reason.as_deref().unwrap_or("no path found")
+        )
+    };
+    if !result.tree_edges.is_empty() {
+        pic.legend
+            .push((Swatch::Line(colour::TREE), "tree edges".into()));
+    }
+    pic.legend.extend([
+        (Swatch::Line(colour::RAW), "raw tree path".to_string()),
+        (Swatch::Line(colour::PATH), "optimised path".to_string()),
+        (Swatch::Dot(colour::START), "start".to_string()),
+        (Swatch::Dot(colour::GOAL), "goal".to_string()),
+    ]);
+    if radius > 0.0 {
+        pic.legend.push((
+            Swatch::Line(colour::START),
+            format!(
+                "radius kept clear: {} mm (rings)",
+                crate::render::trim_num(radius)
+            ),
+        ));
+    }
+    pic
 }

@@ -1,20 +1,26 @@
-//! Pictures: a canvas showing the map, onto which paths, trees, curves and robot
-//! postures are drawn in world millimetres. Line drawing is hand-written (a few lines
-//! of stepping along the segment) to avoid a drawing dependency.
+//! Pictures: a canvas showing the map (cropped to its known area; unknown space drawn
+//! apart from walls), onto which paths, trees, curves and robot postures are drawn in
+//! world millimetres, and a [`Picture`] that frames it with a title, axes (mm, or m on
+//! metre-scale maps), a scale bar, a legend and optionally a colour bar and a zoomed
+//! inset. Line and text drawing are hand-written (a few lines of stepping along the
+//! segment, a 5 × 7 bitmap font) to avoid a drawing dependency.
 
 use std::io::Cursor;
 
-use crrt_core::geom::Vec2;
+use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::GridMap;
 use image::{ImageFormat, Rgb, RgbImage};
 
 use crate::Failure;
+use crate::font::{HEIGHT, draw_text, text_width};
 
 /// Colours used across pictures.
 pub mod colour {
     use image::Rgb;
     /// Obstacles.
     pub const OBSTACLE: Rgb<u8> = Rgb([60, 60, 70]);
+    /// Cells that were unknown in the source map (planned as obstacles).
+    pub const UNKNOWN: Rgb<u8> = Rgb([196, 202, 214]);
     /// Free space.
     pub const FREE: Rgb<u8> = Rgb([250, 250, 247]);
     /// Tree edges.
@@ -27,54 +33,80 @@ pub mod colour {
     pub const START: Rgb<u8> = Rgb([30, 160, 60]);
     /// Goal marker.
     pub const GOAL: Rgb<u8> = Rgb([40, 80, 220]);
+    /// Text, ticks and frames.
+    pub const INK: Rgb<u8> = Rgb([20, 20, 25]);
+    /// Warnings.
+    pub const WARN: Rgb<u8> = Rgb([200, 20, 20]);
+    /// Figure background.
+    pub const PAPER: Rgb<u8> = Rgb([255, 255, 255]);
 }
 
-/// Longer side of every picture in pixels, whatever the map size.
+/// Longer side of every map view in pixels, whatever the map size.
 const TARGET_SIDE_PX: f64 = 1000.0;
+/// Views at least this wide or tall (mm) are labelled in metres.
+const METRE_SCALE_MM: f64 = 5000.0;
 
-/// An image of a map with a world-to-pixel transform.
+/// An image of part of a map with a world-to-pixel transform.
 #[derive(Clone)]
 pub struct Canvas {
     /// The picture.
     pub img: RgbImage,
     lo: Vec2,
+    hi: Vec2,
     px_per_mm: f64,
     height_px: f64,
 }
 
 impl Canvas {
-    /// Draws `map` (obstacles dark, free space light), scaled so the longer side is
-    /// 1000 px.
+    /// Draws `map` (obstacles dark, unknown space grey-blue, free space light), cropped
+    /// to its known area, scaled so the longer side is 1000 px.
     pub fn new(map: &GridMap) -> Self {
         Self::with_side(map, TARGET_SIDE_PX)
     }
 
     /// Like [`Canvas::new`] with the longer side `side_px` pixels.
     pub fn with_side(map: &GridMap, side_px: f64) -> Self {
-        let (wmm, hmm) = map.size_mm();
+        let (lo, hi) = known_view(map);
+        Self::view(map, lo, hi, side_px)
+    }
+
+    /// The world rectangle `lo`..`hi` of `map` with its longer side `side_px` pixels
+    /// (outside the map drawn as unknown).
+    pub fn view(map: &GridMap, lo: Vec2, hi: Vec2, side_px: f64) -> Self {
+        let (wmm, hmm) = ((hi.x - lo.x).max(1e-9), (hi.y - lo.y).max(1e-9));
         let px_per_mm = side_px / wmm.max(hmm);
         let (w, h) = (
             (wmm * px_per_mm).round().max(1.0) as u32,
             (hmm * px_per_mm).round().max(1.0) as u32,
         );
-        let (lo, _) = map.bounds();
         let mut img = RgbImage::from_pixel(w, h, colour::FREE);
-        let cells_per_px = 1.0 / (px_per_mm * map.resolution());
         for py in 0..h {
             for px in 0..w {
-                let col = ((px as f64 + 0.5) * cells_per_px) as usize;
-                let row = ((py as f64 + 0.5) * cells_per_px) as usize;
-                if col < map.width() && row < map.height() && map.is_occupied(col, row) {
-                    img.put_pixel(px, py, colour::OBSTACLE);
-                }
+                let p = v2(
+                    lo.x + (px as f64 + 0.5) / px_per_mm,
+                    hi.y - (py as f64 + 0.5) / px_per_mm,
+                );
+                let c = match map.cell_of(p) {
+                    None => colour::UNKNOWN,
+                    Some((col, row)) if map.is_unknown(col, row) => colour::UNKNOWN,
+                    Some((col, row)) if map.is_occupied(col, row) => colour::OBSTACLE,
+                    Some(_) => continue,
+                };
+                img.put_pixel(px, py, c);
             }
         }
         Canvas {
             img,
             lo,
+            hi,
             px_per_mm,
             height_px: h as f64,
         }
+    }
+
+    /// The world rectangle shown, `(lower-left, upper-right)` in mm.
+    pub fn bounds(&self) -> (Vec2, Vec2) {
+        (self.lo, self.hi)
     }
 
     fn to_px(&self, p: Vec2) -> (f64, f64) {
@@ -96,18 +128,7 @@ impl Canvas {
     }
 
     fn disc_at(&mut self, x: f64, y: f64, r: f64, c: Rgb<u8>) {
-        let (w, h) = (self.img.width() as i64, self.img.height() as i64);
-        let r = r.max(0.5);
-        let (x0, x1) = ((x - r).floor() as i64, (x + r).ceil() as i64);
-        let (y0, y1) = ((y - r).floor() as i64, (y + r).ceil() as i64);
-        for py in y0.max(0)..=y1.min(h - 1) {
-            for px in x0.max(0)..=x1.min(w - 1) {
-                let (dx, dy) = (px as f64 + 0.5 - x, py as f64 + 0.5 - y);
-                if dx * dx + dy * dy <= r * r {
-                    self.img.put_pixel(px as u32, py as u32, c);
-                }
-            }
-        }
+        disc(&mut self.img, x, y, r, c);
     }
 
     /// A world-space circle outline of radius `r_mm` (e.g. the body radius).
@@ -125,11 +146,16 @@ impl Canvas {
     pub fn line(&mut self, a: Vec2, b: Vec2, width_px: f64, c: Rgb<u8>) {
         let (ax, ay) = self.to_px(a);
         let (bx, by) = self.to_px(b);
-        let len = ((bx - ax).powi(2) + (by - ay).powi(2)).sqrt();
-        let n = (len * 2.0).ceil().max(1.0) as usize;
-        for k in 0..=n {
-            let t = k as f64 / n as f64;
-            self.disc_at(ax + (bx - ax) * t, ay + (by - ay) * t, width_px * 0.5, c);
+        line_px(&mut self.img, (ax, ay), (bx, by), width_px, c);
+    }
+
+    /// A dashed line (dashes and gaps of `dash_px` pixels).
+    pub fn dashed(&mut self, a: Vec2, b: Vec2, width_px: f64, dash_px: f64, c: Rgb<u8>) {
+        let len_px = (b - a).norm() * self.px_per_mm;
+        let n = (len_px / dash_px).ceil().max(1.0) as usize;
+        for k in (0..n).step_by(2) {
+            let (t0, t1) = (k as f64 / n as f64, ((k + 1) as f64 / n as f64).min(1.0));
+            self.line(a + (b - a) * t0, a + (b - a) * t1, width_px, c);
         }
     }
 
@@ -140,18 +166,397 @@ impl Canvas {
         }
     }
 
-    /// Start (green) and goal (blue) markers.
+    /// The outline of the world rectangle `lo`..`hi`.
+    pub fn rect(&mut self, lo: Vec2, hi: Vec2, width_px: f64, c: Rgb<u8>) {
+        let corners = [lo, v2(hi.x, lo.y), hi, v2(lo.x, hi.y), lo];
+        self.polyline(&corners, width_px, c);
+    }
+
+    /// `text` beside world point `p` (offset by `(dx, dy)` pixels), on a white box.
+    pub fn label(&mut self, p: Vec2, dx: f64, dy: f64, text: &str, c: Rgb<u8>) {
+        let (x, y) = self.to_px(p);
+        let (w, h) = (text_width(text, 2) as i64, (2 * HEIGHT) as i64);
+        // Keep the label inside the picture.
+        let x = ((x + dx) as i64).clamp(2, (self.img.width() as i64 - w - 2).max(2));
+        let y = ((y + dy) as i64).clamp(2, (self.img.height() as i64 - h - 2).max(2));
+        fill(&mut self.img, x - 2, y - 2, w + 4, h + 4, colour::PAPER);
+        draw_text(&mut self.img, x, y, text, 2, c);
+    }
+
+    /// Start (green) and goal (blue) markers, labelled.
     pub fn start_goal(&mut self, start: Vec2, goal: Vec2) {
         self.disc_px(start, 6.0, colour::START);
         self.disc_px(goal, 6.0, colour::GOAL);
+        self.label(start, 9.0, 4.0, "start", colour::START);
+        self.label(goal, 9.0, -18.0, "goal", colour::GOAL);
     }
 
     /// Encodes as PNG.
     pub fn png_bytes(&self) -> Result<Vec<u8>, Failure> {
-        let mut out = Vec::new();
-        self.img
-            .write_to(&mut Cursor::new(&mut out), ImageFormat::Png)
-            .map_err(|e| Failure::input(format!("cannot encode picture: {e}")))?;
-        Ok(out)
+        encode(&self.img)
+    }
+}
+
+/// The known area of `map` with a margin of 3 % (at least two cells), within the map.
+fn known_view(map: &GridMap) -> (Vec2, Vec2) {
+    let (mlo, mhi) = map.bounds();
+    let Some((lo, hi)) = map.known_bounds() else {
+        return (mlo, mhi);
+    };
+    let pad = ((hi - lo).norm() * 0.03).max(2.0 * map.resolution());
+    (
+        v2((lo.x - pad).max(mlo.x), (lo.y - pad).max(mlo.y)),
+        v2((hi.x + pad).min(mhi.x), (hi.y + pad).min(mhi.y)),
+    )
+}
+
+fn disc(img: &mut RgbImage, x: f64, y: f64, r: f64, c: Rgb<u8>) {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let r = r.max(0.5);
+    let (x0, x1) = ((x - r).floor() as i64, (x + r).ceil() as i64);
+    let (y0, y1) = ((y - r).floor() as i64, (y + r).ceil() as i64);
+    for py in y0.max(0)..=y1.min(h - 1) {
+        for px in x0.max(0)..=x1.min(w - 1) {
+            let (dx, dy) = (px as f64 + 0.5 - x, py as f64 + 0.5 - y);
+            if dx * dx + dy * dy <= r * r {
+                img.put_pixel(px as u32, py as u32, c);
+            }
+        }
+    }
+}
+
+fn line_px(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width_px: f64, c: Rgb<u8>) {
+    let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+    if !len.is_finite() || len > 1e6 {
+        return;
+    }
+    let n = (len * 2.0).ceil().max(1.0) as usize;
+    for k in 0..=n {
+        let t = k as f64 / n as f64;
+        disc(
+            img,
+            a.0 + (b.0 - a.0) * t,
+            a.1 + (b.1 - a.1) * t,
+            width_px * 0.5,
+            c,
+        );
+    }
+}
+
+fn fill(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, c: Rgb<u8>) {
+    for py in y.max(0)..(y + h).min(img.height() as i64) {
+        for px in x.max(0)..(x + w).min(img.width() as i64) {
+            img.put_pixel(px as u32, py as u32, c);
+        }
+    }
+}
+
+fn encode(img: &RgbImage) -> Result<Vec<u8>, Failure> {
+    let mut out = Vec::new();
+    img.write_to(&mut Cursor::new(&mut out), ImageFormat::Png)
+        .map_err(|e| Failure::input(format!("cannot encode picture: {e}")))?;
+    Ok(out)
+}
+
+/// How a legend entry is drawn.
+#[derive(Debug, Clone, Copy)]
+pub enum Swatch {
+    /// A line of the colour.
+    Line(Rgb<u8>),
+    /// A dot of the colour.
+    Dot(Rgb<u8>),
+    /// A filled square of the colour (map cells).
+    Fill(Rgb<u8>),
+}
+
+/// A vertical colour bar: `colour(t)` for t from 0 (bottom) to 1 (top), with labels at
+/// positions t.
+pub struct ColourBar {
+    /// What the colours mean.
+    pub title: String,
+    /// The colour at t ∈ [0, 1].
+    pub colour: fn(f64) -> Rgb<u8>,
+    /// Labels at positions t.
+    pub ticks: Vec<(f64, String)>,
+}
+
+/// A zoomed view shown beside the map, and where it is on the map.
+pub struct Inset {
+    /// The zoomed canvas.
+    pub canvas: Canvas,
+    /// Its caption.
+    pub caption: String,
+}
+
+/// A canvas framed with a title, axes, a scale bar and a legend.
+pub struct Picture {
+    /// The map view with everything drawn on it.
+    pub canvas: Canvas,
+    /// One line at the top.
+    pub title: String,
+    /// Lines under the title, in red (e.g. "the feeder line crosses a wall").
+    pub warnings: Vec<String>,
+    /// Legend entries.
+    pub legend: Vec<(Swatch, String)>,
+    /// A colour bar under the legend.
+    pub colour_bar: Option<ColourBar>,
+    /// A zoomed inset under the legend.
+    pub inset: Option<Inset>,
+}
+
+/// Left margin (y tick labels), right panel width, bottom margin (x labels).
+const LEFT: u32 = 90;
+const PANEL: u32 = 290;
+const BOTTOM: u32 = 56;
+
+impl Picture {
+    /// A picture of `canvas` titled `title` with the map's legend entries (obstacle, and
+    /// unknown when the map has unknown cells).
+    pub fn new(canvas: Canvas, map: &GridMap, title: impl Into<String>) -> Self {
+        let mut legend = vec![(Swatch::Fill(colour::OBSTACLE), "obstacle".to_string())];
+        if map.unknown_count() > 0 {
+            legend.push((
+                Swatch::Fill(colour::UNKNOWN),
+                "unknown (planned as obstacle)".to_string(),
+            ));
+        }
+        Picture {
+            canvas,
+            title: title.into(),
+            warnings: Vec::new(),
+            legend,
+            colour_bar: None,
+            inset: None,
+        }
+    }
+
+    /// Whether the axes are labelled in metres (views of 5 m or more).
+    pub fn in_metres(&self) -> bool {
+        let (lo, hi) = self.canvas.bounds();
+        (hi.x - lo.x).max(hi.y - lo.y) >= METRE_SCALE_MM
+    }
+
+    /// The framed image.
+    pub fn render(&self) -> RgbImage {
+        let plot = &self.canvas.img;
+        let top = 62 + 22 * self.warnings.len() as u32;
+        let (pw, ph) = (plot.width(), plot.height());
+        let panel_h = self.panel_height();
+        let width = LEFT + pw + self.panel_width();
+        let height = (top + ph + BOTTOM).max(top + panel_h + 10);
+        let mut img = RgbImage::from_pixel(width, height, colour::PAPER);
+        image::imageops::replace(&mut img, plot, LEFT as i64, top as i64);
+        self.scale_bar(&mut img, top);
+        self.frame_and_axes(&mut img, top);
+        let scale = if text_width(&self.title, 2) + 20 <= width {
+            2
+        } else {
+            1
+        };
+        draw_text(&mut img, 10, 12, &self.title, scale, colour::INK);
+        for (k, w) in self.warnings.iter().enumerate() {
+            let s = if text_width(w, 2) + 20 <= width { 2 } else { 1 };
+            draw_text(&mut img, 10, 36 + 22 * k as i64, w, s, colour::WARN);
+        }
+        self.panel(&mut img, (LEFT + pw + 20) as i64, top as i64);
+        img
+    }
+
+    /// Encodes the framed image as PNG.
+    pub fn png_bytes(&self) -> Result<Vec<u8>, Failure> {
+        encode(&self.render())
+    }
+
+    fn panel_width(&self) -> u32 {
+        let legend = self.legend.iter().map(|(_, l)| text_width(l, 2) + 34);
+        let bar = self.colour_bar.iter().flat_map(|b| {
+            let ticks = b.ticks.iter().map(|(_, l)| text_width(l, 2) + 36);
+            ticks.chain([text_width(&b.title, 2)])
+        });
+        let inset = self
+            .inset
+            .iter()
+            .map(|i| i.canvas.img.width().max(text_width(&i.caption, 1)));
+        legend
+            .chain(bar)
+            .chain(inset)
+            .max()
+            .unwrap_or(0)
+            .max(PANEL - 40)
+            + 40
+    }
+
+    fn panel_height(&self) -> u32 {
+        let mut h = 24 * self.legend.len() as u32 + 20;
+        if self.colour_bar.is_some() {
+            h += 210;
+        }
+        if let Some(i) = &self.inset {
+            h += i.canvas.img.height() + 40;
+        }
+        h
+    }
+
+    fn frame_and_axes(&self, img: &mut RgbImage, top: u32) {
+        let c = &self.canvas;
+        let (pw, ph) = (c.img.width() as i64, c.img.height() as i64);
+        let (l, t) = (LEFT as i64, top as i64);
+        let ink = colour::INK;
+        fill(img, l - 1, t - 1, pw + 2, 1, ink);
+        fill(img, l - 1, t + ph, pw + 2, 1, ink);
+        fill(img, l - 1, t - 1, 1, ph + 2, ink);
+        fill(img, l + pw, t - 1, 1, ph + 2, ink);
+        let (unit, per) = if self.in_metres() {
+            ("m", 1000.0)
+        } else {
+            ("mm", 1.0)
+        };
+        let (lo, hi) = c.bounds();
+        let step_x = nice_step((hi.x - lo.x) / (pw as f64 / 140.0).max(1.0));
+        for (v, label) in ticks(lo.x, hi.x, step_x, per) {
+            let x = l + ((v - lo.x) * c.px_per_mm).round() as i64;
+            fill(img, x, t + ph, 1, 6, ink);
+            let w = text_width(&label, 2) as i64;
+            draw_text(img, x - w / 2, t + ph + 10, &label, 2, ink);
+        }
+        let step_y = nice_step((hi.y - lo.y) / (ph as f64 / 90.0).max(1.0));
+        for (v, label) in ticks(lo.y, hi.y, step_y, per) {
+            let y = t + ph - ((v - lo.y) * c.px_per_mm).round() as i64;
+            fill(img, l - 6, y, 6, 1, ink);
+            let w = text_width(&label, 2) as i64;
+            draw_text(img, l - 10 - w, y - 7, &label, 2, ink);
+        }
+        let xl = format!("x ({unit})");
+        let w = text_width(&xl, 2) as i64;
+        draw_text(img, l + pw / 2 - w / 2, t + ph + 34, &xl, 2, ink);
+        draw_text(img, 6, t - 18, &format!("y ({unit})"), 2, ink);
+    }
+
+    fn scale_bar(&self, img: &mut RgbImage, top: u32) {
+        let c = &self.canvas;
+        let (lo, hi) = c.bounds();
+        let len_mm = nice_step((hi.x - lo.x) / 5.0);
+        let len_px = (len_mm * c.px_per_mm).round() as i64;
+        let label = if self.in_metres() {
+            format!("{} m", trim_num(len_mm / 1000.0))
+        } else {
+            format!("{} mm", trim_num(len_mm))
+        };
+        let (x, y) = (LEFT as i64 + 12, top as i64 + c.img.height() as i64 - 40);
+        let w = len_px.max(text_width(&label, 2) as i64);
+        fill(img, x - 6, y - 6, w + 12, 34, colour::PAPER);
+        fill(img, x, y + 18, len_px, 5, colour::INK);
+        fill(img, x, y + 14, 2, 9, colour::INK);
+        fill(img, x + len_px - 2, y + 14, 2, 9, colour::INK);
+        draw_text(img, x, y, &label, 2, colour::INK);
+    }
+
+    fn panel(&self, img: &mut RgbImage, x: i64, mut y: i64) {
+        for (swatch, label) in &self.legend {
+            match *swatch {
+                Swatch::Line(c) => fill(img, x, y + 5, 26, 4, c),
+                Swatch::Dot(c) => disc(img, x as f64 + 13.0, y as f64 + 7.0, 5.0, c),
+                Swatch::Fill(c) => {
+                    fill(img, x + 4, y, 16, 15, colour::INK);
+                    fill(img, x + 5, y + 1, 14, 13, c);
+                }
+            }
+            draw_text(img, x + 34, y, label, 2, colour::INK);
+            y += 24;
+        }
+        y += 16;
+        if let Some(bar) = &self.colour_bar {
+            draw_text(img, x, y, &bar.title, 2, colour::INK);
+            y += 24;
+            let h = 160i64;
+            for k in 0..h {
+                let t = 1.0 - k as f64 / (h - 1) as f64;
+                fill(img, x + 4, y + k, 22, 1, (bar.colour)(t));
+            }
+            for (t, label) in &bar.ticks {
+                let ty = y + ((1.0 - t) * (h - 1) as f64).round() as i64;
+                fill(img, x + 26, ty, 6, 1, colour::INK);
+                draw_text(img, x + 36, ty - 7, label, 2, colour::INK);
+            }
+            y += h + 26;
+        }
+        if let Some(inset) = &self.inset {
+            let (w, h) = (
+                inset.canvas.img.width() as i64,
+                inset.canvas.img.height() as i64,
+            );
+            image::imageops::replace(img, &inset.canvas.img, x, y);
+            fill(img, x - 1, y - 1, w + 2, 1, colour::INK);
+            fill(img, x - 1, y + h, w + 2, 1, colour::INK);
+            fill(img, x - 1, y - 1, 1, h + 2, colour::INK);
+            fill(img, x + w, y - 1, 1, h + 2, colour::INK);
+            draw_text(img, x, y + h + 8, &inset.caption, 1, colour::INK);
+        }
+    }
+}
+
+/// A step of 1, 2 or 5 × 10^k at least `raw`.
+pub fn nice_step(raw: f64) -> f64 {
+    if !(raw.is_finite() && raw > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&s| s >= raw * (1.0 - 1e-9))
+        .unwrap_or(10.0 * p)
+}
+
+/// Tick positions (mm) that are multiples of `step` in `lo..=hi`, labelled in units
+/// of `per` mm with as many decimals as the step needs.
+fn ticks(lo: f64, hi: f64, step: f64, per: f64) -> Vec<(f64, String)> {
+    let decimals = (-(step / per).log10()).ceil().max(0.0) as usize;
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last)
+        .take(200)
+        .map(|k| {
+            let v = k as f64 * step;
+            let shown = v / per;
+            let shown = if shown.abs() < 1e-12 { 0.0 } else { shown };
+            (v, format!("{shown:.decimals$}"))
+        })
+        .collect()
+}
+
+/// A length for a title: metres with 2 decimals when `metres`, else mm with 1.
+pub fn length_text(mm: f64, metres: bool) -> String {
+    if metres {
+        format!("{:.2} m", mm / 1000.0)
+    } else {
+        format!("{mm:.1} mm")
+    }
+}
+
+/// A number without trailing zeros (at most 3 decimals).
+pub fn trim_num(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_steps_and_ticks() {
+        assert_eq!(nice_step(0.7), 1.0);
+        assert_eq!(nice_step(130.0), 200.0);
+        assert_eq!(nice_step(4000.0), 5000.0);
+        assert_eq!(nice_step(2000.0), 2000.0);
+        let t = ticks(-1200.0, 2100.0, 1000.0, 1000.0);
+        let labels: Vec<&str> = t.iter().map(|(_, l)| l.as_str()).collect();
+        assert_eq!(labels, ["-1", "0", "1", "2"]);
+        let t = ticks(0.0, 1.0, 0.5, 1.0);
+        assert_eq!(t[1].1, "0.5");
+        assert_eq!(trim_num(2.5), "2.5");
+        assert_eq!(trim_num(200.0), "200");
     }
 }

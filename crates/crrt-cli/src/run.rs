@@ -164,6 +164,9 @@ fn write_outputs(
         ));
     };
     smooth::summary(smoothed, &dir("smooth.json").display().to_string(), out);
+    if let Some(w) = track::feeder_warning(pipeline.checker(), smoothed, tracked) {
+        let _ = writeln!(out, "warning: {w}");
+    }
     track::summary(tracked, &dir("track.json").display().to_string(), out);
     track::verdict(tracked, c.allow_contact, out)
 }

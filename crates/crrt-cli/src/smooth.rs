@@ -14,7 +14,7 @@ use image::Rgb;
 
 use crate::args::MapArgs;
 use crate::output::{Output, check_outputs, write_atomic};
-use crate::render::{Canvas, colour};
+use crate::render::{Canvas, ColourBar, Picture, Swatch, colour, length_text};
 use crate::{Failure, common};
 
 /// `crrt smooth`.
@@ -117,17 +117,64 @@ pub fn curvature_colour(k: f64, limit: f64) -> Rgb<u8> {
     Rgb([(r * 220.0) as u8, (g * 180.0) as u8, 30])
 }
 
-/// Map, polyline, control points and the curve coloured by curvature.
-pub fn smooth_picture(map: &GridMap, path: &[Vec2], r: &SmoothResult) -> Canvas {
+/// Map, polyline, control points and the curve coloured by curvature, framed with a
+/// title (method, length, peak curvature against the limit), a curvature colour bar,
+/// axes and a legend.
+pub fn smooth_picture(map: &GridMap, path: &[Vec2], r: &SmoothResult) -> Picture {
     let mut canvas = Canvas::new(map);
     draw_curve(&mut canvas, path, r);
     canvas.start_goal(path[0], path[path.len() - 1]);
-    canvas
+    let mut pic = Picture::new(canvas, map, "");
+    pic.title = format!(
+        "smooth: {}, {}, max curvature {:.5} /mm (limit {:.5}), collision-free: {}",
+        r.method.name(),
+        length_text(r.length, pic.in_metres()),
+        r.max_curvature,
+        r.curvature_limit,
+        if r.collision_free { "yes" } else { "NO" }
+    );
+    if !r.exceeds_limit.is_empty() {
+        pic.warnings.push(format!(
+            "the curvature exceeds the limit on {} interval(s) (magenta)",
+            r.exceeds_limit.len()
+        ));
+    }
+    curve_legend(&mut pic, r);
+    pic.legend.extend([
+        (Swatch::Dot(colour::START), "start".to_string()),
+        (Swatch::Dot(colour::GOAL), "goal".to_string()),
+    ]);
+    pic
 }
+
+/// The legend entries and the curvature colour bar of [`draw_curve`].
+pub fn curve_legend(pic: &mut Picture, r: &SmoothResult) {
+    pic.legend.extend([
+        (Swatch::Line(POLYLINE), "planned path".to_string()),
+        (Swatch::Dot(colour::TREE), "control points".to_string()),
+        (
+            Swatch::Line(curvature_colour(0.5, 1.0)),
+            "curve, coloured by |curvature|".to_string(),
+        ),
+    ]);
+    pic.colour_bar = Some(ColourBar {
+        title: "|curvature| (1/mm)".into(),
+        colour: |t| curvature_colour(1.5 * t, 1.0),
+        ticks: vec![
+            (0.0, "0".into()),
+            (1.0 / 3.0, format!("{:.5}", 0.5 * r.curvature_limit)),
+            (2.0 / 3.0, format!("{:.5} limit", r.curvature_limit)),
+            (1.0, format!("{:.5}", 1.5 * r.curvature_limit)),
+        ],
+    });
+}
+
+/// Colour of the planned polyline under the curve.
+const POLYLINE: Rgb<u8> = Rgb([150, 150, 160]);
 
 /// Draws the polyline (thin grey), control points and the curve coloured by curvature.
 pub fn draw_curve(canvas: &mut Canvas, path: &[Vec2], r: &SmoothResult) {
-    canvas.polyline(path, 1.5, Rgb([150, 150, 160]));
+    canvas.polyline(path, 1.5, POLYLINE);
     for p in &r.control_points {
         canvas.disc_px(v2(p[0], p[1]), 2.5, colour::TREE);
     }

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use crrt_core::collision::CollisionChecker;
+use crrt_core::collision::{CollisionChecker, segment_box_dist2};
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::{Pose2, Robot};
 use crrt_core::map::GridMap;
@@ -16,7 +16,7 @@ use image::{Delay, Frame, Rgb};
 
 use crate::args::MapArgs;
 use crate::output::{Output, check_outputs, write_atomic};
-use crate::render::Canvas;
+use crate::render::{Canvas, Inset, Picture, Swatch, colour, length_text};
 use crate::{Failure, common, interrupt, smooth};
 
 /// `crrt track`.
@@ -101,6 +101,9 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     if let Some(p) = &c.gif {
         write_atomic(p, &track_gif(&map, &checker, &smoothed, &result)?)?;
     }
+    if let Some(w) = feeder_warning(&checker, &smoothed, &result) {
+        let _ = writeln!(out, "warning: {w}");
+    }
     summary(&result, &c.out.display().to_string(), out);
     verdict(&result, c.allow_contact, out)
 }
@@ -119,6 +122,50 @@ pub fn verdict(r: &TrackResult, allow_contact: bool, out: &mut dyn Write) -> Res
             "{m}; the track is written with safe: false (--allow-contact accepts it)"
         ))),
     }
+}
+
+/// The feeder line: the straight run of the robot's length behind the trajectory's
+/// start, along its start heading, where the body is fed in (from the base end to the
+/// start).
+pub fn feeder_line(smoothed: &SmoothResult, robot: &Robot) -> Option<(Vec2, Vec2)> {
+    let s0 = smoothed.samples.first()?;
+    let start = v2(s0[1], s0[2]);
+    let back = v2(s0[3].cos(), s0[3].sin()) * robot.length();
+    Some((start - back, start))
+}
+
+/// Whether the body on the feeder line touches an obstacle of the map (leaving the map
+/// is not counted: the robot may be fed in from outside).
+pub fn feeder_blocked(checker: &CollisionChecker, smoothed: &SmoothResult, robot: &Robot) -> bool {
+    let Some((a, b)) = feeder_line(smoothed, robot) else {
+        return false;
+    };
+    let r2 = robot.body_radius * robot.body_radius;
+    checker
+        .rectangles()
+        .any(|(lo, hi)| segment_box_dist2(a, b, lo, hi) < r2)
+}
+
+/// A warning when the feeder line crosses an obstacle or leaves the map while the
+/// tracker was told to assume it clear (no `--check-feeder`).
+pub fn feeder_warning(
+    checker: &CollisionChecker,
+    smoothed: &SmoothResult,
+    r: &TrackResult,
+) -> Option<String> {
+    if !feeder_blocked(checker, smoothed, &r.robot) {
+        return None;
+    }
+    Some(format!(
+        "the feeder line (the {:.0} mm straight behind the start, where the body is fed in) \
+         crosses an obstacle; {}",
+        r.robot.length(),
+        if r.params.check_feeder {
+            "its steps count as colliding (--check-feeder)"
+        } else {
+            "it is assumed clear and not checked (use --check-feeder to check it)"
+        }
+    ))
 }
 
 /// Tracks the samples of a smoothing result, with a progress bar and Ctrl-C handling.
@@ -200,7 +247,7 @@ fn draw_posture(
     let width = (2.0 * radius * canvas.scale()).max(2.0);
     for w in pts.windows(2) {
         let hit = step.collision && !checker.segment_free(w[0], w[1], radius);
-        canvas.line(w[0], w[1], width, if hit { Rgb([230, 20, 20]) } else { c });
+        canvas.line(w[0], w[1], width, if hit { COLLIDING } else { c });
     }
     canvas.polyline(&pts, 1.0, Rgb([255, 255, 255]));
     if let Some(tip) = pts.last() {
@@ -208,16 +255,28 @@ fn draw_posture(
     }
 }
 
-/// Map, curve and eight postures spread over the run.
+/// Map, curve, the feeder line and eight postures spread over the run, framed with the
+/// run's verdict in the title, axes, a legend and, when the robot is small on the
+/// picture, a zoomed inset of one posture (the first colliding one, else the one with
+/// the largest path error).
 pub fn track_picture(
     map: &GridMap,
     checker: &CollisionChecker,
     smoothed: &SmoothResult,
     r: &TrackResult,
-) -> Canvas {
+) -> Picture {
     let mut canvas = Canvas::new(map);
     let curve: Vec<Vec2> = smoothed.samples.iter().map(|s| v2(s[1], s[2])).collect();
-    smooth::draw_curve(&mut canvas, &curve, smoothed);
+    let feeder = feeder_line(smoothed, &r.robot);
+    let feeder_blocked = feeder_blocked(checker, smoothed, &r.robot);
+    let feeder_colour = if feeder_blocked { colour::WARN } else { FEEDER };
+    let draw_base = |canvas: &mut Canvas| {
+        smooth::draw_curve(canvas, &curve, smoothed);
+        if let Some((a, b)) = feeder {
+            canvas.dashed(a, b, 2.0, 6.0, feeder_colour);
+        }
+    };
+    draw_base(&mut canvas);
     let n = r.steps.len();
     let shown = 8.min(n);
     for k in 0..shown {
@@ -226,16 +285,118 @@ pub fn track_picture(
         } else {
             0
         };
-        let step = &r.steps[i];
         draw_posture(
             &mut canvas,
             checker,
-            step,
+            &r.steps[i],
             &r.robot,
             posture_colour(k as f64 / 7.0),
         );
     }
-    canvas
+    let zoom = (r.robot.length() * canvas.scale() < INSET_BELOW_PX)
+        .then(|| inset_step(r))
+        .flatten();
+    let inset = zoom.map(|i| {
+        let step = &r.steps[i];
+        let pts = body_points(&r.robot, step);
+        let (lo, hi) = bbox(&pts);
+        let pad = 3.0 * r.robot.body_radius + 0.1 * (hi - lo).norm();
+        let c = (lo + hi) * 0.5;
+        let half = 0.5 * (hi.x - lo.x).max(hi.y - lo.y) + pad;
+        let (zlo, zhi) = (c - v2(half, half), c + v2(half, half));
+        let mut zc = Canvas::view(map, zlo, zhi, INSET_SIDE_PX);
+        draw_base(&mut zc);
+        draw_posture(&mut zc, checker, step, &r.robot, posture_colour(0.3));
+        canvas.rect(zlo, zhi, 2.0, Rgb([0, 0, 0]));
+        Inset {
+            canvas: zc,
+            caption: format!(
+                "zoom (black box): step {i} of {n}, s = {:.0} mm{}",
+                step.s,
+                if step.collision { ", colliding" } else { "" }
+            ),
+        }
+    });
+    if let (Some(first), Some(last)) = (curve.first(), curve.last()) {
+        canvas.start_goal(*first, *last);
+    }
+    let mut pic = Picture::new(canvas, map, "");
+    let s = &r.summary;
+    let verdict = if s.colliding_steps == 0 {
+        "safe (0 colliding steps)".to_string()
+    } else {
+        format!(
+            "NOT SAFE: {} of {} steps collide",
+            s.colliding_steps, s.steps
+        )
+    };
+    pic.title = format!(
+        "track: {verdict}, max path error {} ({:.2} %), max tip error {}",
+        length_text(s.max_e_path_mm, false),
+        s.max_e_path_pct,
+        length_text(s.max_e_tip_mm, false),
+    );
+    if feeder_blocked {
+        pic.warnings.push(if r.params.check_feeder {
+            "the feeder line crosses an obstacle (checked: --check-feeder)".to_string()
+        } else {
+            "the feeder line crosses an obstacle and is NOT checked (use --check-feeder)"
+                .to_string()
+        });
+    }
+    smooth::curve_legend(&mut pic, smoothed);
+    pic.legend.extend([
+        (
+            Swatch::Line(feeder_colour),
+            "feeder line (dashed)".to_string(),
+        ),
+        (
+            Swatch::Line(posture_colour(0.0)),
+            format!("{shown} postures, first (blue)"),
+        ),
+        (
+            Swatch::Line(posture_colour(1.0)),
+            "... to last (olive)".to_string(),
+        ),
+        (
+            Swatch::Line(COLLIDING),
+            "body touching an obstacle".to_string(),
+        ),
+        (Swatch::Dot(Rgb([0, 0, 0])), "tip".to_string()),
+        (Swatch::Dot(colour::START), "start".to_string()),
+        (Swatch::Dot(colour::GOAL), "goal".to_string()),
+    ]);
+    pic.inset = inset;
+    pic
+}
+
+/// Colour of the feeder line when it is clear.
+const FEEDER: Rgb<u8> = Rgb([110, 110, 120]);
+/// Colour of body pieces that touch an obstacle.
+const COLLIDING: Rgb<u8> = Rgb([230, 20, 20]);
+/// A zoomed inset is added when the robot is shorter than this on the picture.
+const INSET_BELOW_PX: f64 = 120.0;
+/// Side of the zoomed inset, px.
+const INSET_SIDE_PX: f64 = 260.0;
+
+/// The step shown in the inset: the first colliding one, else the largest path error.
+fn inset_step(r: &TrackResult) -> Option<usize> {
+    r.steps.iter().position(|s| s.collision).or_else(|| {
+        (0..r.steps.len()).max_by(|&a, &b| r.steps[a].e_path.total_cmp(&r.steps[b].e_path))
+    })
+}
+
+fn bbox(pts: &[Vec2]) -> (Vec2, Vec2) {
+    let mut lo = v2(f64::INFINITY, f64::INFINITY);
+    let mut hi = v2(f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for p in pts {
+        lo = v2(lo.x.min(p.x), lo.y.min(p.y));
+        hi = v2(hi.x.max(p.x), hi.y.max(p.y));
+    }
+    if pts.is_empty() {
+        return (v2(0.0, 0.0), v2(1.0, 1.0));
+    }
+    (lo, hi)
 }
 
 /// An animation (at most 60 frames, 500 px) of the robot feeding along the curve.

@@ -7,7 +7,7 @@ use image::{ImageReader, Limits};
 use serde::Deserialize;
 
 use super::read::{header_size, read_image, read_text, strip_bom};
-use super::{GridMap, check_size};
+use super::{GridMap, MapSource, check_size};
 use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, v2};
 
@@ -130,6 +130,16 @@ pub fn load_map_file(path: &Path, resolution: Option<f64>) -> Result<LoadedMap> 
     let (w, h) = (luma.width() as usize, luma.height() as usize);
     let occupied = luma.as_raw().iter().map(|&v| v < 128).collect();
     let mut map = GridMap::new(w, h, res, [0.0, 0.0], occupied)?;
+    map.source = Some(MapSource {
+        file: path.display().to_string(),
+        image: None,
+        resolution_mm: res,
+        origin_mm: [0.0, 0.0],
+        resolution_m: None,
+        origin_m: None,
+        cells: [w, h],
+        unknown_cells: 0,
+    });
     if let Some(s) = sidecar {
         map.start = s.start.map(|p| v2(p[0], p[1]));
         map.goal = s.goal.map(|p| v2(p[0], p[1]));
@@ -407,13 +417,15 @@ fn load_ros_yaml(path: &Path, resolution: Option<f64>) -> Result<LoadedMap> {
         other => other,
     })?;
     let luma = decode_luma(&bytes, &img_path)?;
-    let occupied = luma
+    // Each cell: (occupied, unknown). Unknown cells (neither free nor occupied) are
+    // obstacles too, and remembered so pictures can draw them apart from walls.
+    let cells: Vec<(bool, bool)> = luma
         .as_raw()
         .iter()
         .map(|&v| {
             let p = if raw {
                 if v > 100 {
-                    return true; // unknown
+                    return (false, true);
                 }
                 v as f64 / 100.0
             } else if negate {
@@ -421,10 +433,11 @@ fn load_ros_yaml(path: &Path, resolution: Option<f64>) -> Result<LoadedMap> {
             } else {
                 (255.0 - v as f64) / 255.0
             };
-            // occupied, or unknown (neither free nor occupied): both are obstacles.
-            p > occ_t || p >= free_t
+            (p > occ_t, p <= occ_t && p >= free_t)
         })
         .collect();
+    let occupied = cells.iter().map(|&(o, _)| o).collect();
+    let unknown = cells.iter().map(|&(_, u)| u).collect();
     let res = resolution.unwrap_or(res_m * 1000.0);
     let mut map = GridMap::new(
         luma.width() as usize,
@@ -433,6 +446,17 @@ fn load_ros_yaml(path: &Path, resolution: Option<f64>) -> Result<LoadedMap> {
         [origin[0] * 1000.0, origin[1] * 1000.0],
         occupied,
     )?;
+    map.set_unknown(unknown)?;
+    map.source = Some(MapSource {
+        file: path.display().to_string(),
+        image: Some(img_path.display().to_string()),
+        resolution_mm: res,
+        origin_mm: [origin[0] * 1000.0, origin[1] * 1000.0],
+        resolution_m: Some(res_m),
+        origin_m: Some([origin[0], origin[1], origin[2]]),
+        cells: [map.width(), map.height()],
+        unknown_cells: map.unknown_count(),
+    });
     let pt = |p: [f64; 2]| -> Result<Vec2> {
         if p[0].is_finite() && p[1].is_finite() {
             Ok(v2(p[0], p[1]))

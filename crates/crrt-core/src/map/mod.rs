@@ -40,6 +40,37 @@ pub struct GridMap {
     pub goal: Option<Vec2>,
     /// Suggested body radius (mm) from a sidecar, used when none is given.
     pub radius: Option<f64>,
+    /// Row-major like `occupied`: the cells that were unknown in the source (a ROS
+    /// map's neither-free-nor-occupied cells). They are obstacles for planning; kept so
+    /// pictures can draw them apart from walls. Empty when the source had none.
+    unknown: Vec<bool>,
+    /// Where the map came from: file, resolution and origin as given (for the outputs'
+    /// `map` record). `None` for maps built in memory.
+    pub source: Option<MapSource>,
+}
+
+/// Where a map came from, as recorded in the JSON outputs' `map` key.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MapSource {
+    /// The file the map was read from (the YAML for a ROS map), as given.
+    pub file: String,
+    /// The image file, when the map file was a ROS YAML.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image: Option<String>,
+    /// Cell size in mm.
+    pub resolution_mm: f64,
+    /// World position of the lower-left corner, mm.
+    pub origin_mm: [f64; 2],
+    /// Cell size in metres as the ROS YAML gives it (`None` for images with sidecars).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution_m: Option<f64>,
+    /// The ROS YAML's `origin` [x, y, yaw] in metres and radians.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin_m: Option<[f64; 3]>,
+    /// Width and height in cells.
+    pub cells: [usize; 2],
+    /// Number of cells that were unknown in the source (drawn apart, planned as walls).
+    pub unknown_cells: usize,
 }
 
 impl GridMap {
@@ -97,6 +128,8 @@ impl GridMap {
             start: None,
             goal: None,
             radius: None,
+            unknown: Vec::new(),
+            source: None,
         })
     }
 
@@ -165,6 +198,55 @@ impl GridMap {
         let (lo, hi) = self.bounds();
         p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y
     }
+    /// Whether cell `(col, row)` was unknown in the source (it is also an obstacle).
+    #[inline]
+    pub fn is_unknown(&self, col: usize, row: usize) -> bool {
+        !self.unknown.is_empty() && self.unknown[row * self.width + col]
+    }
+    /// Number of cells that were unknown in the source.
+    pub fn unknown_count(&self) -> usize {
+        self.unknown.iter().filter(|&&u| u).count()
+    }
+    /// Marks cells as unknown (row-major, row 0 = top); unknown cells become obstacles.
+    pub fn set_unknown(&mut self, unknown: Vec<bool>) -> Result<()> {
+        if unknown.len() != self.occupied.len() {
+            return Err(CrrtError::param(
+                "unknown",
+                format!(
+                    "expected {} cells, got {}",
+                    self.occupied.len(),
+                    unknown.len()
+                ),
+            ));
+        }
+        for (o, &u) in self.occupied.iter_mut().zip(&unknown) {
+            *o |= u;
+        }
+        self.unknown = if unknown.iter().any(|&u| u) {
+            unknown
+        } else {
+            Vec::new()
+        };
+        Ok(())
+    }
+    /// The world rectangle `(min, max)` of the cells that are not unknown (the whole map
+    /// when none is unknown, `None` when every cell is).
+    pub fn known_bounds(&self) -> Option<(Vec2, Vec2)> {
+        if self.unknown.is_empty() {
+            return Some(self.bounds());
+        }
+        let (mut c0, mut c1, mut r0, mut r1) = (usize::MAX, 0, usize::MAX, 0);
+        for (i, _) in self.unknown.iter().enumerate().filter(|(_, u)| !**u) {
+            let (c, r) = (i % self.width, i / self.width);
+            (c0, c1, r0, r1) = (c0.min(c), c1.max(c), r0.min(r), r1.max(r));
+        }
+        if c0 == usize::MAX {
+            return None;
+        }
+        let (lo, _) = self.cell_rect(c0, r1);
+        let (_, hi) = self.cell_rect(c1, r0);
+        Some((lo, hi))
+    }
     /// Sets the obstacle flag of one cell.
     pub fn set_occupied(&mut self, col: usize, row: usize, value: bool) {
         self.occupied[row * self.width + col] = value;
@@ -197,6 +279,22 @@ mod tests {
         assert_eq!(m.cell_of(v2(20.0, 5.0)), None);
         assert_eq!(m.cell_rect(0, 0), (v2(0.0, 10.0), v2(10.0, 20.0)));
         assert!(m.is_occupied(0, 0));
+    }
+
+    #[test]
+    fn unknown_cells_are_obstacles_and_bound_the_known_area() {
+        // 4x3 map: only the middle 2x1 cells of row 1 are known.
+        let mut m = GridMap::new(4, 3, 10.0, [100.0, 0.0], vec![false; 12]).unwrap();
+        assert_eq!(m.known_bounds(), Some(m.bounds()));
+        let unknown: Vec<bool> = (0..12).map(|i| !(i == 5 || i == 6)).collect();
+        m.set_unknown(unknown).unwrap();
+        assert_eq!(m.unknown_count(), 10);
+        assert!(m.is_occupied(0, 0) && m.is_unknown(0, 0));
+        assert!(!m.is_occupied(1, 1) && !m.is_unknown(1, 1));
+        assert_eq!(m.known_bounds(), Some((v2(110.0, 10.0), v2(130.0, 20.0))));
+        m.set_unknown(vec![true; 12]).unwrap();
+        assert_eq!(m.known_bounds(), None);
+        assert!(m.set_unknown(vec![true; 3]).is_err());
     }
 
     #[test]
