@@ -250,3 +250,56 @@ fn pictures_carry_titles_verdicts_units_legends_and_an_inset_when_the_robot_is_s
     let pic = crrt_cli::render::Picture::new(crrt_cli::render::Canvas::new(&lab), &lab, "x");
     assert!(!pic.in_metres());
 }
+
+#[test]
+fn units_m_takes_metres_in_the_ros_frame_and_documents_record_the_map() {
+    let (mm, m) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (code, _, err) = tb3_run(mm.path(), &[]);
+    assert_eq!(code, 0, "{err}");
+    let yaml = ros_map("tb3_sandbox.yaml").display().to_string();
+    let d = m.path().display().to_string();
+    let mut args = vec![
+        "run",
+        "--map",
+        &yaml,
+        "--units",
+        "m",
+        "--start",
+        "-1.5,-0.5",
+        "--goal",
+        "1.5,0.5",
+        "--out-dir",
+        &d,
+    ];
+    args.extend(FAST);
+    let (code, _, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    for f in ["plan.json", "smooth.json", "track.json"] {
+        let a = std::fs::read_to_string(mm.path().join(f)).unwrap();
+        let b = std::fs::read_to_string(m.path().join(f)).unwrap();
+        assert_eq!(a, b, "{f}: metres on the command line, the same run");
+        let v: serde_json::Value = serde_json::from_str(&b).unwrap();
+        let map = &v["map"];
+        assert_eq!(map["file"], yaml.as_str(), "{f}");
+        assert_eq!(map["resolution_mm"], 50.0);
+        assert_eq!(map["resolution_m"], 0.05);
+        assert_eq!(map["origin_m"], serde_json::json!([-10.0, -10.0, 0.0]));
+        assert_eq!(map["origin_mm"], serde_json::json!([-10000.0, -10000.0]));
+        assert_eq!(map["cells"], serde_json::json!([384, 384]));
+        assert!(map["unknown_cells"].as_u64().unwrap() > 100_000);
+    }
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(m.path().join("plan.json")).unwrap())
+            .unwrap();
+    assert_eq!(plan["start"], serde_json::json!([-1500.0, -500.0]));
+    assert_eq!(plan["goal"], serde_json::json!([1500.0, 500.0]));
+    // The documents read back with the extra key.
+    let smooth = m.path().join("smooth.json").display().to_string();
+    let out = m.path().join("again.json").display().to_string();
+    let mut args = vec!["track", "--map", &yaml, "--smooth", &smooth, "--out", &out];
+    args.extend(FAST);
+    let (code, _, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = cli(&["plan", "--map", &yaml, "--units", "km"]);
+    assert_eq!(code, 2, "{err}");
+}

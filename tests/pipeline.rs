@@ -118,7 +118,7 @@ fn smooth_defaults_to_auto_like_run() {
 
 #[test]
 fn run_writes_the_pipelines_documents() {
-    let (dir, stdout) = run(&["--seed", "2"]);
+    let (dir, stdout) = run(&["--seed", "2", "--body"]);
     let out = dir.path().join("out");
     // The built-in map is maps/paper.png with its sidecar.
     let map_builtin: GridMap = load_map(&shipped_map("paper.png"), None).unwrap();
@@ -142,15 +142,15 @@ fn run_writes_the_pipelines_documents() {
         .run(&Hooks::default())
         .unwrap();
     assert_eq!(
-        read(&out.join("plan.json")),
+        crrt_suite::without_map_key(&read(&out.join("plan.json"))),
         result.plan.to_json(false, false)
     );
     assert_eq!(
-        read(&out.join("smooth.json")),
+        crrt_suite::without_map_key(&read(&out.join("smooth.json"))),
         result.smooth.unwrap().to_json()
     );
     assert_eq!(
-        read(&out.join("track.json")),
+        crrt_suite::without_map_key(&read(&out.join("track.json"))),
         result.track.unwrap().to_json()
     );
     assert!(stdout.contains("plan:") && stdout.contains("track:"));

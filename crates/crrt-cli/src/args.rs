@@ -42,4 +42,39 @@ pub struct MapArgs {
     /// Map resolution in mm per cell (overrides the sidecar or YAML).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub resolution: Option<f64>,
+    /// Units of --start/--goal and of the exports (--csv): `m` takes and writes
+    /// coordinates in the map's frame in metres (a ROS map's frame). The JSON documents
+    /// stay in mm and record the map (file, resolution, origin) under `map`.
+    #[arg(long, value_enum, default_value = "mm")]
+    pub units: Units,
+}
+
+/// Units of coordinates given on the command line and written to exports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Units {
+    /// Millimetres (the documents' unit).
+    Mm,
+    /// Metres in the map's frame.
+    M,
+}
+
+impl Units {
+    /// Millimetres per unit.
+    pub fn mm_per_unit(self) -> f64 {
+        match self {
+            Units::Mm => 1.0,
+            Units::M => 1000.0,
+        }
+    }
+    /// A point given in these units, in mm.
+    pub fn point_to_mm(self, p: Option<[f64; 2]>) -> Option<[f64; 2]> {
+        p.map(|[x, y]| [x * self.mm_per_unit(), y * self.mm_per_unit()])
+    }
+    /// The unit's symbol.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Units::Mm => "mm",
+            Units::M => "m",
+        }
+    }
 }

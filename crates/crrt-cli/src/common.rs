@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use crrt_core::geom::Vec2;
-use crrt_core::map::{GridMap, apply_sidecar, load_map_bytes, load_map_file};
+use crrt_core::map::{GridMap, MapSource, apply_sidecar, load_map_bytes, load_map_file};
 
 use crate::Failure;
 use crate::args::MapArgs;
@@ -92,7 +92,7 @@ pub fn units_hint(map: &GridMap, start: Vec2, goal: Vec2) -> Option<String> {
     suspicious.then(|| {
         format!(
             "start and goal are {apart:.1} mm apart on a {:.1} x {:.1} m map: coordinates \
-             are in mm (if you meant metres, pass --start {},{} --goal {},{})",
+             are in mm (if you meant metres, pass --start {},{} --goal {},{}, or --units m)",
             w / 1000.0,
             h / 1000.0,
             mm(start.x),
@@ -101,4 +101,27 @@ pub fn units_hint(map: &GridMap, start: Vec2, goal: Vec2) -> Option<String> {
             mm(goal.y)
         )
     })
+}
+
+/// `doc` (a pretty JSON object from `to_json`) with a first key `map` recording where
+/// the map came from: file, image, resolution and origin (mm, and as the ROS YAML gives
+/// them). The rest of the text is unchanged, so readers that ignore `map` see the same
+/// document.
+pub fn with_map_key(doc: String, map: &GridMap, name: &str) -> String {
+    let source = map.source.clone().unwrap_or_else(|| MapSource {
+        file: name.to_string(),
+        image: None,
+        resolution_mm: map.resolution(),
+        origin_mm: [map.origin().x, map.origin().y],
+        resolution_m: None,
+        origin_m: None,
+        cells: [map.width(), map.height()],
+        unknown_cells: map.unknown_count(),
+    });
+    let Some(rest) = doc.strip_prefix("{\n") else {
+        return doc;
+    };
+    let block = serde_json::to_string_pretty(&source).unwrap_or_default();
+    let block = block.replace('\n', "\n  ");
+    format!("{{\n  \"map\": {block},\n{rest}")
 }

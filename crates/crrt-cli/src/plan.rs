@@ -47,18 +47,20 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
         Output::json(&c.out, "--out"),
         Output::png(c.png.as_deref(), "--png"),
     ])?;
-    let (map, _name) = common::load(&c.map, false, &common::outputs(&c.out, &[&c.png]), &[])?;
+    let (map, name) = common::load(&c.map, false, &common::outputs(&c.out, &[&c.png]), &[])?;
     let robot = c.robot.resolve(Robot::default().body_radius)?;
-    let mut setup = c
-        .plan
-        .clone()
-        .or_preset(c.robot.preset)
-        .resolve(&map, &robot)?;
+    let options = PlanOptions {
+        start: c.map.units.point_to_mm(c.plan.start),
+        goal: c.map.units.point_to_mm(c.plan.goal),
+        ..c.plan.clone()
+    };
+    let mut setup = options.or_preset(c.robot.preset).resolve(&map, &robot)?;
     common::warn_units(&map, setup.start, setup.goal);
     setup.params.record_tree = c.tree || c.png.is_some();
     let checker = crrt_core::collision::CollisionChecker::new(&map);
     let result = plan_with_checker(&map, &checker, setup.start, setup.goal, &setup.params)?;
-    write_atomic(&c.out, result.to_json(!c.no_timings, c.tree).as_bytes())?;
+    let doc = common::with_map_key(result.to_json(!c.no_timings, c.tree), &map, &name);
+    write_atomic(&c.out, doc.as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(p, &plan_picture(&map, &result).png_bytes()?)?;
     }

@@ -56,7 +56,7 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("cannot read plan {}: {e}", c.plan.display())))?;
     let plan = PlanResult::from_json(&text)?;
     let path = plan.usable_path()?;
-    let (map, _) = common::load(
+    let (map, name) = common::load(
         &c.map,
         false,
         &common::outputs(&c.out, &[&c.png]),
@@ -72,7 +72,8 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let params = options.resolve(&robot, Some(&plan.params), map.radius)?;
     let checker = CollisionChecker::new(&map);
     let (_, result) = smooth_path(&path, &checker, &params)?;
-    write_atomic(&c.out, result.to_json().as_bytes())?;
+    let doc = common::with_map_key(result.to_json(), &map, &name);
+    write_atomic(&c.out, doc.as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(p, &smooth_picture(&map, &path, &result).png_bytes()?)?;
     }

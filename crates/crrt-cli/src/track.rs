@@ -75,7 +75,7 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
         ))
     })?;
     let smoothed = SmoothResult::from_json(&text)?;
-    let (map, _) = common::load(
+    let (map, name) = common::load(
         &c.map,
         false,
         &common::outputs(&c.out, &[&c.png, &c.gif]),
@@ -91,7 +91,8 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     .resolve()?;
     let checker = CollisionChecker::new(&map);
     let result = run_tracking(&smoothed, &checker, &robot, &params)?;
-    write_atomic(&c.out, result.to_json().as_bytes())?;
+    let doc = common::with_map_key(result.to_json(), &map, &name);
+    write_atomic(&c.out, doc.as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(
             p,
