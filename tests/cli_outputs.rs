@@ -303,3 +303,140 @@ fn units_m_takes_metres_in_the_ros_frame_and_documents_record_the_map() {
     let (code, _, err) = cli(&["plan", "--map", &yaml, "--units", "km"]);
     assert_eq!(code, 2, "{err}");
 }
+
+#[test]
+fn plan_and_smooth_export_csv_and_path_yaml_in_the_requested_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |f: &str| dir.path().join(f).display().to_string();
+    let yaml = ros_map("depot.yaml").display().to_string();
+    let (code, _, err) = cli(&[
+        "plan",
+        "--map",
+        &yaml,
+        "--units",
+        "m",
+        "--start",
+        "2,2",
+        "--goal",
+        "28,13",
+        "--out",
+        &p("plan.json"),
+        "--csv",
+        &p("plan.csv"),
+        "--path-yaml",
+        &p("plan.yaml"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let plan = crrt_core::planner::PlanResult::from_json(
+        &std::fs::read_to_string(p("plan.json")).unwrap(),
+    )
+    .unwrap();
+    let csv = std::fs::read_to_string(p("plan.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("x_m,y_m,heading_rad"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), plan.path.len());
+    for (row, q) in rows.iter().zip(&plan.path) {
+        assert!((row[0] * 1000.0 - q.x).abs() < 1e-9 && (row[1] * 1000.0 - q.y).abs() < 1e-9);
+    }
+    assert_eq!(rows[0][..2], [2.0, 2.0]);
+    let d = plan.path[1] - plan.path[0];
+    assert!((rows[0][2] - d.y.atan2(d.x)).abs() < 1e-12);
+    let y = std::fs::read_to_string(p("plan.yaml")).unwrap();
+    assert!(y.starts_with("header:\n  frame_id: map\nposes:\n"), "{y}");
+    assert_eq!(
+        y.matches("    pose:\n      position: {x: ").count(),
+        plan.path.len()
+    );
+    assert!(y.contains("position: {x: 2, y: 2, z: 0.0}"), "{y}");
+    let h = rows[0][2];
+    assert!(y.contains(&format!("z: {}, w: {}", (0.5 * h).sin(), (0.5 * h).cos())));
+    // smooth: the trajectory, lengths and curvature in mm by default.
+    let (code, _, err) = cli(&[
+        "smooth",
+        "--map",
+        &yaml,
+        "--plan",
+        &p("plan.json"),
+        "--out",
+        &p("smooth.json"),
+        "--csv",
+        &p("smooth.csv"),
+        "--path-yaml",
+        &p("smooth.yaml"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let sm = crrt_core::smooth::SmoothResult::from_json(
+        &std::fs::read_to_string(p("smooth.json")).unwrap(),
+    )
+    .unwrap();
+    let csv = std::fs::read_to_string(p("smooth.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("s_mm,x_mm,y_mm,heading_rad,curvature_per_mm")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), sm.samples.len());
+    for (row, s) in rows.iter().zip(&sm.samples) {
+        assert_eq!(row.as_slice(), s.as_slice());
+    }
+    let y = std::fs::read_to_string(p("smooth.yaml")).unwrap();
+    assert_eq!(y.matches("orientation: {").count(), sm.samples.len());
+    // An export may not overwrite an input.
+    let (code, _, err) = cli(&[
+        "plan",
+        "--map",
+        &yaml,
+        "--units",
+        "m",
+        "--start",
+        "2,2",
+        "--goal",
+        "28,13",
+        "--out",
+        &p("x.json"),
+        "--csv",
+        &yaml,
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(!dir.path().join("x.json").exists());
+}
+
+#[test]
+fn track_plot_draws_tendon_lengths_and_errors_over_s() {
+    let dir = tempfile::tempdir().unwrap();
+    let smooth = smoothed(dir.path(), "lab.png");
+    let plot = dir.path().join("plot.png");
+    let v = track(
+        dir.path(),
+        &smooth,
+        "t.json",
+        &["--plot", plot.to_str().unwrap()],
+    );
+    let img = image::open(&plot).unwrap().into_rgb8();
+    assert!(img.width() >= 1000 && img.height() >= 600);
+    // The section colours of the tendon plot appear (section 1 blue, E_tip red).
+    assert!(img.pixels().any(|p| p.0 == [31, 119, 180]));
+    assert!(img.pixels().any(|p| p.0 == [214, 39, 40]));
+    let r: crrt_core::track::TrackResult = serde_json::from_value(v).unwrap();
+    let panels = crrt_cli::plot::track_panels(&r);
+    assert_eq!(panels[0].series.len(), 3 * r.robot.sections);
+    for (j, step) in r.steps.iter().enumerate() {
+        assert_eq!(
+            panels[0].series[0].points[j],
+            (step.s, step.tendon_lengths[0][0])
+        );
+        assert_eq!(panels[1].series[0].points[j], (step.s, step.e_path));
+        assert_eq!(panels[1].series[1].points[j], (step.s, step.e_tip));
+    }
+    let m = shipped_map("lab.png").display().to_string();
+    let bad = dir.path().join("plot.gif").display().to_string();
+    let (code, _, err) = cli(&["track", "--map", &m, "--smooth", &smooth, "--plot", &bad]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--plot"), "{err}");
+}

@@ -5,11 +5,13 @@
 pub mod args;
 mod bench;
 mod common;
+pub mod export;
 mod font;
 pub mod gen_map;
 mod interrupt;
 pub mod output;
 pub mod plan;
+pub mod plot;
 pub mod render;
 pub mod run;
 pub mod smooth;

@@ -276,6 +276,14 @@ impl<'a> Output<'a> {
             flag,
         }
     }
+    /// A file of any extension (an export), if requested.
+    pub fn file(path: Option<&'a Path>, flag: &'static str) -> Self {
+        Output {
+            path,
+            ext: None,
+            flag,
+        }
+    }
     /// A GIF animation, if requested.
     pub fn gif(path: Option<&'a Path>, flag: &'static str) -> Self {
         Output {

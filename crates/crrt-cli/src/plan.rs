@@ -13,7 +13,7 @@ use crrt_core::planner::{PlanResult, plan_with_checker};
 use crate::args::MapArgs;
 use crate::output::{Output, check_outputs, write_atomic};
 use crate::render::{Canvas, Picture, Swatch, colour, length_text};
-use crate::{Failure, common};
+use crate::{Failure, common, export};
 
 /// `crrt plan`.
 #[derive(Debug, Args)]
@@ -33,6 +33,12 @@ pub struct PlanCmd {
     /// Also write a picture of the map, tree, raw and optimised paths.
     #[arg(long, value_name = "FILE")]
     pub png: Option<PathBuf>,
+    /// Also write the path as CSV (x, y, heading per node; coordinates in --units).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Also write the path as a nav_msgs/Path-like YAML (metres, quaternions, frame map).
+    #[arg(long, value_name = "FILE")]
+    pub path_yaml: Option<PathBuf>,
     /// Include the tree's edges in the JSON.
     #[arg(long)]
     pub tree: bool,
@@ -46,8 +52,11 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
     check_outputs(&[
         Output::json(&c.out, "--out"),
         Output::png(c.png.as_deref(), "--png"),
+        Output::file(c.csv.as_deref(), "--csv"),
+        Output::file(c.path_yaml.as_deref(), "--path-yaml"),
     ])?;
-    let (map, name) = common::load(&c.map, false, &common::outputs(&c.out, &[&c.png]), &[])?;
+    let outputs = common::outputs(&c.out, &[&c.png, &c.csv, &c.path_yaml]);
+    let (map, name) = common::load(&c.map, false, &outputs, &[])?;
     let robot = c.robot.resolve(Robot::default().body_radius)?;
     let options = PlanOptions {
         start: c.map.units.point_to_mm(c.plan.start),
@@ -63,6 +72,13 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
     write_atomic(&c.out, doc.as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(p, &plan_picture(&map, &result).png_bytes()?)?;
+    }
+    if let Some(p) = &c.csv {
+        write_atomic(p, export::path_csv(&result.path, c.map.units).as_bytes())?;
+    }
+    if let Some(p) = &c.path_yaml {
+        let poses = export::path_poses(&result.path);
+        write_atomic(p, export::path_yaml(&poses).as_bytes())?;
     }
     report(&result, &c.out.display().to_string(), out)
 }

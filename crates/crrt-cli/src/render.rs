@@ -225,7 +225,7 @@ fn disc(img: &mut RgbImage, x: f64, y: f64, r: f64, c: Rgb<u8>) {
     }
 }
 
-fn line_px(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width_px: f64, c: Rgb<u8>) {
+pub(crate) fn line_px(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width_px: f64, c: Rgb<u8>) {
     let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
     if !len.is_finite() || len > 1e6 {
         return;
@@ -243,7 +243,7 @@ fn line_px(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width_px: f64, c: R
     }
 }
 
-fn fill(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, c: Rgb<u8>) {
+pub(crate) fn fill(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, c: Rgb<u8>) {
     for py in y.max(0)..(y + h).min(img.height() as i64) {
         for px in x.max(0)..(x + w).min(img.width() as i64) {
             img.put_pixel(px as u32, py as u32, c);
@@ -251,7 +251,7 @@ fn fill(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, c: Rgb<u8>) {
     }
 }
 
-fn encode(img: &RgbImage) -> Result<Vec<u8>, Failure> {
+pub(crate) fn encode(img: &RgbImage) -> Result<Vec<u8>, Failure> {
     let mut out = Vec::new();
     img.write_to(&mut Cursor::new(&mut out), ImageFormat::Png)
         .map_err(|e| Failure::input(format!("cannot encode picture: {e}")))?;
@@ -510,7 +510,7 @@ pub fn nice_step(raw: f64) -> f64 {
 
 /// Tick positions (mm) that are multiples of `step` in `lo..=hi`, labelled in units
 /// of `per` mm with as many decimals as the step needs.
-fn ticks(lo: f64, hi: f64, step: f64, per: f64) -> Vec<(f64, String)> {
+pub(crate) fn ticks(lo: f64, hi: f64, step: f64, per: f64) -> Vec<(f64, String)> {
     let decimals = (-(step / per).log10()).ceil().max(0.0) as usize;
     let first = (lo / step).ceil() as i64;
     let last = (hi / step).floor() as i64;

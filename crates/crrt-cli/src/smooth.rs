@@ -15,7 +15,7 @@ use image::Rgb;
 use crate::args::MapArgs;
 use crate::output::{Output, check_outputs, write_atomic};
 use crate::render::{Canvas, ColourBar, Picture, Swatch, colour, length_text};
-use crate::{Failure, common};
+use crate::{Failure, common, export};
 
 /// `crrt smooth`.
 #[derive(Debug, Args)]
@@ -44,6 +44,14 @@ pub struct SmoothCmd {
     /// Also write a picture: polyline, control points, curve coloured by |curvature|.
     #[arg(long, value_name = "FILE")]
     pub png: Option<PathBuf>,
+    /// Also write the trajectory as CSV (s, x, y, heading, curvature per sample; lengths
+    /// in --units).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Also write the trajectory as a nav_msgs/Path-like YAML (metres, quaternions,
+    /// frame map).
+    #[arg(long, value_name = "FILE")]
+    pub path_yaml: Option<PathBuf>,
 }
 
 /// Smooths the plan's path and writes smooth.json (and the picture).
@@ -51,6 +59,8 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     check_outputs(&[
         Output::json(&c.out, "--out"),
         Output::png(c.png.as_deref(), "--png"),
+        Output::file(c.csv.as_deref(), "--csv"),
+        Output::file(c.path_yaml.as_deref(), "--path-yaml"),
     ])?;
     let text = std::fs::read_to_string(&c.plan)
         .map_err(|e| Failure::input(format!("cannot read plan {}: {e}", c.plan.display())))?;
@@ -59,7 +69,7 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let (map, name) = common::load(
         &c.map,
         false,
-        &common::outputs(&c.out, &[&c.png]),
+        &common::outputs(&c.out, &[&c.png, &c.csv, &c.path_yaml]),
         &[&c.plan],
     )?;
     let options = SmoothOptions {
@@ -76,6 +86,13 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     write_atomic(&c.out, doc.as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(p, &smooth_picture(&map, &path, &result).png_bytes()?)?;
+    }
+    if let Some(p) = &c.csv {
+        write_atomic(p, export::trajectory_csv(&result, c.map.units).as_bytes())?;
+    }
+    if let Some(p) = &c.path_yaml {
+        let poses = export::trajectory_poses(&result);
+        write_atomic(p, export::path_yaml(&poses).as_bytes())?;
     }
     summary(&result, &c.out.display().to_string(), out);
     Ok(())

@@ -49,6 +49,9 @@ pub struct TrackCmd {
     /// Also write an animation of the robot feeding along the path.
     #[arg(long, value_name = "FILE")]
     pub gif: Option<PathBuf>,
+    /// Also write a plot of the tendon lengths and the errors over s.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
     /// Write 0 for every time field.
     #[arg(long)]
     pub no_timings: bool,
@@ -67,6 +70,7 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
         Output::json(&c.out, "--out"),
         Output::png(c.png.as_deref(), "--png"),
         Output::gif(c.gif.as_deref(), "--gif"),
+        Output::png(c.plot.as_deref(), "--plot"),
     ])?;
     let text = std::fs::read_to_string(&c.smooth).map_err(|e| {
         Failure::input(format!(
@@ -78,7 +82,7 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let (map, name) = common::load(
         &c.map,
         false,
-        &common::outputs(&c.out, &[&c.png, &c.gif]),
+        &common::outputs(&c.out, &[&c.png, &c.gif, &c.plot]),
         &[&c.smooth],
     )?;
     let robot = c.robot.resolve(c.radius.unwrap_or(smoothed.radius))?;
@@ -101,6 +105,9 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     }
     if let Some(p) = &c.gif {
         write_atomic(p, &track_gif(&map, &checker, &smoothed, &result)?)?;
+    }
+    if let Some(p) = &c.plot {
+        write_atomic(p, &crate::plot::track_plot(&result)?)?;
     }
     if let Some(w) = feeder_warning(&checker, &smoothed, &result) {
         let _ = writeln!(out, "warning: {w}");
