@@ -112,8 +112,10 @@ pub fn track_plot(r: &TrackResult) -> Result<Vec<u8>, Failure> {
         });
     let (x0, x1) = if x1 > x0 {
         (x0, x1)
-    } else {
+    } else if x0.is_finite() {
         (x0 - 1.0, x0 + 1.0)
+    } else {
+        (0.0, 1.0)
     };
     for (k, panel) in panels.iter().enumerate() {
         let top = 60 + k as i64 * (PANEL_H + 70) as i64;
