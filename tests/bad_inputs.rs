@@ -667,7 +667,8 @@ fn bad_input_leaves_an_existing_output_untouched_and_success_replaces_it_whole()
     let v: serde_json::Value = serde_json::from_str(&text).expect("complete JSON");
     assert_eq!(v["success"], true);
     assert!(text.ends_with("}\n"));
-    assert_eq!(image::open(&png).unwrap().width(), 1000);
+    // The 1000 px map view, framed with a title, axes and a legend.
+    assert!(image::open(&png).unwrap().width() > 1000);
     // Smoothing over an existing smooth.json: bad plan keeps it, a good one replaces it.
     let sm = s.write("smooth.json", b"OLD SMOOTH");
     let broken = s.write("broken.json", &text.as_bytes()[..text.len() / 2]);
@@ -1203,13 +1204,15 @@ fn sizes_from_input_are_bounded() {
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!od.exists(), "{args:?}: run created its folder");
     }
-    // Stored bodies: steps x body points is bounded too (before any step is solved).
+    // Stored bodies (--body): steps x body points is bounded too (before any step is
+    // solved).
     let args = [
         "track",
         "--map",
         &free,
         "--smooth",
         &smooth,
+        "--body",
         "--feed-step",
         "0.001",
         "--out",
