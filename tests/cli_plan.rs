@@ -76,7 +76,12 @@ fn plan_writes_json_and_png_and_is_byte_identical_across_runs() {
     assert_eq!(v["start"], serde_json::json!([70.0, 70.0]));
     let png = image::open(out("a.png")).unwrap();
     // The 1000 x 800 px map view, framed with a title, axes and a legend.
-    assert!(png.width() > 1000 && png.height() > 800, "{} x {}", png.width(), png.height());
+    assert!(
+        png.width() > 1000 && png.height() > 800,
+        "{} x {}",
+        png.width(),
+        png.height()
+    );
     // No temporary files left behind.
     let names: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

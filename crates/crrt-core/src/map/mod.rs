@@ -26,7 +26,11 @@ pub const MAX_EXTENT_MM: f64 = 1e9;
 pub const MAX_SIDE: u64 = 50_000;
 
 /// An occupancy grid with optional default start and goal.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Maps compare equal when their grids and defaults are: where a map came from
+/// (`source`) and which of its obstacle cells were unknown (kept for pictures) do not
+/// count, so a map rebuilt from its occupancy equals the one it came from.
+#[derive(Debug, Clone)]
 pub struct GridMap {
     width: usize,
     height: usize,
@@ -47,6 +51,15 @@ pub struct GridMap {
     /// Where the map came from: file, resolution and origin as given (for the outputs'
     /// `map` record). `None` for maps built in memory.
     pub source: Option<MapSource>,
+}
+
+impl PartialEq for GridMap {
+    fn eq(&self, o: &Self) -> bool {
+        (self.width, self.height, self.resolution, self.origin)
+            == (o.width, o.height, o.resolution, o.origin)
+            && (self.start, self.goal, self.radius) == (o.start, o.goal, o.radius)
+            && self.occupied == o.occupied
+    }
 }
 
 /// Where a map came from, as recorded in the JSON outputs' `map` key.
@@ -292,6 +305,8 @@ mod tests {
         assert!(m.is_occupied(0, 0) && m.is_unknown(0, 0));
         assert!(!m.is_occupied(1, 1) && !m.is_unknown(1, 1));
         assert_eq!(m.known_bounds(), Some((v2(110.0, 10.0), v2(130.0, 20.0))));
+        let rebuilt = GridMap::new(4, 3, 10.0, [100.0, 0.0], m.occupancy().to_vec()).unwrap();
+        assert_eq!(rebuilt, m, "provenance does not count in equality");
         m.set_unknown(vec![true; 12]).unwrap();
         assert_eq!(m.known_bounds(), None);
         assert!(m.set_unknown(vec![true; 3]).is_err());
