@@ -435,9 +435,9 @@ pub struct TrackOptions {
     /// 0 runs every iteration].
     #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
     pub patience: Option<usize>,
-    /// Leave the body points out of track.json. They are about 95 % of the file
-    /// (60 MB of 63 MB on a 28 m ROS map), so the CLI leaves them out unless `--body` is
-    /// given; the library and Python keep them by default. Every body can be recomputed
+    /// Leave the body points out of track.json. They are about 95 % of the file (56 MB
+    /// of a 60 MB track.json on the 28 m nav2 depot map), so the CLI leaves them out
+    /// unless `--body` is given; the library and Python keep them by default. Every body can be recomputed
     /// from its step's `base` and `bend` with the recorded robot.
     #[cfg_attr(
         feature = "clap",
