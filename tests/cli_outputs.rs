@@ -31,6 +31,8 @@ fn track(dir: &std::path::Path, smooth: &str, name: &str, extra: &[&str]) -> ser
     let out = dir.join(name).display().to_string();
     let mut args = vec!["track", "--map", &m, "--smooth", smooth, "--out", &out];
     args.extend(FAST);
+    // These tests are about the documents, not safety: a touching lab track is fine.
+    args.push("--allow-contact");
     args.extend(extra);
     let (code, _, err) = cli(&args);
     assert_eq!(code, 0, "{err}");
@@ -174,8 +176,10 @@ fn feeder_line_through_a_wall_is_warned_about_and_checked_on_request() {
             .unwrap();
     assert_eq!(t["summary"]["colliding_steps"], 0);
     let checked = tempfile::tempdir().unwrap();
+    // The body on the feeder line crosses the arena wall: an unsafe track (exit 1).
     let (code, out, err) = tb3_run(checked.path(), &["--check-feeder"]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("unsafe"), "{err}");
     assert!(out.contains("count as colliding"), "{out}");
     let t: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(checked.path().join("track.json")).unwrap())
@@ -231,8 +235,8 @@ fn pictures_carry_titles_verdicts_units_legends_and_an_inset_when_the_robot_is_s
     assert!(bar.ticks.iter().any(|(_, l)| l.contains("limit")));
     let t = crrt_cli::track::track_picture(&map, &checker, &smoothed, &tracked);
     let colliding = tracked.summary.colliding_steps;
-    let verdict = if colliding == 0 {
-        "safe (0 colliding steps)".to_string()
+    let verdict = if tracked.summary.safe {
+        format!("safe ({colliding} colliding steps)")
     } else {
         format!("NOT SAFE: {colliding} of")
     };
