@@ -121,12 +121,3 @@ def read_png_gray(path: Path) -> np.ndarray:
         prev = cur
     return out
 
-
-def without_map_key(doc: bytes) -> bytes:
-    """A document written by the CLI without its first key ``map`` (the map's file,
-    resolution and origin, which the library's ``to_json`` does not know)."""
-    head = b'{\n  "map": {\n'
-    if not doc.startswith(head):
-        return doc
-    end = doc.index(b"\n  },\n", len(head))
-    return b"{\n" + doc[end + 6:]

@@ -9,7 +9,6 @@ import subprocess
 import pytest
 
 import crrt
-from conftest import without_map_key
 
 
 def run_plan(cli, tmp_path, map_path, *args):
@@ -20,7 +19,7 @@ def run_plan(cli, tmp_path, map_path, *args):
         text=True,
     )
     assert proc.returncode in (0, 1), proc.stderr
-    return without_map_key(out.read_bytes())
+    return out.read_bytes()
 
 
 def test_plan_json_equals_cli_lab_seed3(cli, tmp_path, maps_dir):
@@ -91,4 +90,4 @@ def test_smooth_json_equals_cli(cli, tmp_path, maps_dir, extra):
     kwargs = dict(m=17.0, ds=2.5) if extra else {}
     # The same parsed plan as the CLI's (serde_json reads floats the same way).
     res = crrt.PlanResult.from_json(plan_json.decode())
-    assert crrt.smooth(m, res, **kwargs).to_json().encode() == without_map_key(out.read_bytes())
+    assert crrt.smooth(m, res, **kwargs).to_json().encode() == out.read_bytes()

@@ -5,7 +5,6 @@ import subprocess
 import pytest
 
 import crrt
-from conftest import without_map_key
 
 FAST = dict(feed_step=40.0, particles=12, pso_iterations=25)
 FAST_ARGS = ["--feed-step", "40", "--particles", "12", "--pso-iterations", "25"]
@@ -23,9 +22,9 @@ def test_run_equals_cli_run_byte_for_byte(cli, tmp_path, maps_dir):
     res = crrt.run(m, seed=3, timings=False, robot=None, arc_length=280.0, **FAST)
     assert res.success and res.failure is None
     # plan.json in a run's folder leaves the tree out, as the CLI does.
-    assert res.plan.to_json(timings=False, tree=False).encode() == without_map_key((out / "plan.json").read_bytes())
-    assert res.smooth.to_json().encode() == without_map_key((out / "smooth.json").read_bytes())
-    assert res.track.to_json().encode() == without_map_key((out / "track.json").read_bytes())
+    assert res.plan.to_json(timings=False, tree=False).encode() == (out / "plan.json").read_bytes()
+    assert res.smooth.to_json().encode() == (out / "smooth.json").read_bytes()
+    assert res.track.to_json().encode() == (out / "track.json").read_bytes()
     assert crrt.TrackResult.from_json(res.track.to_json()).to_json() == res.track.to_json()
 
 

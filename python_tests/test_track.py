@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 import crrt
-from conftest import without_map_key
 
 FAST = dict(feed_step=40.0, particles=12, pso_iterations=25)
 
@@ -175,7 +174,7 @@ def test_track_json_equals_cli(cli, tmp_path, maps_dir):
     sm = crrt.SmoothResult.from_json(smooth_json.read_text())
     res = crrt.track(m, sm, crrt.Robot(sections=3, body_radius=sm.radius), seed=2,
                      timings=False, feed_step=60.0, particles=10, pso_iterations=20)
-    assert res.to_json().encode() == without_map_key(track_json.read_bytes())
+    assert res.to_json().encode() == track_json.read_bytes()
 
 
 def test_ctrl_c_stops_a_long_track(maps_dir):

@@ -142,15 +142,15 @@ fn run_writes_the_pipelines_documents() {
         .run(&Hooks::default())
         .unwrap();
     assert_eq!(
-        crrt_suite::without_map_key(&read(&out.join("plan.json"))),
+        read(&out.join("plan.json")),
         result.plan.to_json(false, false)
     );
     assert_eq!(
-        crrt_suite::without_map_key(&read(&out.join("smooth.json"))),
+        read(&out.join("smooth.json")),
         result.smooth.unwrap().to_json()
     );
     assert_eq!(
-        crrt_suite::without_map_key(&read(&out.join("track.json"))),
+        read(&out.join("track.json")),
         result.track.unwrap().to_json()
     );
     assert!(stdout.contains("plan:") && stdout.contains("track:"));

@@ -328,16 +328,3 @@ pub fn lattice_oracle(map: &GridMap, start: Vec2, goal: Vec2, r_min: f64, r: f64
     }
     false
 }
-
-/// A document written by the CLI without its first key `map` (the map's file,
-/// resolution and origin, which the library's `to_json` does not know), so it can be
-/// compared byte for byte with the library's output.
-pub fn without_map_key(doc: &str) -> String {
-    match doc.strip_prefix("{\n  \"map\": {\n") {
-        Some(rest) => match rest.find("\n  },\n") {
-            Some(end) => format!("{{\n{}", &rest[end + 6..]),
-            None => doc.to_string(),
-        },
-        None => doc.to_string(),
-    }
-}

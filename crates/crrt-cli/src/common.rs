@@ -38,7 +38,18 @@ pub fn load(
         None if allow_builtin => {
             let mut map = load_map_bytes(BUILTIN_PNG, args.resolution.unwrap_or(1.0))?;
             apply_sidecar(&mut map, BUILTIN_JSON)?;
-            Ok((map, "built-in paper-like map (maps/paper.png)".to_string()))
+            let name = "built-in paper-like map (maps/paper.png)".to_string();
+            map.source = Some(MapSource {
+                file: name.clone(),
+                image: None,
+                resolution_mm: map.resolution(),
+                origin_mm: [map.origin().x, map.origin().y],
+                resolution_m: None,
+                origin_m: None,
+                cells: [map.width(), map.height()],
+                unknown_cells: 0,
+            });
+            Ok((map, name))
         }
         None => Err(Failure::input("--map FILE is required")),
     }?;
@@ -101,27 +112,4 @@ pub fn units_hint(map: &GridMap, start: Vec2, goal: Vec2) -> Option<String> {
             mm(goal.y)
         )
     })
-}
-
-/// `doc` (a pretty JSON object from `to_json`) with a first key `map` recording where
-/// the map came from: file, image, resolution and origin (mm, and as the ROS YAML gives
-/// them). The rest of the text is unchanged, so readers that ignore `map` see the same
-/// document.
-pub fn with_map_key(doc: String, map: &GridMap, name: &str) -> String {
-    let source = map.source.clone().unwrap_or_else(|| MapSource {
-        file: name.to_string(),
-        image: None,
-        resolution_mm: map.resolution(),
-        origin_mm: [map.origin().x, map.origin().y],
-        resolution_m: None,
-        origin_m: None,
-        cells: [map.width(), map.height()],
-        unknown_cells: map.unknown_count(),
-    });
-    let Some(rest) = doc.strip_prefix("{\n") else {
-        return doc;
-    };
-    let block = serde_json::to_string_pretty(&source).unwrap_or_default();
-    let block = block.replace('\n', "\n  ");
-    format!("{{\n  \"map\": {block},\n{rest}")
 }

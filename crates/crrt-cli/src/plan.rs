@@ -56,7 +56,7 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
         Output::file(c.path_yaml.as_deref(), "--path-yaml"),
     ])?;
     let outputs = common::outputs(&c.out, &[&c.png, &c.csv, &c.path_yaml]);
-    let (map, name) = common::load(&c.map, false, &outputs, &[])?;
+    let (map, _) = common::load(&c.map, false, &outputs, &[])?;
     let robot = c.robot.resolve(Robot::default().body_radius)?;
     let options = PlanOptions {
         start: c.map.units.point_to_mm(c.plan.start),
@@ -68,7 +68,7 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
     setup.params.record_tree = c.tree || c.png.is_some();
     let checker = crrt_core::collision::CollisionChecker::new(&map);
     let result = plan_with_checker(&map, &checker, setup.start, setup.goal, &setup.params)?;
-    let doc = common::with_map_key(result.to_json(!c.no_timings, c.tree), &map, &name);
+    let doc = result.to_json(!c.no_timings, c.tree);
     write_atomic(&c.out, doc.as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(p, &plan_picture(&map, &result).png_bytes()?)?;

@@ -104,13 +104,12 @@ pub fn exec(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     for note in &run.notes {
         let _ = writeln!(out, "note: {note}");
     }
-    write_outputs(c, &map, &name, &pipeline, &run, out)
+    write_outputs(c, &map, &pipeline, &run, out)
 }
 
 fn write_outputs(
     c: &RunCmd,
     map: &crrt_core::map::GridMap,
-    name: &str,
     pipeline: &Pipeline,
     run: &RunResult,
     out: &mut dyn Write,
@@ -125,27 +124,18 @@ fn write_outputs(
     let timings = !c.no_timings;
     // Everything is rendered first, checked, then written together.
     let mut files: Vec<(&str, Vec<u8>)> = vec![
-        (
-            "plan.json",
-            common::with_map_key(run.plan.to_json(timings, false), map, name).into_bytes(),
-        ),
+        ("plan.json", run.plan.to_json(timings, false).into_bytes()),
         ("plan.png", plan_picture(map, &run.plan).png_bytes()?),
     ];
     let tracked = run.smooth.as_ref().zip(run.track.as_ref());
     if let Some((smoothed, tracked)) = tracked {
         let checker = pipeline.checker();
-        files.push((
-            "smooth.json",
-            common::with_map_key(smoothed.to_json(), map, name).into_bytes(),
-        ));
+        files.push(("smooth.json", smoothed.to_json().into_bytes()));
         files.push((
             "smooth.png",
             smooth::smooth_picture(map, &run.plan.path, smoothed).png_bytes()?,
         ));
-        files.push((
-            "track.json",
-            common::with_map_key(tracked.to_json(), map, name).into_bytes(),
-        ));
+        files.push(("track.json", tracked.to_json().into_bytes()));
         files.push((
             "track.png",
             track::track_picture(map, checker, smoothed, tracked).png_bytes()?,

@@ -66,7 +66,7 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("cannot read plan {}: {e}", c.plan.display())))?;
     let plan = PlanResult::from_json(&text)?;
     let path = plan.usable_path()?;
-    let (map, name) = common::load(
+    let (map, _) = common::load(
         &c.map,
         false,
         &common::outputs(&c.out, &[&c.png, &c.csv, &c.path_yaml]),
@@ -81,8 +81,9 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let robot = c.robot.resolve(plan.params.radius)?;
     let params = options.resolve(&robot, Some(&plan.params), map.radius)?;
     let checker = CollisionChecker::new(&map);
-    let (_, result) = smooth_path(&path, &checker, &params)?;
-    let doc = common::with_map_key(result.to_json(), &map, &name);
+    let (_, mut result) = smooth_path(&path, &checker, &params)?;
+    result.map = map.source.clone();
+    let doc = result.to_json();
     write_atomic(&c.out, doc.as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(p, &smooth_picture(&map, &path, &result).png_bytes()?)?;

@@ -79,7 +79,7 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
         ))
     })?;
     let smoothed = SmoothResult::from_json(&text)?;
-    let (map, name) = common::load(
+    let (map, _) = common::load(
         &c.map,
         false,
         &common::outputs(&c.out, &[&c.png, &c.gif, &c.plot]),
@@ -94,8 +94,9 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     }
     .resolve()?;
     let checker = CollisionChecker::new(&map);
-    let result = run_tracking(&smoothed, &checker, &robot, &params)?;
-    let doc = common::with_map_key(result.to_json(), &map, &name);
+    let mut result = run_tracking(&smoothed, &checker, &robot, &params)?;
+    result.map = map.source.clone();
+    let doc = result.to_json();
     write_atomic(&c.out, doc.as_bytes())?;
     if let Some(p) = &c.png {
         write_atomic(

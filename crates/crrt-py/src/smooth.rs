@@ -274,7 +274,8 @@ pub fn smooth(
         .resolve(&robot, plan.as_ref(), grid.map().radius)
         .map_err(py_err)?;
     let checker = grid.checker(py);
-    let (curve, result) = detached(py, move || smooth_path(&path, &checker, &params))?;
+    let (curve, mut result) = detached(py, move || smooth_path(&path, &checker, &params))?;
+    result.map = grid.map().source.clone();
     Ok(PySmoothResult {
         curve: Some(curve),
         result,

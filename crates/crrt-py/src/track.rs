@@ -350,7 +350,11 @@ pub fn track(
     let outcome = with_progress(py, progress, |on_step| {
         core_track(&traj, &checker, &robot, &params, on_step)
     });
-    outcome.map(|result| PyTrackResult { result })
+    let source = map.get().map().source.clone();
+    outcome.map(|mut result| {
+        result.map = source;
+        PyTrackResult { result }
+    })
 }
 
 /// Runs `f` with the GIL released (see [`detached_interruptible`]), handing it a

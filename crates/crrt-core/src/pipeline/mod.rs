@@ -229,7 +229,16 @@ impl<'m> Pipeline<'m> {
             margin: self.margin,
             ..SafetyParams::default()
         };
-        let done = plan_smooth_track(&job, &safety, hooks.on_stage, hooks.track_progress)?;
+        let mut done = plan_smooth_track(&job, &safety, hooks.on_stage, hooks.track_progress)?;
+        // Every document records the user's map (the rounds plan on grown copies).
+        let source = self.map.source.clone();
+        done.plan.map = source.clone();
+        if let Some(s) = &mut done.smooth {
+            s.map = source.clone();
+        }
+        if let Some(t) = &mut done.track {
+            t.map = source;
+        }
         Ok(RunResult {
             plan: done.plan,
             smooth: done.smooth,

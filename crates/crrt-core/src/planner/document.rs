@@ -11,6 +11,9 @@ use crate::geom::{Vec2, v2};
 /// `plan.json`, field for field.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanFile {
+    /// Where the map came from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<crate::map::MapSource>,
     /// Whether a path was found.
     pub success: bool,
     /// Why not (on failure).
@@ -52,6 +55,7 @@ impl PlanFile {
             stats.optimize_time_s = 0.0;
         }
         PlanFile {
+            map: result.map.clone(),
             success: result.success,
             reason: result.reason.clone(),
             algorithm: params.algorithm.name().to_string(),
@@ -90,6 +94,7 @@ impl PlanFile {
             start: v2(self.start[0], self.start[1]),
             goal: v2(self.goal[0], self.goal[1]),
             params: self.params,
+            map: self.map,
         }
     }
 

@@ -344,4 +344,7 @@ pub struct PlanResult {
     pub goal: Vec2,
     /// Every planner parameter, as used.
     pub params: PlannerParams,
+    /// Where the map came from (the map's [`MapSource`](crate::map::MapSource)), written
+    /// as the document's first key `map` when known.
+    pub map: Option<crate::map::MapSource>,
 }

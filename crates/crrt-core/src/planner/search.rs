@@ -104,6 +104,7 @@ pub fn plan_with_checker(
                 start,
                 goal,
                 params: params.clone(),
+                map: map.source.clone(),
             });
         }
     };
@@ -137,6 +138,7 @@ pub fn plan_with_checker(
         start,
         goal,
         params: params.clone(),
+        map: map.source.clone(),
     })
 }
 

@@ -13,6 +13,10 @@ const LIMIT_TOL: f64 = 1e-9;
 /// the extra keys documented here).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SmoothResult {
+    /// Where the map came from (set by the caller that knows the map: the pipeline, the
+    /// CLI, Python); the document's first key `map` when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<crate::map::MapSource>,
     /// `bspline` or `fillet`.
     pub method: SmoothMethod,
     /// `[s, x, y, heading, curvature]` every `ds` mm of arc length, the last sample
@@ -86,6 +90,7 @@ impl ResultParts<'_> {
         let pts = self.curve.sample(self.ds);
         let max_curvature = self.curve.peak_curvature();
         SmoothResult {
+            map: None,
             method: self.curve.method(),
             exceeds_limit: self
                 .curve

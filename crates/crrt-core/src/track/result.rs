@@ -15,6 +15,10 @@ pub const CONTACT_TOLERANCE_MM: f64 = 0.01;
 /// of SPEC §7 plus the extra keys documented here.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackResult {
+    /// Where the map came from (set by the caller that knows the map); the document's
+    /// first key `map` when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<crate::map::MapSource>,
     /// The robot tracked (`sections`, `arc_length`, `connector_length`, `max_bend`,
     /// `tendon_radius`, `body_radius`, `spacing`).
     pub robot: Robot,

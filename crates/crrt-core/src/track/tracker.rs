@@ -216,6 +216,7 @@ pub fn track(
     );
     summary.swarm_improved_steps = Some(swarm_improved_steps);
     Ok(TrackResult {
+        map: None,
         robot: robot.clone(),
         steps,
         summary,
