@@ -23,7 +23,7 @@ pub use clearance::{ClearanceField, RadiusReach};
 pub use document::{PlanFile, check_path};
 pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, Resolution};
 pub use optimize::{NodeScan, optimize_path, optimize_path_with};
-pub use search::{plan, plan_with_checker};
+pub use search::{CANCEL_POLL_ITERATIONS, plan, plan_with_checker, plan_with_hooks};
 pub use tree::Tree;
 pub use turn::{TurnConstraint, TurnTest};
 // The fillet geometry lives in `geom::fillet` (below the planner and the smoother);

@@ -33,6 +33,29 @@ pub fn plan_with_checker(
     goal: Vec2,
     params: &PlannerParams,
 ) -> Result<PlanResult> {
+    plan_with_hooks(map, checker, start, goal, params, &never_cancel)
+}
+
+/// How many search iterations pass between two polls of the cancel hook of
+/// [`plan_with_hooks`].
+pub const CANCEL_POLL_ITERATIONS: usize = 256;
+
+fn never_cancel() -> bool {
+    false
+}
+
+/// Like [`plan_with_checker`], polling `cancel` every [`CANCEL_POLL_ITERATIONS`]
+/// search iterations (and before and after the checks that follow a stalled search):
+/// when it returns true the planner stops and returns [`CrrtError::Interrupted`].
+/// A hook that never returns true gives exactly [`plan_with_checker`]'s result.
+pub fn plan_with_hooks(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    params: &PlannerParams,
+    cancel: &dyn Fn() -> bool,
+) -> Result<PlanResult> {
     params.validate()?;
     check_endpoint(map, checker, "start", start, params.radius)?;
     check_endpoint(map, checker, "goal", goal, params.radius)?;
@@ -46,6 +69,7 @@ pub fn plan_with_checker(
     }
     let t0 = Instant::now();
     let mut search = Search::new(map, checker, start, goal, params);
+    search.cancel = cancel;
     if params.fallback_after > 0 {
         search.stall_at = params.fallback_after;
     }
@@ -53,6 +77,9 @@ pub fn plan_with_checker(
     let mut lattice_path = None;
     let mut failure = None;
     if goal_node.is_none() && search.stalled {
+        if cancel() {
+            return Err(CrrtError::Interrupted);
+        }
         match fallback(map, checker, start, goal, params, search.start_dir) {
             Fallback::Fail(reason, ended_by) => {
                 search.ended_by = ended_by;
@@ -68,6 +95,9 @@ pub fn plan_with_checker(
                 goal_node = search.run();
             }
         }
+    }
+    if search.cancelled || cancel() {
+        return Err(CrrtError::Interrupted);
     }
     let search_time = t0.elapsed().as_secs_f64();
     let tree_nodes = search.tree.len();
@@ -265,6 +295,10 @@ struct Search<'a> {
     stalled: bool,
     /// Which limit ended the search ([`PlanStats::ended_by`]).
     ended_by: &'static str,
+    /// The cancel hook of [`plan_with_hooks`], polled every [`CANCEL_POLL_ITERATIONS`].
+    cancel: &'a dyn Fn() -> bool,
+    /// Whether the last [`Search::run`] stopped because `cancel` returned true.
+    cancelled: bool,
 }
 
 impl<'a> Search<'a> {
@@ -309,6 +343,8 @@ impl<'a> Search<'a> {
             stall_at: usize::MAX,
             stalled: false,
             ended_by: "max-iterations",
+            cancel: &never_cancel,
+            cancelled: false,
         }
     }
 
@@ -493,6 +529,10 @@ impl<'a> Search<'a> {
             }
             if goal_node.is_none() && self.iterations >= self.stall_at {
                 self.stalled = true;
+                break;
+            }
+            if self.iterations.is_multiple_of(CANCEL_POLL_ITERATIONS) && (self.cancel)() {
+                self.cancelled = true;
                 break;
             }
             self.iterations += 1;
