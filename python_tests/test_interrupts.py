@@ -1,7 +1,12 @@
-"""Stopping long calls: progress callbacks stop only on an explicit False and re-raise
-the callback's own exception, for track() and run()."""
+"""Stopping long calls: progress callbacks (stop only on an explicit False, re-raise the
+callback's own exception), for track() and run(); Ctrl-C during plan()."""
 
 from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -72,3 +77,41 @@ def test_run_progress_none_false_and_exceptions(corridor):
     with pytest.raises(ValueError) as e:
         _run(m, progress=boom)
     assert e.value is raised and not isinstance(e.value, crrt.CrrtError)
+
+
+def _sigint_during(call: str, maps_dir) -> subprocess.CompletedProcess:
+    """Runs `call` (Python source using `m`, the lab map) in a subprocess, sends SIGINT
+    once it has started, and returns the outcome."""
+    script = textwrap.dedent(f"""
+        import signal, sys, crrt
+        # A shell may start background jobs with SIGINT ignored: restore Python's handler.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        m = crrt.GridMap.from_file({str(maps_dir / "lab.png")!r})
+        try:
+            print("started", flush=True)
+            {call}
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(3)
+        print("finished", flush=True)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "started"
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+# 100 million refinement iterations take hours: only an interrupt ends these calls
+# within the guard timeout.
+LONG = "refine_iterations=100_000_000"
+
+
+def test_ctrl_c_stops_a_long_plan(maps_dir):
+    proc = _sigint_during(f"crrt.plan(m, seed=3, {LONG})", maps_dir)
+    assert proc.returncode == 3, (proc.stdout, proc.stderr)
+    assert proc.stdout.strip() == "interrupted"

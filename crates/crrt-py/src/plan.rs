@@ -1,12 +1,14 @@
 //! `crrt.plan` and `crrt.PlanResult`.
 
+use std::sync::atomic::Ordering;
+
 use crrt_core::kinematics::Robot;
 use crrt_core::pipeline::PlanOptions;
-use crrt_core::planner::{PlanFile, PlanResult, plan_with_checker};
+use crrt_core::planner::{PlanFile, PlanResult, plan_with_hooks};
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use crate::convert::{detached, opt_point, points_array, rows_array, value_to_py};
+use crate::convert::{detached_interruptible, opt_point, points_array, rows_array, value_to_py};
 use crate::error::{no_solution, py_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
@@ -173,7 +175,7 @@ crate::uint_arg!(opt max_neighbours_arg, "max_neighbours", usize);
 /// ``max_neighbours`` 64, ``optimize_margin`` 2 mm (extra
 /// clearance node optimisation keeps for the smoother), ``refine_time_s`` none (a time
 /// budget for improving the first solution; results then depend on the machine). The GIL is released while
-/// planning. Returns a :class:`PlanResult`; an unreachable goal gives
+/// planning; Ctrl-C stops it with ``KeyboardInterrupt``. Returns a :class:`PlanResult`; an unreachable goal gives
 /// ``success=False``, not an exception.
 #[pyfunction]
 #[pyo3(signature = (
@@ -253,8 +255,16 @@ pub fn plan(
     setup.params.record_tree = record_tree;
     let checker = grid.checker(py);
     let core_map = m.clone();
-    let result = detached(py, move || {
-        plan_with_checker(&core_map, &checker, setup.start, setup.goal, &setup.params)
+    let result = detached_interruptible(py, move |stop| {
+        let cancel = || stop.load(Ordering::Relaxed);
+        plan_with_hooks(
+            &core_map,
+            &checker,
+            setup.start,
+            setup.goal,
+            &setup.params,
+            &cancel,
+        )
     })?;
     Ok(PyPlanResult { result })
 }

@@ -109,7 +109,7 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// ``ds``, ``particles``, ``patience``, ``repair``, ``include_body``, ``lambda_``, …);
 /// an unknown keyword raises :class:`InputError`. ``progress(done, total)`` reports
 /// tracking steps; returning ``False`` stops the run (``KeyboardInterrupt``), as does
-/// Ctrl-C. ``timings=False`` writes 0 for every time field.
+/// Ctrl-C (while tracking); an exception raised by the callback is re-raised. ``timings=False`` writes 0 for every time field.
 #[pyfunction]
 #[pyo3(signature = (
     map, start=None, goal=None, *, robot=None, seed=0, margin=None, timings=true,
@@ -193,7 +193,7 @@ pub fn run(
     let grid = map.get();
     let checker = grid.checker(py);
     let core_map = grid.map().clone();
-    let outcome = with_progress(py, progress, |on_step| {
+    let outcome = with_progress(py, progress, |on_step, _| {
         let pipeline = Pipeline::with_checker(&core_map, &checker, &run_options)?;
         pipeline.run(&Hooks {
             track_progress: on_step,

@@ -347,7 +347,7 @@ pub fn track(
     .resolve()
     .map_err(py_err)?;
     let checker = map.get().checker(py);
-    let outcome = with_progress(py, progress, |on_step| {
+    let outcome = with_progress(py, progress, |on_step, _| {
         core_track(&traj, &checker, &robot, &params, on_step)
     });
     let source = map.get().map().source.clone();
@@ -359,12 +359,15 @@ pub fn track(
 
 /// Runs `f` with the GIL released (see [`detached_interruptible`]), handing it a
 /// progress hook that calls the Python callback `progress(done, total)` (with the GIL,
-/// from a worker thread). The run stops when the callback returns exactly ``False``,
+/// from a worker thread) and a cancel hook for work without progress reports (true once
+/// the run should stop). The run stops when the callback returns exactly ``False``,
 /// when it raises (its exception is re-raised here, unchanged) or on Ctrl-C
 /// (`KeyboardInterrupt`).
 pub fn with_progress<T, F>(py: Python<'_>, progress: Option<Py<PyAny>>, f: F) -> PyResult<T>
 where
-    F: Ungil + Send + FnOnce(&dyn Fn(usize, usize) -> bool) -> crrt_core::Result<T>,
+    F: Ungil
+        + Send
+        + FnOnce(&dyn Fn(usize, usize) -> bool, &dyn Fn() -> bool) -> crrt_core::Result<T>,
     T: Send,
 {
     // An error raised by the progress callback, re-raised after the run.
@@ -387,7 +390,8 @@ where
                 }
             })
         };
-        f(&on_step)
+        let cancel = || stop.load(Ordering::Relaxed);
+        f(&on_step, &cancel)
     });
     if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
         return Err(e);
