@@ -210,3 +210,55 @@ def test_unknown_sidecar_keys_warn_and_wrong_types_raise(tmp_path, maps_dir):
     (tmp_path / "lab.json").write_text(json.dumps({**side, "start": [30, 30, 0]}))
     with pytest.raises(crrt.MapError, match=r"`start` must be \[x, y\]"):
         crrt.GridMap.from_file(tmp_path / "lab.png")
+
+
+@pytest.mark.parametrize(
+    "point, match",
+    [
+        ((1 + 2j, 10.0), r"`start`.*real numbers.*x is \(1\+2j\) \(a complex\)"),
+        ((10.0, 3j), r"`start`.*real numbers.*y is 3j \(a complex\)"),
+        ([10.0, "20"], r"`start`.*y is '20' \(a str\)"),
+        (np.array([10.0 + 1j, 20.0]), r"`start`.*x is .*complex"),
+        (10.0, r"`start`.*pair.*got float"),
+    ],
+)
+def test_points_that_are_not_real_pairs_name_the_value(box, point, match):
+    with pytest.raises(crrt.InputError, match=match):
+        crrt.plan(box, start=point)
+    with pytest.raises(crrt.InputError, match=match):
+        crrt.GridMap(FREE, start=point)
+
+
+@pytest.mark.parametrize("method", ["body", "planar_forward", "tendon_lengths", "check_bends"])
+def test_bends_beyond_max_bend_are_refused(method):
+    r = crrt.Robot()
+    call = getattr(r, method)
+    call([r.max_bend, -r.max_bend, 0.0, 0.0])  # the limit itself is allowed
+    for bends, section in [([4.0, 0.0, 0.0, 0.0], 1), ([0.0, 0.0, -2.5, 0.0], 3),
+                           ([0.0, math.nan, 0.0, 0.0], 2), ([0.0, 0.0, 0.0, math.inf], 4)]:
+        with pytest.raises(crrt.InputError, match=rf"invalid bends: section {section}: β"):
+            call(bends)
+    # Every row of a vectorised call is checked.
+    rows = np.zeros((5, 4))
+    rows[3, 1] = 2.2
+    with pytest.raises(crrt.InputError, match="section 2"):
+        call(rows)
+
+
+def test_3d_bends_beyond_max_bend_are_refused():
+    r = crrt.Robot()
+    r.forward(np.full(4, r.max_bend), np.zeros(4))
+    with pytest.raises(crrt.InputError, match=r"invalid bends: section 1: θ = 4"):
+        r.forward([4.0, 0.0, 0.0, 0.0], np.zeros(4))
+    with pytest.raises(crrt.InputError, match=r"invalid bends: section 2"):
+        r.forward(np.zeros(4), [0.0, math.nan, 0.0, 0.0])
+
+
+def test_eval_outside_the_curve_is_refused(corridor_track):
+    _, sm = corridor_track
+    sm.eval([0.0, sm.length])  # both ends are on the curve
+    for s in (-10.0, -1e-9, sm.length + 1e-6, 1e9, math.inf, -math.inf):
+        with pytest.raises(crrt.InputError, match=r"`s`.*outside the curve.*\[0, "):
+            sm.eval(s)
+    with pytest.raises(crrt.InputError, match=rf"`s`.*{sm.length}"):
+        sm.eval(np.array([1.0, 2.0, sm.length * 2]))

@@ -47,8 +47,12 @@ def test_properties_shapes_and_dtypes(lab):
     assert occ.dtype == np.bool_ and occ.shape == lab.shape
     assert lab.occupied_count == int(occ.sum())
     assert lab.obstacle_count > 0
-    occ[:] = True  # a copy: the map is unchanged
-    assert lab.occupied_count < occ.size
+    # A read-only copy: an edit raises instead of silently missing the map.
+    with pytest.raises(ValueError, match="read-only"):
+        occ[:] = True
+    edited = occ.copy()
+    edited[:] = True
+    assert lab.occupied_count < edited.size
     with pytest.raises(TypeError):
         hash(lab)
     assert "1100x880" in repr(lab)

@@ -16,7 +16,7 @@ def test_result_shapes_and_dtypes(lab):
     assert res.success and res.reason is None
     for arr in (res.path, res.raw_path):
         assert arr.dtype == np.float64 and arr.ndim == 2 and arr.shape[1] == 2
-        assert arr.flags.c_contiguous and arr.flags.writeable
+        assert arr.flags.c_contiguous and not arr.flags.writeable
     np.testing.assert_array_equal(res.path[0], lab.start)
     np.testing.assert_array_equal(res.path[-1], lab.goal)
     np.testing.assert_array_equal(res.raw_path[0], lab.start)

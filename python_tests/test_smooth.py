@@ -48,9 +48,9 @@ def test_eval_matches_samples(smoothed):
     np.testing.assert_allclose(smoothed.eval(s[:, 0]), s, rtol=0, atol=1e-9)
     assert smoothed.eval(12.5).shape == (5,)
     assert smoothed.eval(np.zeros((2, 3))).shape == (2, 3, 5)
-    # Clamped to [0, length].
-    np.testing.assert_allclose(smoothed.eval(-10.0), s[0], atol=1e-9)
-    np.testing.assert_allclose(smoothed.eval(1e9), s[-1], atol=1e-9)
+    np.testing.assert_allclose(smoothed.eval(0.0), s[0], atol=1e-9)
+    np.testing.assert_allclose(smoothed.eval(smoothed.length), s[-1], atol=1e-9)
+    # Outside [0, length] is an error, not a silent clamp (test_errors.py).
     with pytest.raises(crrt.InputError, match="`s`"):
         smoothed.eval(np.nan)
 

@@ -65,28 +65,52 @@ where
     }
 }
 
-/// Extracts a point `(x, y)` from any pair of numbers (tuple, list, numpy array).
+/// The name of `obj`'s type (`tuple`, `complex`, ...).
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default()
+}
+
+/// Extracts a point `(x, y)` from any pair of real numbers (tuple, list, numpy array).
+/// A value that is not a pair, or holds something other than a real number, is refused
+/// naming the offending value and its type.
 pub fn point(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec2> {
     let bad = || {
-        let ty = obj
-            .get_type()
-            .name()
-            .map(|n| n.to_string())
-            .unwrap_or_default();
         param_err(
             name,
-            format!("expected a pair (x, y) of numbers in mm, got {ty}"),
+            format!(
+                "expected a pair (x, y) of numbers in mm, got {}",
+                type_name(obj)
+            ),
         )
     };
-    let xy: Vec<f64> = if obj.is_instance_of::<pyo3::types::PyString>() {
+    if obj.is_instance_of::<pyo3::types::PyString>() {
         return Err(bad());
-    } else {
-        obj.try_iter()
-            .map_err(|_| bad())?
-            .map(|v| v.and_then(|v| v.extract::<f64>()))
-            .collect::<PyResult<_>>()
-            .map_err(|_| bad())?
-    };
+    }
+    let mut xy: Vec<f64> = Vec::with_capacity(2);
+    for (i, v) in obj.try_iter().map_err(|_| bad())?.enumerate() {
+        let v = v.map_err(|_| bad())?;
+        let Ok(x) = v.extract::<f64>() else {
+            let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
+            return Err(param_err(
+                name,
+                format!(
+                    "expected a pair (x, y) of real numbers in mm, but {} is {shown} (a {})",
+                    if i == 0 {
+                        "x"
+                    } else if i == 1 {
+                        "y"
+                    } else {
+                        "an extra value"
+                    },
+                    type_name(&v)
+                ),
+            ));
+        };
+        xy.push(x);
+    }
     match xy[..] {
         [x, y] => Ok(v2(x, y)),
         _ => Err(param_err(
@@ -128,6 +152,13 @@ pub fn points(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Vec2>> {
         .into_iter()
         .map(|r| v2(r[0], r[1]))
         .collect())
+}
+
+/// Marks a freshly built array read-only (numpy's ``setflags(write=False)``), so that
+/// an edit of a result's array raises instead of silently changing a throwaway copy.
+pub fn readonly<T>(arr: Bound<'_, T>) -> PyResult<Bound<'_, T>> {
+    arr.as_any().call_method1("setflags", (false,))?;
+    Ok(arr)
 }
 
 /// An N×2 float64 array from points (moves the buffer, no copy).

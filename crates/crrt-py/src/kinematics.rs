@@ -16,7 +16,7 @@ use numpy::{
 };
 use pyo3::prelude::*;
 
-use crate::convert::{detached, rows_array};
+use crate::convert::{detached, readonly, rows_array};
 use crate::error::{param_err, py_err};
 
 type Flat<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
@@ -112,6 +112,19 @@ impl PyRobot {
     ) -> PyResult<(Vec<usize>, Vec<f64>)> {
         with_last_axis(bends, self.robot.sections, name, "one value per section")
     }
+
+    /// Like [`PyRobot::bends`], refusing a row with a bend that is not finite or beyond
+    /// ``max_bend`` (an `InputError` naming the section).
+    fn checked_bends(
+        &self,
+        bends: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    ) -> PyResult<(Vec<usize>, Vec<f64>)> {
+        let (lead, flat) = self.bends(bends)?;
+        for row in flat.chunks(self.robot.sections) {
+            self.robot.check_planar_bends(row).map_err(py_err)?;
+        }
+        Ok((lead, flat))
+    }
 }
 
 #[pymethods]
@@ -205,16 +218,18 @@ impl PyRobot {
         self.robot.min_turn_radius()
     }
 
-    /// Arc-length position d_k of every discretised body point, base (0) to tip (ℓ).
+    /// Arc-length position d_k of every discretised body point, base (0) to tip (ℓ)
+    /// (read-only).
     #[getter]
-    fn body_d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.layout.d().to_vec().into_pyarray(py)
+    fn body_d<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly(self.layout.d().to_vec().into_pyarray(py))
     }
 
-    /// Index of the body point at the end of each section (the last one is the tip).
+    /// Index of the body point at the end of each section, the last one is the tip
+    /// (read-only).
     #[getter]
-    fn section_ends<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<usize>> {
-        self.layout.section_ends().to_vec().into_pyarray(py)
+    fn section_ends<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<usize>>> {
+        readonly(self.layout.section_ends().to_vec().into_pyarray(py))
     }
 
     /// The configuration as a dict (the ``robot`` object of ``track.json``).
@@ -225,16 +240,12 @@ impl PyRobot {
     /// Raises :class:`InputError` unless ``bends`` has one finite β per section with
     /// |β| ≤ ``max_bend`` (every row of a ``(..., sections)`` array is checked).
     fn check_bends(&self, bends: PyArrayLikeDyn<'_, f64, AllowTypeChange>) -> PyResult<()> {
-        let (_, flat) = self.bends(&bends)?;
-        let n = self.robot.sections;
-        for row in flat.chunks(n) {
-            self.robot.check_planar_bends(row).map_err(py_err)?;
-        }
-        Ok(())
+        self.checked_bends(&bends).map(|_| ())
     }
 
     /// Planar forward kinematics: the pose ``[x, y, heading]`` at the end of each
-    /// section for bends β of shape ``(..., sections)`` from the ``base`` pose
+    /// section for bends β of shape ``(..., sections)`` (each finite, |β| ≤
+    /// ``max_bend``, else :class:`InputError`) from the ``base`` pose
     /// ``(x, y, heading)``; shape ``(..., sections, 3)``, the last pose is the tip.
     #[pyo3(signature = (bends, base=(0.0, 0.0, 0.0)))]
     fn planar_forward<'py>(
@@ -243,7 +254,7 @@ impl PyRobot {
         bends: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         base: (f64, f64, f64),
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (lead, flat) = self.bends(&bends)?;
+        let (lead, flat) = self.checked_bends(&bends)?;
         let (robot, base, n) = (&self.robot, pose_of(base), self.robot.sections);
         let out = detached(py, || {
             let mut out = Vec::with_capacity(flat.len() * 3);
@@ -258,8 +269,8 @@ impl PyRobot {
     }
 
     /// The discretised body (Eqs. 13–15): points every ``spacing`` mm from base to tip
-    /// for bends of shape ``(..., sections)``; shape ``(..., K, 2)`` with K =
-    /// ``len(body_d)``.
+    /// for bends of shape ``(..., sections)`` (each finite, |β| ≤ ``max_bend``, else
+    /// :class:`InputError`); shape ``(..., K, 2)`` with K = ``len(body_d)``.
     #[pyo3(signature = (bends, base=(0.0, 0.0, 0.0)))]
     fn body<'py>(
         &self,
@@ -267,7 +278,7 @@ impl PyRobot {
         bends: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         base: (f64, f64, f64),
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (lead, flat) = self.bends(&bends)?;
+        let (lead, flat) = self.checked_bends(&bends)?;
         let (layout, base, n) = (&self.layout, pose_of(base), self.robot.sections);
         let k = layout.len();
         let out = detached(py, || {
@@ -280,14 +291,15 @@ impl PyRobot {
         shaped(py, &lead, &[k, 2], out)
     }
 
-    /// Tendon lengths L_ji (Eq. 8) for planar bends of shape ``(..., sections)``:
-    /// shape ``(..., sections, 3)`` (mm).
+    /// Tendon lengths L_ji (Eq. 8) for planar bends of shape ``(..., sections)`` (each
+    /// finite, |β| ≤ ``max_bend``, else :class:`InputError`): shape
+    /// ``(..., sections, 3)`` (mm).
     fn tendon_lengths<'py>(
         &self,
         py: Python<'py>,
         bends: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (lead, flat) = self.bends(&bends)?;
+        let (lead, flat) = self.checked_bends(&bends)?;
         let (robot, n) = (&self.robot, self.robot.sections);
         let out = detached(py, || {
             Ok(flat
@@ -342,8 +354,9 @@ impl PyRobot {
 
     /// Multi-section forward kinematics (Eq. 6) in 3D: the homogeneous frame at the end
     /// of each section relative to the base frame (whose z axis is the base heading),
-    /// for bends θ and φ of equal shape ``(..., sections)``; shape
-    /// ``(..., sections, 4, 4)``, the last frame is the tip.
+    /// for bends θ (in ``[0, max_bend]``) and φ (finite) of equal shape
+    /// ``(..., sections)``, else :class:`InputError`; shape ``(..., sections, 4, 4)``,
+    /// the last frame is the tip.
     fn forward<'py>(
         &self,
         py: Python<'py>,
@@ -367,6 +380,7 @@ impl PyRobot {
             let mut out = Vec::with_capacity(t.len() * 16);
             for (tr, pr) in t.chunks(n).zip(p.chunks(n)) {
                 let bends: Vec<Bend> = tr.iter().zip(pr).map(|(&a, &b)| Bend::new(a, b)).collect();
+                robot.check_bends(&bends)?;
                 for f in robot.forward(&bends)? {
                     let m = f.to_homogeneous();
                     for r in 0..4 {

@@ -16,7 +16,7 @@ use numpy::{
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use crate::convert::{detached, opt_point, point, points};
+use crate::convert::{detached, opt_point, point, points, readonly};
 use crate::error::{param_err, py_err};
 
 /// An occupancy grid map (SPEC §1): W×H cells of `resolution` mm, row 0 at the top of
@@ -267,13 +267,16 @@ impl PyGridMap {
         self.map.radius
     }
 
-    /// A copy of the occupancy as a (height, width) numpy bool array, row 0 = top.
+    /// The occupancy as a (height, width) numpy bool array, row 0 = top: a read-only
+    /// copy (maps are immutable; edit ``occupancy.copy()`` and build a new map).
     #[getter]
-    fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+    fn occupancy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
         let (w, h) = (self.map.width(), self.map.height());
-        Array2::from_shape_vec((h, w), self.map.occupancy().to_vec())
-            .unwrap_or_else(|_| Array2::from_elem((0, 0), false))
-            .into_pyarray(py)
+        readonly(
+            Array2::from_shape_vec((h, w), self.map.occupancy().to_vec())
+                .unwrap_or_else(|_| Array2::from_elem((0, 0), false))
+                .into_pyarray(py),
+        )
     }
 
     /// Number of obstacle cells.
@@ -359,7 +362,7 @@ impl PyGridMap {
             .import("functools")?
             .getattr("partial")?
             .call((slf.get_type(),), Some(&kwargs))?;
-        let args = (me.occupancy(py), me.resolution(), me.origin()).into_pyobject(py)?;
+        let args = (me.occupancy(py)?, me.resolution(), me.origin()).into_pyobject(py)?;
         Ok((ctor, args.into_any()))
     }
 

@@ -8,13 +8,16 @@ use crrt_core::planner::{PlanFile, PlanResult, plan_with_hooks};
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use crate::convert::{detached_interruptible, opt_point, points_array, rows_array, value_to_py};
+use crate::convert::{
+    detached_interruptible, opt_point, points_array, readonly, rows_array, value_to_py,
+};
 use crate::error::{no_solution, py_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 
-/// The outcome of :func:`plan`: success flag, optimised and raw paths (N×2 float64, mm),
-/// statistics and, when ``record_tree=True`` was given, the search tree.
+/// The outcome of :func:`plan`: success flag, optimised and raw paths (N×2 float64, mm,
+/// read-only), statistics and, when ``record_tree=True`` was given, the search tree.
+/// Pickles and copies through its ``plan.json`` text.
 #[pyclass(name = "PlanResult", module = "crrt", frozen)]
 pub struct PyPlanResult {
     /// The core result, its own `plan.json` document.
@@ -42,16 +45,17 @@ impl PyPlanResult {
         self.result.reason.clone()
     }
 
-    /// The optimised path, N×2 float64 (mm), start first and goal last; 0×2 on failure.
+    /// The optimised path, N×2 float64 (mm, read-only), start first and goal last; 0×2
+    /// on failure.
     #[getter]
-    fn path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        points_array(py, &self.result.path)
+    fn path<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        readonly(points_array(py, &self.result.path))
     }
 
-    /// The tree path before node optimisation, N×2 float64 (mm).
+    /// The tree path before node optimisation, N×2 float64 (mm, read-only).
     #[getter]
-    fn raw_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        points_array(py, &self.result.raw_path)
+    fn raw_path<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        readonly(points_array(py, &self.result.raw_path))
     }
 
     /// Run statistics: ``iterations``, ``tree_nodes``, ``path_length_mm``,
@@ -137,6 +141,12 @@ impl PyPlanResult {
         self.result.path.len()
     }
 
+    /// Pickles (and copies) through the ``plan.json`` text: ``from_json(to_json())``.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let ctor = slf.get_type().getattr("from_json")?;
+        Ok((ctor, (slf.get().result.to_json(true, true),)))
+    }
+
     fn __repr__(&self) -> String {
         let s = &self.result.stats;
         if self.result.success {
@@ -174,9 +184,9 @@ crate::uint_arg!(opt max_neighbours_arg, "max_neighbours", usize);
 /// ``fallback_after`` 3000 iterations (then the flood fill and heading lattice; 0 off),
 /// ``max_neighbours`` 64, ``optimize_margin`` 2 mm (extra
 /// clearance node optimisation keeps for the smoother), ``refine_time_s`` none (a time
-/// budget for improving the first solution; results then depend on the machine). The GIL is released while
-/// planning; Ctrl-C stops it with ``KeyboardInterrupt``. Returns a :class:`PlanResult`; an unreachable goal gives
-/// ``success=False``, not an exception.
+/// budget for improving the first solution; results then depend on the machine). The
+/// GIL is released while planning; Ctrl-C stops it with ``KeyboardInterrupt``. Returns
+/// a :class:`PlanResult`; an unreachable goal gives ``success=False``, not an exception.
 #[pyfunction]
 #[pyo3(signature = (
     map, start=None, goal=None, *, algorithm="continuum-rrt-star", seed=0, step=None,

@@ -18,7 +18,8 @@ use crate::smooth::PySmoothResult;
 use crate::track::{PyTrackResult, with_progress};
 
 /// The outcome of :func:`run`: the plan, and the trajectory and track as far as the run
-/// got, with the notes of what the run decided (e.g. dropping the margin).
+/// got, with the notes of what the run decided (e.g. dropping the margin). Pickles and
+/// copies by its parts.
 #[pyclass(name = "RunResult", module = "crrt", frozen)]
 pub struct PyRunResult {
     plan: Py<PyPlanResult>,
@@ -72,6 +73,53 @@ impl PyRunResult {
         match &slf.get().failure {
             Some(f) => Err(no_solution(f.clone())),
             None => Ok(slf),
+        }
+    }
+
+    /// Pickles (and copies) by its parts, each through its JSON document.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (
+            Py<PyPlanResult>,
+            Option<Py<PySmoothResult>>,
+            Option<Py<PyTrackResult>>,
+            Vec<String>,
+            Option<String>,
+        ),
+    )> {
+        let me = slf.get();
+        let ctor = slf.get_type().getattr("_restore")?;
+        Ok((
+            ctor,
+            (
+                me.plan(py),
+                me.smooth(py),
+                me.track(py),
+                me.notes.clone(),
+                me.failure.clone(),
+            ),
+        ))
+    }
+
+    /// The inverse of :meth:`__reduce__`.
+    #[staticmethod]
+    fn _restore(
+        plan: Py<PyPlanResult>,
+        smooth: Option<Py<PySmoothResult>>,
+        track: Option<Py<PyTrackResult>>,
+        notes: Vec<String>,
+        failure: Option<String>,
+    ) -> Self {
+        PyRunResult {
+            plan,
+            smooth,
+            track,
+            notes,
+            failure,
         }
     }
 

@@ -12,15 +12,16 @@ use numpy::{
 };
 use pyo3::prelude::*;
 
-use crate::convert::{detached, points, rows_array};
+use crate::convert::{detached, points, readonly, rows_array};
 use crate::error::{param_err, py_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 use crate::plan::PyPlanResult;
 
 /// A smoothed trajectory (SPEC §5): samples by arc length with heading and signed
-/// curvature, the curvature check against the robot's limit, and the collision flag.
-/// :meth:`eval` evaluates the curve itself at any arc length.
+/// curvature, the curvature check against the robot's limit, and the collision flag
+/// (arrays are read-only). :meth:`eval` evaluates the curve itself at any arc length in
+/// ``[0, length]``. Pickles and copies through its ``smooth.json`` text, with the curve.
 #[pyclass(name = "SmoothResult", module = "crrt", frozen)]
 pub struct PySmoothResult {
     /// The curve (for `eval`); `None` for a result read from JSON.
@@ -29,28 +30,28 @@ pub struct PySmoothResult {
     pub result: SmoothResult,
 }
 
-fn pairs<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyArray2<f64>> {
-    rows_array(py, v.iter().flatten().copied().collect(), 2)
+fn pairs<'py>(py: Python<'py>, v: &[[f64; 2]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    readonly(rows_array(py, v.iter().flatten().copied().collect(), 2))
 }
 
 #[pymethods]
 impl PySmoothResult {
     /// Samples every ``ds`` mm of arc length, M×5 float64 rows ``[s, x, y, heading,
-    /// curvature]`` (mm, rad, 1/mm; curvature positive turning left); the last row is
-    /// exactly at the end.
+    /// curvature]`` (mm, rad, 1/mm; curvature positive turning left; read-only); the
+    /// last row is exactly at the end.
     #[getter]
-    fn samples<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_array(
+    fn samples<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        readonly(rows_array(
             py,
             self.result.samples.iter().flatten().copied().collect(),
             5,
-        )
+        ))
     }
 
-    /// The control points (K×2): the spline's control polygon, or the path nodes for
-    /// ``fillet``.
+    /// The control points (K×2, read-only): the spline's control polygon, or the path
+    /// nodes for ``fillet``.
     #[getter]
-    fn control_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn control_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         pairs(py, &self.result.control_points)
     }
 
@@ -84,9 +85,10 @@ impl PySmoothResult {
         self.result.exceeds_limit.is_empty()
     }
 
-    /// Arc-length intervals ``[s0, s1]`` (J×2, mm) where |κ| exceeds the limit.
+    /// Arc-length intervals ``[s0, s1]`` (J×2, mm, read-only) where |κ| exceeds the
+    /// limit.
     #[getter]
-    fn exceeds_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn exceeds_limit<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         pairs(py, &self.result.exceeds_limit)
     }
 
@@ -96,16 +98,16 @@ impl PySmoothResult {
         self.result.radius
     }
 
-    /// ``m_k`` used at each interior path node (empty for ``fillet``).
+    /// ``m_k`` used at each interior path node (read-only; empty for ``fillet``).
     #[getter]
-    fn m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.result.m.clone().into_pyarray(py)
+    fn m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly(self.result.m.clone().into_pyarray(py))
     }
 
-    /// Arc radius at each rounded corner (mm; empty for ``bspline``).
+    /// Arc radius at each rounded corner (mm, read-only; empty for ``bspline``).
     #[getter]
-    fn arc_radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.result.arc_radii.clone().into_pyarray(py)
+    fn arc_radii<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly(self.result.arc_radii.clone().into_pyarray(py))
     }
 
     /// Spline degree (0 for ``fillet``).
@@ -132,9 +134,10 @@ impl PySmoothResult {
         self.result.method.name()
     }
 
-    /// Evaluates the curve at arc length(s) ``s`` (mm, clamped to ``[0, length]``):
-    /// an array of shape ``s.shape + (5,)`` with rows ``[s, x, y, heading, curvature]``
-    /// like :attr:`samples` (a float gives shape ``(5,)``).
+    /// Evaluates the curve at arc length(s) ``s`` (mm, each in ``[0, length]``; a value
+    /// outside raises :class:`InputError` naming it and the range): an array of shape
+    /// ``s.shape + (5,)`` with rows ``[s, x, y, heading, curvature]`` like
+    /// :attr:`samples` (a float gives shape ``(5,)``).
     fn eval<'py>(
         &self,
         py: Python<'py>,
@@ -146,6 +149,16 @@ impl PySmoothResult {
             return Err(param_err(
                 "s",
                 format!("arc lengths must be numbers, got {bad}"),
+            ));
+        }
+        let length = self.result.length;
+        if let Some(bad) = values.iter().find(|v| !(0.0..=length).contains(*v)) {
+            return Err(param_err(
+                "s",
+                format!(
+                    "arc length {bad} mm is outside the curve, whose arc lengths run over \
+                     [0, {length}] mm"
+                ),
             ));
         }
         let Some(curve) = &self.curve else {
@@ -186,6 +199,27 @@ impl PySmoothResult {
             curve: None,
             result,
         })
+    }
+
+    /// Pickles (and copies) through the ``smooth.json`` text; a result that holds its
+    /// curve gets the curve rebuilt (``SmoothCurve::from_result``), so :meth:`eval`
+    /// keeps working.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, bool))> {
+        let me = slf.get();
+        let ctor = slf.get_type().getattr("_restore")?;
+        Ok((ctor, (me.result.to_json(), me.curve.is_some())))
+    }
+
+    /// The inverse of :meth:`__reduce__`.
+    #[staticmethod]
+    fn _restore(text: &str, with_curve: bool) -> PyResult<Self> {
+        let result = SmoothResult::from_json(text).map_err(py_err)?;
+        let curve = if with_curve {
+            Some(SmoothCurve::from_result(&result).map_err(py_err)?)
+        } else {
+            None
+        };
+        Ok(PySmoothResult { curve, result })
     }
 
     fn __repr__(&self) -> String {

@@ -10,7 +10,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArra
 use numpy::{PyUntypedArrayMethods, ndarray::ArrayD, ndarray::IxDyn};
 use pyo3::prelude::*;
 
-use crate::convert::{detached_interruptible, rows_array, value_to_py};
+use crate::convert::{detached_interruptible, readonly, rows_array, value_to_py};
 use crate::error::{param_err, py_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
@@ -20,7 +20,8 @@ use pyo3::marker::Ungil;
 /// The outcome of :func:`track`: per feed step the tip position ``s``, the base pose,
 /// the section bends (β, and the equivalent θ, φ), the tendon-length commands, the
 /// errors, the collision flag and (unless ``include_body=False``) the body points, as
-/// numpy arrays with one row per step; plus the summary of SPEC §6.
+/// read-only numpy arrays with one row per step; plus the summary of SPEC §6. Pickles
+/// and copies through its ``track.json`` text.
 #[pyclass(name = "TrackResult", module = "crrt", frozen)]
 pub struct PyTrackResult {
     /// The `track.json` document.
@@ -32,27 +33,29 @@ impl PyTrackResult {
         &self,
         py: Python<'py>,
         f: impl Fn(&crrt_core::track::TrackStep) -> f64,
-    ) -> Bound<'py, PyArray1<f64>> {
-        self.result
-            .steps
-            .iter()
-            .map(f)
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly(
+            self.result
+                .steps
+                .iter()
+                .map(f)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )
     }
 
     fn per_section<'py>(
         &self,
         py: Python<'py>,
         f: impl Fn(&crrt_core::track::TrackStep) -> &Vec<f64>,
-    ) -> Bound<'py, PyArray2<f64>> {
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let flat = self
             .result
             .steps
             .iter()
             .flat_map(|s| f(s).iter().copied())
             .collect();
-        rows_array(py, flat, self.result.robot.sections)
+        readonly(rows_array(py, flat, self.result.robot.sections))
     }
 }
 
@@ -65,38 +68,38 @@ impl PyTrackResult {
 
     /// Tip position along the trajectory at each step, (T,) mm.
     #[getter]
-    fn s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn s<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |s| s.s)
     }
 
     /// Base pose ``[x, y, heading]`` at each step, (T, 3).
     #[getter]
-    fn base<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn base<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let flat = self.result.steps.iter().flat_map(|s| s.base).collect();
-        rows_array(py, flat, 3)
+        readonly(rows_array(py, flat, 3))
     }
 
     /// Signed planar bend β of each section, (T, n) rad (the name of SPEC §7).
     #[getter]
-    fn bend<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn bend<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.per_section(py, |s| &s.bend)
     }
 
     /// Alias of `bend`.
     #[getter]
-    fn bends<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn bends<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.bend(py)
     }
 
     /// Bending angle θ of each section, (T, n) rad.
     #[getter]
-    fn theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn theta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.per_section(py, |s| &s.theta)
     }
 
     /// Bending-plane angle φ of each section (0 or π), (T, n) rad.
     #[getter]
-    fn phi<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn phi<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.per_section(py, |s| &s.phi)
     }
 
@@ -111,45 +114,49 @@ impl PyTrackResult {
             .flat_map(|s| s.tendon_lengths.iter().flatten().copied())
             .collect();
         let t = self.result.steps.len();
-        Ok(ArrayD::from_shape_vec(IxDyn(&[t, n, 3]), flat)
-            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
-            .into_pyarray(py))
+        readonly(
+            ArrayD::from_shape_vec(IxDyn(&[t, n, 3]), flat)
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+                .into_pyarray(py),
+        )
     }
 
     /// Tip position ``[x, y]`` at each step, (T, 2) mm.
     #[getter]
-    fn tip<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn tip<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let flat = self.result.steps.iter().flat_map(|s| s.tip).collect();
-        rows_array(py, flat, 2)
+        readonly(rows_array(py, flat, 2))
     }
 
     /// Path error E_path (RMS over body points, Eq. 16) at each step, (T,) mm.
     #[getter]
-    fn e_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn e_path<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |s| s.e_path)
     }
 
     /// Tip error E_tip (Eq. 17) at each step, (T,) mm.
     #[getter]
-    fn e_tip<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn e_tip<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |s| s.e_tip)
     }
 
     /// Cost F = E_path + λ·E_tip (Eq. 18) at each step, (T,).
     #[getter]
-    fn cost<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    fn cost<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.column(py, |s| s.cost)
     }
 
     /// Whether the body (with its radius) collides at each step, (T,) bool.
     #[getter]
-    fn collision<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        self.result
-            .steps
-            .iter()
-            .map(|s| s.collision)
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
+    fn collision<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        readonly(
+            self.result
+                .steps
+                .iter()
+                .map(|s| s.collision)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )
     }
 
     /// The body points of every step, (T, K, 2) mm, or ``None`` if tracked with
@@ -167,11 +174,11 @@ impl PyTrackResult {
                 _ => return Ok(None),
             }
         }
-        Ok(Some(
+        Ok(Some(readonly(
             ArrayD::from_shape_vec(IxDyn(&[steps.len(), k, 2]), flat)
                 .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
                 .into_pyarray(py),
-        ))
+        )?))
     }
 
     /// ``max_e_path_mm``, ``max_e_tip_mm``, ``mean_e_path_mm``, ``mean_e_tip_mm``,
@@ -207,6 +214,12 @@ impl PyTrackResult {
         Ok(PyTrackResult {
             result: TrackResult::from_json(text).map_err(py_err)?,
         })
+    }
+
+    /// Pickles (and copies) through the ``track.json`` text: ``from_json(to_json())``.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let ctor = slf.get_type().getattr("from_json")?;
+        Ok((ctor, (slf.get().result.to_json(),)))
     }
 
     fn __repr__(&self) -> String {
