@@ -55,8 +55,7 @@ def test_stub_class_members_match():
 def _stub_params(fn):
     a = fn.args
     names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
-    if a.kwarg is not None:
-        names.append(a.kwarg.arg)
+    names += [x.arg for x in (a.vararg, a.kwarg) if x is not None]
     return [n for n in names if n not in ("self", "cls")]
 
 
@@ -78,7 +77,7 @@ def test_stub_signatures_match():
         ):
             cls = getattr(_crrt, node.name)
             pairs = [
-                (f, cls if f.name == "__init__" else getattr(cls, f.name))
+                (f, cls if f.name in ("__init__", "__new__") else getattr(cls, f.name))
                 for f in node.body
                 if isinstance(f, ast.FunctionDef)
                 and not any(isinstance(d, ast.Name) and d.id == "property"

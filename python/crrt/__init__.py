@@ -27,6 +27,8 @@ crrt[plot]``).
 
 from __future__ import annotations
 
+from types import ModuleType
+
 from . import _crrt, kinematics
 from ._crrt import (
     CrrtError,
@@ -66,7 +68,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):  # PEP 562: import the optional plotting module lazily
+def __getattr__(name: str) -> ModuleType:  # PEP 562: import the optional plotting module lazily
     if name == "plot":
         import importlib
 
@@ -74,4 +76,4 @@ def __getattr__(name: str):  # PEP 562: import the optional plotting module lazi
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-del annotations
+del annotations, ModuleType

@@ -1,19 +1,49 @@
 """Type stubs of the native module ``crrt._crrt`` (built from crates/crrt-py).
 
-Import from :mod:`crrt` instead. Units: mm and rad. Arrays are float64 unless noted.
+Import from :mod:`crrt` instead. Units: mm and rad. Arrays are float64 unless noted;
+the arrays that results, maps and robots hold are returned read-only. Checked against
+the built module by ``python -m mypy.stubtest crrt`` (python_tests/test_typing.py).
 """
 
 import os
-from typing import Any, Callable, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __version__: str
 
-Point = Union[Tuple[float, float], Sequence[float], NDArray[np.floating[Any]]]
-Pose = Tuple[float, float, float]
-FloatArray = NDArray[np.float64]
+__all__ = [
+    "__version__",
+    "CrrtError",
+    "InputError",
+    "MapError",
+    "NoSolutionError",
+    "GridMap",
+    "PlanResult",
+    "SmoothResult",
+    "Robot",
+    "_kin_section_transform",
+    "_kin_arc_point",
+    "_kin_tendon_lengths",
+    "_kin_bend_from_tendons",
+    "_kin_bend_from_transform",
+    "_kin_planar_section_end",
+    "_kin_from_planar",
+    "_kin_to_planar",
+    "_kin_wrap_angle",
+    "TrackResult",
+    "track",
+    "plan",
+    "smooth",
+    "RunResult",
+    "run",
+]
+
+# Type aliases of the stubs only (not names of the module).
+_Point = Union[Tuple[float, float], Sequence[float], NDArray[np.floating[Any]]]
+_Pose = Tuple[float, float, float]
+_FloatArray = NDArray[np.float64]
 
 class CrrtError(Exception):
     """Base class of every error raised by crrt."""
@@ -28,20 +58,21 @@ class MapError(InputError):
 class NoSolutionError(CrrtError):
     """A computation could not produce a valid result."""
 
+@final
 class GridMap:
     """An occupancy grid (True = obstacle, row 0 = top of the image, world origin at the
     lower-left corner). The collision index is built once, on first use."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         occupancy: ArrayLike,
         resolution: float = 1.0,
-        origin: Optional[Point] = None,
+        origin: Optional[_Point] = None,
         *,
-        start: Optional[Point] = None,
-        goal: Optional[Point] = None,
+        start: Optional[_Point] = None,
+        goal: Optional[_Point] = None,
         radius: Optional[float] = None,
-    ) -> None: ...
+    ) -> GridMap: ...
     @staticmethod
     def from_file(
         path: Union[str, os.PathLike[str]], resolution: Optional[float] = None
@@ -61,8 +92,8 @@ class GridMap:
         resolution: float = 1.0,
         obstacles: Optional[int] = None,
         radius: float = 15.0,
-        start: Optional[Point] = None,
-        goal: Optional[Point] = None,
+        start: Optional[_Point] = None,
+        goal: Optional[_Point] = None,
     ) -> GridMap:
         """A seeded random confined multi-obstacle map, solvable for ``radius``."""
     @property
@@ -94,7 +125,7 @@ class GridMap:
         """Suggested body radius (mm) or None."""
     @property
     def occupancy(self) -> NDArray[np.bool_]:
-        """A (height, width) bool copy, row 0 = top."""
+        """A read-only (height, width) bool copy, row 0 = top."""
     @property
     def occupied_count(self) -> int:
         """Number of obstacle cells."""
@@ -105,15 +136,16 @@ class GridMap:
         """(column, row) of the cell holding (x, y), or None outside the map."""
     def is_free(self, x: float, y: float, radius: float = 0.0) -> bool:
         """Whether a disc of ``radius`` at (x, y) is clear and inside the map."""
-    def segment_free(self, a: Point, b: Point, radius: float = 0.0) -> bool:
+    def segment_free(self, a: _Point, b: _Point, radius: float = 0.0) -> bool:
         """Whether the capsule of ``radius`` around segment a-b is clear and inside."""
     def points_free(self, points: ArrayLike, radius: float = 0.0) -> NDArray[np.bool_]:
         """Vectorised is_free over an N x 2 array."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     __hash__: None  # type: ignore[assignment]
 
+@final
 class PlanResult:
-    """The outcome of :func:`plan`."""
+    """The outcome of :func:`plan`; pickles and copies through its plan.json text."""
 
     @property
     def success(self) -> bool:
@@ -122,10 +154,10 @@ class PlanResult:
     def reason(self) -> Optional[str]:
         """Why planning failed, or None."""
     @property
-    def path(self) -> FloatArray:
+    def path(self) -> _FloatArray:
         """Optimised path, N x 2 (mm)."""
     @property
-    def raw_path(self) -> FloatArray:
+    def raw_path(self) -> _FloatArray:
         """Tree path before optimisation, N x 2 (mm)."""
     @property
     def stats(self) -> dict[str, Any]:
@@ -146,7 +178,7 @@ class PlanResult:
     @property
     def radius(self) -> float:
         """Body radius (mm)."""
-    def tree(self) -> FloatArray:
+    def tree(self) -> _FloatArray:
         """Tree edges, E x 4 rows [x0, y0, x1, y1]; empty unless record_tree=True."""
     def to_json(self, timings: bool = True, tree: bool = True) -> str:
         """The plan.json text, byte-identical to ``crrt plan``."""
@@ -157,14 +189,16 @@ class PlanResult:
         """Raises NoSolutionError if planning failed; returns self otherwise."""
     def __len__(self) -> int: ...
 
+@final
 class SmoothResult:
-    """A smoothed trajectory with its curvature profile."""
+    """A smoothed trajectory with its curvature profile; pickles and copies (with its
+    curve) through its smooth.json text."""
 
     @property
-    def samples(self) -> FloatArray:
+    def samples(self) -> _FloatArray:
         """M x 5 rows [s, x, y, heading, curvature]."""
     @property
-    def control_points(self) -> FloatArray:
+    def control_points(self) -> _FloatArray:
         """K x 2 control points."""
     @property
     def max_curvature(self) -> float:
@@ -182,16 +216,16 @@ class SmoothResult:
     def within_limit(self) -> bool:
         """Whether the sampled curvature stays within the limit."""
     @property
-    def exceeds_limit(self) -> FloatArray:
+    def exceeds_limit(self) -> _FloatArray:
         """J x 2 arc-length intervals where |curvature| exceeds the limit."""
     @property
     def radius(self) -> float:
         """Body radius kept clear (mm)."""
     @property
-    def m(self) -> FloatArray:
+    def m(self) -> _FloatArray:
         """m_k per interior path node (bspline)."""
     @property
-    def arc_radii(self) -> FloatArray:
+    def arc_radii(self) -> _FloatArray:
         """Arc radius per corner (fillet)."""
     @property
     def degree(self) -> int:
@@ -205,56 +239,59 @@ class SmoothResult:
     @property
     def method(self) -> str:
         """bspline or fillet."""
-    def eval(self, s: ArrayLike) -> FloatArray:
-        """Rows [s, x, y, heading, curvature] at arc lengths s, shape s.shape + (5,)."""
+    def eval(self, s: ArrayLike) -> _FloatArray:
+        """Rows [s, x, y, heading, curvature] at arc lengths s in [0, length] (else
+        InputError), shape s.shape + (5,)."""
     def to_json(self) -> str:
         """The smooth.json text."""
     @staticmethod
     def from_json(text: str) -> SmoothResult:
         """Reads smooth.json text (samples only: no eval)."""
 
+@final
 class TrackResult:
-    """The outcome of :func:`track`, one row per feed step."""
+    """The outcome of :func:`track`, one row per feed step; pickles and copies through
+    its track.json text."""
 
     def __len__(self) -> int: ...
     @property
-    def s(self) -> FloatArray:
+    def s(self) -> _FloatArray:
         """Tip position along the trajectory, (T,) mm."""
     @property
-    def base(self) -> FloatArray:
+    def base(self) -> _FloatArray:
         """Base pose [x, y, heading], (T, 3)."""
     @property
-    def bend(self) -> FloatArray:
+    def bend(self) -> _FloatArray:
         """Signed bends, (T, n) rad."""
     @property
-    def bends(self) -> FloatArray:
+    def bends(self) -> _FloatArray:
         """Alias of ``bend``."""
     @property
-    def theta(self) -> FloatArray:
+    def theta(self) -> _FloatArray:
         """Bending angles, (T, n) rad."""
     @property
-    def phi(self) -> FloatArray:
+    def phi(self) -> _FloatArray:
         """Bending-plane angles, (T, n) rad."""
     @property
-    def tendon_lengths(self) -> FloatArray:
+    def tendon_lengths(self) -> _FloatArray:
         """Tendon-length commands, (T, n, 3) mm."""
     @property
-    def tip(self) -> FloatArray:
+    def tip(self) -> _FloatArray:
         """Tip position, (T, 2) mm."""
     @property
-    def e_path(self) -> FloatArray:
+    def e_path(self) -> _FloatArray:
         """Path error, (T,) mm."""
     @property
-    def e_tip(self) -> FloatArray:
+    def e_tip(self) -> _FloatArray:
         """Tip error, (T,) mm."""
     @property
-    def cost(self) -> FloatArray:
+    def cost(self) -> _FloatArray:
         """Cost E_path + lambda * E_tip, (T,)."""
     @property
     def collision(self) -> NDArray[np.bool_]:
         """Body collision flag, (T,)."""
     @property
-    def bodies(self) -> Optional[FloatArray]:
+    def bodies(self) -> Optional[_FloatArray]:
         """Body points, (T, K, 2) mm, or None without include_body."""
     @property
     def summary(self) -> dict[str, Any]:
@@ -271,11 +308,12 @@ class TrackResult:
     def from_json(text: str) -> TrackResult:
         """Reads track.json text."""
 
+@final
 class Robot:
     """Geometry of a multi-section tendon-driven continuum robot (paper defaults)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         sections: Optional[int] = None,
         arc_length: Optional[float] = None,
         connector_length: Optional[float] = None,
@@ -283,7 +321,7 @@ class Robot:
         tendon_radius: Optional[float] = None,
         body_radius: Optional[float] = None,
         spacing: Optional[float] = None,
-    ) -> None: ...
+    ) -> Robot: ...
     @property
     def sections(self) -> int:
         """Number of sections (default 4)."""
@@ -318,7 +356,7 @@ class Robot:
     def min_turn_radius(self) -> float:
         """arc_length / max_bend (mm)."""
     @property
-    def body_d(self) -> FloatArray:
+    def body_d(self) -> _FloatArray:
         """Arc-length position of each body point (mm)."""
     @property
     def section_ends(self) -> NDArray[np.uintp]:
@@ -326,24 +364,25 @@ class Robot:
     def to_dict(self) -> dict[str, Any]:
         """The configuration as a dict."""
     def check_bends(self, bends: ArrayLike) -> None:
-        """Raises InputError unless every bend is finite and within max_bend."""
-    def planar_forward(self, bends: ArrayLike, base: Pose = (0.0, 0.0, 0.0)) -> FloatArray:
+        """Raises InputError unless every bend is finite and within max_bend (as do
+        planar_forward, body and tendon_lengths)."""
+    def planar_forward(self, bends: ArrayLike, base: _Pose = (0.0, 0.0, 0.0)) -> _FloatArray:
         """Section end poses [x, y, heading], shape (..., sections, 3)."""
-    def body(self, bends: ArrayLike, base: Pose = (0.0, 0.0, 0.0)) -> FloatArray:
+    def body(self, bends: ArrayLike, base: _Pose = (0.0, 0.0, 0.0)) -> _FloatArray:
         """Body points, shape (..., K, 2)."""
-    def tendon_lengths(self, bends: ArrayLike) -> FloatArray:
+    def tendon_lengths(self, bends: ArrayLike) -> _FloatArray:
         """Tendon lengths, shape (..., sections, 3)."""
-    def bends_from_tendons(self, lengths: ArrayLike) -> FloatArray:
+    def bends_from_tendons(self, lengths: ArrayLike) -> _FloatArray:
         """Planar bends from tendon lengths (..., sections, 3) -> (..., sections)."""
-    def forward(self, theta: ArrayLike, phi: ArrayLike) -> FloatArray:
+    def forward(self, theta: ArrayLike, phi: ArrayLike) -> _FloatArray:
         """3D section end frames, shape (..., sections, 4, 4)."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     __hash__: None  # type: ignore[assignment]
 
 def plan(
     map: GridMap,
-    start: Optional[Point] = None,
-    goal: Optional[Point] = None,
+    start: Optional[_Point] = None,
+    goal: Optional[_Point] = None,
     *,
     algorithm: str = "continuum-rrt-star",
     seed: int = 0,
@@ -419,8 +458,10 @@ def track(
 ) -> TrackResult:
     """Tracks a smoothed trajectory follow-the-leader with a particle swarm."""
 
+@final
 class RunResult:
-    """The outcome of :func:`run`: plan, trajectory and track as far as the run got."""
+    """The outcome of :func:`run`: plan, trajectory and track as far as the run got;
+    pickles and copies by its parts."""
 
     @property
     def plan(self) -> PlanResult:
@@ -445,8 +486,8 @@ class RunResult:
 
 def run(
     map: GridMap,
-    start: Optional[Point] = None,
-    goal: Optional[Point] = None,
+    start: Optional[_Point] = None,
+    goal: Optional[_Point] = None,
     *,
     robot: Optional[Robot] = None,
     seed: int = 0,
@@ -458,12 +499,12 @@ def run(
     """Plans, smooths and tracks in one go, exactly as ``crrt run`` does."""
 
 # Flat kernels behind crrt.kinematics (equal-length 1-D arrays in, rows out).
-def _kin_section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> FloatArray: ...
-def _kin_arc_point(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike, s: ArrayLike) -> FloatArray: ...
-def _kin_tendon_lengths(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike, tendon_radius: ArrayLike) -> FloatArray: ...
-def _kin_bend_from_tendons(lengths: ArrayLike, tendon_radius: ArrayLike) -> FloatArray: ...
-def _kin_bend_from_transform(transform: ArrayLike) -> FloatArray: ...
-def _kin_planar_section_end(pose: ArrayLike, connector_length: ArrayLike, arc_length: ArrayLike, beta: ArrayLike) -> FloatArray: ...
-def _kin_from_planar(beta: ArrayLike) -> FloatArray: ...
-def _kin_to_planar(theta: ArrayLike, phi: ArrayLike) -> FloatArray: ...
-def _kin_wrap_angle(angle: ArrayLike) -> FloatArray: ...
+def _kin_section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> _FloatArray: ...
+def _kin_arc_point(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike, s: ArrayLike) -> _FloatArray: ...
+def _kin_tendon_lengths(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike, tendon_radius: ArrayLike) -> _FloatArray: ...
+def _kin_bend_from_tendons(lengths: ArrayLike, tendon_radius: ArrayLike) -> _FloatArray: ...
+def _kin_bend_from_transform(transform: ArrayLike) -> _FloatArray: ...
+def _kin_planar_section_end(pose: ArrayLike, connector_length: ArrayLike, arc_length: ArrayLike, beta: ArrayLike) -> _FloatArray: ...
+def _kin_from_planar(beta: ArrayLike) -> _FloatArray: ...
+def _kin_to_planar(theta: ArrayLike, phi: ArrayLike) -> _FloatArray: ...
+def _kin_wrap_angle(angle: ArrayLike) -> _FloatArray: ...

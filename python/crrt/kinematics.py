@@ -16,7 +16,10 @@ For a whole robot (several sections, connectors, the discretised body) use
 
 from __future__ import annotations
 
+from typing import Any, List, Tuple
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _crrt
 
@@ -36,17 +39,20 @@ __all__ = [
 ]
 
 #: Default distance of the tendons from the backbone (mm).
-DEFAULT_TENDON_RADIUS = 8.0
+DEFAULT_TENDON_RADIUS: float = 8.0
+
+#: The float64 arrays every function returns.
+FloatArray = NDArray[np.float64]
 
 
-def _flat(*args):
+def _flat(*args: ArrayLike) -> Tuple[Tuple[int, ...], List[NDArray[Any]]]:
     """Broadcasts the arguments to float64 arrays; returns (shape, raveled arrays)."""
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in args))
-    shape = arrays[0].shape
+    shape: Tuple[int, ...] = arrays[0].shape
     return shape, [np.ascontiguousarray(a).ravel() for a in arrays]
 
 
-def section_transform(theta, phi, arc_length):
+def section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> FloatArray:
     """Homogeneous end transform of a section, shape ``(..., 4, 4)``.
 
     The rotation is ``Rz(φ)·Ry(θ)·Rz(−φ)``; its third column is the arc's end tangent.
@@ -55,68 +61,81 @@ def section_transform(theta, phi, arc_length):
     return _crrt._kin_section_transform(t, p, l).reshape(shape + (4, 4))
 
 
-def arc_point(theta, phi, arc_length, s):
+def arc_point(
+    theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike, s: ArrayLike
+) -> FloatArray:
     """Point at arc length ``s`` along a section, in its base frame, shape ``(..., 3)``."""
     shape, (t, p, l, ss) = _flat(theta, phi, arc_length, s)
     return _crrt._kin_arc_point(t, p, l, ss).reshape(shape + (3,))
 
 
-def tendon_lengths(theta, phi, arc_length, tendon_radius=DEFAULT_TENDON_RADIUS):
+def tendon_lengths(
+    theta: ArrayLike,
+    phi: ArrayLike,
+    arc_length: ArrayLike,
+    tendon_radius: ArrayLike = DEFAULT_TENDON_RADIUS,
+) -> FloatArray:
     """Lengths of the three tendons (Eq. 8), shape ``(..., 3)``:
     ``L_i = L + r·θ·cos(φ + π/2 − (i−1)·2π/3)``."""
     shape, (t, p, l, r) = _flat(theta, phi, arc_length, tendon_radius)
     return _crrt._kin_tendon_lengths(t, p, l, r).reshape(shape + (3,))
 
 
-def tendon_deltas(theta, phi, tendon_radius=DEFAULT_TENDON_RADIUS):
+def tendon_deltas(
+    theta: ArrayLike, phi: ArrayLike, tendon_radius: ArrayLike = DEFAULT_TENDON_RADIUS
+) -> FloatArray:
     """Length changes of the three tendons (Eqs. 4–5), shape ``(..., 3)``; they sum to 0."""
     return tendon_lengths(theta, phi, 0.0, tendon_radius)
 
 
-def bend_from_tendons(lengths, tendon_radius=DEFAULT_TENDON_RADIUS):
+def bend_from_tendons(
+    lengths: ArrayLike, tendon_radius: ArrayLike = DEFAULT_TENDON_RADIUS
+) -> Tuple[FloatArray, FloatArray, FloatArray]:
     """Inverse of :func:`tendon_lengths` (Eq. 9): ``(theta, phi, arc_length)`` arrays of
     shape ``(...)`` from tendon lengths of shape ``(..., 3)``. ``phi`` is in (−π, π]
     and 0 where ``theta`` is 0."""
-    lengths = np.asarray(lengths, dtype=np.float64)
-    if lengths.ndim == 0 or lengths.shape[-1] != 3:
+    triples = np.asarray(lengths, dtype=np.float64)
+    if triples.ndim == 0 or triples.shape[-1] != 3:
         raise _crrt.InputError(
             f"invalid parameter `lengths`: expected shape (..., 3) (three tendons), "
-            f"got {lengths.shape}"
+            f"got {triples.shape}"
         )
-    lead = lengths.shape[:-1]
+    lead = triples.shape[:-1]
     r = np.broadcast_to(np.asarray(tendon_radius, dtype=np.float64), lead)
     out = _crrt._kin_bend_from_tendons(
-        lengths.reshape(-1, 3), np.ascontiguousarray(r).ravel()
+        triples.reshape(-1, 3), np.ascontiguousarray(r).ravel()
     )
     out = out.reshape(lead + (3,))
     return out[..., 0], out[..., 1], out[..., 2]
 
 
-def bend_from_transform(transform):
+def bend_from_transform(transform: ArrayLike) -> Tuple[FloatArray, FloatArray]:
     """Pose parameters ``(theta, phi)`` of section transforms of shape ``(..., 4, 4)``
     (Eq. 7, with atan2); the inverse of :func:`section_transform`."""
-    transform = np.asarray(transform, dtype=np.float64)
-    if transform.ndim < 2 or transform.shape[-2:] != (4, 4):
+    frames = np.asarray(transform, dtype=np.float64)
+    if frames.ndim < 2 or frames.shape[-2:] != (4, 4):
         raise _crrt.InputError(
-            f"invalid parameter `transform`: expected shape (..., 4, 4), got {transform.shape}"
+            f"invalid parameter `transform`: expected shape (..., 4, 4), got {frames.shape}"
         )
-    lead = transform.shape[:-2]
-    out = _crrt._kin_bend_from_transform(transform.reshape(-1, 4, 4)).reshape(lead + (2,))
+    lead = frames.shape[:-2]
+    out = _crrt._kin_bend_from_transform(frames.reshape(-1, 4, 4)).reshape(lead + (2,))
     return out[..., 0], out[..., 1]
 
 
-def planar_section_end(pose, connector_length, arc_length, beta):
+def planar_section_end(
+    pose: ArrayLike, connector_length: ArrayLike, arc_length: ArrayLike, beta: ArrayLike
+) -> FloatArray:
     """End pose ``[x, y, heading]`` of a planar section (a straight connector, then an arc
     of length ``arc_length`` bent by ``beta``) from ``pose`` of shape ``(..., 3)``."""
-    pose = np.asarray(pose, dtype=np.float64)
-    if pose.ndim == 0 or pose.shape[-1] != 3:
+    start = np.asarray(pose, dtype=np.float64)
+    if start.ndim == 0 or start.shape[-1] != 3:
         raise _crrt.InputError(
-            f"invalid parameter `pose`: expected shape (..., 3) (x, y, heading), got {pose.shape}"
+            f"invalid parameter `pose`: expected shape (..., 3) (x, y, heading), got {start.shape}"
         )
     shape = np.broadcast_shapes(
-        pose.shape[:-1], np.shape(connector_length), np.shape(arc_length), np.shape(beta)
+        start.shape[:-1], np.shape(connector_length), np.shape(arc_length), np.shape(beta)
     )
-    poses = np.broadcast_to(pose, shape + (3,)).reshape(-1, 3)
+    poses = np.broadcast_to(start, shape + (3,)).reshape(-1, 3)
     _, (c, l, b) = _flat(
         np.broadcast_to(connector_length, shape),
         np.broadcast_to(arc_length, shape),
@@ -127,27 +146,27 @@ def planar_section_end(pose, connector_length, arc_length, beta):
     )
 
 
-def planar_arc_end(pose, arc_length, beta):
+def planar_arc_end(pose: ArrayLike, arc_length: ArrayLike, beta: ArrayLike) -> FloatArray:
     """End pose of a planar arc from ``pose`` (``(..., 3)``): position
     ``(x, y) + (L/β)(sin(ψ+β) − sin ψ, cos ψ − cos(ψ+β))`` and heading ψ + β."""
     return planar_section_end(pose, 0.0, arc_length, beta)
 
 
-def from_planar(beta):
+def from_planar(beta: ArrayLike) -> Tuple[FloatArray, FloatArray]:
     """``(theta, phi)`` of signed planar bends β: θ = |β|, φ = 0 (β ≥ 0) or π (β < 0)."""
     shape, (b,) = _flat(beta)
     out = _crrt._kin_from_planar(b).reshape(shape + (2,))
     return out[..., 0], out[..., 1]
 
 
-def to_planar(theta, phi):
+def to_planar(theta: ArrayLike, phi: ArrayLike) -> FloatArray:
     """Signed planar bend β of ``(theta, phi)``, NaN where the bend leaves the map plane
     (φ not within 1e-9 of 0 or ±π and θ ≠ 0). Inverse of :func:`from_planar`."""
     shape, (t, p) = _flat(theta, phi)
     return _crrt._kin_to_planar(t, p).reshape(shape)
 
 
-def wrap_angle(angle):
+def wrap_angle(angle: ArrayLike) -> FloatArray:
     """Angles wrapped into (−π, π] (non-finite values unchanged)."""
     shape, (a,) = _flat(angle)
     return _crrt._kin_wrap_angle(a).reshape(shape)

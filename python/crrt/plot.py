@@ -13,14 +13,21 @@ world millimetres with equal aspect, and returns the axes.
 
 from __future__ import annotations
 
-from typing import Any
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Optional, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:  # matplotlib is optional at run time
+    from matplotlib.axes import Axes
+
+    from ._crrt import GridMap, PlanResult, SmoothResult, TrackResult
 
 __all__ = ["errors", "map", "path", "plan", "postures", "smooth", "tracking", "tree", "trajectory"]
 
 
-def _plt():
+def _plt() -> ModuleType:
     try:
         import matplotlib.pyplot as plt
     except ImportError as e:  # pragma: no cover - depends on the environment
@@ -30,14 +37,22 @@ def _plt():
     return plt
 
 
-def _axes(ax):
+def _new_axes(figsize: Tuple[float, float]) -> Axes:
+    """The axes of a new figure of ``figsize`` inches."""
+    axes: Axes = _plt().figure(figsize=figsize).add_subplot()
+    return axes
+
+
+def _axes(ax: Optional[Axes]) -> Axes:
     if ax is None:
-        _, ax = _plt().subplots(figsize=(7, 6))
+        ax = _new_axes((7.0, 6.0))
     ax.set_aspect("equal")
     return ax
 
 
-def map(grid, ax=None, *, cmap: str = "Greys", alpha: float = 1.0):  # noqa: A001
+def map(  # noqa: A001
+    grid: GridMap, ax: Optional[Axes] = None, *, cmap: str = "Greys", alpha: float = 1.0
+) -> Axes:
     """Draws the occupancy of a :class:`crrt.GridMap` (obstacles dark) at its world
     position, with x to the right and y up."""
     ax = _axes(ax)
@@ -59,7 +74,14 @@ def map(grid, ax=None, *, cmap: str = "Greys", alpha: float = 1.0):  # noqa: A00
     return ax
 
 
-def tree(result, ax=None, *, color: str = "tab:cyan", linewidth: float = 0.5, **kw: Any):
+def tree(
+    result: PlanResult,
+    ax: Optional[Axes] = None,
+    *,
+    color: str = "tab:cyan",
+    linewidth: float = 0.5,
+    **kw: Any,
+) -> Axes:
     """Draws the search tree of a :class:`crrt.PlanResult` planned with
     ``record_tree=True`` (nothing otherwise)."""
     ax = _axes(ax)
@@ -68,12 +90,19 @@ def tree(result, ax=None, *, color: str = "tab:cyan", linewidth: float = 0.5, **
         from matplotlib.collections import LineCollection
 
         segs = edges.reshape(-1, 2, 2)
-        ax.add_collection(LineCollection(segs, colors=color, linewidths=linewidth, **kw))
+        ax.add_collection(LineCollection(list(segs), colors=color, linewidths=linewidth, **kw))
     return ax
 
 
-def path(points, ax=None, *, color: str = "tab:red", linewidth: float = 2.0,
-         markers: bool = True, **kw: Any):
+def path(
+    points: ArrayLike,
+    ax: Optional[Axes] = None,
+    *,
+    color: str = "tab:red",
+    linewidth: float = 2.0,
+    markers: bool = True,
+    **kw: Any,
+) -> Axes:
     """Draws an N×2 polyline (mm), with its nodes marked."""
     ax = _axes(ax)
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -83,7 +112,14 @@ def path(points, ax=None, *, color: str = "tab:red", linewidth: float = 2.0,
     return ax
 
 
-def plan(grid, result, ax=None, *, show_tree: bool = True, show_raw: bool = True):
+def plan(
+    grid: GridMap,
+    result: PlanResult,
+    ax: Optional[Axes] = None,
+    *,
+    show_tree: bool = True,
+    show_raw: bool = True,
+) -> Axes:
     """Map, tree, raw path, optimised path, start and goal of a plan."""
     ax = map(grid, ax)
     if show_tree:
@@ -100,8 +136,15 @@ def plan(grid, result, ax=None, *, show_tree: bool = True, show_raw: bool = True
     return ax
 
 
-def trajectory(samples, ax=None, *, curvature_limit: float | None = None,
-               cmap: str = "viridis", linewidth: float = 3.0, colorbar: bool = True):
+def trajectory(
+    samples: ArrayLike,
+    ax: Optional[Axes] = None,
+    *,
+    curvature_limit: Optional[float] = None,
+    cmap: str = "viridis",
+    linewidth: float = 3.0,
+    colorbar: bool = True,
+) -> Axes:
     """Draws M×5 trajectory samples ``[s, x, y, heading, curvature]`` coloured by
     |curvature| (1/mm); with ``curvature_limit`` the colour scale ends at the limit."""
     from matplotlib.collections import LineCollection
@@ -114,7 +157,7 @@ def trajectory(samples, ax=None, *, curvature_limit: float | None = None,
     segs = np.stack([pts[:-1], pts[1:]], axis=1)
     k = np.abs(0.5 * (s[:-1, 4] + s[1:, 4]))
     vmax = curvature_limit if curvature_limit else max(float(k.max()), 1e-12)
-    lc = LineCollection(segs, cmap=cmap, linewidths=linewidth)
+    lc = LineCollection(list(segs), cmap=cmap, linewidths=linewidth)
     lc.set_array(k)
     lc.set_clim(0.0, vmax)
     ax.add_collection(lc)
@@ -123,7 +166,13 @@ def trajectory(samples, ax=None, *, curvature_limit: float | None = None,
     return ax
 
 
-def smooth(grid, result, ax=None, *, plan_result=None):
+def smooth(
+    grid: GridMap,
+    result: SmoothResult,
+    ax: Optional[Axes] = None,
+    *,
+    plan_result: Optional[PlanResult] = None,
+) -> Axes:
     """Map, (optionally) the planned path and the smoothed trajectory of a
     :class:`crrt.SmoothResult` coloured by curvature against its limit."""
     ax = map(grid, ax)
@@ -137,8 +186,15 @@ def smooth(grid, result, ax=None, *, plan_result=None):
     return ax
 
 
-def postures(bodies, ax=None, *, every: int = 1, cmap: str = "plasma",
-             linewidth: float = 1.5, tips: bool = True):
+def postures(
+    bodies: ArrayLike,
+    ax: Optional[Axes] = None,
+    *,
+    every: int = 1,
+    cmap: str = "plasma",
+    linewidth: float = 1.5,
+    tips: bool = True,
+) -> Axes:
     """Draws robot postures: an array of shape ``(T, K, 2)`` (or ``(K, 2)``) of body
     points, e.g. from :meth:`crrt.Robot.body`, coloured from first to last."""
     plt = _plt()
@@ -155,7 +211,14 @@ def postures(bodies, ax=None, *, every: int = 1, cmap: str = "plasma",
     return ax
 
 
-def tracking(grid, result, ax=None, *, smooth_result=None, every: int | None = None):
+def tracking(
+    grid: GridMap,
+    result: TrackResult,
+    ax: Optional[Axes] = None,
+    *,
+    smooth_result: Optional[SmoothResult] = None,
+    every: Optional[int] = None,
+) -> Axes:
     """Map, (optionally) the trajectory, and the robot postures of a
     :class:`crrt.TrackResult` (tracked with ``include_body=True``) with their tips;
     colliding steps are drawn in red. ``every`` thins the postures (default: about 20)."""
@@ -175,10 +238,10 @@ def tracking(grid, result, ax=None, *, smooth_result=None, every: int | None = N
     return ax
 
 
-def errors(result, ax=None):
+def errors(result: TrackResult, ax: Optional[Axes] = None) -> Axes:
     """Path and tip errors (mm) of a :class:`crrt.TrackResult` against the tip position."""
     if ax is None:
-        _, ax = _plt().subplots(figsize=(7, 3))
+        ax = _new_axes((7.0, 3.0))
     ax.plot(result.s, result.e_path, label="E_path (RMS)")
     ax.plot(result.s, result.e_tip, label="E_tip")
     ax.set_xlabel("tip position s (mm)")

@@ -247,7 +247,10 @@ impl PyRobot {
     /// section for bends β of shape ``(..., sections)`` (each finite, |β| ≤
     /// ``max_bend``, else :class:`InputError`) from the ``base`` pose
     /// ``(x, y, heading)``; shape ``(..., sections, 3)``, the last pose is the tip.
-    #[pyo3(signature = (bends, base=(0.0, 0.0, 0.0)))]
+    #[pyo3(
+        signature = (bends, base=(0.0, 0.0, 0.0)),
+        text_signature = "($self, /, bends, base=(0.0, 0.0, 0.0))"
+    )]
     fn planar_forward<'py>(
         &self,
         py: Python<'py>,
@@ -271,7 +274,10 @@ impl PyRobot {
     /// The discretised body (Eqs. 13–15): points every ``spacing`` mm from base to tip
     /// for bends of shape ``(..., sections)`` (each finite, |β| ≤ ``max_bend``, else
     /// :class:`InputError`); shape ``(..., K, 2)`` with K = ``len(body_d)``.
-    #[pyo3(signature = (bends, base=(0.0, 0.0, 0.0)))]
+    #[pyo3(
+        signature = (bends, base=(0.0, 0.0, 0.0)),
+        text_signature = "($self, /, bends, base=(0.0, 0.0, 0.0))"
+    )]
     fn body<'py>(
         &self,
         py: Python<'py>,
