@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -27,7 +29,10 @@ def test_numpy_map_plans_like_png_map(maps_dir, lab):
     arr = crrt.GridMap(occ)
     a = crrt.plan(arr, lab.start, lab.goal, seed=2, radius=lab.radius)
     b = crrt.plan(lab, seed=2)
-    assert a.to_json(timings=False) == b.to_json(timings=False)
+    # The same plan; only the file-loaded map records its source ("map").
+    doc_a, doc_b = (json.loads(r.to_json(timings=False)) for r in (a, b))
+    assert "map" not in doc_a and doc_b.pop("map")["file"].endswith("lab.png")
+    assert doc_a == doc_b
 
 
 def test_from_bytes_with_sidecar_equals_from_file(maps_dir, lab):
