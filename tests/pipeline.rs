@@ -121,7 +121,10 @@ fn run_writes_the_pipelines_documents() {
     let (dir, stdout) = run(&["--seed", "2", "--body"]);
     let out = dir.path().join("out");
     // The built-in map is maps/paper.png with its sidecar.
-    let map_builtin: GridMap = load_map(&shipped_map("paper.png"), None).unwrap();
+    let mut map_builtin: GridMap = load_map(&shipped_map("paper.png"), None).unwrap();
+    if let Some(source) = map_builtin.source.as_mut() {
+        source.file = "built-in paper-like map (maps/paper.png)".into();
+    }
     let options = RunOptions {
         plan: PlanOptions {
             seed: Some(2),

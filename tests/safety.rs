@@ -193,6 +193,7 @@ fn the_verdict_matches_the_oracle_on_a_touching_track() {
             "15",
             "--no-timings",
             "--no-repair",
+            "--body",
             "--out",
             &p("track.json"),
         ]
@@ -235,6 +236,7 @@ fn run_exit_code_follows_the_verdict() {
         "--out-dir",
         &out_dir,
         "--no-timings",
+        "--body",
     ]);
     let text = std::fs::read_to_string(dir.path().join("out/track.json")).unwrap();
     let t: TrackResult = serde_json::from_str(&text).unwrap();
