@@ -3,8 +3,8 @@
 //!
 //! `F = √A + λ·√B` with `A = mean_k |r_k|²` and `B = |r_tip|²`. Around the current
 //! bends, `√x ≤ √x₀ + (x − x₀)/(2√x₀)` turns F into a weighted sum of squares
-//! `A/(2√A₀) + λ·B/(2√B₀)` (majorise–minimise), whose Gauss–Newton step with a
-//! Levenberg–Marquardt damping is taken when it lowers the true F ([`minimise`]).
+//! `A/(2√A₀) + λ·B/(2√B₀)` (majorise–minimize), whose Gauss–Newton step with a
+//! Levenberg–Marquardt damping is taken when it lowers the true F ([`minimize`]).
 //! Bends held on a bound by the gradient are left out of the step; the others are
 //! projected onto the bounds. The Jacobian is by forward differences: n + 1 body
 //! evaluations per step.
@@ -12,7 +12,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
-use super::lm::{Model, WEIGHT_FLOOR, body_model, fd_step, minimise};
+use super::lm::{Model, WEIGHT_FLOOR, body_model, fd_step, minimize};
 use crate::geom::Vec2;
 
 /// Largest number of accepted or rejected steps.
@@ -35,7 +35,7 @@ pub(crate) fn descend(
         jac: vec![vec![Vec2::zeros(); m]; n],
         probe: x.to_vec(),
     };
-    minimise(&mut model, bounds, x, fx, MAX_ITERATIONS)
+    minimize(&mut model, bounds, x, fx, MAX_ITERATIONS)
 }
 
 /// [`Model`] of F: residuals and their Jacobian at the current bends.

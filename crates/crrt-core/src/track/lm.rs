@@ -14,7 +14,7 @@ pub(crate) const FD_STEP: f64 = 1e-7;
 /// a finite weight.
 pub(crate) const WEIGHT_FLOOR: f64 = 1e-9;
 
-/// A problem for [`minimise`]: an objective and its Gauss–Newton model.
+/// A problem for [`minimize`]: an objective and its Gauss–Newton model.
 pub(crate) trait Model {
     /// Builds `H` and `g` of the quadratic model `½δᵀHδ + gᵀδ` at `x` (the start, or
     /// the last accepted point); returns the body evaluations used, or `None` if the
@@ -38,7 +38,7 @@ pub(crate) trait Model {
 /// Minimises `model` from `x` (objective `fx`) inside `bounds`, at most `iterations`
 /// accepted or rejected steps; returns the evaluations made. Never raises the
 /// objective; deterministic.
-pub(crate) fn minimise(
+pub(crate) fn minimize(
     model: &mut impl Model,
     bounds: &[(f64, f64)],
     x: &mut [f64],

@@ -11,7 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
-use super::lm::{Model, body_model, fd_step, minimise};
+use super::lm::{Model, body_model, fd_step, minimize};
 use crate::collision::CollisionChecker;
 use crate::geom::Vec2;
 
@@ -115,7 +115,7 @@ pub(crate) fn repair(
         cur,
         point: x.clone(),
     };
-    let evaluations = 1 + minimise(&mut model, bounds, &mut x, &mut gx, MAX_ITERATIONS);
+    let evaluations = 1 + minimize(&mut model, bounds, &mut x, &mut gx, MAX_ITERATIONS);
     (model.cur.clear_enough().then_some(x), evaluations)
 }
 

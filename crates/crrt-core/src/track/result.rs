@@ -65,7 +65,7 @@ pub struct TrackStep {
     pub e_path: f64,
     /// Tip error E_tip: distance of the tip from Q(s) (mm, Eq. 17).
     pub e_tip: f64,
-    /// The minimised cost `F = E_path + λ·E_tip` (mm, Eq. 18).
+    /// The minimized cost `F = E_path + λ·E_tip` (mm, Eq. 18).
     pub cost: f64,
     /// Whether the body (capsules of `body_radius` between consecutive body points)
     /// touches an obstacle or leaves the map, the feeder part excepted unless

@@ -33,7 +33,7 @@ const STEP_SLACK: f64 = 1e-6;
 ///   feeder line while `s_t − start < ℓ`), and body point k (at arc length d_k along
 ///   the body, see [`BodyLayout::d`](crate::kinematics::BodyLayout::d)) targets
 ///   `Q_k = Q(s_t − ℓ + d_k)`.
-/// - The bends β ∈ [−θmax, θmax]ⁿ minimise `F = E_path + λ·E_tip` with
+/// - The bends β ∈ [−θmax, θmax]ⁿ minimize `F = E_path + λ·E_tip` with
 ///   `E_path = √(mean_k |P_k − Q_k|²)` over all body points and `E_tip = |P_tip − Q(s_t)|`.
 ///   Pass 1 solves every step independently: [`pso::minimize`] seeded from `(seed, i)`,
 ///   warm-started (optionally) from the bends read off the trajectory (each section's
