@@ -115,3 +115,10 @@ def test_ctrl_c_stops_a_long_plan(maps_dir):
     proc = _sigint_during(f"crrt.plan(m, seed=3, {LONG})", maps_dir)
     assert proc.returncode == 3, (proc.stdout, proc.stderr)
     assert proc.stdout.strip() == "interrupted"
+
+
+def test_ctrl_c_stops_run_while_it_plans(maps_dir):
+    """crrt.run's planning stage polls the same cancel hook as crrt.plan."""
+    proc = _sigint_during(f"crrt.run(m, seed=3, {LONG})", maps_dir)
+    assert proc.returncode == 3, (proc.stdout, proc.stderr)
+    assert proc.stdout.strip() == "interrupted"

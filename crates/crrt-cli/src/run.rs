@@ -97,6 +97,7 @@ pub fn exec(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let run = interrupt::with_track_progress(|progress| {
         pipeline.run(&Hooks {
             track_progress: progress,
+            cancel: &interrupt::interrupted,
             ..Hooks::default()
         })
     });

@@ -241,10 +241,11 @@ pub fn run(
     let grid = map.get();
     let checker = grid.checker(py);
     let core_map = grid.map().clone();
-    let outcome = with_progress(py, progress, |on_step, _| {
+    let outcome = with_progress(py, progress, |on_step, cancel| {
         let pipeline = Pipeline::with_checker(&core_map, &checker, &run_options)?;
         pipeline.run(&Hooks {
             track_progress: on_step,
+            cancel,
             ..Hooks::default()
         })
     })?;

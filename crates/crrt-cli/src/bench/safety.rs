@@ -262,9 +262,13 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             message: None,
             time_s: 0.0,
         };
-        match plan_smooth_track(&job, &safety, &|_| {}, &|_, _| {
-            !crate::interrupt::interrupted()
-        }) {
+        match plan_smooth_track(
+            &job,
+            &safety,
+            &|_| {},
+            &|_, _| !crate::interrupt::interrupted(),
+            &crate::interrupt::interrupted,
+        ) {
             Ok(done) => match (&done.track, &done.failure) {
                 (Some(track), None) => {
                     let s = &track.summary;

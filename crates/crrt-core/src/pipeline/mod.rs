@@ -84,6 +84,9 @@ pub struct Hooks<'a> {
     /// Tracking progress `(steps done, steps)`; returning false cancels the run
     /// ([`CrrtError::Interrupted`]).
     pub track_progress: &'a dyn Fn(usize, usize) -> bool,
+    /// Polled while planning; returning true cancels the run
+    /// ([`CrrtError::Interrupted`]).
+    pub cancel: &'a dyn Fn() -> bool,
 }
 
 impl Default for Hooks<'_> {
@@ -91,6 +94,7 @@ impl Default for Hooks<'_> {
         Hooks {
             on_stage: &|_| {},
             track_progress: &|_, _| true,
+            cancel: &|| false,
         }
     }
 }
@@ -229,7 +233,13 @@ impl<'m> Pipeline<'m> {
             margin: self.margin,
             ..SafetyParams::default()
         };
-        let mut done = plan_smooth_track(&job, &safety, hooks.on_stage, hooks.track_progress)?;
+        let mut done = plan_smooth_track(
+            &job,
+            &safety,
+            hooks.on_stage,
+            hooks.track_progress,
+            hooks.cancel,
+        )?;
         // Every document records the user's map (the rounds plan on grown copies).
         let source = self.map.source.clone();
         done.plan.map = source.clone();

@@ -40,7 +40,7 @@ use crate::geom::Vec2;
 use crate::kinematics::{Pose2, Robot};
 use crate::map::GridMap;
 use crate::pipeline::Stage;
-use crate::planner::{PlanResult, PlannerParams, plan_with_checker};
+use crate::planner::{PlanResult, PlannerParams, plan_with_hooks};
 use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
 use crate::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
 
@@ -157,7 +157,8 @@ pub struct SafeRun {
 
 /// Plans, smooths and tracks `job` with the clearance policy of `safety` (see the
 /// module docs). `on_stage` is called as each round's stages start; `progress(done,
-/// total)` is the tracker's progress of each round (false cancels).
+/// total)` is the tracker's progress of each round (false cancels); `cancel` is polled
+/// while planning (true cancels).
 ///
 /// Errors: invalid parameters or input a stage finds bad (a start or goal without room
 /// for the body), and [`CrrtError::Interrupted`] through `progress`. A run that finds
@@ -168,9 +169,14 @@ pub fn plan_smooth_track(
     safety: &SafetyParams,
     on_stage: &dyn Fn(Stage),
     progress: &dyn Fn(usize, usize) -> bool,
+    cancel: &dyn Fn() -> bool,
 ) -> Result<SafeRun> {
     safety.validate()?;
-    let hooks = RoundHooks { on_stage, progress };
+    let hooks = RoundHooks {
+        on_stage,
+        progress,
+        cancel,
+    };
     match safety.strategy {
         Strategy::Uniform => uniform(job, safety, &hooks),
         Strategy::Ramped => ramped(job, safety, &hooks),
@@ -180,6 +186,7 @@ pub fn plan_smooth_track(
 struct RoundHooks<'a> {
     on_stage: &'a dyn Fn(Stage),
     progress: &'a dyn Fn(usize, usize) -> bool,
+    cancel: &'a dyn Fn() -> bool,
 }
 
 /// One plan → smooth → track round on a planning map (`grown`) and the real map.
@@ -208,7 +215,14 @@ fn round(
     hooks: &RoundHooks<'_>,
 ) -> Result<std::result::Result<Round, Missed>> {
     (hooks.on_stage)(Stage::Plan);
-    let plan = plan_with_checker(grown, grown_checker, job.start, job.goal, &plan_params)?;
+    let plan = plan_with_hooks(
+        grown,
+        grown_checker,
+        job.start,
+        job.goal,
+        &plan_params,
+        hooks.cancel,
+    )?;
     if !plan.success {
         return Ok(Err(Missed::NoPath(plan)));
     }
