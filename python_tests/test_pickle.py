@@ -22,7 +22,7 @@ def results():
                      radius=10.0)
     plan = crrt.plan(m, seed=2, record_tree=True)
     sm = crrt.smooth(m, plan)
-    tr = crrt.track(m, sm, crrt.Robot(sections=2, body_radius=10.0), **FAST)
+    tr = crrt.track(m, sm, crrt.Robot(sections=2, body_radius=10.0), include_body=True, **FAST)
     run = crrt.run(m, seed=2, margin=0.0, **FAST)
     failed = crrt.run(m, seed=2, margin=0.0, max_iterations=1, **FAST)
     assert plan.success and run.success and not failed.success

@@ -15,7 +15,7 @@ def test_run_equals_cli_run_byte_for_byte(cli, tmp_path, maps_dir):
     out = tmp_path / "out"
     proc = subprocess.run(
         [str(cli), "run", "--map", str(lab), "--seed", "3", "--no-timings",
-         "--out-dir", str(out), "--arc-length", "280", "--body", *FAST_ARGS],
+         "--out-dir", str(out), "--arc-length", "280", *FAST_ARGS],
         capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     m = crrt.GridMap.from_file(lab)

@@ -25,7 +25,7 @@ def corridor():
 @pytest.fixture(scope="module")
 def tracked(corridor):
     m, sm = corridor
-    return crrt.track(m, sm, crrt.Robot(sections=2, body_radius=10.0), **FAST)
+    return crrt.track(m, sm, crrt.Robot(sections=2, body_radius=10.0), include_body=True, **FAST)
 
 
 def test_shapes_and_dtypes(tracked, corridor):
@@ -166,7 +166,7 @@ def test_track_json_equals_cli(cli, tmp_path, maps_dir):
         ["track", "--map", lab, "--smooth", smooth_json, "--seed", "2", "--no-timings",
          "--feed-step", "60", "--particles", "10", "--pso-iterations", "20", "--sections", "3",
          # This fast 3-section track touches; the test is about equal bytes, not safety.
-         "--allow-contact", "--body", "--out", track_json],
+         "--allow-contact", "--out", track_json],
     ):
         proc = subprocess.run([str(cli), *map(str, args)], capture_output=True, text=True)
         assert proc.returncode == 0, proc.stderr

@@ -447,7 +447,7 @@ def track(
     social: Optional[float] = None,
     max_velocity: Optional[float] = None,
     patience: Optional[int] = None,
-    include_body: bool = True,
+    include_body: bool = False,
     warm_start: Optional[bool] = None,
     parallel: Optional[bool] = None,
     refine: Optional[bool] = None,

@@ -220,15 +220,18 @@ def tracking(
     every: Optional[int] = None,
 ) -> Axes:
     """Map, (optionally) the trajectory, and the robot postures of a
-    :class:`crrt.TrackResult` (tracked with ``include_body=True``) with their tips;
-    colliding steps are drawn in red. ``every`` thins the postures (default: about 20)."""
+    :class:`crrt.TrackResult` with their tips (bodies recomputed from each step's base
+    and bends when the result holds none); colliding steps are drawn in red. ``every``
+    thins the postures (default: about 20)."""
     ax = map(grid, ax)
     if smooth_result is not None:
         trajectory(smooth_result.samples, ax, curvature_limit=smooth_result.curvature_limit,
                    colorbar=False, linewidth=1.5)
     bodies = result.bodies
     if bodies is None:
-        raise ValueError("the result holds no bodies: track with include_body=True")
+        robot = result.robot
+        bodies = np.stack([robot.body(result.bends[i], base=tuple(result.base[i]))
+                           for i in range(len(result))])
     step = every or max(1, len(bodies) // 20)
     postures(bodies, ax, every=step)
     hit = np.flatnonzero(result.collision)[::step]

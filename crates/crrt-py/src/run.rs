@@ -194,6 +194,8 @@ pub fn run(
             given.insert(field, value);
         }
     }
+    // Bodies are left out of track.json by default, as in `crrt run` (`--body`).
+    given.entry("no_body").or_insert(Value::Bool(true));
     let mut plan: PlanOptions = take(&mut given)?;
     let smooth: SmoothOptions = take(&mut given)?;
     let mut track: TrackOptions = take(&mut given)?;

@@ -19,7 +19,7 @@ use pyo3::marker::Ungil;
 
 /// The outcome of :func:`track`: per feed step the tip position ``s``, the base pose,
 /// the section bends (β, and the equivalent θ, φ), the tendon-length commands, the
-/// errors, the collision flag and (unless ``include_body=False``) the body points, as
+/// errors, the collision flag and (with ``include_body=True``) the body points, as
 /// read-only numpy arrays with one row per step; plus the summary of SPEC §6. Pickles
 /// and copies through its ``track.json`` text.
 #[pyclass(name = "TrackResult", module = "crrt", frozen)]
@@ -159,8 +159,9 @@ impl PyTrackResult {
         )
     }
 
-    /// The body points of every step, (T, K, 2) mm, or ``None`` if tracked with
-    /// ``include_body=False``.
+    /// The body points of every step, (T, K, 2) mm, or ``None`` unless tracked with
+    /// ``include_body=True`` (left out by default, as by ``crrt track``; ``Robot.body``
+    /// recomputes one from its step's ``base`` and ``bends``).
     #[getter]
     fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArrayDyn<f64>>>> {
         let steps = &self.result.steps;
@@ -296,7 +297,7 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 #[pyo3(signature = (
     map, trajectory, robot=None, *, radius=None, seed=0, feed_step=None, lambda_=None,
     particles=None, pso_iterations=None, inertia=None, cognitive=None, social=None,
-    max_velocity=None, patience=None, include_body=true, warm_start=None, parallel=None,
+    max_velocity=None, patience=None, include_body=false, warm_start=None, parallel=None,
     refine=None, repair=None, check_feeder=None, timings=true, progress=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]

@@ -436,9 +436,10 @@ pub struct TrackOptions {
     #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
     pub patience: Option<usize>,
     /// Leave the body points out of track.json. They are about 95 % of the file (56 MB
-    /// of a 60 MB track.json on the 28 m nav2 depot map), so the CLI leaves them out
-    /// unless `--body` is given; the library and Python keep them by default. Every body can be recomputed
-    /// from its step's `base` and `bend` with the recorded robot.
+    /// of a 60 MB track.json on the 28 m nav2 depot map), so the CLI (`--body`), Python's
+    /// `crrt.track` and `crrt.run` (`include_body=True`) leave them out unless asked;
+    /// `TrackOptions::default()` and `TrackParams::default()` in Rust keep them. Every
+    /// body can be recomputed from its step's `base` and `bend` with the recorded robot.
     #[cfg_attr(
         feature = "clap",
         arg(
