@@ -1653,3 +1653,87 @@ fn messages_for_extreme_values() {
         &out2,
     );
 }
+
+/// `plan`, `smooth` and `track` write their JSON, pictures and exports together: when
+/// one of them cannot be written (here a picture sent to a full device, which only
+/// fails on writing), none of the new files appears and an existing JSON keeps its old
+/// contents.
+#[cfg(unix)]
+#[test]
+fn a_failing_output_leaves_none_of_the_new_files() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let s = Scratch::new();
+    let lab = crrt_suite::shipped_map("lab.png").display().to_string();
+    std::os::unix::fs::symlink("/dev/full", s.path("full.png")).unwrap();
+    let full = s.p("full.png");
+    // Good inputs for smooth and track, made first.
+    let (plan, smooth) = (s.p("plan.json"), s.p("smooth.json"));
+    let (code, _, err) = cli(&["plan", "--map", &lab, "--out", &plan]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = cli(&["smooth", "--map", &lab, "--plan", &plan, "--out", &smooth]);
+    assert_eq!(code, 0, "{err}");
+    let old = s.write("old.json", b"old contents\n");
+    let cases: [Vec<&str>; 3] = [
+        vec![
+            "plan",
+            "--map",
+            &lab,
+            "--csv",
+            "new.csv",
+            "--path-yaml",
+            "new.yaml",
+        ],
+        vec!["smooth", "--map", &lab, "--plan", &plan, "--csv", "new.csv"],
+        vec![
+            "track",
+            "--map",
+            &lab,
+            "--smooth",
+            &smooth,
+            "--plot",
+            "new.png",
+            "--feed-step",
+            "40",
+            "--particles",
+            "12",
+            "--pso-iterations",
+            "25",
+            "--allow-contact",
+        ],
+    ];
+    for case in cases {
+        let mut args: Vec<String> = case
+            .iter()
+            .map(|a| match *a {
+                "new.csv" | "new.yaml" | "new.png" => s.p(a),
+                a => a.to_string(),
+            })
+            .collect();
+        args.extend(strings(&["--out", &old, "--png", &full]));
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, _, err) = cli(&refs);
+        assert_eq!(code, 2, "{}: {err}", case[0]);
+        assert!(err.contains("full.png"), "{}: {err}", case[0]);
+        assert_eq!(
+            std::fs::read(&old).unwrap(),
+            b"old contents\n",
+            "{}: the JSON was replaced",
+            case[0]
+        );
+        assert_eq!(
+            s.names(""),
+            [
+                "free.json",
+                "free.png",
+                "full.png",
+                "old.json",
+                "plan.json",
+                "smooth.json"
+            ],
+            "{}: new files were left",
+            case[0]
+        );
+    }
+}

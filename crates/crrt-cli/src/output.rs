@@ -127,7 +127,8 @@ fn write_in_place(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
 /// Writes several files, each like [`write_atomic`], so that a failure leaves none of
 /// them changed as far as possible: every temporary file is written and synced first
 /// (a full disk or an unwritable folder fails here, before any target is touched),
-/// then the temporaries are renamed into place.
+/// then the character devices among the targets are written (a full device fails
+/// here, before any rename), then the temporaries are renamed into place.
 pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), Failure> {
     let mut staged: Vec<(PathBuf, &Path)> = Vec::new();
     let cleanup = |staged: &[(PathBuf, &Path)]| {
@@ -153,16 +154,26 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), Failure> {
             return Err(write_error(path, e));
         }
     }
+    for (path, bytes) in in_place {
+        write_in_place(path, bytes).inspect_err(|_| cleanup(&staged))?;
+    }
     for (i, (tmp, path)) in staged.iter().enumerate() {
         if let Err(e) = std::fs::rename(tmp, path) {
             cleanup(&staged[i..]);
             return Err(write_error(path, e));
         }
     }
-    for (path, bytes) in in_place {
-        write_in_place(path, bytes)?;
-    }
     Ok(())
+}
+
+/// [`write_all_atomic`] for owned paths and contents (a command's JSON and its
+/// pictures and exports, rendered first).
+pub fn write_files(files: &[(PathBuf, Vec<u8>)]) -> Result<(), Failure> {
+    let batch: Vec<(&Path, &[u8])> = files
+        .iter()
+        .map(|(p, bytes)| (p.as_path(), bytes.as_slice()))
+        .collect();
+    write_all_atomic(&batch)
 }
 
 /// Checks before any work that `path` can be written: its folder exists and accepts a

@@ -11,7 +11,7 @@ use crrt_core::pipeline::{PlanOptions, RobotOptions};
 use crrt_core::planner::{PlanResult, plan_with_checker};
 
 use crate::args::MapArgs;
-use crate::output::{Output, check_outputs, write_atomic};
+use crate::output::{Output, check_outputs, write_files};
 use crate::render::{Canvas, Picture, Swatch, colour, length_text};
 use crate::{Failure, common, export};
 
@@ -68,18 +68,25 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
     setup.params.record_tree = c.tree || c.png.is_some();
     let checker = crrt_core::collision::CollisionChecker::new(&map);
     let result = plan_with_checker(&map, &checker, setup.start, setup.goal, &setup.params)?;
-    let doc = result.to_json(!c.no_timings, c.tree);
-    write_atomic(&c.out, doc.as_bytes())?;
+    // Everything is rendered first, then written together.
+    let mut files = vec![(
+        c.out.clone(),
+        result.to_json(!c.no_timings, c.tree).into_bytes(),
+    )];
     if let Some(p) = &c.png {
-        write_atomic(p, &plan_picture(&map, &result).png_bytes()?)?;
+        files.push((p.clone(), plan_picture(&map, &result).png_bytes()?));
     }
     if let Some(p) = &c.csv {
-        write_atomic(p, export::path_csv(&result.path, c.map.units).as_bytes())?;
+        files.push((
+            p.clone(),
+            export::path_csv(&result.path, c.map.units).into_bytes(),
+        ));
     }
     if let Some(p) = &c.path_yaml {
         let poses = export::path_poses(&result.path);
-        write_atomic(p, export::path_yaml(&poses).as_bytes())?;
+        files.push((p.clone(), export::path_yaml(&poses).into_bytes()));
     }
+    write_files(&files)?;
     report(&result, &c.out.display().to_string(), out)
 }
 

@@ -13,7 +13,7 @@ use crrt_core::smooth::{SmoothResult, smooth_path};
 use image::Rgb;
 
 use crate::args::MapArgs;
-use crate::output::{Output, check_outputs, write_atomic};
+use crate::output::{Output, check_outputs, write_files};
 use crate::render::{Canvas, ColourBar, Picture, Swatch, colour, length_text};
 use crate::{Failure, common, export};
 
@@ -83,18 +83,22 @@ pub fn exec(c: &SmoothCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let checker = CollisionChecker::new(&map);
     let (_, mut result) = smooth_path(&path, &checker, &params)?;
     result.map = map.source.clone();
-    let doc = result.to_json();
-    write_atomic(&c.out, doc.as_bytes())?;
+    // Everything is rendered first, then written together.
+    let mut files = vec![(c.out.clone(), result.to_json().into_bytes())];
     if let Some(p) = &c.png {
-        write_atomic(p, &smooth_picture(&map, &path, &result).png_bytes()?)?;
+        files.push((p.clone(), smooth_picture(&map, &path, &result).png_bytes()?));
     }
     if let Some(p) = &c.csv {
-        write_atomic(p, export::trajectory_csv(&result, c.map.units).as_bytes())?;
+        files.push((
+            p.clone(),
+            export::trajectory_csv(&result, c.map.units).into_bytes(),
+        ));
     }
     if let Some(p) = &c.path_yaml {
         let poses = export::trajectory_poses(&result);
-        write_atomic(p, export::path_yaml(&poses).as_bytes())?;
+        files.push((p.clone(), export::path_yaml(&poses).into_bytes()));
     }
+    write_files(&files)?;
     summary(&result, &c.out.display().to_string(), out);
     Ok(())
 }

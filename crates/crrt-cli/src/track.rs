@@ -15,7 +15,7 @@ use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, Rgb};
 
 use crate::args::MapArgs;
-use crate::output::{Output, check_outputs, write_atomic};
+use crate::output::{Output, check_outputs, write_files};
 use crate::render::{Canvas, Inset, Picture, Swatch, colour, length_text};
 use crate::{Failure, common, interrupt, smooth};
 
@@ -96,20 +96,19 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let checker = CollisionChecker::new(&map);
     let mut result = run_tracking(&smoothed, &checker, &robot, &params)?;
     result.map = map.source.clone();
-    let doc = result.to_json();
-    write_atomic(&c.out, doc.as_bytes())?;
+    // Everything is rendered first, then written together.
+    let mut files = vec![(c.out.clone(), result.to_json().into_bytes())];
     if let Some(p) = &c.png {
-        write_atomic(
-            p,
-            &track_picture(&map, &checker, &smoothed, &result).png_bytes()?,
-        )?;
+        let pic = track_picture(&map, &checker, &smoothed, &result);
+        files.push((p.clone(), pic.png_bytes()?));
     }
     if let Some(p) = &c.gif {
-        write_atomic(p, &track_gif(&map, &checker, &smoothed, &result)?)?;
+        files.push((p.clone(), track_gif(&map, &checker, &smoothed, &result)?));
     }
     if let Some(p) = &c.plot {
-        write_atomic(p, &crate::plot::track_plot(&result)?)?;
+        files.push((p.clone(), crate::plot::track_plot(&result)?));
     }
+    write_files(&files)?;
     if let Some(w) = feeder_warning(&checker, &smoothed, &result) {
         let _ = writeln!(out, "warning: {w}");
     }
