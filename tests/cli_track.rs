@@ -404,3 +404,48 @@ fn run_tracks_curves_far_tighter_than_their_sample_spacing() {
         .unwrap();
     assert!((last - smooth.length).abs() < 1e-9);
 }
+
+#[test]
+fn track_on_runs_own_trajectory_reproduces_runs_track() {
+    // plan.json and smooth.json of `crrt run` keep `radius` = the body radius and record
+    // the clearance planned with beyond it apart (`planning_clearance`), so `crrt track`
+    // on run's own smooth.json tracks the same body: the same track.json, byte for byte
+    // (the same postures and verdict).
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("run");
+    let lab = shipped_map("lab.png").display().to_string();
+    let mut args = vec!["run", "--map", &lab, "--out-dir", d.to_str().unwrap()];
+    args.push("--no-timings");
+    args.extend(FAST);
+    let (code, _, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let read = |f: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap()
+    };
+    let (plan, smooth) = (read(&d.join("plan.json")), read(&d.join("smooth.json")));
+    assert_eq!(plan["params"]["radius"], 15.0);
+    assert_eq!(smooth["radius"], 15.0);
+    for doc in [&plan, &smooth] {
+        let c = &doc["planning_clearance"];
+        assert_eq!(c["margin_mm"], 10.0, "{c}");
+        assert!(c["max_extra_mm"].as_f64().unwrap() >= 10.0, "{c}");
+    }
+    assert_eq!(plan["planning_clearance"], smooth["planning_clearance"]);
+    let again = dir.path().join("track.json");
+    let smooth_path = d.join("smooth.json").display().to_string();
+    let mut args = vec!["track", "--map", &lab, "--smooth", &smooth_path];
+    args.extend(["--out", again.to_str().unwrap(), "--no-timings"]);
+    args.extend(FAST);
+    let (code, _, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let (ran, tracked) = (
+        std::fs::read_to_string(d.join("track.json")).unwrap(),
+        std::fs::read_to_string(&again).unwrap(),
+    );
+    assert_eq!(read(&d.join("track.json"))["summary"]["safe"], true);
+    assert!(ran == tracked, "crrt track differs from crrt run's track");
+    // `crrt plan` and `crrt smooth` plan with the radius alone: no such key.
+    let (code, _, err) = cli(&["plan", "--map", &lab, "--out", again.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(read(&again).get("planning_clearance").is_none());
+}

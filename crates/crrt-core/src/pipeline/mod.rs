@@ -29,8 +29,10 @@
 //! assert_eq!(track.summary.colliding_steps, 0);
 //! ```
 
+mod clearance;
 mod options;
 
+pub use clearance::PlanningClearance;
 pub use options::{PlanOptions, PlanSetup, RobotOptions, SmoothOptions, TrackOptions, parse_point};
 
 use std::borrow::Cow;
@@ -240,11 +242,18 @@ impl<'m> Pipeline<'m> {
             hooks.track_progress,
             hooks.cancel,
         )?;
-        // Every document records the user's map (the rounds plan on grown copies).
+        // Every document records the user's map (the rounds plan on grown copies), and
+        // the plan and the trajectory the clearance they were made with.
         let source = self.map.source.clone();
+        let clearance = PlanningClearance {
+            margin_mm: self.margin,
+            max_extra_mm: done.extra_clearance_mm,
+        };
         done.plan.map = source.clone();
+        done.plan.planning_clearance = Some(clearance);
         if let Some(s) = &mut done.smooth {
             s.map = source.clone();
+            s.planning_clearance = Some(clearance);
         }
         if let Some(t) = &mut done.track {
             t.map = source;

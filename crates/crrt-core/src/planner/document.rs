@@ -31,8 +31,11 @@ pub struct PlanFile {
     pub raw_path: Vec<[f64; 2]>,
     /// Run statistics.
     pub stats: PlanStats,
-    /// Every planner parameter, as used.
+    /// Every planner parameter, as used (`radius`: the body radius).
     pub params: PlannerParams,
+    /// The clearance beyond the body radius `crrt run` planned with (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planning_clearance: Option<crate::pipeline::PlanningClearance>,
     /// Tree edges [x0, y0, x1, y1] when requested.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tree: Vec<[f64; 4]>,
@@ -65,6 +68,7 @@ impl PlanFile {
             raw_path: result.raw_path.iter().copied().map(arr).collect(),
             stats,
             params: params.clone(),
+            planning_clearance: result.planning_clearance,
             tree: if tree {
                 result
                     .tree_edges
@@ -95,6 +99,7 @@ impl PlanFile {
             goal: v2(self.goal[0], self.goal[1]),
             params: self.params,
             map: self.map,
+            planning_clearance: self.planning_clearance,
         }
     }
 

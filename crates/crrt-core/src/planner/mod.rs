@@ -347,4 +347,7 @@ pub struct PlanResult {
     /// Where the map came from (the map's [`MapSource`](crate::map::MapSource)), written
     /// as the document's first key `map` when known.
     pub map: Option<crate::map::MapSource>,
+    /// The clearance beyond `params.radius` the path was planned with, when `crrt run`
+    /// planned it (`planning_clearance` in `plan.json`); `None` from the planner itself.
+    pub planning_clearance: Option<crate::pipeline::PlanningClearance>,
 }

@@ -135,6 +135,7 @@ pub fn plan_with_hooks(
                 goal,
                 params: params.clone(),
                 map: map.source.clone(),
+                planning_clearance: None,
             });
         }
     };
@@ -169,6 +170,7 @@ pub fn plan_with_hooks(
         goal,
         params: params.clone(),
         map: map.source.clone(),
+        planning_clearance: None,
     })
 }
 

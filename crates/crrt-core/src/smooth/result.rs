@@ -48,6 +48,10 @@ pub struct SmoothResult {
     pub exceeds_limit: Vec<[f64; 2]>,
     /// Body radius kept clear (mm).
     pub radius: f64,
+    /// The clearance beyond `radius` the curve was smoothed with, when `crrt run` made
+    /// it (absent otherwise; `radius` stays the bare body radius).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planning_clearance: Option<crate::pipeline::PlanningClearance>,
     /// `m_k` used at each interior path node (empty for `fillet`).
     pub m: Vec<f64>,
     /// Arc radius at each rounded corner (mm; empty for `bspline`).
@@ -105,6 +109,7 @@ impl ResultParts<'_> {
             curvature_limit: self.curvature_limit,
             collision_free: self.collision_free,
             radius: self.radius,
+            planning_clearance: None,
             m: self.m,
             arc_radii: self.arc_radii,
             degree: self.degree,
