@@ -54,7 +54,7 @@ pub struct RunCmd {
     #[arg(long)]
     pub allow_contact: bool,
     /// Accepted for compatibility: the body points are left out unless `--body`.
-    #[arg(long = "no-body", hide = true, conflicts_with = "no_body")]
+    #[arg(long = "no-body", hide = true, conflicts_with = "body")]
     pub no_body_compat: bool,
 }
 

@@ -330,10 +330,23 @@ mod tests {
             .resolve(&robot, None, None)
             .unwrap();
         assert_eq!((s.method, s.m), (SmoothMethod::Auto, None));
+        // The options leave the bodies out of track.json by default (the CLI's, `crrt
+        // run`'s and Python's one default); `TrackParams::default()` keeps them for
+        // Rust callers of `track`. Every other field is the same.
+        let resolved = TrackOptions::default().resolve().unwrap();
+        assert!(!resolved.include_body && TrackParams::default().include_body);
         assert_eq!(
-            TrackOptions::default().resolve().unwrap(),
-            TrackParams::default()
+            resolved,
+            TrackParams {
+                include_body: false,
+                ..TrackParams::default()
+            }
         );
+        let with_body = TrackOptions {
+            body: true,
+            ..TrackOptions::default()
+        };
+        assert_eq!(with_body.resolve().unwrap(), TrackParams::default());
     }
 
     #[test]

@@ -137,7 +137,7 @@ crate::uint_arg!(seed_arg, "seed", u64);
 /// whose name is a Python keyword: (keyword, option field, negated).
 const ALIASES: [(&str, &str, bool); 4] = [
     ("lambda_", "lambda", false),
-    ("include_body", "no_body", true),
+    ("include_body", "body", false),
     ("repair", "no_repair", true),
     ("adaptive_mix", "fixed_mix", true),
 ];
@@ -194,8 +194,6 @@ pub fn run(
             given.insert(field, value);
         }
     }
-    // Bodies are left out of track.json by default, as in `crrt run` (`--body`).
-    given.entry("no_body").or_insert(Value::Bool(true));
     let mut plan: PlanOptions = take(&mut given)?;
     let smooth: SmoothOptions = take(&mut given)?;
     let mut track: TrackOptions = take(&mut given)?;

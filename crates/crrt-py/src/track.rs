@@ -287,7 +287,9 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// ``patience`` 20 (a step's swarm stops after that many iterations without
 /// improvement; 0 runs every iteration, as the paper's standard PSO does) and the standard swarm
 /// constants. ``repair`` (default on) re-solves a step whose body touches an obstacle
-/// with a penalty on the penetration and keeps the result when it is collision-free. ``timings=False`` writes 0 for the time (byte-stable
+/// with a penalty on the penetration and keeps the result when it is collision-free.
+/// ``include_body=True`` stores every step's body points (the core's default, as in
+/// ``crrt track`` and ``crrt.run``, leaves them out). ``timings=False`` writes 0 for the time (byte-stable
 /// JSON). ``progress(done, total)`` is called as steps complete (``(0, total)`` first,
 /// ``(total, total)`` last, possibly in batches between); returning ``False`` stops
 /// the run with ``KeyboardInterrupt``, as does Ctrl-C (``None`` or any other value goes
@@ -297,7 +299,7 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 #[pyo3(signature = (
     map, trajectory, robot=None, *, radius=None, seed=0, feed_step=None, lambda_=None,
     particles=None, pso_iterations=None, inertia=None, cognitive=None, social=None,
-    max_velocity=None, patience=None, include_body=false, warm_start=None, parallel=None,
+    max_velocity=None, patience=None, include_body=None, warm_start=None, parallel=None,
     refine=None, repair=None, check_feeder=None, timings=true, progress=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
@@ -317,7 +319,7 @@ pub fn track(
     social: Option<f64>,
     max_velocity: Option<f64>,
     #[pyo3(from_py_with = patience_arg)] patience: Option<usize>,
-    include_body: bool,
+    include_body: Option<bool>,
     warm_start: Option<bool>,
     parallel: Option<bool>,
     refine: Option<bool>,
@@ -344,7 +346,8 @@ pub fn track(
         particles,
         pso_iterations,
         patience,
-        no_body: !include_body,
+        // `None`: the core's default (bodies left out, as by `crrt track`).
+        body: include_body.unwrap_or(TrackOptions::default().body),
         no_repair: !repair.unwrap_or(true),
         seed: Some(seed),
         inertia,

@@ -265,7 +265,6 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
                 feed_step: Some(c.feed_step),
                 particles: Some(c.particles),
                 pso_iterations: Some(c.pso_iterations),
-                no_body: true,
                 no_timings: !timings,
                 ..TrackOptions::default()
             },

@@ -435,21 +435,16 @@ pub struct TrackOptions {
     /// 0 runs every iteration].
     #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
     pub patience: Option<usize>,
-    /// Leave the body points out of track.json. They are about 95 % of the file (56 MB
-    /// of a 60 MB track.json on the 28 m nav2 depot map), so the CLI (`--body`), Python's
-    /// `crrt.track` and `crrt.run` (`include_body=True`) leave them out unless asked;
-    /// `TrackOptions::default()` and `TrackParams::default()` in Rust keep them. Every
-    /// body can be recomputed from its step's `base` and `bend` with the recorded robot.
-    #[cfg_attr(
-        feature = "clap",
-        arg(
-            long = "body",
-            action = clap::ArgAction::SetFalse,
-            help = "Include every step's body points in track.json (left out by default: \
-                    they are ~95 % of the file and follow from `base` and `bend`)"
-        )
-    )]
-    pub no_body: bool,
+    /// Include every step's body points in track.json (left out by default: they are
+    /// ~95 % of the file and follow from `base` and `bend`).
+    ///
+    /// The one default of the CLI (`--body`), `crrt run`, Python's `crrt.track` and
+    /// `crrt.run` (`include_body=True`): off, since the bodies are 56 MB of a 60 MB
+    /// track.json on the 28 m nav2 depot map. Every body can be recomputed from its
+    /// step's `base` and `bend` with the recorded robot. (`TrackParams::default()`, for
+    /// Rust callers of `track` itself, keeps `include_body` on.)
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub body: bool,
     /// Report the best-fit posture of every step even where it touches an obstacle
     /// (by default such a step is re-solved with a penalty on the body's penetration and
     /// replaced when that is collision-free).
@@ -526,7 +521,7 @@ impl TrackOptions {
                 ..d.pso.clone()
             },
             seed: self.seed.unwrap_or(d.seed),
-            include_body: !self.no_body,
+            include_body: self.body,
             warm_start: self.warm_start.unwrap_or(d.warm_start),
             parallel: self.parallel.unwrap_or(d.parallel),
             refine: self.refine.unwrap_or(d.refine),
