@@ -60,8 +60,11 @@ pub const MAX_SAMPLES: f64 = 10_000_000.0;
 /// curvature follows it (a fillet would need segments about 2/gap times its radius).
 pub const REVERSAL_GAP: f64 = 1e-3;
 
-/// Most points an input path may have.
-pub const MAX_PATH_POINTS: usize = 1_000_000;
+/// Most points an input path may have. Smoothing holds about 1.15 KB per path point
+/// (the arc-length table and the power-form spans), so the limit costs at most about
+/// 290 MB (peak RSS of `crrt smooth` on a 249 999-point path; 1.15 GB at the former
+/// 1 000 000).
+pub const MAX_PATH_POINTS: usize = 250_000;
 
 fn check_sample_count(length: f64, ds: f64) -> Result<()> {
     if !(length.is_finite() && length / ds <= MAX_SAMPLES) {

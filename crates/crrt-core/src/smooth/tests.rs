@@ -467,7 +467,7 @@ fn bad_paths_are_input_errors() {
         .collect();
     let err = smooth_path(&long, &checker, &p).unwrap_err();
     assert!(
-        err.to_string().contains("above the limit of 1000000"),
+        err.to_string().contains("above the limit of 250000"),
         "{err}"
     );
     let bad = SmoothParams {
