@@ -6,7 +6,7 @@ the built module by ``python -m mypy.stubtest crrt`` (python_tests/test_typing.p
 """
 
 import os
-from typing import Any, Callable, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Literal, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -44,6 +44,8 @@ __all__ = [
 _Point = Union[Tuple[float, float], Sequence[float], NDArray[np.floating[Any]]]
 _Pose = Tuple[float, float, float]
 _FloatArray = NDArray[np.float64]
+# The parameter sets of ``preset=`` (the CLI's ``--preset``).
+_Preset = Literal["defaults", "paper"]
 
 class CrrtError(Exception):
     """Base class of every error raised by crrt."""
@@ -160,12 +162,12 @@ class PlanResult:
     def raw_path(self) -> _FloatArray:
         """Tree path before optimisation, N x 2 (mm)."""
     @property
-    def stats(self) -> dict[str, Any]:
+    def stats(self) -> Mapping[str, Any]:
         """iterations, tree_nodes, path_length_mm, raw_path_length_mm, path_nodes,
-        max_turn_rad, time_s, search_time_s, optimize_time_s."""
+        max_turn_rad, time_s, search_time_s, optimize_time_s (read-only; dict() copies)."""
     @property
-    def params(self) -> dict[str, Any]:
-        """Every planner parameter as used."""
+    def params(self) -> Mapping[str, Any]:
+        """Every planner parameter as used (read-only; dict() copies)."""
     @property
     def algorithm(self) -> str:
         """continuum-rrt-star, rrt-star or rrt."""
@@ -294,11 +296,11 @@ class TrackResult:
     def bodies(self) -> Optional[_FloatArray]:
         """Body points, (T, K, 2) mm, or None without include_body."""
     @property
-    def summary(self) -> dict[str, Any]:
-        """Error and collision summary (SPEC 6)."""
+    def summary(self) -> Mapping[str, Any]:
+        """Error and collision summary (SPEC 6; read-only, dict() copies)."""
     @property
-    def params(self) -> dict[str, Any]:
-        """Every tracking parameter as used."""
+    def params(self) -> Mapping[str, Any]:
+        """Every tracking parameter as used (read-only; dict() copies)."""
     @property
     def robot(self) -> Robot:
         """The robot that was tracked."""
@@ -384,7 +386,7 @@ def plan(
     start: Optional[_Point] = None,
     goal: Optional[_Point] = None,
     *,
-    algorithm: str = "continuum-rrt-star",
+    algorithm: Optional[str] = None,
     seed: int = 0,
     step: Optional[float] = None,
     radius: Optional[float] = None,
@@ -397,18 +399,19 @@ def plan(
     uniform_mix: Optional[float] = None,
     adaptive_mix: bool = True,
     max_turn: Optional[float] = None,
-    turn_constraint: str = "curvature",
+    turn_constraint: Optional[str] = None,
     min_turn_radius: Optional[float] = None,
     start_heading: Optional[float] = None,
     optimize: Optional[bool] = None,
     optimize_margin: Optional[float] = None,
-    refine_iterations: int = 0,
+    refine_iterations: Optional[int] = None,
     refine_time_s: Optional[float] = None,
     record_tree: bool = False,
     robot: Optional[Robot] = None,
     node_scan: Optional[str] = None,
     fallback_after: Optional[int] = None,
     max_neighbours: Optional[int] = None,
+    preset: Optional[_Preset] = None,
 ) -> PlanResult:
     """Plans a collision-free path (None = the core's default for each keyword)."""
 
@@ -428,6 +431,7 @@ def smooth(
     check_step: Optional[float] = None,
     require_collision_free: bool = True,
     robot: Optional[Robot] = None,
+    preset: Optional[_Preset] = None,
 ) -> SmoothResult:
     """Smooths a planned path into a B-spline or a line-and-arc curve."""
 
@@ -447,7 +451,7 @@ def track(
     social: Optional[float] = None,
     max_velocity: Optional[float] = None,
     patience: Optional[int] = None,
-    include_body: bool = False,
+    include_body: Optional[bool] = None,
     warm_start: Optional[bool] = None,
     parallel: Optional[bool] = None,
     refine: Optional[bool] = None,
@@ -455,6 +459,7 @@ def track(
     check_feeder: Optional[bool] = None,
     timings: bool = True,
     progress: Optional[Callable[[int, int], Any]] = None,
+    preset: Optional[_Preset] = None,
 ) -> TrackResult:
     """Tracks a smoothed trajectory follow-the-leader with a particle swarm."""
 
@@ -496,7 +501,8 @@ def run(
     progress: Optional[Callable[[int, int], Any]] = None,
     **options: Any,
 ) -> RunResult:
-    """Plans, smooths and tracks in one go, exactly as ``crrt run`` does."""
+    """Plans, smooths and tracks in one go, exactly as ``crrt run`` does (every option of
+    plan, smooth, track and the robot, and ``preset``, as keywords)."""
 
 # Flat kernels behind crrt.kinematics (equal-length 1-D arrays in, rows out).
 def _kin_section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> _FloatArray: ...

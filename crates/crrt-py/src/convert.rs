@@ -9,7 +9,7 @@ use numpy::ndarray::Array2;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArrayLike2, PyUntypedArrayMethods};
 use pyo3::marker::Ungil;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::error::{param_err, py_err};
 
@@ -217,6 +217,64 @@ pub fn value_to_py<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let v = value.map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     json_to_py(py, &v)
+}
+
+/// Like [`value_to_py`], read-only all the way down: objects become
+/// `types.MappingProxyType` views (of dicts no one else holds) and arrays tuples, so an
+/// edit of a result's `stats`, `params` or `summary` raises `TypeError` instead of being
+/// silently lost. `dict(view)` is an editable copy.
+pub fn mapping_to_py<'py>(
+    py: Python<'py>,
+    value: serde_json::Result<serde_json::Value>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let v = value.map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    let proxy = py.import("types")?.getattr("MappingProxyType")?;
+    frozen(py, &v, &proxy)
+}
+
+fn frozen<'py>(
+    py: Python<'py>,
+    v: &serde_json::Value,
+    proxy: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    match v {
+        Value::Array(items) => {
+            let items = items
+                .iter()
+                .map(|x| frozen(py, x, proxy))
+                .collect::<PyResult<Vec<_>>>()?;
+            Ok(PyTuple::new(py, items)?.into_any())
+        }
+        Value::Object(map) => {
+            let dict = PyDict::new(py);
+            for (k, item) in map {
+                dict.set_item(k, frozen(py, item, proxy)?)?;
+            }
+            proxy.call1((dict,))
+        }
+        other => json_to_py(py, other),
+    }
+}
+
+/// The preset named by a `preset=` keyword (`"defaults"` or `"paper"`, as the CLI's
+/// `--preset`), or `None`; an unknown name raises `InputError` naming it.
+pub fn preset_arg(name: Option<&str>) -> PyResult<Option<crrt_core::preset::Preset>> {
+    name.map(str::parse).transpose().map_err(py_err)
+}
+
+/// The robot a stage uses when no `robot=` is given: the preset's (crrt's default
+/// without one) with body radius `body_radius`.
+pub fn preset_robot(
+    preset: Option<crrt_core::preset::Preset>,
+    body_radius: f64,
+) -> PyResult<crrt_core::kinematics::Robot> {
+    crrt_core::pipeline::RobotOptions {
+        preset,
+        ..Default::default()
+    }
+    .resolve(body_radius)
+    .map_err(py_err)
 }
 
 /// Extracts a non-negative integer argument, naming it when it is out of range.

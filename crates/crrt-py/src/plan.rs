@@ -9,7 +9,8 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 
 use crate::convert::{
-    detached_interruptible, opt_point, points_array, readonly, rows_array, value_to_py,
+    detached_interruptible, mapping_to_py, opt_point, points_array, preset_arg, preset_robot,
+    readonly, rows_array,
 };
 use crate::error::{no_solution, py_err};
 use crate::kinematics::PyRobot;
@@ -58,18 +59,19 @@ impl PyPlanResult {
         readonly(points_array(py, &self.result.raw_path))
     }
 
-    /// Run statistics: ``iterations``, ``tree_nodes``, ``path_length_mm``,
+    /// Run statistics (a read-only mapping; ``dict(...)`` copies it): ``iterations``, ``tree_nodes``, ``path_length_mm``,
     /// ``raw_path_length_mm``, ``path_nodes``, ``max_turn_rad``, ``time_s``,
     /// ``search_time_s``, ``optimize_time_s``.
     #[getter]
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        value_to_py(py, serde_json::to_value(&self.result.stats))
+        mapping_to_py(py, serde_json::to_value(&self.result.stats))
     }
 
-    /// Every planner parameter as used (the ``params`` of ``plan.json``).
+    /// Every planner parameter as used (the ``params`` of ``plan.json``; a read-only
+    /// mapping).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        value_to_py(py, serde_json::to_value(&self.result.params))
+        mapping_to_py(py, serde_json::to_value(&self.result.params))
     }
 
     /// The planner's name (``continuum-rrt-star``, ``rrt-star`` or ``rrt``).
@@ -170,13 +172,14 @@ impl PyPlanResult {
 
 crate::uint_arg!(seed_arg, "seed", u64);
 crate::uint_arg!(opt max_iterations_arg, "max_iterations", usize);
-crate::uint_arg!(refine_iterations_arg, "refine_iterations", usize);
+crate::uint_arg!(opt refine_iterations_arg, "refine_iterations", usize);
 crate::uint_arg!(opt fallback_after_arg, "fallback_after", usize);
 crate::uint_arg!(opt max_neighbours_arg, "max_neighbours", usize);
 
 /// Plans a collision-free path on ``map`` from ``start`` to ``goal`` (mm; default the
 /// map's sidecar start and goal). Every ``PlannerParams`` field is a keyword; ``None``
-/// means the core's default (SPEC §4): ``step`` 30 mm, ``radius`` the map's suggestion
+/// means the core's default (SPEC §4): ``algorithm`` ``"continuum-rrt-star"``,
+/// ``turn_constraint`` ``"curvature"``, ``refine_iterations`` 0, ``step`` 30 mm, ``radius`` the map's suggestion
 /// or 15 mm, ``max_iterations`` 20000, ``goal_bias`` 0.05, ``uniform_mix`` 0.1,
 /// ``max_turn`` the robot's ``max_bend`` (2π/3), ``min_turn_radius`` the robot's
 /// ``arc_length / max_bend`` (300/(2π/3) mm; ``robot`` is a :class:`Robot`, default
@@ -185,17 +188,20 @@ crate::uint_arg!(opt max_neighbours_arg, "max_neighbours", usize);
 /// ``max_neighbours`` 64, ``optimize_margin`` 2 mm (extra
 /// clearance node optimisation keeps for the smoother), ``refine_time_s`` none (a time
 /// budget for improving the first solution; results then depend on the machine). The
+/// ``preset`` (``"defaults"`` or ``"paper"``, the CLI's ``--preset``) is the parameter
+/// set the ``None`` keywords (and, without ``robot``, the robot) come from; keywords
+/// given explicitly override it; another name raises :class:`InputError`. The
 /// GIL is released while planning; Ctrl-C stops it with ``KeyboardInterrupt``. Returns
 /// a :class:`PlanResult`; an unreachable goal gives ``success=False``, not an exception.
 #[pyfunction]
 #[pyo3(signature = (
-    map, start=None, goal=None, *, algorithm="continuum-rrt-star", seed=0, step=None,
+    map, start=None, goal=None, *, algorithm=None, seed=0, step=None,
     radius=None, max_iterations=None, goal_tolerance=None, rewire_radius=None,
     rewire_gamma=None, goal_bias=None, bias_sigma=None, uniform_mix=None,
-    adaptive_mix=true, max_turn=None, turn_constraint="curvature", min_turn_radius=None,
-    start_heading=None, optimize=None, optimize_margin=None, refine_iterations=0,
+    adaptive_mix=true, max_turn=None, turn_constraint=None, min_turn_radius=None,
+    start_heading=None, optimize=None, optimize_margin=None, refine_iterations=None,
     refine_time_s=None, record_tree=false, robot=None, node_scan=None, fallback_after=None,
-    max_neighbours=None
+    max_neighbours=None, preset=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn plan(
@@ -203,7 +209,7 @@ pub fn plan(
     map: &Bound<'_, PyGridMap>,
     start: Option<&Bound<'_, PyAny>>,
     goal: Option<&Bound<'_, PyAny>>,
-    algorithm: &str,
+    algorithm: Option<&str>,
     #[pyo3(from_py_with = seed_arg)] seed: u64,
     step: Option<f64>,
     radius: Option<f64>,
@@ -216,25 +222,27 @@ pub fn plan(
     uniform_mix: Option<f64>,
     adaptive_mix: bool,
     max_turn: Option<f64>,
-    turn_constraint: &str,
+    turn_constraint: Option<&str>,
     min_turn_radius: Option<f64>,
     start_heading: Option<f64>,
     optimize: Option<bool>,
     optimize_margin: Option<f64>,
-    #[pyo3(from_py_with = refine_iterations_arg)] refine_iterations: usize,
+    #[pyo3(from_py_with = refine_iterations_arg)] refine_iterations: Option<usize>,
     refine_time_s: Option<f64>,
     record_tree: bool,
     robot: Option<&Bound<'_, PyRobot>>,
     node_scan: Option<&str>,
     #[pyo3(from_py_with = fallback_after_arg)] fallback_after: Option<usize>,
     #[pyo3(from_py_with = max_neighbours_arg)] max_neighbours: Option<usize>,
+    preset: Option<&str>,
 ) -> PyResult<PyPlanResult> {
+    let preset = preset_arg(preset)?;
     let grid = map.get();
     let m = grid.map();
     let options = PlanOptions {
         start: opt_point(start, "start")?.map(|p| [p.x, p.y]),
         goal: opt_point(goal, "goal")?.map(|p| [p.x, p.y]),
-        algorithm: Some(algorithm.parse().map_err(py_err)?),
+        algorithm: algorithm.map(str::parse).transpose().map_err(py_err)?,
         seed: Some(seed),
         step,
         radius,
@@ -245,22 +253,29 @@ pub fn plan(
         goal_bias,
         bias_sigma,
         uniform_mix,
+        // As the CLI's `--fixed-mix`: `adaptive_mix=False` turns the adaptive share off;
+        // True keeps the preset's (crrt's: on; the paper's: off).
         fixed_mix: !adaptive_mix,
         max_turn,
-        turn_constraint: Some(turn_constraint.parse().map_err(py_err)?),
+        turn_constraint: turn_constraint
+            .map(str::parse)
+            .transpose()
+            .map_err(py_err)?,
         min_turn_radius,
         start_heading,
         optimize,
         optimize_margin,
-        refine_iterations: Some(refine_iterations),
+        refine_iterations,
         refine_time_s,
         node_scan: node_scan.map(str::parse).transpose().map_err(py_err)?,
         fallback_after,
         max_neighbours,
-        // `--preset` is not a Python keyword yet: crrt's defaults.
-        preset: None,
+        preset,
     };
-    let robot = robot.map_or_else(Robot::default, |r| r.get().robot.clone());
+    let robot = match robot {
+        Some(r) => r.get().robot.clone(),
+        None => preset_robot(preset, Robot::default().body_radius)?,
+    };
     let mut setup = options.resolve(m, &robot).map_err(py_err)?;
     setup.params.record_tree = record_tree;
     let checker = grid.checker(py);

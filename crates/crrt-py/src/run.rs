@@ -9,7 +9,7 @@ use pyo3::types::{PyDict, PyList};
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
-use crate::convert::opt_point;
+use crate::convert::{opt_point, preset_arg};
 use crate::error::{no_solution, param_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
@@ -155,7 +155,10 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// other option of :func:`plan`, :func:`smooth` and :func:`track` is a keyword with the
 /// same name (``radius``, ``step``, ``turn_constraint``, ``method``,
 /// ``ds``, ``particles``, ``patience``, ``repair``, ``include_body``, ``lambda_``, …);
-/// an unknown keyword raises :class:`InputError`. ``progress(done, total)`` reports
+/// an unknown keyword raises :class:`InputError`. ``preset="paper"`` (or
+/// ``"defaults"``, the CLI's ``--preset``) is the parameter set of every stage whose
+/// keywords are not given (with the paper's robot unless ``robot`` is given; the margin
+/// is then 0 unless ``margin`` is given); another name raises :class:`InputError`. ``progress(done, total)`` reports
 /// tracking steps; returning ``False`` stops the run (``KeyboardInterrupt``), as does
 /// Ctrl-C (while tracking); an exception raised by the callback is re-raised. ``timings=False`` writes 0 for every time field.
 #[pyfunction]
@@ -194,6 +197,12 @@ pub fn run(
             given.insert(field, value);
         }
     }
+    // `preset="paper"` as the CLI's `--preset`: parsed here for the same message.
+    let preset = match given.remove("preset") {
+        None | Some(Value::Null) => None,
+        Some(Value::String(name)) => preset_arg(Some(&name))?,
+        Some(_) => return Err(param_err("preset", "must be \"defaults\" or \"paper\"")),
+    };
     let mut plan: PlanOptions = take(&mut given)?;
     let smooth: SmoothOptions = take(&mut given)?;
     let mut track: TrackOptions = take(&mut given)?;
@@ -225,10 +234,13 @@ pub fn run(
                 max_bend: Some(r.max_bend),
                 tendon_radius: Some(r.tendon_radius),
                 spacing: Some(r.spacing),
-                preset: None,
+                preset,
             }
         }
-        None => dimensions,
+        None => RobotOptions {
+            preset,
+            ..dimensions
+        },
     };
     let run_options = RunOptions {
         plan,

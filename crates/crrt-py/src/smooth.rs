@@ -12,7 +12,7 @@ use numpy::{
 };
 use pyo3::prelude::*;
 
-use crate::convert::{detached, points, readonly, rows_array};
+use crate::convert::{detached, points, preset_arg, preset_robot, readonly, rows_array};
 use crate::error::{param_err, py_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
@@ -263,11 +263,15 @@ fn path_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<Vec2>, Option<PlannerParams>
 /// ((2π/3)/300 1/mm), ``check_step`` 1 mm; ``robot`` a :class:`Robot` (default ``Robot()``). With
 /// ``require_collision_free=True`` a curve that cannot be proven clear raises
 /// :class:`NoSolutionError`; with ``False`` it is returned with ``collision_free=False``.
+/// ``preset`` (``"defaults"`` or ``"paper"``, the CLI's ``--preset``) is the parameter
+/// set the ``None`` keywords (and, without ``robot``, the robot) come from: the paper's
+/// is the B-spline with m = 17; keywords given explicitly override it; another name
+/// raises :class:`InputError`.
 #[pyfunction]
 #[pyo3(signature = (
     map, plan_or_path, radius=None, method=None, *, degree=None, ds=None, m_min=None,
     m_max=None, m=None, curvature_limit=None, min_turn_radius=None, check_step=None,
-    require_collision_free=true, robot=None
+    require_collision_free=true, robot=None, preset=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn smooth(
@@ -286,7 +290,9 @@ pub fn smooth(
     check_step: Option<f64>,
     require_collision_free: bool,
     robot: Option<&Bound<'_, PyRobot>>,
+    preset: Option<&str>,
 ) -> PyResult<PySmoothResult> {
+    let preset = preset_arg(preset)?;
     let grid = map.get();
     let (path, plan) = path_of(plan_or_path)?;
     let options = SmoothOptions {
@@ -301,9 +307,12 @@ pub fn smooth(
         min_turn_radius,
         check_step,
         allow_unproven: !require_collision_free,
-        preset: None,
+        preset,
     };
-    let robot = robot.map_or_else(Robot::default, |r| r.get().robot.clone());
+    let robot = match robot {
+        Some(r) => r.get().robot.clone(),
+        None => preset_robot(preset, Robot::default().body_radius)?,
+    };
     let params = options
         .resolve(&robot, plan.as_ref(), grid.map().radius)
         .map_err(py_err)?;

@@ -10,7 +10,9 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArra
 use numpy::{PyUntypedArrayMethods, ndarray::ArrayD, ndarray::IxDyn};
 use pyo3::prelude::*;
 
-use crate::convert::{detached_interruptible, readonly, rows_array, value_to_py};
+use crate::convert::{
+    detached_interruptible, mapping_to_py, preset_arg, preset_robot, readonly, rows_array,
+};
 use crate::error::{param_err, py_err};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
@@ -185,16 +187,17 @@ impl PyTrackResult {
     /// ``max_e_path_mm``, ``max_e_tip_mm``, ``mean_e_path_mm``, ``mean_e_tip_mm``,
     /// ``max_e_path_pct``, ``max_e_tip_pct`` (% of the robot length), ``colliding_steps``,
     /// ``safe`` (whole-body safety), ``max_penetration_mm``, ``steps``,
-    /// ``robot_length_mm``, ``trajectory_length_mm``, ``evaluations``, ``time_s``.
+    /// ``robot_length_mm``, ``trajectory_length_mm``, ``evaluations``, ``time_s`` (a
+    /// read-only mapping; ``dict(...)`` copies it).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        value_to_py(py, serde_json::to_value(&self.result.summary))
+        mapping_to_py(py, serde_json::to_value(&self.result.summary))
     }
 
-    /// Every tracking parameter as used.
+    /// Every tracking parameter as used (a read-only mapping; ``dict(...)`` copies it).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        value_to_py(py, serde_json::to_value(&self.result.params))
+        mapping_to_py(py, serde_json::to_value(&self.result.params))
     }
 
     /// The robot that was tracked.
@@ -294,13 +297,16 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// ``(total, total)`` last, possibly in batches between); returning ``False`` stops
 /// the run with ``KeyboardInterrupt``, as does Ctrl-C (``None`` or any other value goes
 /// on; an exception raised by the callback is re-raised). Results are identical for
-/// any thread count.
+/// any thread count. ``preset`` (``"defaults"`` or ``"paper"``, the CLI's ``--preset``)
+/// is the parameter set the ``None`` keywords (and, without ``robot``, the robot) come
+/// from: the paper's is the plain swarm (no warm start, descent, patience or repair);
+/// keywords given explicitly override it; another name raises :class:`InputError`.
 #[pyfunction]
 #[pyo3(signature = (
     map, trajectory, robot=None, *, radius=None, seed=0, feed_step=None, lambda_=None,
     particles=None, pso_iterations=None, inertia=None, cognitive=None, social=None,
     max_velocity=None, patience=None, include_body=None, warm_start=None, parallel=None,
-    refine=None, repair=None, check_feeder=None, timings=true, progress=None
+    refine=None, repair=None, check_feeder=None, timings=true, progress=None, preset=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn track(
@@ -327,14 +333,16 @@ pub fn track(
     check_feeder: Option<bool>,
     timings: bool,
     progress: Option<Py<PyAny>>,
+    preset: Option<&str>,
 ) -> PyResult<PyTrackResult> {
+    let preset = preset_arg(preset)?;
     let (traj, smooth_radius) = trajectory_of(trajectory)?;
     let mut robot: Robot = match robot {
         Some(r) => r.get().robot.clone(),
-        None => Robot {
-            body_radius: smooth_radius.unwrap_or(Robot::default().body_radius),
-            ..Robot::default()
-        },
+        None => preset_robot(
+            preset,
+            smooth_radius.unwrap_or(Robot::default().body_radius),
+        )?,
     };
     if let Some(r) = radius {
         robot.body_radius = r;
@@ -348,7 +356,7 @@ pub fn track(
         patience,
         // `None`: the core's default (bodies left out, as by `crrt track`).
         body: include_body.unwrap_or(TrackOptions::default().body),
-        no_repair: !repair.unwrap_or(true),
+        no_repair: repair == Some(false),
         seed: Some(seed),
         inertia,
         cognitive,
@@ -359,7 +367,7 @@ pub fn track(
         refine,
         check_feeder,
         no_timings: !timings,
-        preset: None,
+        preset,
     }
     .resolve()
     .map_err(py_err)?;
