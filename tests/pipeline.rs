@@ -134,6 +134,8 @@ fn run_writes_the_pipelines_documents() {
             feed_step: Some(40.0),
             particles: Some(12),
             pso_iterations: Some(25),
+            // `--body`: the options' default, like the CLI's, leaves the bodies out.
+            body: true,
             no_timings: true,
             ..Default::default()
         },

@@ -84,6 +84,8 @@ fn options(start: [f64; 2], goal: [f64; 2], radius: f64, seed: u64) -> RunOption
             ..Default::default()
         },
         track: TrackOptions {
+            // The oracle reads the bodies, which the options leave out by default.
+            body: true,
             no_timings: true,
             ..Default::default()
         },
