@@ -190,7 +190,9 @@ crate::uint_arg!(opt max_neighbours_arg, "max_neighbours", usize);
 /// budget for improving the first solution; results then depend on the machine). The
 /// ``preset`` (``"defaults"`` or ``"paper"``, the CLI's ``--preset``) is the parameter
 /// set the ``None`` keywords (and, without ``robot``, the robot) come from; keywords
-/// given explicitly override it; another name raises :class:`InputError`. The
+/// given explicitly override it (except ``adaptive_mix=True``, which, like the CLI's
+/// ``--fixed-mix``, can only turn the adaptive share off); another name raises
+/// :class:`InputError`. The
 /// GIL is released while planning; Ctrl-C stops it with ``KeyboardInterrupt``. Returns
 /// a :class:`PlanResult`; an unreachable goal gives ``success=False``, not an exception.
 #[pyfunction]

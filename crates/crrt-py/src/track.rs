@@ -300,7 +300,9 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// any thread count. ``preset`` (``"defaults"`` or ``"paper"``, the CLI's ``--preset``)
 /// is the parameter set the ``None`` keywords (and, without ``robot``, the robot) come
 /// from: the paper's is the plain swarm (no warm start, descent, patience or repair);
-/// keywords given explicitly override it; another name raises :class:`InputError`.
+/// keywords given explicitly override it (except ``repair=True``, which, like the
+/// CLI's ``--no-repair``, can only turn repair off); another name raises
+/// :class:`InputError`.
 #[pyfunction]
 #[pyo3(signature = (
     map, trajectory, robot=None, *, radius=None, seed=0, feed_step=None, lambda_=None,
