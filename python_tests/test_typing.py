@@ -82,6 +82,13 @@ def test_kinematics_and_plot_calls_pass_mypy_strict(mypy):
         ax = crrt.plot.tree(plan, ax)
         ax = crrt.plot.map(grid, ax)
         ax.set_title("typed")
+        paper = crrt.plan(grid, radius=2.0, preset="paper")
+        n: int = paper.stats["iterations"]
+        copy = dict(paper.params)
+        copy["seed"] = 1
+        smooth = crrt.smooth(grid, paper, preset="defaults")
+        track = crrt.track(grid, smooth, preset="paper", include_body=None)
+        crrt.run(grid, preset="paper")
     """)
     assert code == 0, out
 
@@ -98,8 +105,14 @@ def test_mypy_strict_catches_wrong_uses(mypy):
 
         class MyMap(crrt.GridMap):
             pass
+
+        grid = crrt.GridMap.from_file("maps/lab.png")
+        plan = crrt.plan(grid, preset="papers")
+        plan.stats["iterations"] = 0
     """)
     assert code == 1, out
+    assert 'Argument "preset" to "plan" has incompatible type' in out, out
+    assert 'Unsupported target for indexed assignment ("Mapping[str, Any]")' in out, out
     assert 'Incompatible types in assignment (expression has type "ndarray' in out, out
     assert 'Argument "sections" to "Robot" has incompatible type "str"' in out, out
     assert "Too many values to unpack" in out, out
