@@ -131,3 +131,21 @@ def test_the_body_default_is_the_cores_in_track_and_run(lab):
     assert run.track is not None and run.track.bodies is None
     run = crrt.run(lab, include_body=True, **FAST)
     assert run.track is not None and run.track.bodies is not None
+
+
+def test_run_records_the_planning_clearance_beside_the_body_radius(lab):
+    res = crrt.run(lab, timings=False, **FAST)
+    assert res.smooth is not None
+    for doc in (res.plan, res.smooth):
+        assert doc.radius == 15.0
+        c = doc.planning_clearance
+        assert isinstance(c, MappingProxyType)
+        assert c["margin_mm"] == 10.0 and c["max_extra_mm"] >= 10.0
+        assert dict(c) == json.loads(doc.to_json() if doc is res.smooth else
+                                     res.plan.to_json())["planning_clearance"]
+    plan = crrt.plan(lab)
+    assert plan.planning_clearance is None
+    assert crrt.smooth(lab, plan).planning_clearance is None
+    # It survives the JSON round trip (and so pickling).
+    again = crrt.PlanResult.from_json(res.plan.to_json())
+    assert again.planning_clearance == res.plan.planning_clearance

@@ -180,6 +180,9 @@ class PlanResult:
     @property
     def radius(self) -> float:
         """Body radius (mm)."""
+    @property
+    def planning_clearance(self) -> Optional[Mapping[str, float]]:
+        """margin_mm, max_extra_mm: the clearance beyond the body radius of crrt run, or None."""
     def tree(self) -> _FloatArray:
         """Tree edges, E x 4 rows [x0, y0, x1, y1]; empty unless record_tree=True."""
     def to_json(self, timings: bool = True, tree: bool = True) -> str:
@@ -223,6 +226,9 @@ class SmoothResult:
     @property
     def radius(self) -> float:
         """Body radius kept clear (mm)."""
+    @property
+    def planning_clearance(self) -> Optional[Mapping[str, float]]:
+        """margin_mm, max_extra_mm: the clearance beyond the body radius of crrt run, or None."""
     @property
     def m(self) -> _FloatArray:
         """m_k per interior path node (bspline)."""

@@ -98,6 +98,18 @@ impl PyPlanResult {
         self.result.params.radius
     }
 
+    /// The clearance beyond the body radius ``crrt run``/:func:`run` planned and
+    /// smoothed with, as a read-only mapping ``{"margin_mm", "max_extra_mm"}`` (the
+    /// document's ``planning_clearance``), or ``None`` (:func:`plan` and :func:`smooth`
+    /// keep the body radius alone).
+    #[getter]
+    fn planning_clearance<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.result
+            .planning_clearance
+            .map(|c| crate::convert::mapping_to_py(py, serde_json::to_value(c)))
+            .transpose()
+    }
+
     /// The search tree's edges as an E×4 float64 array of rows ``[x0, y0, x1, y1]``
     /// (parent → child, mm); empty unless planned with ``record_tree=True``.
     fn tree<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {

@@ -98,6 +98,18 @@ impl PySmoothResult {
         self.result.radius
     }
 
+    /// The clearance beyond the body radius ``crrt run``/:func:`run` planned and
+    /// smoothed with, as a read-only mapping ``{"margin_mm", "max_extra_mm"}`` (the
+    /// document's ``planning_clearance``), or ``None`` (:func:`plan` and :func:`smooth`
+    /// keep the body radius alone).
+    #[getter]
+    fn planning_clearance<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.result
+            .planning_clearance
+            .map(|c| crate::convert::mapping_to_py(py, serde_json::to_value(c)))
+            .transpose()
+    }
+
     /// ``m_k`` used at each interior path node (read-only; empty for ``fillet``).
     #[getter]
     fn m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
