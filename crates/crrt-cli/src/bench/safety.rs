@@ -58,6 +58,10 @@ pub struct SafetyCmd {
     /// Further rounds after a touching track (`ramped` only).
     #[arg(long)]
     pub rounds: Option<usize>,
+    /// Clearance (mm) beyond the radius toward which the planned path's nodes are
+    /// pushed where the map has room (0: off).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub room: Option<f64>,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -180,6 +184,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         },
         margin: c.margin.unwrap_or(d.margin),
         rounds: c.rounds.unwrap_or(d.rounds),
+        room: c.room.unwrap_or(d.room),
         ..d
     };
     safety.validate()?;

@@ -11,32 +11,40 @@
 //!    [`ClearanceField`]: `margin` everywhere except near the start and the goal, where
 //!    it ramps up from 0 (an endpoint 10 mm from a wall cannot keep a margin, but the
 //!    rest of the path can) — clearance as a quantity rather than all or nothing;
-//! 2. tracks on the real map, measures every touching body point exactly, and where the
+//! 2. between planning and smoothing, pushes the planned path's nodes into free space
+//!    where the real map has room, toward `room` mm of clearance beyond the radius
+//!    ([`widen_path`]; every segment, fillet and turn stays valid on the planning
+//!    map), so the body's deviation from the curve has room;
+//! 3. tracks on the real map, measures every touching body point exactly, and where the
 //!    body touched raises the required clearance near the touching points' targets by
 //!    the body's measured deviation there (plus [`SAFETY_MM`]), then plans again — a
 //!    bounded number of rounds;
-//! 3. keeps the best track: safe with the path error within bound, else safe, else the
+//! 4. keeps the best track: safe with the path error within bound, else safe, else the
 //!    shallowest contact.
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note).
-//! Measured on 20 cluttered maps with the goal 10 mm from the border: 14 safe runs
-//! against 7 for the uniform policy (BENCHMARKS.md, "Whole-body safety"); the rest end
-//! with an unsafe track, which the front ends report (exit 1).
+//! Measured on two sets of 20 cluttered maps with the goal 10 mm from the border
+//! (`crrt bench safety --seed 1` and `--seed 101`): 13 and 12 safe runs (14 and 9
+//! without pushing, 7 on the first set for the uniform policy; BENCHMARKS.md,
+//! "Whole-body safety"); the rest end with an unsafe track, which the front ends report
+//! (exit 1).
 //!
 //! The tracker's own collision repair (see [`crate::track`]) runs inside every round.
 //! [`Strategy::Uniform`] is the earlier policy (one uniform margin, falling back to the
 //! bare radius), kept for comparison.
 
 mod clearance;
+mod widen;
 
 pub use clearance::{ClearanceField, ramp_factor};
+pub use widen::{Keep, MAX_SWEEPS, MOVES_MM, RoomMap, SAMPLE_MM, TURN_WEIGHT, Widened, widen_path};
 
 use serde::{Deserialize, Serialize};
 
 use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result, check_non_negative};
-use crate::geom::Vec2;
+use crate::geom::{Vec2, max_turn, polyline_length, v2};
 use crate::kinematics::{Pose2, Robot};
 use crate::map::GridMap;
 use crate::pipeline::Stage;
@@ -78,6 +86,10 @@ pub struct SafetyParams {
     /// Path-error bound (% of the robot length) a track must keep to be accepted
     /// without looking further (the paper's best physical figure, 2.51 %).
     pub max_e_path_pct: f64,
+    /// Clearance (mm) beyond the body radius toward which every `Ramped` round pushes
+    /// the planned path's nodes where the map has room ([`widen_path`]); 0 turns it
+    /// off.
+    pub room: f64,
 }
 
 impl Default for SafetyParams {
@@ -89,6 +101,7 @@ impl Default for SafetyParams {
             ramp: 40.0,
             rounds: 3,
             max_e_path_pct: 2.51,
+            room: 70.0,
         }
     }
 }
@@ -100,6 +113,7 @@ impl SafetyParams {
         check_non_negative("hold", self.hold)?;
         check_non_negative("ramp", self.ramp)?;
         check_non_negative("max_e_path_pct", self.max_e_path_pct)?;
+        check_non_negative("room", self.room)?;
         if self.rounds > 20 {
             return Err(CrrtError::param(
                 "rounds",
@@ -144,6 +158,10 @@ pub struct SafeRun {
     pub track: Option<TrackResult>,
     /// The largest extra clearance (mm) the chosen round planned with.
     pub extra_clearance_mm: f64,
+    /// Largest distance (mm) the chosen round pushed a planned path node into free
+    /// space ([`widen_path`]; `plan.path` is then the pushed path, `plan.raw_path` the
+    /// tree's); 0 if none.
+    pub pushed_mm: f64,
     /// Plan–smooth–track rounds that produced a track.
     pub rounds: usize,
     /// Index of the chosen round among them.
@@ -172,21 +190,35 @@ pub fn plan_smooth_track(
     cancel: &dyn Fn() -> bool,
 ) -> Result<SafeRun> {
     safety.validate()?;
+    let ramped_room = safety.strategy == Strategy::Ramped && safety.room > 0.0;
+    let room = ramped_room.then(|| RoomMap::new(job.map));
     let hooks = RoundHooks {
         on_stage,
         progress,
         cancel,
+        room: room.as_ref().map(|m| (m, safety.room)),
     };
     match safety.strategy {
-        Strategy::Uniform => uniform(job, safety, &hooks),
+        // The earlier policy, as it was: no pushing.
+        Strategy::Uniform => uniform(
+            job,
+            safety,
+            &RoundHooks {
+                room: None,
+                ..hooks
+            },
+        ),
         Strategy::Ramped => ramped(job, safety, &hooks),
     }
 }
 
+#[derive(Clone, Copy)]
 struct RoundHooks<'a> {
     on_stage: &'a dyn Fn(Stage),
     progress: &'a dyn Fn(usize, usize) -> bool,
     cancel: &'a dyn Fn() -> bool,
+    /// The real map's room and the clearance beyond the radius to push the path toward.
+    room: Option<(&'a RoomMap, f64)>,
 }
 
 /// One plan → smooth → track round on a planning map (`grown`) and the real map.
@@ -196,6 +228,8 @@ struct Round {
     traj: Trajectory,
     track: TrackResult,
     extra: f64,
+    /// Largest distance (mm) a path node was pushed ([`widen_path`]); 0 if none.
+    pushed: f64,
 }
 
 /// How a round ended without a track.
@@ -230,14 +264,49 @@ fn round(
         radius: plan_params.radius,
         ..job.smooth.clone()
     };
-    (hooks.on_stage)(Stage::Smooth);
-    let smooth = match smooth_path(&plan.path, grown_checker, &smooth_params) {
-        Ok((_, s)) => s,
-        Err(e) if !e.is_input_error() && !matches!(e, CrrtError::Interrupted) => {
-            return Ok(Err(Missed::NoCurve(plan, e.to_string())));
+    let mut plan = plan;
+    let mut pushed = 0.0;
+    let mut planned = None;
+    if let Some((room, target)) = hooks.room {
+        let keep = Keep {
+            checker: grown_checker,
+            radius: plan_params.radius,
+            turn: plan_params.turn_test(),
+            start_dir: plan_params.start_heading.map(|h| v2(h.cos(), h.sin())),
+        };
+        let w = widen_path(
+            &plan.path,
+            room,
+            plan_params.radius + target,
+            TURN_WEIGHT,
+            &keep,
+        );
+        if w.max_move_mm > 0.0 {
+            pushed = w.max_move_mm;
+            planned = Some(std::mem::replace(&mut plan.path, w.path));
         }
-        Err(e) => return Err(e),
+    }
+    (hooks.on_stage)(Stage::Smooth);
+    let smooth = loop {
+        match smooth_path(&plan.path, grown_checker, &smooth_params) {
+            Ok((_, s)) => break s,
+            Err(e) if !e.is_input_error() && !matches!(e, CrrtError::Interrupted) => {
+                // No clear curve along the pushed path: the planned one, if it was pushed.
+                match planned.take() {
+                    Some(p) => {
+                        plan.path = p;
+                        pushed = 0.0;
+                    }
+                    None => return Ok(Err(Missed::NoCurve(plan, e.to_string()))),
+                }
+            }
+            Err(e) => return Err(e),
+        }
     };
+    if pushed > 0.0 {
+        plan.stats.path_length_mm = polyline_length(&plan.path);
+        plan.stats.max_turn_rad = max_turn(&plan.path);
+    }
     let traj = Trajectory::from_smooth_result(&smooth)?;
     let robot = Robot {
         body_radius: job.planner.radius,
@@ -251,6 +320,7 @@ fn round(
         traj,
         track,
         extra,
+        pushed,
     }))
 }
 
@@ -287,11 +357,18 @@ fn finish(rounds: Vec<Round>, bound_pct: f64, mut notes: Vec<String>) -> SafeRun
         ));
     }
     let r = rounds.into_iter().nth(chosen).expect("at least one round");
+    if r.pushed > 0.0 {
+        notes.push(format!(
+            "whole-body safety: path nodes pushed up to {:.1} mm into free space",
+            r.pushed
+        ));
+    }
     SafeRun {
         plan: r.plan,
         smooth: Some(r.smooth),
         track: Some(r.track),
         extra_clearance_mm: r.extra,
+        pushed_mm: r.pushed,
         rounds: n,
         chosen,
         notes,
@@ -316,6 +393,7 @@ fn missed(m: Missed, notes: Vec<String>) -> SafeRun {
         smooth: None,
         track: None,
         extra_clearance_mm: 0.0,
+        pushed_mm: 0.0,
         rounds: 0,
         chosen: 0,
         notes,
