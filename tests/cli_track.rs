@@ -339,7 +339,10 @@ fn run_plans_with_the_tracking_margin_and_tracks_with_the_body_radius() {
     // planning and smoothing with the body radius on obstacles grown by the margin
     // (crrt_core::safety), so the plan and the curve record the body radius.
     let (out, plan, smooth, track) = run_builtin(&[]);
-    assert!(!out.contains("note:"), "{out}");
+    // The only note: the path was pushed into free space (crrt_core::safety).
+    let notes: Vec<&str> = out.lines().filter(|l| l.starts_with("note:")).collect();
+    assert_eq!(notes.len(), 1, "{out}");
+    assert!(notes[0].contains("path nodes pushed"), "{out}");
     assert_eq!(plan["params"]["radius"], 15.0);
     assert_eq!(smooth["radius"], 15.0);
     assert_eq!(track["summary"]["safe"], true);

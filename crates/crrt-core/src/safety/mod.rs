@@ -14,7 +14,8 @@
 //! 2. between planning and smoothing, pushes the planned path's nodes into free space
 //!    where the real map has room, toward `room` mm of clearance beyond the radius
 //!    ([`widen_path`]; every segment, fillet and turn stays valid on the planning
-//!    map), so the body's deviation from the curve has room;
+//!    map), so the body's deviation from the curve has room (paths of the `curvature`
+//!    turn test, the default, whose fillet curve the push measures);
 //! 3. tracks on the real map, measures every touching body point exactly, and where the
 //!    body touched raises the required clearance near the touching points' targets by
 //!    the body's measured deviation there (plus [`SAFETY_MM`]), then plans again — a
@@ -48,7 +49,7 @@ use crate::geom::{Vec2, max_turn, polyline_length, v2};
 use crate::kinematics::{Pose2, Robot};
 use crate::map::GridMap;
 use crate::pipeline::Stage;
-use crate::planner::{PlanResult, PlannerParams, plan_with_hooks};
+use crate::planner::{PlanResult, PlannerParams, TurnConstraint, plan_with_hooks};
 use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
 use crate::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
 
@@ -267,11 +268,16 @@ fn round(
     let mut plan = plan;
     let mut pushed = 0.0;
     let mut planned = None;
-    if let Some((room, target)) = hooks.room {
+    // Only for the `curvature` test: its fillet curve is what widen_path's cost
+    // measures (the B-spline the `angle` test's paths get rounds corners its own way).
+    let turn = plan_params
+        .turn_test()
+        .filter(|t| t.kind == TurnConstraint::Curvature);
+    if let (Some((room, target)), Some(turn)) = (hooks.room, turn) {
         let keep = Keep {
             checker: grown_checker,
             radius: plan_params.radius,
-            turn: plan_params.turn_test(),
+            turn: Some(turn),
             start_dir: plan_params.start_heading.map(|h| v2(h.cos(), h.sin())),
         };
         let w = widen_path(
