@@ -186,7 +186,7 @@ fn the_main_job_pushes_its_path_on_a_cluttered_scene_and_tracks_safely() {
         },
         track: TrackOptions {
             no_timings: true,
-            no_body: false,
+            body: true,
             ..Default::default()
         },
         ..Default::default()
