@@ -161,7 +161,8 @@ fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
             "{reason}"
         );
         assert_eq!(res.stats.ended_by, "radius-unreachable");
-        assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+        // Answered up front, before any sampling.
+        assert_eq!(res.stats.iterations, 0);
     }
     // A 7 mm body passes (straight through the gap).
     let res = plan(
@@ -204,7 +205,7 @@ fn limits_are_named_and_unreachable_goals_do_not_use_the_cap() {
     )
     .unwrap();
     assert_eq!(res.stats.ended_by, "radius-unreachable", "{:?}", res.reason);
-    assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+    assert_eq!(res.stats.iterations, 0);
 
     let free = GridMap::new(400, 300, 1.0, [0.0, 0.0], vec![false; 400 * 300]).unwrap();
     let (s, g) = (v2(30.0, 30.0), v2(370.0, 270.0));
@@ -507,4 +508,39 @@ fn report(obstacles: std::ops::Range<usize>) {
         ratios.iter().cloned().fold(0.0, f64::max),
         ratios.len()
     );
+}
+
+/// The up-front radius check on the 15–40 maps: how often the cheap check connects at
+/// each cell size (a share of the body radius), its time (mean of 10 runs; median and
+/// max over maps) against the full distance transform and flood fill.
+#[test]
+#[ignore]
+fn report_up_front_radius_check() {
+    use crrt_core::planner::{ClearanceField, radius_connected_with};
+    use std::time::Instant;
+    for share in [0.25, 0.5, 1.0] {
+        let (mut ok, mut ts, mut te) = (0, vec![], vec![]);
+        for m in 0..50u64 {
+            let map = generated(1000, 15 + (m * 7 % 26) as usize, 500 + m);
+            let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+            let checker = CollisionChecker::new(&map);
+            let t = Instant::now();
+            let mut c = false;
+            for _ in 0..10 {
+                c = radius_connected_with(&map, &checker, s, g, R, share, 20_000);
+            }
+            ts.push(t.elapsed().as_secs_f64() * 1e2);
+            ok += c as usize;
+            let t = Instant::now();
+            let f = ClearanceField::new(&map);
+            let _ = f.radius_reach(s, g, R);
+            te.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        ts.sort_by(f64::total_cmp);
+        te.sort_by(f64::total_cmp);
+        println!(
+            "share {share}: connected {ok}/50, time median {:.3} ms max {:.3} ms; edt+fill median {:.1} ms",
+            ts[25], ts[49], te[25]
+        );
+    }
 }

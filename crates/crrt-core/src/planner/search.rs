@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use super::clearance::{ClearanceField, RadiusReach};
 use super::lattice::{Lattice, LatticeOutcome};
+use super::reach::radius_connected;
 use super::tree::Tree;
 use super::turn::{TurnConstraint, TurnTest};
 use super::{Algorithm, PlanResult, PlanStats, PlannerParams, optimize_path_with};
@@ -68,9 +69,33 @@ pub fn plan_with_hooks(
         });
     }
     let t0 = Instant::now();
+    // Radius feasibility up front: the cheap sufficient check, and only when it does not
+    // connect, the full flood fill (whose distance transform the lattice reuses).
+    let mut field = None;
+    if params.fallback_after > 0 && !radius_connected(map, checker, start, goal, params.radius) {
+        let f = ClearanceField::new(map);
+        if let RadiusReach::Unreachable { nearest, distance } =
+            f.radius_reach(start, goal, params.radius)
+        {
+            let stats = PlanStats {
+                tree_nodes: 1,
+                time_s: t0.elapsed().as_secs_f64(),
+                search_time_s: t0.elapsed().as_secs_f64(),
+                ended_by: "radius-unreachable".into(),
+                ..Default::default()
+            };
+            let reason = radius_reason(params.radius, nearest, distance);
+            return Ok(failed(map, start, goal, params, reason, stats, Vec::new()));
+        }
+        field = Some(f);
+    }
     let mut search = Search::new(map, checker, start, goal, params);
     search.cancel = cancel;
-    if params.fallback_after > 0 {
+    // Only the lattice has something to add at a stall.
+    let lattice_fallback = params
+        .turn_test()
+        .is_some_and(|t| t.kind == TurnConstraint::Curvature);
+    if params.fallback_after > 0 && lattice_fallback {
         search.stall_at = params.fallback_after;
     }
     let mut goal_node = search.run();
@@ -80,7 +105,7 @@ pub fn plan_with_hooks(
         if cancel() {
             return Err(CrrtError::Interrupted);
         }
-        match fallback(map, checker, start, goal, params, search.start_dir) {
+        match fallback(map, checker, field, start, goal, params, search.start_dir) {
             Fallback::Fail(reason, ended_by) => {
                 search.ended_by = ended_by;
                 failure = Some(reason);
@@ -124,19 +149,7 @@ pub fn plan_with_hooks(
                     params.max_iterations, tree_nodes, params.radius
                 )
             });
-            return Ok(PlanResult {
-                success: false,
-                reason: Some(reason),
-                path: Vec::new(),
-                raw_path: Vec::new(),
-                stats,
-                tree_edges,
-                start,
-                goal,
-                params: params.clone(),
-                map: map.source.clone(),
-                planning_clearance: None,
-            });
+            return Ok(failed(map, start, goal, params, reason, stats, tree_edges));
         }
     };
     stats.solver = solver.to_string();
@@ -174,6 +187,45 @@ pub fn plan_with_hooks(
     })
 }
 
+/// The result of a run that found no path.
+fn failed(
+    map: &GridMap,
+    start: Vec2,
+    goal: Vec2,
+    params: &PlannerParams,
+    reason: String,
+    stats: PlanStats,
+    tree_edges: Vec<(Vec2, Vec2)>,
+) -> PlanResult {
+    PlanResult {
+        success: false,
+        reason: Some(reason),
+        path: Vec::new(),
+        raw_path: Vec::new(),
+        stats,
+        tree_edges,
+        start,
+        goal,
+        params: params.clone(),
+        map: map.source.clone(),
+        planning_clearance: None,
+    }
+}
+
+/// The reason given when the flood fill proves the goal unreachable for body radius `r`.
+fn radius_reason(r: f64, nearest: Vec2, distance: f64) -> String {
+    format!(
+        "the goal is unreachable for body radius {r} mm: no passage at least {} mm wide \
+         joins start and goal (flood fill over the map's distance transform); the free \
+         space around the start comes closest to the goal at ({:.0}, {:.0}), {:.0} mm \
+         from it",
+        2.0 * r,
+        nearest.x,
+        nearest.y,
+        distance
+    )
+}
+
 /// What the checks after a stalled search decided.
 enum Fallback {
     /// A proof that no path exists: the reason and [`PlanStats::ended_by`].
@@ -184,39 +236,26 @@ enum Fallback {
     Resume,
 }
 
-/// The checks after a stall (see [`PlannerParams::fallback_after`]): the body-radius
-/// flood fill, then (continuum-RRT* with the `curvature` test) the heading lattice.
+/// The check after a stall (see [`PlannerParams::fallback_after`]; the radius was
+/// checked up front): for continuum-RRT* with the `curvature` test, the heading
+/// lattice, on `field` if the up-front check built it.
 fn fallback(
     map: &GridMap,
     checker: &CollisionChecker,
+    field: Option<ClearanceField<'_>>,
     start: Vec2,
     goal: Vec2,
     params: &PlannerParams,
     start_dir: Option<Vec2>,
 ) -> Fallback {
     let r = params.radius;
-    let field = ClearanceField::new(map);
-    if let RadiusReach::Unreachable { nearest, distance } = field.radius_reach(start, goal, r) {
-        return Fallback::Fail(
-            format!(
-                "the goal is unreachable for body radius {r} mm: no passage at least {} mm wide \
-                 joins start and goal (flood fill over the map's distance transform); the free \
-                 space around the start comes closest to the goal at ({:.0}, {:.0}), {:.0} mm \
-                 from it",
-                2.0 * r,
-                nearest.x,
-                nearest.y,
-                distance
-            ),
-            "radius-unreachable",
-        );
-    }
     let Some(turn) = params
         .turn_test()
         .filter(|t| t.kind == TurnConstraint::Curvature)
     else {
         return Fallback::Resume;
     };
+    let field = field.unwrap_or_else(|| ClearanceField::new(map));
     let heading = params.start_heading.filter(|_| start_dir.is_some());
     let lattice = Lattice::new(map, &field, checker, turn, r, heading);
     match lattice.search(start, goal, heading.is_some()) {

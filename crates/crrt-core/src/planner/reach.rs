@@ -1,0 +1,186 @@
+//! The up-front radius check: a best-first flood over coarse cells whose centres keep
+//! the body clear with room to spare, from the start toward the goal, stopping as soon
+//! as it connects. It asks the collision checker about the cells it visits only (no
+//! distance transform), so on a map where the body fits it costs a few hundred disc
+//! queries; only when it does not connect does the planner pay for the full flood fill
+//! of [`super::ClearanceField::radius_reach`].
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use crate::collision::CollisionChecker;
+use crate::geom::{Vec2, v2};
+use crate::map::GridMap;
+
+/// Most coarse cells one check tests before it gives up (the full flood fill answers
+/// then).
+pub const QUICK_REACH_BUDGET: usize = 20_000;
+/// Most coarse cells of one check's grid; larger maps get larger cells.
+const MAX_CELLS: usize = 4_000_000;
+
+/// Cell state: not looked at yet.
+const UNKNOWN: u8 = 0;
+/// Cell state: its centre's disc is blocked.
+const BLOCKED: u8 = 1;
+/// Cell state: free, waiting in the heap.
+const OPEN: u8 = 2;
+/// Cell state: free and expanded.
+const CLOSED: u8 = 3;
+
+/// Whether a body of radius `r` can certainly move from `start` to `goal` (both
+/// valid body positions). A sufficient test: it walks cells of side `s` whose centre
+/// keeps clearance `r + s·√2/2` (so every point within half a diagonal of a centre is a
+/// valid body position, and so is every point of the segment between two
+/// 8-neighbouring centres), from the cells the start sees along a free segment to a
+/// cell that sees the goal. `false` means only that it did not connect within
+/// [`QUICK_REACH_BUDGET`] cells.
+pub fn radius_connected(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    r: f64,
+) -> bool {
+    radius_connected_with(map, checker, start, goal, r, 0.5, QUICK_REACH_BUDGET)
+}
+
+/// [`radius_connected`] with cells of side `share·r` (at least two map cells) and a
+/// budget of `budget` tested cells.
+pub fn radius_connected_with(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    r: f64,
+    share: f64,
+    budget: usize,
+) -> bool {
+    if checker.segment_free(start, goal, r) {
+        return true;
+    }
+    let (lo, hi) = map.bounds();
+    let size = hi - lo;
+    let s = (share * r)
+        .max(2.0 * map.resolution())
+        .max((size.x * size.y / MAX_CELLS as f64).sqrt());
+    let nx = ((size.x / s).ceil() as usize).max(1);
+    let ny = ((size.y / s).ceil() as usize).max(1);
+    let need = r + s * std::f64::consts::FRAC_1_SQRT_2;
+    let centre = |i: usize| {
+        v2(
+            lo.x + (i % nx) as f64 * s + 0.5 * s,
+            lo.y + (i / nx) as f64 * s + 0.5 * s,
+        )
+    };
+    let cell = |p: Vec2| {
+        let (ix, iy) = (((p.x - lo.x) / s) as usize, ((p.y - lo.y) / s) as usize);
+        (ix.min(nx - 1), iy.min(ny - 1))
+    };
+    let key = |p: Vec2| ((goal - p).norm() as f32).to_bits();
+    let mut state = vec![UNKNOWN; nx * ny];
+    let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
+    let mut tested = 0usize;
+    let test = |i: usize, state: &mut [u8], tested: &mut usize| -> bool {
+        *tested += 1;
+        let free = checker.point_free(centre(i), need);
+        state[i] = if free { OPEN } else { BLOCKED };
+        free
+    };
+    // Start and goal may sit closer to a wall than the cells' centres may: they join
+    // cells up to `reach` away along free segments.
+    let reach = r + 2.0 * s;
+    let k = (reach / s).ceil() as usize;
+    let (sx, sy) = cell(start);
+    for iy in sy.saturating_sub(k)..(sy + k + 1).min(ny) {
+        for ix in sx.saturating_sub(k)..(sx + k + 1).min(nx) {
+            let i = iy * nx + ix;
+            let c = centre(i);
+            if (c - start).norm() > reach {
+                continue;
+            }
+            if test(i, &mut state, &mut tested) && checker.segment_free(start, c, r) {
+                heap.push(Reverse((key(c), i as u32)));
+            } else {
+                state[i] = BLOCKED;
+            }
+        }
+    }
+    while let Some(Reverse((_, i))) = heap.pop() {
+        let i = i as usize;
+        if state[i] == CLOSED {
+            continue;
+        }
+        state[i] = CLOSED;
+        let c = centre(i);
+        if (goal - c).norm() <= reach && checker.segment_free(c, goal, r) {
+            return true;
+        }
+        let (ix, iy) = (i % nx, i / nx);
+        for jy in iy.saturating_sub(1)..(iy + 2).min(ny) {
+            for jx in ix.saturating_sub(1)..(ix + 2).min(nx) {
+                let j = jy * nx + jx;
+                if state[j] == UNKNOWN {
+                    if tested >= budget {
+                        return false;
+                    }
+                    if test(j, &mut state, &mut tested) {
+                        heap.push(Reverse((key(centre(j)), j as u32)));
+                    }
+                }
+            }
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 300 × 200 mm with a wall at x ∈ [140, 160) and one gap of `gap` mm.
+    fn wall(gap: usize) -> GridMap {
+        let (w, h) = (300usize, 200usize);
+        let mut occ = vec![false; w * h];
+        for row in 0..h {
+            let y = h - 1 - row;
+            if (90..90 + gap).contains(&y) {
+                continue;
+            }
+            for x in 140..160 {
+                occ[row * w + x] = true;
+            }
+        }
+        GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap()
+    }
+
+    #[test]
+    fn a_wide_gap_connects_and_a_closed_wall_does_not() {
+        let (s, g) = (v2(40.0, 100.0), v2(260.0, 100.0));
+        let open = wall(40);
+        assert!(radius_connected(
+            &open,
+            &CollisionChecker::new(&open),
+            s,
+            g,
+            10.0
+        ));
+        // 18 mm is too narrow for a 10 mm body: the (sufficient) check must not pass.
+        let shut = wall(18);
+        assert!(!radius_connected(
+            &shut,
+            &CollisionChecker::new(&shut),
+            s,
+            g,
+            10.0
+        ));
+    }
+
+    #[test]
+    fn the_budget_only_makes_it_give_up() {
+        let m = wall(40);
+        let c = CollisionChecker::new(&m);
+        let (s, g) = (v2(40.0, 20.0), v2(260.0, 180.0));
+        assert!(radius_connected_with(&m, &c, s, g, 10.0, 0.5, 100_000));
+        assert!(!radius_connected_with(&m, &c, s, g, 10.0, 0.5, 10));
+    }
+}
