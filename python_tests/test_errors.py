@@ -146,7 +146,9 @@ def test_failed_plan_is_not_an_exception_until_asked():
     occ = np.zeros((100, 100), dtype=bool)
     occ[30:70, 30] = occ[30:70, 70] = occ[30, 30:71] = occ[70, 30:71] = True  # a closed box
     m = crrt.GridMap(occ)
-    res = crrt.plan(m, (50.0, 50.0), (90.0, 90.0), radius=1.0, max_iterations=300)
+    # Without the map checks (fallback_after=0) the tree spends every iteration.
+    res = crrt.plan(m, (50.0, 50.0), (90.0, 90.0), radius=1.0, max_iterations=300,
+                    fallback_after=0)
     assert not res.success
     assert "no path found within 300 iterations" in res.reason
     assert res.path.shape == (0, 2) and res.raw_path.shape == (0, 2)
@@ -157,6 +159,28 @@ def test_failed_plan_is_not_an_exception_until_asked():
     assert '"success": false' in res.to_json()
     with pytest.raises(crrt.InputError, match="invalid plan: the plan failed"):
         crrt.smooth(m, res)
+
+
+def test_no_solution_errors_name_the_radius_or_the_turn_limit():
+    # The closed box: the radius check before sampling proves it.
+    occ = np.zeros((100, 100), dtype=bool)
+    occ[30:70, 30] = occ[30:70, 70] = occ[30, 30:71] = occ[70, 30:71] = True
+    res = crrt.plan(crrt.GridMap(occ), (50.0, 50.0), (90.0, 90.0), radius=1.0)
+    assert not res.success
+    with pytest.raises(crrt.NoSolutionError, match="unreachable for body radius 1 mm"):
+        res.raise_if_failed()
+    # A room above a 40 mm corridor with a 90° corner: a 10 mm body fits, but the
+    # corner needs a turn far tighter than R_min = 300 mm / (2π/3) = 143.24 mm.
+    occ = np.ones((800, 800), dtype=bool)  # row 0 is the top (y = 799.5 mm)
+    occ[0:400, :] = False  # y in [400, 800)
+    occ[400:700, 380:420] = False  # x in [380, 420), y in [100, 400)
+    occ[660:700, 380:700] = False  # x in [380, 700), y in [100, 140)
+    res = crrt.plan(crrt.GridMap(occ), (100.0, 700.0), (650.0, 120.0), radius=10.0)
+    assert not res.success
+    with pytest.raises(crrt.NoSolutionError,
+                       match="reachable for body radius 10 mm, but not with turns "
+                             "of radius >= 143.24 mm"):
+        res.raise_if_failed()
 
 
 def test_bad_plan_json():

@@ -41,9 +41,9 @@ def test_parallel_smooth_and_kinematics(lab):
 
 
 def test_the_gil_is_released_while_planning():
-    """Another Python thread runs while a long plan (an unreachable goal: every one of
-    its iterations runs) is in progress: if the GIL were held, the main thread could not
-    get past `started.wait()` before the plan had finished."""
+    """Another Python thread runs while a long plan (an unreachable goal with the map
+    checks off: every one of its iterations runs) is in progress: if the GIL were held,
+    the main thread could not get past `started.wait()` before the plan had finished."""
     occ = np.zeros((1000, 1000), dtype=bool)
     occ[400:600, 400] = occ[400:600, 600] = occ[400, 400:601] = occ[600, 400:601] = True
     m = crrt.GridMap(occ)
@@ -54,7 +54,8 @@ def test_the_gil_is_released_while_planning():
     def plan():
         started.set()
         out.append(crrt.plan(m, (100.0, 100.0), (500.0, 500.0), radius=1.0,
-                             algorithm="rrt-star", max_iterations=20000))
+                             algorithm="rrt-star", max_iterations=20000,
+                             fallback_after=0))
         done.set()
 
     t = threading.Thread(target=plan)

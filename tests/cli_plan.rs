@@ -234,12 +234,20 @@ fn unreachable_goal_exits_1_and_records_the_failure() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("no path found"), "{err}");
+    // The radius check before sampling proves it (no iteration runs).
+    assert!(err.contains("unreachable for body radius 5 mm"), "{err}");
     assert_eq!(err.trim().lines().count(), 1);
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["success"], false);
-    assert_eq!(v["stats"]["iterations"], 2000);
+    assert!(
+        v["reason"]
+            .as_str()
+            .unwrap()
+            .contains("unreachable for body radius 5 mm")
+    );
+    assert_eq!(v["stats"]["ended_by"], "radius-unreachable");
+    assert_eq!(v["stats"]["iterations"], 0);
 }
 
 #[test]

@@ -109,8 +109,12 @@ fn a_pocket_too_tight_to_turn_into_is_reported_with_the_turn_limit() {
             "{reason}"
         );
         assert_eq!(res.stats.ended_by, "turn-infeasible");
-        // It stops at the stall point instead of spending every iteration.
-        assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+        // It stops at a stall instead of spending every iteration.
+        assert!(
+            (DEFAULT_FALLBACK_AFTER..20_000).contains(&res.stats.iterations),
+            "{}",
+            res.stats.iterations
+        );
         // The place named is in the corridor's vertical leg, short of the corner's exit.
         let at = reason
             .split("closest they come to the goal is (")
@@ -130,10 +134,9 @@ fn a_pocket_too_tight_to_turn_into_is_reported_with_the_turn_limit() {
     }
 }
 
-#[test]
-fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
-    // A wall at x ∈ [280, 320) with one 15 mm gap at y ∈ [143, 158).
-    let map = carve(
+/// A wall at x ∈ [280, 320) with one 15 mm gap at y ∈ [143, 158).
+fn narrow_gap() -> GridMap {
+    carve(
         600,
         300,
         &[
@@ -141,7 +144,12 @@ fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
             (320.0, 0.0, 600.0, 300.0),
             (280.0, 143.0, 320.0, 158.0),
         ],
-    );
+    )
+}
+
+#[test]
+fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
+    let map = narrow_gap();
     let (s, g) = (v2(50.0, 150.5), v2(550.0, 150.5));
     for alg in Algorithm::ALL {
         let res = plan(
@@ -177,6 +185,76 @@ fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
     .unwrap();
     assert!(res.success, "{:?}", res.reason);
     assert!(path_clear(&map, &res.path, 7.0));
+}
+
+/// Writes `map` as a PNG (black obstacles, white free space, 1 mm a pixel).
+fn save_png(map: &GridMap, path: &std::path::Path) {
+    let (w, h) = (map.width(), map.height());
+    let img = image::GrayImage::from_fn(w as u32, h as u32, |x, y| {
+        image::Luma([if map.is_occupied(x as usize, y as usize) {
+            0
+        } else {
+            255
+        }])
+    });
+    img.save(path).unwrap();
+}
+
+/// Both reasons reach `crrt plan`'s stderr and plan.json, and `crrt run`'s plan.json.
+#[test]
+fn the_reasons_reach_crrt_plan_and_crrt_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "pocket.png",
+            l_pocket(),
+            "100,700",
+            "650,120",
+            "reachable for body radius 10 mm, but not with turns of radius >= 143.24 mm",
+            "turn-infeasible",
+        ),
+        (
+            "gap.png",
+            narrow_gap(),
+            "50,150.5",
+            "550,150.5",
+            "the goal is unreachable for body radius 10 mm",
+            "radius-unreachable",
+        ),
+    ];
+    for (file, map, s, g, needle, ended_by) in cases {
+        let png = dir.path().join(file);
+        save_png(&map, &png);
+        let out = dir.path().join("plan.json");
+        let common = ["--map", png.to_str().unwrap(), "--start", s, "--goal", g];
+        let mut args = vec!["plan"];
+        args.extend(common);
+        args.extend(["--radius", "10", "--out", out.to_str().unwrap()]);
+        let (code, _, err) = crrt_suite::cli(&args);
+        assert_eq!(code, 1, "{file}: {err}");
+        assert!(err.contains(needle), "{file}: {err}");
+        let doc = PlanResult::from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        assert!(doc.reason.as_deref().unwrap().contains(needle), "{file}");
+        assert_eq!(doc.stats.ended_by, ended_by, "{file}");
+        let run_dir = dir.path().join(format!("run-{file}"));
+        let mut args = vec!["run"];
+        args.extend(common);
+        args.extend([
+            "--radius",
+            "10",
+            "--margin",
+            "0",
+            "--out-dir",
+            run_dir.to_str().unwrap(),
+        ]);
+        let (code, _, err) = crrt_suite::cli(&args);
+        assert_eq!(code, 1, "{file}: {err}");
+        assert!(err.contains(needle), "{file}: {err}");
+        let doc =
+            PlanResult::from_json(&std::fs::read_to_string(run_dir.join("plan.json")).unwrap())
+                .unwrap();
+        assert!(doc.reason.as_deref().unwrap().contains(needle), "{file}");
+    }
 }
 
 /// Issue 15 items 10 and 13: an unreachable goal is answered at the stall point however

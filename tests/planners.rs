@@ -95,6 +95,28 @@ fn enclosed_goal_fails_with_a_reason() {
         )
         .unwrap();
         assert!(!r.success);
+        // The radius check before sampling proves it.
+        assert!(
+            r.reason
+                .as_deref()
+                .unwrap()
+                .contains("unreachable for body radius 5 mm")
+        );
+        assert_eq!(r.stats.iterations, 0);
+        assert!(r.path.is_empty());
+        // Without the map checks the tree spends every iteration.
+        let r = plan(
+            &map,
+            v2(30.0, 30.0),
+            v2(170.0, 60.0),
+            &PlannerParams {
+                algorithm: alg,
+                fallback_after: 0,
+                ..p.clone()
+            },
+        )
+        .unwrap();
+        assert!(!r.success);
         assert!(r.reason.as_deref().unwrap().contains("no path found"));
         assert_eq!(r.stats.iterations, 3000);
         assert!(r.path.is_empty());

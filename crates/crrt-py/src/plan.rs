@@ -196,7 +196,8 @@ crate::uint_arg!(opt max_neighbours_arg, "max_neighbours", usize);
 /// ``max_turn`` the robot's ``max_bend`` (2π/3), ``min_turn_radius`` the robot's
 /// ``arc_length / max_bend`` (300/(2π/3) mm; ``robot`` is a :class:`Robot`, default
 /// ``Robot()``), ``node_scan`` ``"farthest"`` (``"forward"`` is the paper's scan),
-/// ``fallback_after`` 3000 iterations (then the flood fill and heading lattice; 0 off),
+/// ``fallback_after`` 1000 (the radius check before sampling; the heading lattice once
+/// the tree stalls after that many iterations; 0 turns both off),
 /// ``max_neighbours`` 64, ``optimize_margin`` 2 mm (extra
 /// clearance node optimisation keeps for the smoother), ``refine_time_s`` none (a time
 /// budget for improving the first solution; results then depend on the machine). The

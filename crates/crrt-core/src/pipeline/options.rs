@@ -113,8 +113,9 @@ pub struct PlanOptions {
     /// forward (the paper's scan to the first blocked node).
     #[cfg_attr(feature = "clap", arg(long, value_name = "SCAN"))]
     pub node_scan: Option<NodeScan>,
-    /// Iterations without a solution after which the planner checks the map (flood
-    /// fill; heading lattice for the curvature test) [default: 3000; 0 turns it off].
+    /// Iterations without a solution after which a stalled tree hands over to the
+    /// heading lattice (curvature test); nonzero also checks the body radius before
+    /// sampling [default: 1000; 0 turns both off].
     #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
     pub fallback_after: Option<usize>,
     /// Most neighbours parent choice and rewiring consider [default: 64; 0 = no cap].

@@ -102,8 +102,11 @@ impl<'a> ClearanceField<'a> {
         let res = self.map.resolution();
         let need = (r / res - 0.5 * std::f64::consts::SQRT_2 - 1e-4) as f32;
         let k = ((r / res).ceil() as i64 - 1).max(0) as usize;
+        // Occupied cells (distance 0) hold no body position, whatever `need` is (it is
+        // negative below a body radius of √2/2 cells).
         let ok = |c: usize, rw: usize| {
-            c >= k && rw >= k && c + k < w && rw + k < h && self.field[rw * w + c] >= need
+            let d = self.field[rw * w + c];
+            c >= k && rw >= k && c + k < w && rw + k < h && d > 0.0 && d >= need
         };
         let mut seen = vec![false; w * h];
         let mut stack = vec![(s.0 as u32, s.1 as u32)];
@@ -168,6 +171,26 @@ mod tests {
             RadiusReach::Unreachable { nearest, .. } => assert!(nearest.x < 100.0),
             other => panic!("{other:?}"),
         }
+    }
+
+    #[test]
+    fn a_wall_one_cell_thick_stops_a_body_thinner_than_a_cell() {
+        // 20 mm cells, a wall across the map in column 5; a 5 mm body.
+        let mut occ = vec![false; 10 * 10];
+        for row in 0..10 {
+            occ[row * 10 + 5] = true;
+        }
+        let m = GridMap::new(10, 10, 20.0, [0.0, 0.0], occ).unwrap();
+        let f = ClearanceField::new(&m);
+        let (s, g) = (v2(30.0, 100.0), v2(170.0, 100.0));
+        assert!(matches!(
+            f.radius_reach(s, g, 5.0),
+            RadiusReach::Unreachable { .. }
+        ));
+        assert_eq!(
+            f.radius_reach(s, v2(90.0, 150.0), 5.0),
+            RadiusReach::Reachable
+        );
     }
 
     #[test]

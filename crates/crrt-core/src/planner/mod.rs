@@ -25,7 +25,9 @@ pub use document::{PlanFile, check_path};
 pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, Resolution};
 pub use optimize::{NodeScan, optimize_path, optimize_path_with};
 pub use reach::{QUICK_REACH_BUDGET, radius_connected, radius_connected_with};
-pub use search::{CANCEL_POLL_ITERATIONS, plan, plan_with_checker, plan_with_hooks};
+pub use search::{
+    CANCEL_POLL_ITERATIONS, STALL_PATIENCE, plan, plan_with_checker, plan_with_hooks,
+};
 pub use tree::Tree;
 pub use turn::{TurnConstraint, TurnTest};
 // The fillet geometry lives in `geom::fillet` (below the planner and the smoother);
@@ -85,7 +87,7 @@ impl std::str::FromStr for Algorithm {
 }
 
 /// Default [`PlannerParams::fallback_after`].
-pub const DEFAULT_FALLBACK_AFTER: usize = 3_000;
+pub const DEFAULT_FALLBACK_AFTER: usize = 1_000;
 /// Default [`PlannerParams::max_neighbours`].
 pub const DEFAULT_MAX_NEIGHBOURS: usize = 64;
 
@@ -157,12 +159,15 @@ pub struct PlannerParams {
     /// the run). Results then depend on the machine's speed, so runs are no longer
     /// reproducible.
     pub refine_time_s: Option<f64>,
-    /// Iterations without a first solution after which the planner stops sampling to
-    /// look at the map (beyond the paper): a flood fill over the distance transform
-    /// answers at once when no body of `radius` can reach the goal, and continuum-RRT*
-    /// with the `curvature` test then runs a heading lattice ([`Lattice`]) that finds a
-    /// curvature-bounded path where the tree stalls, or shows that none exists at its
-    /// resolution. Sampling resumes only if neither is conclusive. 0 turns this off.
+    /// The planner's looks at the map (beyond the paper), on unless 0. Before any
+    /// sampling, the body-radius check ([`radius_connected`], and only when that does
+    /// not connect the full flood fill of [`ClearanceField::radius_reach`]) answers at
+    /// once when no body of `radius` can reach the goal. For continuum-RRT* with the
+    /// `curvature` test, a search with no solution after `fallback_after` iterations
+    /// whose last [`STALL_PATIENCE`] iterations added no node in new ground (a
+    /// step-sized cell it had not reached) has stalled: a heading lattice ([`Lattice`])
+    /// then finds a curvature-bounded path, or shows that none exists at its
+    /// resolution; sampling resumes only if it is not conclusive.
     pub fallback_after: usize,
     /// Most neighbours ChooseParent and rewire consider (the nearest ones within the
     /// neighbour radius), so an iteration stays O(log n) however dense the tree grows;
@@ -319,7 +324,8 @@ pub struct PlanStats {
     pub solver: String,
     /// Which limit ended the run: `first-solution`, `max-iterations`,
     /// `refine-iterations`, `refine-time`, `lattice` (a lattice path),
-    /// `radius-unreachable` or `turn-infeasible` (proved by the checks after a stall).
+    /// `radius-unreachable` (proved up front) or `turn-infeasible` (proved by the
+    /// lattice after a stall).
     #[serde(default)]
     pub ended_by: String,
 }

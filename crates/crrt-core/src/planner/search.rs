@@ -314,6 +314,13 @@ pub(crate) fn check_endpoint(
     Ok(())
 }
 
+/// Iterations without new ground (a node in a step-sized cell the tree had not
+/// reached) that make a search past [`PlannerParams::fallback_after`] a stall.
+pub const STALL_PATIENCE: usize = 300;
+
+/// Most cells of [`Search`]'s ground grid (larger maps get larger cells).
+const MAX_GROUND_CELLS: usize = 1 << 20;
+
 struct Search<'a> {
     checker: &'a CollisionChecker,
     params: &'a PlannerParams,
@@ -329,9 +336,16 @@ struct Search<'a> {
     iterations: usize,
     /// Running share of Gaussian samples that grew the tree.
     gauss_success: f64,
-    /// Iteration at which a search without a solution stops (see
-    /// [`PlannerParams::fallback_after`]).
+    /// Iterations without new ground after which a search without a solution stops
+    /// (see [`PlannerParams::fallback_after`]).
     stall_at: usize,
+    /// Which cells (of side `ground_cell`, `ground_nx` to a row) hold a tree node.
+    ground: Vec<bool>,
+    ground_cell: f64,
+    ground_nx: usize,
+    ground_lo: Vec2,
+    /// The last iteration that added a node in a cell of `ground` without one.
+    last_spread: usize,
     /// Whether the last [`Search::run`] stopped at `stall_at`.
     stalled: bool,
     /// Which limit ended the search ([`PlanStats::ended_by`]).
@@ -368,6 +382,13 @@ impl<'a> Search<'a> {
             .map(|h| v2(h.cos(), h.sin()));
         let mut index = PointIndex::new();
         index.insert(start, 0);
+        let size = hi - lo;
+        let ground_cell = params
+            .step
+            .max((size.x * size.y / MAX_GROUND_CELLS as f64).sqrt());
+        let ground_nx = ((size.x / ground_cell).ceil() as usize).max(1);
+        let ground_ny = ((size.y / ground_cell).ceil() as usize).max(1);
+        let ground = vec![false; ground_nx * ground_ny];
         Search {
             checker,
             params,
@@ -382,10 +403,30 @@ impl<'a> Search<'a> {
             iterations: 0,
             gauss_success: 0.5,
             stall_at: usize::MAX,
+            ground,
+            ground_cell,
+            ground_nx,
+            ground_lo: lo,
+            last_spread: 0,
             stalled: false,
             ended_by: "max-iterations",
             cancel: &never_cancel,
             cancelled: false,
+        }
+    }
+
+    /// Records the newest node's cell in `ground`, noting the iteration if it is new.
+    fn mark_ground(&mut self) {
+        let p = self.tree.nodes[self.tree.len() - 1].p - self.ground_lo;
+        let (ix, iy) = (
+            (p.x / self.ground_cell) as usize,
+            (p.y / self.ground_cell) as usize,
+        );
+        let ny = self.ground.len() / self.ground_nx;
+        let i = iy.min(ny - 1) * self.ground_nx + ix.min(self.ground_nx - 1);
+        if !self.ground[i] {
+            self.ground[i] = true;
+            self.last_spread = self.iterations;
         }
     }
 
@@ -568,7 +609,10 @@ impl<'a> Search<'a> {
                 self.ended_by = "refine-time";
                 break;
             }
-            if goal_node.is_none() && self.iterations >= self.stall_at {
+            if goal_node.is_none()
+                && self.iterations >= self.stall_at
+                && self.iterations - self.last_spread >= STALL_PATIENCE
+            {
                 self.stalled = true;
                 break;
             }
@@ -582,6 +626,9 @@ impl<'a> Search<'a> {
             let before = self.tree.len();
             let had_goal = goal_node.is_some();
             self.extend(sample, star, &mut goal_node);
+            if self.tree.len() > before {
+                self.mark_ground();
+            }
             if gaussian {
                 let grew = (self.tree.len() > before) as u8 as f64;
                 self.gauss_success += 0.02 * (grew - self.gauss_success);
