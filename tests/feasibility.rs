@@ -11,7 +11,7 @@ use crrt_core::planner::{
     plan_with_checker,
 };
 use crrt_core::smooth::{SmoothMethod, SmoothParams, smooth_path};
-use crrt_suite::{fillet_arcs_clear, fillets_fit, lattice_oracle, path_clear};
+use crrt_suite::{fillet_arcs_clear, fillets_fit, hybrid_astar_oracle, lattice_oracle, path_clear};
 
 const R: f64 = 10.0;
 
@@ -447,6 +447,128 @@ fn soak_generated_paper_style_maps() {
     cross_check(1000, 15..41, 50, &[3, 5]);
 }
 
+/// The independent hybrid A* of `crrt_suite` gets known answers: the straight line on
+/// a free map, nothing in the L-pocket, a path through the stall maps.
+#[test]
+fn the_independent_oracle_gets_known_answers() {
+    let free = GridMap::new(400, 300, 1.0, [0.0, 0.0], vec![false; 400 * 300]).unwrap();
+    let (s, g) = (v2(50.0, 150.0), v2(350.0, 150.0));
+    let p = hybrid_astar_oracle(&free, s, g, DEFAULT_MIN_TURN_RADIUS, R, 4.0, 120).unwrap();
+    assert!((p.length - 300.0).abs() < 1e-6, "{}", p.length);
+    assert!(
+        hybrid_astar_oracle(
+            &l_pocket(),
+            v2(100.0, 700.0),
+            v2(650.0, 120.0),
+            DEFAULT_MIN_TURN_RADIUS,
+            R,
+            4.0,
+            120
+        )
+        .is_none()
+    );
+    for (name, map, s, g) in stall_maps() {
+        let p = hybrid_astar_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R, 4.0, 120)
+            .unwrap_or_else(|| panic!("{name}"));
+        assert_eq!((p.points[0], *p.points.last().unwrap()), (s, g));
+        assert!(path_clear(&map, &p.points, R), "{name}");
+        assert!(p.length >= (g - s).norm(), "{name}");
+    }
+}
+
+/// Length of `path` with each corner rounded by its fillet of radius `r_min` (what the
+/// fillet smoother makes of it): each corner of turn α saves `r_min·(2·tan(α/2) − α)`.
+fn filleted_length(path: &[Vec2], r_min: f64) -> f64 {
+    let saved: f64 = crrt_suite::turns(path)
+        .iter()
+        .map(|&a| r_min * (2.0 * (0.5 * a).tan() - a))
+        .sum();
+    crrt_core::geom::polyline_length(path) - saved
+}
+
+/// Planner against the independent hybrid A* (`cell` mm × 360°/`headings` bins) on the
+/// 50 paper-style maps, seeds 3 and 5: success on every map the oracle solves (asserted
+/// when `assert` is set), length ratios and times printed.
+fn against_the_independent_oracle(cell: f64, headings: usize, assert: bool) {
+    use std::time::Instant;
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v[v.len() / 2]
+        }
+    };
+    let (mut poly, mut fil, mut t_oracle, mut t_plan) = (vec![], vec![], vec![], vec![]);
+    let (mut feasible, mut runs, mut ok) = (0, 0, 0);
+    for m in 0..50u64 {
+        let map = generated(1000, 15 + (m * 7 % 26) as usize, 500 + m);
+        let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+        let checker = CollisionChecker::new(&map);
+        let t = Instant::now();
+        let oracle = hybrid_astar_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R, cell, headings);
+        t_oracle.push(t.elapsed().as_secs_f64());
+        feasible += oracle.is_some() as usize;
+        for seed in [3u64, 5] {
+            let t = Instant::now();
+            let res = plan_with_checker(&map, &checker, s, g, &params(seed)).unwrap();
+            t_plan.push(t.elapsed().as_secs_f64() * 1e3);
+            let Some(o) = &oracle else {
+                println!(
+                    "map {m} seed {seed}: oracle none, planner {} {}",
+                    res.success, res.stats.ended_by
+                );
+                continue;
+            };
+            runs += 1;
+            ok += res.success as usize;
+            if assert {
+                assert_valid(&map, &res, s, g, &format!("map {m} seed {seed}"));
+            }
+            if res.success {
+                poly.push(res.stats.path_length_mm / o.length);
+                fil.push(filleted_length(&res.path, DEFAULT_MIN_TURN_RADIUS) / o.length);
+            }
+            println!(
+                "map {m} seed {seed}: oracle {:.1} mm, planner {} {:.1} mm ({}) ratio {:.4}",
+                o.length,
+                res.success,
+                res.stats.path_length_mm,
+                res.stats.solver,
+                res.stats.path_length_mm / o.length
+            );
+        }
+    }
+    println!(
+        "oracle {cell} mm x {:.0}°: feasible {feasible}/50 (median {:.2} s a map); planner \
+         successes {ok}/{runs}; length / oracle: polyline median {:.4} (max {:.4}), \
+         filleted median {:.4} (max {:.4}); plan time median {:.3} ms",
+        360.0 / headings as f64,
+        median(t_oracle),
+        median(poly.clone()),
+        poly.iter().cloned().fold(0.0, f64::max),
+        median(fil.clone()),
+        fil.iter().cloned().fold(0.0, f64::max),
+        median(t_plan)
+    );
+}
+
+/// Issue 13's length goal against an independent reference (2 mm × 2° bins; minutes).
+#[test]
+fn soak_lengths_against_the_independent_oracle() {
+    if std::env::var("CRRT_SOAK").is_err() {
+        return;
+    }
+    against_the_independent_oracle(2.0, 180, true);
+}
+
+/// The same at 4 mm × 3°, printing only (BENCHMARKS.md).
+#[test]
+#[ignore]
+fn report_independent_oracle_coarse() {
+    against_the_independent_oracle(4.0, 120, false);
+}
+
 /// The figures of BENCHMARKS.md's "Curvature-limited planning" section (no assertions):
 /// `cargo test --release --test feasibility -- --ignored --nocapture report`.
 #[test]
@@ -511,6 +633,7 @@ fn report(obstacles: std::ops::Range<usize>) {
     let (mut t_new, mut t_old, mut t_angle, mut ratios) = (vec![], vec![], vec![], vec![]);
     let (mut feasible, mut ok_new, mut ok_old, mut runs_feasible) = (0, 0, 0, 0);
     let mut t_infeasible = vec![];
+    let mut lattice_runs = 0;
     for m in 0..50u64 {
         let map = generated(1000, obstacles.start + (m * 7 % span) as usize, 500 + m);
         let (s, g) = (map.start.unwrap(), map.goal.unwrap());
@@ -533,9 +656,10 @@ fn report(obstacles: std::ops::Range<usize>) {
                 (r, t.elapsed().as_secs_f64() * 1e3)
             };
             let (new, tn) = timed(&params(seed));
+            // Without the map checks: the planner before the up-front check on every
+            // map its tree solves before stalling.
             let (old, to) = timed(&PlannerParams {
                 fallback_after: 0,
-                max_neighbours: 0,
                 ..params(seed)
             });
             let (_, ta) = timed(&PlannerParams {
@@ -552,6 +676,7 @@ fn report(obstacles: std::ops::Range<usize>) {
             } else if !new.success {
                 t_infeasible.push(tn);
             }
+            lattice_runs += (new.stats.solver == "lattice") as usize;
             if let (true, Some(l)) = (new.success, reference) {
                 ratios.push(new.stats.path_length_mm / l);
             }
@@ -569,10 +694,11 @@ fn report(obstacles: std::ops::Range<usize>) {
         }
     }
     println!(
-        "feasible maps (oracle) {feasible}/50; successes on them: new {ok_new}/{runs_feasible}, old {ok_old}/{runs_feasible}"
+        "feasible maps (oracle) {feasible}/50; successes on them: new {ok_new}/{runs_feasible}, \
+         no map checks {ok_old}/{runs_feasible}; lattice solutions {lattice_runs}"
     );
     println!(
-        "median time: new {:.3} ms, old {:.3} ms, angle {:.3} ms; infeasible answers: median {:.1} ms, max {:.1} ms ({})",
+        "median time: new {:.3} ms, no map checks {:.3} ms, angle {:.3} ms; infeasible answers: median {:.1} ms, max {:.1} ms ({})",
         median(t_new.clone()),
         median(t_old.clone()),
         median(t_angle.clone()),

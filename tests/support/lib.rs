@@ -328,3 +328,129 @@ pub fn lattice_oracle(map: &GridMap, start: Vec2, goal: Vec2, r_min: f64, r: f64
     }
     false
 }
+
+/// What [`hybrid_astar_oracle`] found: the length of the shortest path on its lattice
+/// (straight motions and arcs of radius exactly `r_min`, so the path's curvature never
+/// exceeds 1/`r_min` except for the last, straight leg into the goal, which may bend
+/// away from the lattice heading by at most one heading bin) and the lattice's states
+/// along it.
+#[derive(Debug, Clone)]
+pub struct OraclePath {
+    /// Curve length (mm).
+    pub length: f64,
+    /// The states' positions, start to goal.
+    pub points: Vec<Vec2>,
+}
+
+/// An independent hybrid A* for curvature-bounded paths, written apart from
+/// crrt-core's lattice: (x, y, heading) bins of `cell` mm × 360°/`headings`, one state
+/// kept per bin (the cheapest to arrive), motions along true arcs of radius `r_min`
+/// (left, right) or straight, each `max(1.5·√2·cell, r_min·2π/headings)` long, sampled
+/// every 0.5 mm against [`free_cells`] for `r + 1` mm (a sample's cell centre keeps more
+/// than `r + 1`, so the sample itself keeps more than `r + 1 − res·√2/2 ≥ r` on 1 mm
+/// maps). A state within 20 mm of `goal` whose straight line there keeps `r` clear
+/// ([`capsule_clear_local`]) and bends from the state's heading by at most one bin
+/// joins the goal; A* with the Euclidean heuristic returns the shortest such path. The
+/// start may leave at any heading bin.
+pub fn hybrid_astar_oracle(
+    map: &GridMap,
+    start: Vec2,
+    goal: Vec2,
+    r_min: f64,
+    r: f64,
+    cell: f64,
+    headings: usize,
+) -> Option<OraclePath> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    use std::f64::consts::TAU;
+    let free = free_cells(map, r + 1.0);
+    let w = map.width();
+    let clear = |p: Vec2| map.cell_of(p).is_some_and(|(c, row)| free[row * w + c]);
+    let (lo, hi) = map.bounds();
+    let nx = ((hi.x - lo.x) / cell).ceil() as usize;
+    let ny = ((hi.y - lo.y) / cell).ceil() as usize;
+    let dth = TAU / headings as f64;
+    let bin = |p: Vec2, th: f64| -> usize {
+        let k = (th.rem_euclid(TAU) / dth).round() as usize % headings;
+        let ix = (((p.x - lo.x) / cell) as usize).min(nx - 1);
+        let iy = (((p.y - lo.y) / cell) as usize).min(ny - 1);
+        (iy * nx + ix) * headings + k
+    };
+    let len = (1.5 * std::f64::consts::SQRT_2 * cell).max(r_min * dth);
+    let samples = (len / 0.5).ceil() as usize;
+    // Nodes: position, heading, cost, parent; u32::MAX marks the goal node's parent slot.
+    let mut nodes: Vec<(Vec2, f64, f64, u32)> = Vec::new();
+    let mut best = vec![f32::INFINITY; nx * ny * headings];
+    let mut closed = vec![false; nx * ny * headings];
+    let mut heap: BinaryHeap<Reverse<(u64, u32, bool)>> = BinaryHeap::new();
+    let h = |p: Vec2| (goal - p).norm();
+    for k in 0..headings {
+        let th = k as f64 * dth;
+        nodes.push((start, th, 0.0, u32::MAX));
+        heap.push(Reverse((
+            h(start).to_bits(),
+            (nodes.len() - 1) as u32,
+            false,
+        )));
+    }
+    let trace = |nodes: &[(Vec2, f64, f64, u32)], mut id: u32| {
+        let mut pts = vec![goal];
+        while id != u32::MAX {
+            pts.push(nodes[id as usize].0);
+            id = nodes[id as usize].3;
+        }
+        pts.reverse();
+        pts
+    };
+    while let Some(Reverse((f, id, at_goal))) = heap.pop() {
+        let (p, th, g, _) = nodes[id as usize];
+        if at_goal {
+            return Some(OraclePath {
+                length: f64::from_bits(f),
+                points: trace(&nodes, id),
+            });
+        }
+        let b = bin(p, th);
+        if closed[b] {
+            continue;
+        }
+        closed[b] = true;
+        let d = goal - p;
+        let dn = d.norm();
+        if dn <= 20.0 {
+            let bend = (d.y.atan2(d.x) - th + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0;
+            if bend.abs() <= dth && capsule_clear_local(map, p, goal, r) {
+                heap.push(Reverse(((g + dn).to_bits(), id, true)));
+            }
+        }
+        for turn in [0.0, 1.0, -1.0] {
+            let at = |s: f64| -> (Vec2, f64) {
+                if turn == 0.0 {
+                    (p + v2(th.cos(), th.sin()) * s, th)
+                } else {
+                    let centre = p + v2(-th.sin(), th.cos()) * (turn * r_min);
+                    let th2 = th + turn * s / r_min;
+                    (centre + v2(th2.sin(), -th2.cos()) * (turn * r_min), th2)
+                }
+            };
+            if !(1..=samples).all(|i| clear(at(len * i as f64 / samples as f64).0)) {
+                continue;
+            }
+            let (q, th2) = at(len);
+            let b2 = bin(q, th2);
+            let g2 = g + len;
+            if closed[b2] || g2 as f32 >= best[b2] {
+                continue;
+            }
+            best[b2] = g2 as f32;
+            nodes.push((q, th2, g2, id));
+            heap.push(Reverse((
+                (g2 + h(q)).to_bits(),
+                (nodes.len() - 1) as u32,
+                false,
+            )));
+        }
+    }
+    None
+}
