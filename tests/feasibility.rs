@@ -453,7 +453,7 @@ fn soak_generated_paper_style_maps() {
 fn the_independent_oracle_gets_known_answers() {
     let free = GridMap::new(400, 300, 1.0, [0.0, 0.0], vec![false; 400 * 300]).unwrap();
     let (s, g) = (v2(50.0, 150.0), v2(350.0, 150.0));
-    let p = hybrid_astar_oracle(&free, s, g, DEFAULT_MIN_TURN_RADIUS, R, 4.0, 120).unwrap();
+    let p = hybrid_astar_oracle(&free, s, g, DEFAULT_MIN_TURN_RADIUS, R, 8.0, 72).unwrap();
     assert!((p.length - 300.0).abs() < 1e-6, "{}", p.length);
     assert!(
         hybrid_astar_oracle(
@@ -462,13 +462,13 @@ fn the_independent_oracle_gets_known_answers() {
             v2(650.0, 120.0),
             DEFAULT_MIN_TURN_RADIUS,
             R,
-            4.0,
-            120
+            8.0,
+            72
         )
         .is_none()
     );
     for (name, map, s, g) in stall_maps() {
-        let p = hybrid_astar_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R, 4.0, 120)
+        let p = hybrid_astar_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R, 8.0, 72)
             .unwrap_or_else(|| panic!("{name}"));
         assert_eq!((p.points[0], *p.points.last().unwrap()), (s, g));
         assert!(path_clear(&map, &p.points, R), "{name}");
@@ -748,3 +748,79 @@ fn report_up_front_radius_check() {
         );
     }
 }
+
+/// Plan time with and without the map checks on the 15–40 maps, seeds 3 and 5: per run
+/// the fastest of 5 repetitions (the two settings alternate), median over runs.
+#[test]
+#[ignore]
+fn report_plan_time_with_and_without_map_checks() {
+    use std::time::Instant;
+    let (mut with, mut without) = (vec![], vec![]);
+    for m in 0..50u64 {
+        let map = generated(1000, 15 + (m * 7 % 26) as usize, 500 + m);
+        let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+        let checker = CollisionChecker::new(&map);
+        for seed in [3u64, 5] {
+            let (mut a, mut b) = (f64::INFINITY, f64::INFINITY);
+            for _ in 0..5 {
+                for (fa, best) in [(DEFAULT_FALLBACK_AFTER, &mut a), (0, &mut b)] {
+                    let p = PlannerParams {
+                        fallback_after: fa,
+                        ..params(seed)
+                    };
+                    let t = Instant::now();
+                    let r = plan_with_checker(&map, &checker, s, g, &p).unwrap();
+                    *best = best.min(t.elapsed().as_secs_f64() * 1e3);
+                    assert!(r.success);
+                }
+            }
+            with.push(a);
+            without.push(b);
+        }
+    }
+    let ratios: Vec<f64> = with.iter().zip(&without).map(|(a, b)| a / b).collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "median plan time: with map checks {:.3} ms, without {:.3} ms; median per-run ratio {:.3}",
+        median(with),
+        median(without),
+        median(ratios)
+    );
+}
+
+/// Times and answers on the hand-made maps, seeds 0–3 (BENCHMARKS.md).
+#[test]
+#[ignore]
+fn report_hand_made_maps() {
+    use std::time::Instant;
+    let mut maps = vec![
+        ("L-pocket", l_pocket(), v2(100.0, 700.0), v2(650.0, 120.0)),
+        ("gap", narrow_gap(), v2(50.0, 150.5), v2(550.0, 150.5)),
+    ];
+    maps.extend(stall_maps());
+    for (name, map, s, g) in maps {
+        let checker = CollisionChecker::new(&map);
+        for seed in 0..4 {
+            for (label, fa) in [("default", DEFAULT_FALLBACK_AFTER), ("no map checks", 0)] {
+                let p = PlannerParams {
+                    fallback_after: fa,
+                    ..params(seed)
+                };
+                let t = Instant::now();
+                let res = plan_with_checker(&map, &checker, s, g, &p).unwrap();
+                println!(
+                    "{name} seed {seed} {label}: {} {:.2} ms, {} iterations, {} {}",
+                    res.success,
+                    t.elapsed().as_secs_f64() * 1e3,
+                    res.stats.iterations,
+                    res.stats.ended_by,
+                    res.stats.solver
+                );
+            }
+        }
+    }
+}
+

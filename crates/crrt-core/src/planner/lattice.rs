@@ -28,9 +28,9 @@ use crate::map::GridMap;
 /// [`MAX_BINS`]).
 pub const LATTICE_CELL: f64 = 10.0;
 /// Heading bins per turn (5°).
-pub const LATTICE_HEADINGS: usize = 72;
+pub const LATTICE_HEADINGS: usize = 36;
 /// Heading bins one turning motion sweeps (10° per motion).
-const TURN_BINS: usize = 2;
+const TURN_BINS: usize = 1;
 /// Lattice arcs have radius R_min·(1 + slack), so the polyline's corners fit the
 /// tangent lengths of R_min with room for rounding.
 const RADIUS_SLACK: f64 = 1e-3;
