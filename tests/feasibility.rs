@@ -172,6 +172,41 @@ fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
         // Answered up front, before any sampling.
         assert_eq!(res.stats.iterations, 0);
     }
+    // An 18 mm gap at y ∈ [142, 160) is within the quick necessary check's slack: the full flood fill
+    // proves it once the tree stalls.
+    let near = carve(
+        600,
+        300,
+        &[
+            (0.0, 0.0, 280.0, 300.0),
+            (320.0, 0.0, 600.0, 300.0),
+            (280.0, 142.0, 320.0, 160.0),
+        ],
+    );
+    for alg in Algorithm::ALL {
+        let res = plan(
+            &near,
+            s,
+            g,
+            &PlannerParams {
+                algorithm: alg,
+                ..params(1)
+            },
+        )
+        .unwrap();
+        assert!(!res.success, "{alg:?}");
+        assert_eq!(res.stats.ended_by, "radius-unreachable", "{alg:?}");
+        assert!(
+            res.reason
+                .unwrap()
+                .contains("unreachable for body radius 10 mm")
+        );
+        assert!(
+            (DEFAULT_FALLBACK_AFTER..20_000).contains(&res.stats.iterations),
+            "{alg:?}: {}",
+            res.stats.iterations
+        );
+    }
     // A 7 mm body passes (straight through the gap).
     let res = plan(
         &map,
@@ -823,4 +858,3 @@ fn report_hand_made_maps() {
         }
     }
 }
-

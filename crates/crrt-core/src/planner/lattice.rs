@@ -27,7 +27,8 @@ use crate::map::GridMap;
 /// Position bin of the lattice (mm), unless the map needs coarser bins (see
 /// [`MAX_BINS`]).
 pub const LATTICE_CELL: f64 = 10.0;
-/// Heading bins per turn (5°).
+/// Heading bins per turn (10°; 5° bins expanded twice the states for the same answers
+/// on the hand-made and generated maps, see BENCHMARKS.md).
 pub const LATTICE_HEADINGS: usize = 36;
 /// Heading bins one turning motion sweeps (10° per motion).
 const TURN_BINS: usize = 1;

@@ -133,6 +133,107 @@ pub fn radius_connected_with(
     false
 }
 
+/// What [`radius_blocked`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum QuickBlock {
+    /// The flood reached the goal's cell: the body may fit (not proved).
+    Open,
+    /// Every cell the body might occupy from the start was expanded without reaching
+    /// the goal: no body of the radius gets there. `nearest` is the expanded cell
+    /// centre nearest the goal.
+    Blocked {
+        /// Where the start's free space comes closest to the goal.
+        nearest: Vec2,
+        /// Its distance from the goal (mm).
+        distance: f64,
+    },
+    /// Gave up after [`QUICK_REACH_BUDGET`] cells (or the cells are too coarse for the
+    /// radius to say anything).
+    Unknown,
+}
+
+/// The necessary side of [`radius_connected`]: a best-first flood from the start's
+/// cell toward the goal's over cells of side `r/4` that may hold a valid body position
+/// (the centre keeps clearance `r − s·√2/2`: clearance is 1-Lipschitz, so a cell whose
+/// centre keeps less has no point keeping `r`). A body moving from start to goal passes
+/// through an 8-connected chain of such cells, so if the flood runs out first, the goal
+/// is unreachable; on maps where it is not, the flood usually reaches the goal after a
+/// few hundred cells.
+pub fn radius_blocked(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    r: f64,
+) -> QuickBlock {
+    let (lo, hi) = map.bounds();
+    let size = hi - lo;
+    let s = (0.25 * r)
+        .max(2.0 * map.resolution())
+        .max((size.x * size.y / MAX_CELLS as f64).sqrt());
+    let need = r - s * std::f64::consts::FRAC_1_SQRT_2;
+    if need <= 0.0 {
+        return QuickBlock::Unknown;
+    }
+    let nx = ((size.x / s).ceil() as usize).max(1);
+    let ny = ((size.y / s).ceil() as usize).max(1);
+    let centre = |i: usize| {
+        v2(
+            lo.x + (i % nx) as f64 * s + 0.5 * s,
+            lo.y + (i / nx) as f64 * s + 0.5 * s,
+        )
+    };
+    let cell = |p: Vec2| {
+        let (ix, iy) = (((p.x - lo.x) / s) as usize, ((p.y - lo.y) / s) as usize);
+        iy.min(ny - 1) * nx + ix.min(nx - 1)
+    };
+    let key = |p: Vec2| ((goal - p).norm() as f32).to_bits();
+    let (first, last) = (cell(start), cell(goal));
+    let mut state = vec![UNKNOWN; nx * ny];
+    let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
+    // The start's cell holds the start, a valid position.
+    state[first] = OPEN;
+    heap.push(Reverse((key(centre(first)), first as u32)));
+    let mut tested = 0usize;
+    let mut nearest = (f64::INFINITY, start);
+    while let Some(Reverse((_, i))) = heap.pop() {
+        let i = i as usize;
+        if i == last {
+            return QuickBlock::Open;
+        }
+        let c = centre(i);
+        let d = (goal - c).norm();
+        if d < nearest.0 {
+            nearest = (d, c);
+        }
+        state[i] = CLOSED;
+        let (ix, iy) = (i % nx, i / nx);
+        for jy in iy.saturating_sub(1)..(iy + 2).min(ny) {
+            for jx in ix.saturating_sub(1)..(ix + 2).min(nx) {
+                let j = jy * nx + jx;
+                if state[j] != UNKNOWN {
+                    continue;
+                }
+                if tested >= QUICK_REACH_BUDGET {
+                    return QuickBlock::Unknown;
+                }
+                tested += 1;
+                // The goal's cell holds the goal, a valid position.
+                if j == last || checker.point_free(centre(j), need) {
+                    state[j] = OPEN;
+                    heap.push(Reverse((key(centre(j)), j as u32)));
+                } else {
+                    state[j] = BLOCKED;
+                }
+            }
+        }
+    }
+    QuickBlock::Blocked {
+        nearest: nearest.1,
+        distance: nearest.0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -173,6 +274,28 @@ mod tests {
             g,
             10.0
         ));
+    }
+
+    #[test]
+    fn the_necessary_flood_proves_a_narrow_gap_closed_and_leaves_a_wide_one_open() {
+        let (s, g) = (v2(40.0, 100.0), v2(260.0, 100.0));
+        let open = wall(40);
+        let c = CollisionChecker::new(&open);
+        assert_eq!(radius_blocked(&open, &c, s, g, 10.0), QuickBlock::Open);
+        // 15 mm: a 10 mm body cannot pass; the flood stays left of the wall.
+        let shut = wall(15);
+        let c = CollisionChecker::new(&shut);
+        match radius_blocked(&shut, &c, s, g, 10.0) {
+            QuickBlock::Blocked { nearest, .. } => assert!(nearest.x < 140.0, "{nearest:?}"),
+            other => panic!("{other:?}"),
+        }
+        // A 7.4 mm body passes, so the flood must not call it blocked.
+        assert_eq!(radius_blocked(&shut, &c, s, g, 7.4), QuickBlock::Open);
+        // 18 mm is too narrow for 10 mm too, but within the flood's slack: only the
+        // full fill after a stall proves it.
+        let near = wall(18);
+        let c = CollisionChecker::new(&near);
+        assert_eq!(radius_blocked(&near, &c, s, g, 10.0), QuickBlock::Open);
     }
 
     #[test]

@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use super::clearance::{ClearanceField, RadiusReach};
 use super::lattice::{Lattice, LatticeOutcome};
-use super::reach::radius_connected;
+use super::reach::{QuickBlock, radius_blocked, radius_connected};
 use super::tree::Tree;
 use super::turn::{TurnConstraint, TurnTest};
 use super::{Algorithm, PlanResult, PlanStats, PlannerParams, optimize_path_with};
@@ -69,14 +69,31 @@ pub fn plan_with_hooks(
         });
     }
     let t0 = Instant::now();
-    // Radius feasibility up front: the cheap sufficient check, and only when it does not
-    // connect, the full flood fill (whose distance transform the lattice reuses).
+    // Radius feasibility up front: the cheap sufficient check; only when it does not
+    // connect, the cheap necessary one; only when that gives up, the full flood fill
+    // (whose distance transform the lattice reuses).
     let mut field = None;
-    if params.fallback_after > 0 && !radius_connected(map, checker, start, goal, params.radius) {
-        let f = ClearanceField::new(map);
-        if let RadiusReach::Unreachable { nearest, distance } =
-            f.radius_reach(start, goal, params.radius)
-        {
+    // Whether the body radius is proved to connect start and goal.
+    let mut radius_proved = params.fallback_after == 0;
+    if params.fallback_after > 0 && radius_connected(map, checker, start, goal, params.radius) {
+        radius_proved = true;
+    } else if params.fallback_after > 0 {
+        let blocked = match radius_blocked(map, checker, start, goal, params.radius) {
+            // Not proved either way: the full flood fill runs if the tree stalls.
+            QuickBlock::Open => None,
+            QuickBlock::Blocked { nearest, distance } => Some((nearest, distance)),
+            QuickBlock::Unknown => {
+                let f = ClearanceField::new(map);
+                let reach = f.radius_reach(start, goal, params.radius);
+                field = Some(f);
+                radius_proved = true;
+                match reach {
+                    RadiusReach::Unreachable { nearest, distance } => Some((nearest, distance)),
+                    RadiusReach::Reachable => None,
+                }
+            }
+        };
+        if let Some((nearest, distance)) = blocked {
             let stats = PlanStats {
                 tree_nodes: 1,
                 time_s: t0.elapsed().as_secs_f64(),
@@ -87,15 +104,15 @@ pub fn plan_with_hooks(
             let reason = radius_reason(params.radius, nearest, distance);
             return Ok(failed(map, start, goal, params, reason, stats, Vec::new()));
         }
-        field = Some(f);
     }
     let mut search = Search::new(map, checker, start, goal, params);
     search.cancel = cancel;
-    // Only the lattice has something to add at a stall.
+    // A stall matters to the lattice, and to the full flood fill if the radius is
+    // still unproved.
     let lattice_fallback = params
         .turn_test()
         .is_some_and(|t| t.kind == TurnConstraint::Curvature);
-    if params.fallback_after > 0 && lattice_fallback {
+    if params.fallback_after > 0 && (lattice_fallback || !radius_proved) {
         search.stall_at = params.fallback_after;
     }
     let mut goal_node = search.run();
@@ -105,7 +122,11 @@ pub fn plan_with_hooks(
         if cancel() {
             return Err(CrrtError::Interrupted);
         }
-        match fallback(map, checker, field, start, goal, params, search.start_dir) {
+        let checks = Checks {
+            field,
+            radius_proved,
+        };
+        match fallback(map, checker, checks, start, goal, params, search.start_dir) {
             Fallback::Fail(reason, ended_by) => {
                 search.ended_by = ended_by;
                 failure = Some(reason);
@@ -236,19 +257,35 @@ enum Fallback {
     Resume,
 }
 
-/// The check after a stall (see [`PlannerParams::fallback_after`]; the radius was
-/// checked up front): for continuum-RRT* with the `curvature` test, the heading
-/// lattice, on `field` if the up-front check built it.
+/// What the up-front checks leave to the checks after a stall.
+struct Checks<'a> {
+    /// The distance transform, if the up-front checks built it.
+    field: Option<ClearanceField<'a>>,
+    /// Whether they proved the body radius connects start and goal.
+    radius_proved: bool,
+}
+
+/// The checks after a stall (see [`PlannerParams::fallback_after`]): the full
+/// body-radius flood fill if the up-front checks left the radius unproved, then for
+/// continuum-RRT* with the `curvature` test the heading lattice.
 fn fallback(
     map: &GridMap,
     checker: &CollisionChecker,
-    field: Option<ClearanceField<'_>>,
+    checks: Checks<'_>,
     start: Vec2,
     goal: Vec2,
     params: &PlannerParams,
     start_dir: Option<Vec2>,
 ) -> Fallback {
     let r = params.radius;
+    let mut field = checks.field;
+    if !checks.radius_proved {
+        let f = ClearanceField::new(map);
+        if let RadiusReach::Unreachable { nearest, distance } = f.radius_reach(start, goal, r) {
+            return Fallback::Fail(radius_reason(r, nearest, distance), "radius-unreachable");
+        }
+        field = Some(f);
+    }
     let Some(turn) = params
         .turn_test()
         .filter(|t| t.kind == TurnConstraint::Curvature)
