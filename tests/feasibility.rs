@@ -11,7 +11,7 @@ use crrt_core::planner::{
     plan_with_checker,
 };
 use crrt_core::smooth::{SmoothMethod, SmoothParams, smooth_path};
-use crrt_suite::{fillet_arcs_clear, fillets_fit, lattice_oracle, path_clear};
+use crrt_suite::{fillet_arcs_clear, fillets_fit, hybrid_astar_oracle, lattice_oracle, path_clear};
 
 const R: f64 = 10.0;
 
@@ -109,8 +109,12 @@ fn a_pocket_too_tight_to_turn_into_is_reported_with_the_turn_limit() {
             "{reason}"
         );
         assert_eq!(res.stats.ended_by, "turn-infeasible");
-        // It stops at the stall point instead of spending every iteration.
-        assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+        // It stops at a stall instead of spending every iteration.
+        assert!(
+            (DEFAULT_FALLBACK_AFTER..20_000).contains(&res.stats.iterations),
+            "{}",
+            res.stats.iterations
+        );
         // The place named is in the corridor's vertical leg, short of the corner's exit.
         let at = reason
             .split("closest they come to the goal is (")
@@ -130,10 +134,9 @@ fn a_pocket_too_tight_to_turn_into_is_reported_with_the_turn_limit() {
     }
 }
 
-#[test]
-fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
-    // A wall at x ∈ [280, 320) with one 15 mm gap at y ∈ [143, 158).
-    let map = carve(
+/// A wall at x ∈ [280, 320) with one 15 mm gap at y ∈ [143, 158).
+fn narrow_gap() -> GridMap {
+    carve(
         600,
         300,
         &[
@@ -141,7 +144,12 @@ fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
             (320.0, 0.0, 600.0, 300.0),
             (280.0, 143.0, 320.0, 158.0),
         ],
-    );
+    )
+}
+
+#[test]
+fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
+    let map = narrow_gap();
     let (s, g) = (v2(50.0, 150.5), v2(550.0, 150.5));
     for alg in Algorithm::ALL {
         let res = plan(
@@ -161,7 +169,43 @@ fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
             "{reason}"
         );
         assert_eq!(res.stats.ended_by, "radius-unreachable");
-        assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+        // Answered up front, before any sampling.
+        assert_eq!(res.stats.iterations, 0);
+    }
+    // An 18 mm gap at y ∈ [142, 160) is within the quick necessary check's slack: the full flood fill
+    // proves it once the tree stalls.
+    let near = carve(
+        600,
+        300,
+        &[
+            (0.0, 0.0, 280.0, 300.0),
+            (320.0, 0.0, 600.0, 300.0),
+            (280.0, 142.0, 320.0, 160.0),
+        ],
+    );
+    for alg in Algorithm::ALL {
+        let res = plan(
+            &near,
+            s,
+            g,
+            &PlannerParams {
+                algorithm: alg,
+                ..params(1)
+            },
+        )
+        .unwrap();
+        assert!(!res.success, "{alg:?}");
+        assert_eq!(res.stats.ended_by, "radius-unreachable", "{alg:?}");
+        assert!(
+            res.reason
+                .unwrap()
+                .contains("unreachable for body radius 10 mm")
+        );
+        assert!(
+            (DEFAULT_FALLBACK_AFTER..20_000).contains(&res.stats.iterations),
+            "{alg:?}: {}",
+            res.stats.iterations
+        );
     }
     // A 7 mm body passes (straight through the gap).
     let res = plan(
@@ -176,6 +220,76 @@ fn a_gap_narrower_than_the_body_is_reported_with_the_radius() {
     .unwrap();
     assert!(res.success, "{:?}", res.reason);
     assert!(path_clear(&map, &res.path, 7.0));
+}
+
+/// Writes `map` as a PNG (black obstacles, white free space, 1 mm a pixel).
+fn save_png(map: &GridMap, path: &std::path::Path) {
+    let (w, h) = (map.width(), map.height());
+    let img = image::GrayImage::from_fn(w as u32, h as u32, |x, y| {
+        image::Luma([if map.is_occupied(x as usize, y as usize) {
+            0
+        } else {
+            255
+        }])
+    });
+    img.save(path).unwrap();
+}
+
+/// Both reasons reach `crrt plan`'s stderr and plan.json, and `crrt run`'s plan.json.
+#[test]
+fn the_reasons_reach_crrt_plan_and_crrt_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "pocket.png",
+            l_pocket(),
+            "100,700",
+            "650,120",
+            "reachable for body radius 10 mm, but not with turns of radius >= 143.24 mm",
+            "turn-infeasible",
+        ),
+        (
+            "gap.png",
+            narrow_gap(),
+            "50,150.5",
+            "550,150.5",
+            "the goal is unreachable for body radius 10 mm",
+            "radius-unreachable",
+        ),
+    ];
+    for (file, map, s, g, needle, ended_by) in cases {
+        let png = dir.path().join(file);
+        save_png(&map, &png);
+        let out = dir.path().join("plan.json");
+        let common = ["--map", png.to_str().unwrap(), "--start", s, "--goal", g];
+        let mut args = vec!["plan"];
+        args.extend(common);
+        args.extend(["--radius", "10", "--out", out.to_str().unwrap()]);
+        let (code, _, err) = crrt_suite::cli(&args);
+        assert_eq!(code, 1, "{file}: {err}");
+        assert!(err.contains(needle), "{file}: {err}");
+        let doc = PlanResult::from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        assert!(doc.reason.as_deref().unwrap().contains(needle), "{file}");
+        assert_eq!(doc.stats.ended_by, ended_by, "{file}");
+        let run_dir = dir.path().join(format!("run-{file}"));
+        let mut args = vec!["run"];
+        args.extend(common);
+        args.extend([
+            "--radius",
+            "10",
+            "--margin",
+            "0",
+            "--out-dir",
+            run_dir.to_str().unwrap(),
+        ]);
+        let (code, _, err) = crrt_suite::cli(&args);
+        assert_eq!(code, 1, "{file}: {err}");
+        assert!(err.contains(needle), "{file}: {err}");
+        let doc =
+            PlanResult::from_json(&std::fs::read_to_string(run_dir.join("plan.json")).unwrap())
+                .unwrap();
+        assert!(doc.reason.as_deref().unwrap().contains(needle), "{file}");
+    }
 }
 
 /// Issue 15 items 10 and 13: an unreachable goal is answered at the stall point however
@@ -204,7 +318,7 @@ fn limits_are_named_and_unreachable_goals_do_not_use_the_cap() {
     )
     .unwrap();
     assert_eq!(res.stats.ended_by, "radius-unreachable", "{:?}", res.reason);
-    assert_eq!(res.stats.iterations, DEFAULT_FALLBACK_AFTER);
+    assert_eq!(res.stats.iterations, 0);
 
     let free = GridMap::new(400, 300, 1.0, [0.0, 0.0], vec![false; 400 * 300]).unwrap();
     let (s, g) = (v2(30.0, 30.0), v2(370.0, 270.0));
@@ -368,6 +482,128 @@ fn soak_generated_paper_style_maps() {
     cross_check(1000, 15..41, 50, &[3, 5]);
 }
 
+/// The independent hybrid A* of `crrt_suite` gets known answers: the straight line on
+/// a free map, nothing in the L-pocket, a path through the stall maps.
+#[test]
+fn the_independent_oracle_gets_known_answers() {
+    let free = GridMap::new(400, 300, 1.0, [0.0, 0.0], vec![false; 400 * 300]).unwrap();
+    let (s, g) = (v2(50.0, 150.0), v2(350.0, 150.0));
+    let p = hybrid_astar_oracle(&free, s, g, DEFAULT_MIN_TURN_RADIUS, R, 8.0, 72).unwrap();
+    assert!((p.length - 300.0).abs() < 1e-6, "{}", p.length);
+    assert!(
+        hybrid_astar_oracle(
+            &l_pocket(),
+            v2(100.0, 700.0),
+            v2(650.0, 120.0),
+            DEFAULT_MIN_TURN_RADIUS,
+            R,
+            8.0,
+            72
+        )
+        .is_none()
+    );
+    for (name, map, s, g) in stall_maps() {
+        let p = hybrid_astar_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R, 8.0, 72)
+            .unwrap_or_else(|| panic!("{name}"));
+        assert_eq!((p.points[0], *p.points.last().unwrap()), (s, g));
+        assert!(path_clear(&map, &p.points, R), "{name}");
+        assert!(p.length >= (g - s).norm(), "{name}");
+    }
+}
+
+/// Length of `path` with each corner rounded by its fillet of radius `r_min` (what the
+/// fillet smoother makes of it): each corner of turn α saves `r_min·(2·tan(α/2) − α)`.
+fn filleted_length(path: &[Vec2], r_min: f64) -> f64 {
+    let saved: f64 = crrt_suite::turns(path)
+        .iter()
+        .map(|&a| r_min * (2.0 * (0.5 * a).tan() - a))
+        .sum();
+    crrt_core::geom::polyline_length(path) - saved
+}
+
+/// Planner against the independent hybrid A* (`cell` mm × 360°/`headings` bins) on the
+/// 50 paper-style maps, seeds 3 and 5: success on every map the oracle solves (asserted
+/// when `assert` is set), length ratios and times printed.
+fn against_the_independent_oracle(cell: f64, headings: usize, assert: bool) {
+    use std::time::Instant;
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v[v.len() / 2]
+        }
+    };
+    let (mut poly, mut fil, mut t_oracle, mut t_plan) = (vec![], vec![], vec![], vec![]);
+    let (mut feasible, mut runs, mut ok) = (0, 0, 0);
+    for m in 0..50u64 {
+        let map = generated(1000, 15 + (m * 7 % 26) as usize, 500 + m);
+        let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+        let checker = CollisionChecker::new(&map);
+        let t = Instant::now();
+        let oracle = hybrid_astar_oracle(&map, s, g, DEFAULT_MIN_TURN_RADIUS, R, cell, headings);
+        t_oracle.push(t.elapsed().as_secs_f64());
+        feasible += oracle.is_some() as usize;
+        for seed in [3u64, 5] {
+            let t = Instant::now();
+            let res = plan_with_checker(&map, &checker, s, g, &params(seed)).unwrap();
+            t_plan.push(t.elapsed().as_secs_f64() * 1e3);
+            let Some(o) = &oracle else {
+                println!(
+                    "map {m} seed {seed}: oracle none, planner {} {}",
+                    res.success, res.stats.ended_by
+                );
+                continue;
+            };
+            runs += 1;
+            ok += res.success as usize;
+            if assert {
+                assert_valid(&map, &res, s, g, &format!("map {m} seed {seed}"));
+            }
+            if res.success {
+                poly.push(res.stats.path_length_mm / o.length);
+                fil.push(filleted_length(&res.path, DEFAULT_MIN_TURN_RADIUS) / o.length);
+            }
+            println!(
+                "map {m} seed {seed}: oracle {:.1} mm, planner {} {:.1} mm ({}) ratio {:.4}",
+                o.length,
+                res.success,
+                res.stats.path_length_mm,
+                res.stats.solver,
+                res.stats.path_length_mm / o.length
+            );
+        }
+    }
+    println!(
+        "oracle {cell} mm x {:.0}°: feasible {feasible}/50 (median {:.2} s a map); planner \
+         successes {ok}/{runs}; length / oracle: polyline median {:.4} (max {:.4}), \
+         filleted median {:.4} (max {:.4}); plan time median {:.3} ms",
+        360.0 / headings as f64,
+        median(t_oracle),
+        median(poly.clone()),
+        poly.iter().cloned().fold(0.0, f64::max),
+        median(fil.clone()),
+        fil.iter().cloned().fold(0.0, f64::max),
+        median(t_plan)
+    );
+}
+
+/// Issue 13's length goal against an independent reference (2 mm × 2° bins; minutes).
+#[test]
+fn soak_lengths_against_the_independent_oracle() {
+    if std::env::var("CRRT_SOAK").is_err() {
+        return;
+    }
+    against_the_independent_oracle(2.0, 180, true);
+}
+
+/// The same at 4 mm × 3°, printing only (BENCHMARKS.md).
+#[test]
+#[ignore]
+fn report_independent_oracle_coarse() {
+    against_the_independent_oracle(4.0, 120, false);
+}
+
 /// The figures of BENCHMARKS.md's "Curvature-limited planning" section (no assertions):
 /// `cargo test --release --test feasibility -- --ignored --nocapture report`.
 #[test]
@@ -432,6 +668,7 @@ fn report(obstacles: std::ops::Range<usize>) {
     let (mut t_new, mut t_old, mut t_angle, mut ratios) = (vec![], vec![], vec![], vec![]);
     let (mut feasible, mut ok_new, mut ok_old, mut runs_feasible) = (0, 0, 0, 0);
     let mut t_infeasible = vec![];
+    let mut lattice_runs = 0;
     for m in 0..50u64 {
         let map = generated(1000, obstacles.start + (m * 7 % span) as usize, 500 + m);
         let (s, g) = (map.start.unwrap(), map.goal.unwrap());
@@ -454,9 +691,10 @@ fn report(obstacles: std::ops::Range<usize>) {
                 (r, t.elapsed().as_secs_f64() * 1e3)
             };
             let (new, tn) = timed(&params(seed));
+            // Without the map checks: the planner before the up-front check on every
+            // map its tree solves before stalling.
             let (old, to) = timed(&PlannerParams {
                 fallback_after: 0,
-                max_neighbours: 0,
                 ..params(seed)
             });
             let (_, ta) = timed(&PlannerParams {
@@ -473,6 +711,7 @@ fn report(obstacles: std::ops::Range<usize>) {
             } else if !new.success {
                 t_infeasible.push(tn);
             }
+            lattice_runs += (new.stats.solver == "lattice") as usize;
             if let (true, Some(l)) = (new.success, reference) {
                 ratios.push(new.stats.path_length_mm / l);
             }
@@ -490,10 +729,11 @@ fn report(obstacles: std::ops::Range<usize>) {
         }
     }
     println!(
-        "feasible maps (oracle) {feasible}/50; successes on them: new {ok_new}/{runs_feasible}, old {ok_old}/{runs_feasible}"
+        "feasible maps (oracle) {feasible}/50; successes on them: new {ok_new}/{runs_feasible}, \
+         no map checks {ok_old}/{runs_feasible}; lattice solutions {lattice_runs}"
     );
     println!(
-        "median time: new {:.3} ms, old {:.3} ms, angle {:.3} ms; infeasible answers: median {:.1} ms, max {:.1} ms ({})",
+        "median time: new {:.3} ms, no map checks {:.3} ms, angle {:.3} ms; infeasible answers: median {:.1} ms, max {:.1} ms ({})",
         median(t_new.clone()),
         median(t_old.clone()),
         median(t_angle.clone()),
@@ -507,4 +747,114 @@ fn report(obstacles: std::ops::Range<usize>) {
         ratios.iter().cloned().fold(0.0, f64::max),
         ratios.len()
     );
+}
+
+/// The up-front radius check on the 15–40 maps: how often the cheap check connects at
+/// each cell size (a share of the body radius), its time (mean of 10 runs; median and
+/// max over maps) against the full distance transform and flood fill.
+#[test]
+#[ignore]
+fn report_up_front_radius_check() {
+    use crrt_core::planner::{ClearanceField, radius_connected_with};
+    use std::time::Instant;
+    for share in [0.25, 0.5, 1.0] {
+        let (mut ok, mut ts, mut te) = (0, vec![], vec![]);
+        for m in 0..50u64 {
+            let map = generated(1000, 15 + (m * 7 % 26) as usize, 500 + m);
+            let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+            let checker = CollisionChecker::new(&map);
+            let t = Instant::now();
+            let mut c = false;
+            for _ in 0..10 {
+                c = radius_connected_with(&map, &checker, s, g, R, share, 20_000);
+            }
+            ts.push(t.elapsed().as_secs_f64() * 1e2);
+            ok += c as usize;
+            let t = Instant::now();
+            let f = ClearanceField::new(&map);
+            let _ = f.radius_reach(s, g, R);
+            te.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        ts.sort_by(f64::total_cmp);
+        te.sort_by(f64::total_cmp);
+        println!(
+            "share {share}: connected {ok}/50, time median {:.3} ms max {:.3} ms; edt+fill median {:.1} ms",
+            ts[25], ts[49], te[25]
+        );
+    }
+}
+
+/// Plan time with and without the map checks on the 15–40 maps, seeds 3 and 5: per run
+/// the fastest of 5 repetitions (the two settings alternate), median over runs.
+#[test]
+#[ignore]
+fn report_plan_time_with_and_without_map_checks() {
+    use std::time::Instant;
+    let (mut with, mut without) = (vec![], vec![]);
+    for m in 0..50u64 {
+        let map = generated(1000, 15 + (m * 7 % 26) as usize, 500 + m);
+        let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+        let checker = CollisionChecker::new(&map);
+        for seed in [3u64, 5] {
+            let (mut a, mut b) = (f64::INFINITY, f64::INFINITY);
+            for _ in 0..5 {
+                for (fa, best) in [(DEFAULT_FALLBACK_AFTER, &mut a), (0, &mut b)] {
+                    let p = PlannerParams {
+                        fallback_after: fa,
+                        ..params(seed)
+                    };
+                    let t = Instant::now();
+                    let r = plan_with_checker(&map, &checker, s, g, &p).unwrap();
+                    *best = best.min(t.elapsed().as_secs_f64() * 1e3);
+                    assert!(r.success);
+                }
+            }
+            with.push(a);
+            without.push(b);
+        }
+    }
+    let ratios: Vec<f64> = with.iter().zip(&without).map(|(a, b)| a / b).collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "median plan time: with map checks {:.3} ms, without {:.3} ms; median per-run ratio {:.3}",
+        median(with),
+        median(without),
+        median(ratios)
+    );
+}
+
+/// Times and answers on the hand-made maps, seeds 0–3 (BENCHMARKS.md).
+#[test]
+#[ignore]
+fn report_hand_made_maps() {
+    use std::time::Instant;
+    let mut maps = vec![
+        ("L-pocket", l_pocket(), v2(100.0, 700.0), v2(650.0, 120.0)),
+        ("gap", narrow_gap(), v2(50.0, 150.5), v2(550.0, 150.5)),
+    ];
+    maps.extend(stall_maps());
+    for (name, map, s, g) in maps {
+        let checker = CollisionChecker::new(&map);
+        for seed in 0..4 {
+            for (label, fa) in [("default", DEFAULT_FALLBACK_AFTER), ("no map checks", 0)] {
+                let p = PlannerParams {
+                    fallback_after: fa,
+                    ..params(seed)
+                };
+                let t = Instant::now();
+                let res = plan_with_checker(&map, &checker, s, g, &p).unwrap();
+                println!(
+                    "{name} seed {seed} {label}: {} {:.2} ms, {} iterations, {} {}",
+                    res.success,
+                    t.elapsed().as_secs_f64() * 1e3,
+                    res.stats.iterations,
+                    res.stats.ended_by,
+                    res.stats.solver
+                );
+            }
+        }
+    }
 }

@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use super::clearance::{ClearanceField, RadiusReach};
 use super::lattice::{Lattice, LatticeOutcome};
+use super::reach::{QuickBlock, radius_blocked, radius_connected};
 use super::tree::Tree;
 use super::turn::{TurnConstraint, TurnTest};
 use super::{Algorithm, PlanResult, PlanStats, PlannerParams, optimize_path_with};
@@ -68,9 +69,50 @@ pub fn plan_with_hooks(
         });
     }
     let t0 = Instant::now();
+    // Radius feasibility up front: the cheap sufficient check; only when it does not
+    // connect, the cheap necessary one; only when that gives up, the full flood fill
+    // (whose distance transform the lattice reuses).
+    let mut field = None;
+    // Whether the body radius is proved to connect start and goal.
+    let mut radius_proved = params.fallback_after == 0;
+    if params.fallback_after > 0 && radius_connected(map, checker, start, goal, params.radius) {
+        radius_proved = true;
+    } else if params.fallback_after > 0 {
+        let blocked = match radius_blocked(map, checker, start, goal, params.radius) {
+            // Not proved either way: the full flood fill runs if the tree stalls.
+            QuickBlock::Open => None,
+            QuickBlock::Blocked { nearest, distance } => Some((nearest, distance)),
+            QuickBlock::Unknown => {
+                let f = ClearanceField::new(map);
+                let reach = f.radius_reach(start, goal, params.radius);
+                field = Some(f);
+                radius_proved = true;
+                match reach {
+                    RadiusReach::Unreachable { nearest, distance } => Some((nearest, distance)),
+                    RadiusReach::Reachable => None,
+                }
+            }
+        };
+        if let Some((nearest, distance)) = blocked {
+            let stats = PlanStats {
+                tree_nodes: 1,
+                time_s: t0.elapsed().as_secs_f64(),
+                search_time_s: t0.elapsed().as_secs_f64(),
+                ended_by: "radius-unreachable".into(),
+                ..Default::default()
+            };
+            let reason = radius_reason(params.radius, nearest, distance);
+            return Ok(failed(map, start, goal, params, reason, stats, Vec::new()));
+        }
+    }
     let mut search = Search::new(map, checker, start, goal, params);
     search.cancel = cancel;
-    if params.fallback_after > 0 {
+    // A stall matters to the lattice, and to the full flood fill if the radius is
+    // still unproved.
+    let lattice_fallback = params
+        .turn_test()
+        .is_some_and(|t| t.kind == TurnConstraint::Curvature);
+    if params.fallback_after > 0 && (lattice_fallback || !radius_proved) {
         search.stall_at = params.fallback_after;
     }
     let mut goal_node = search.run();
@@ -80,7 +122,11 @@ pub fn plan_with_hooks(
         if cancel() {
             return Err(CrrtError::Interrupted);
         }
-        match fallback(map, checker, start, goal, params, search.start_dir) {
+        let checks = Checks {
+            field,
+            radius_proved,
+        };
+        match fallback(map, checker, checks, start, goal, params, search.start_dir) {
             Fallback::Fail(reason, ended_by) => {
                 search.ended_by = ended_by;
                 failure = Some(reason);
@@ -124,19 +170,7 @@ pub fn plan_with_hooks(
                     params.max_iterations, tree_nodes, params.radius
                 )
             });
-            return Ok(PlanResult {
-                success: false,
-                reason: Some(reason),
-                path: Vec::new(),
-                raw_path: Vec::new(),
-                stats,
-                tree_edges,
-                start,
-                goal,
-                params: params.clone(),
-                map: map.source.clone(),
-                planning_clearance: None,
-            });
+            return Ok(failed(map, start, goal, params, reason, stats, tree_edges));
         }
     };
     stats.solver = solver.to_string();
@@ -174,6 +208,45 @@ pub fn plan_with_hooks(
     })
 }
 
+/// The result of a run that found no path.
+fn failed(
+    map: &GridMap,
+    start: Vec2,
+    goal: Vec2,
+    params: &PlannerParams,
+    reason: String,
+    stats: PlanStats,
+    tree_edges: Vec<(Vec2, Vec2)>,
+) -> PlanResult {
+    PlanResult {
+        success: false,
+        reason: Some(reason),
+        path: Vec::new(),
+        raw_path: Vec::new(),
+        stats,
+        tree_edges,
+        start,
+        goal,
+        params: params.clone(),
+        map: map.source.clone(),
+        planning_clearance: None,
+    }
+}
+
+/// The reason given when the flood fill proves the goal unreachable for body radius `r`.
+fn radius_reason(r: f64, nearest: Vec2, distance: f64) -> String {
+    format!(
+        "the goal is unreachable for body radius {r} mm: no passage at least {} mm wide \
+         joins start and goal (flood fill over the map's distance transform); the free \
+         space around the start comes closest to the goal at ({:.0}, {:.0}), {:.0} mm \
+         from it",
+        2.0 * r,
+        nearest.x,
+        nearest.y,
+        distance
+    )
+}
+
 /// What the checks after a stalled search decided.
 enum Fallback {
     /// A proof that no path exists: the reason and [`PlanStats::ended_by`].
@@ -184,32 +257,34 @@ enum Fallback {
     Resume,
 }
 
-/// The checks after a stall (see [`PlannerParams::fallback_after`]): the body-radius
-/// flood fill, then (continuum-RRT* with the `curvature` test) the heading lattice.
+/// What the up-front checks leave to the checks after a stall.
+struct Checks<'a> {
+    /// The distance transform, if the up-front checks built it.
+    field: Option<ClearanceField<'a>>,
+    /// Whether they proved the body radius connects start and goal.
+    radius_proved: bool,
+}
+
+/// The checks after a stall (see [`PlannerParams::fallback_after`]): the full
+/// body-radius flood fill if the up-front checks left the radius unproved, then for
+/// continuum-RRT* with the `curvature` test the heading lattice.
 fn fallback(
     map: &GridMap,
     checker: &CollisionChecker,
+    checks: Checks<'_>,
     start: Vec2,
     goal: Vec2,
     params: &PlannerParams,
     start_dir: Option<Vec2>,
 ) -> Fallback {
     let r = params.radius;
-    let field = ClearanceField::new(map);
-    if let RadiusReach::Unreachable { nearest, distance } = field.radius_reach(start, goal, r) {
-        return Fallback::Fail(
-            format!(
-                "the goal is unreachable for body radius {r} mm: no passage at least {} mm wide \
-                 joins start and goal (flood fill over the map's distance transform); the free \
-                 space around the start comes closest to the goal at ({:.0}, {:.0}), {:.0} mm \
-                 from it",
-                2.0 * r,
-                nearest.x,
-                nearest.y,
-                distance
-            ),
-            "radius-unreachable",
-        );
+    let mut field = checks.field;
+    if !checks.radius_proved {
+        let f = ClearanceField::new(map);
+        if let RadiusReach::Unreachable { nearest, distance } = f.radius_reach(start, goal, r) {
+            return Fallback::Fail(radius_reason(r, nearest, distance), "radius-unreachable");
+        }
+        field = Some(f);
     }
     let Some(turn) = params
         .turn_test()
@@ -217,6 +292,7 @@ fn fallback(
     else {
         return Fallback::Resume;
     };
+    let field = field.unwrap_or_else(|| ClearanceField::new(map));
     let heading = params.start_heading.filter(|_| start_dir.is_some());
     let lattice = Lattice::new(map, &field, checker, turn, r, heading);
     match lattice.search(start, goal, heading.is_some()) {
@@ -275,6 +351,13 @@ pub(crate) fn check_endpoint(
     Ok(())
 }
 
+/// Iterations without new ground (a node in a step-sized cell the tree had not
+/// reached) that make a search past [`PlannerParams::fallback_after`] a stall.
+pub const STALL_PATIENCE: usize = 300;
+
+/// Most cells of [`Search`]'s ground grid (larger maps get larger cells).
+const MAX_GROUND_CELLS: usize = 1 << 20;
+
 struct Search<'a> {
     checker: &'a CollisionChecker,
     params: &'a PlannerParams,
@@ -290,9 +373,16 @@ struct Search<'a> {
     iterations: usize,
     /// Running share of Gaussian samples that grew the tree.
     gauss_success: f64,
-    /// Iteration at which a search without a solution stops (see
-    /// [`PlannerParams::fallback_after`]).
+    /// Iterations without new ground after which a search without a solution stops
+    /// (see [`PlannerParams::fallback_after`]).
     stall_at: usize,
+    /// Which cells (of side `ground_cell`, `ground_nx` to a row) hold a tree node.
+    ground: Vec<bool>,
+    ground_cell: f64,
+    ground_nx: usize,
+    ground_lo: Vec2,
+    /// The last iteration that added a node in a cell of `ground` without one.
+    last_spread: usize,
     /// Whether the last [`Search::run`] stopped at `stall_at`.
     stalled: bool,
     /// Which limit ended the search ([`PlanStats::ended_by`]).
@@ -329,6 +419,13 @@ impl<'a> Search<'a> {
             .map(|h| v2(h.cos(), h.sin()));
         let mut index = PointIndex::new();
         index.insert(start, 0);
+        let size = hi - lo;
+        let ground_cell = params
+            .step
+            .max((size.x * size.y / MAX_GROUND_CELLS as f64).sqrt());
+        let ground_nx = ((size.x / ground_cell).ceil() as usize).max(1);
+        let ground_ny = ((size.y / ground_cell).ceil() as usize).max(1);
+        let ground = vec![false; ground_nx * ground_ny];
         Search {
             checker,
             params,
@@ -343,10 +440,30 @@ impl<'a> Search<'a> {
             iterations: 0,
             gauss_success: 0.5,
             stall_at: usize::MAX,
+            ground,
+            ground_cell,
+            ground_nx,
+            ground_lo: lo,
+            last_spread: 0,
             stalled: false,
             ended_by: "max-iterations",
             cancel: &never_cancel,
             cancelled: false,
+        }
+    }
+
+    /// Records the newest node's cell in `ground`, noting the iteration if it is new.
+    fn mark_ground(&mut self) {
+        let p = self.tree.nodes[self.tree.len() - 1].p - self.ground_lo;
+        let (ix, iy) = (
+            (p.x / self.ground_cell) as usize,
+            (p.y / self.ground_cell) as usize,
+        );
+        let ny = self.ground.len() / self.ground_nx;
+        let i = iy.min(ny - 1) * self.ground_nx + ix.min(self.ground_nx - 1);
+        if !self.ground[i] {
+            self.ground[i] = true;
+            self.last_spread = self.iterations;
         }
     }
 
@@ -529,7 +646,10 @@ impl<'a> Search<'a> {
                 self.ended_by = "refine-time";
                 break;
             }
-            if goal_node.is_none() && self.iterations >= self.stall_at {
+            if goal_node.is_none()
+                && self.iterations >= self.stall_at
+                && self.iterations - self.last_spread >= STALL_PATIENCE
+            {
                 self.stalled = true;
                 break;
             }
@@ -543,6 +663,9 @@ impl<'a> Search<'a> {
             let before = self.tree.len();
             let had_goal = goal_node.is_some();
             self.extend(sample, star, &mut goal_node);
+            if self.tree.len() > before {
+                self.mark_ground();
+            }
             if gaussian {
                 let grew = (self.tree.len() > before) as u8 as f64;
                 self.gauss_success += 0.02 * (grew - self.gauss_success);
