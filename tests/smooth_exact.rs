@@ -116,18 +116,31 @@ fn a_dense_plan_reports_the_sharp_bends_between_its_samples() {
 
 #[test]
 fn coarse_samples_do_not_let_auto_keep_a_spline_over_the_limit() {
+    // Separate plan and smooth (the main job pushes its path into free space, which
+    // straightens this plan's spline below the limit): `auto` with 1300 mm samples.
     let dir = tempfile::tempdir().unwrap();
     let map = shipped_map("lab.png");
-    let out = dir.path().join("run");
+    let out = dir.path().to_path_buf();
+    let (plan_json, smooth_json) = (out.join("plan.json"), out.join("smooth.json"));
     let (code, _, err) = cli(&[
-        "run",
+        "plan",
         "--map",
         map.to_str().unwrap(),
+        "--out",
+        plan_json.to_str().unwrap(),
+        "--no-timings",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = cli(&[
+        "smooth",
+        "--map",
+        map.to_str().unwrap(),
+        "--plan",
+        plan_json.to_str().unwrap(),
         "--ds",
         "1300",
-        "--out-dir",
-        out.to_str().unwrap(),
-        "--no-timings",
+        "--out",
+        smooth_json.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     let res = SmoothResult::from_json(&std::fs::read_to_string(out.join("smooth.json")).unwrap())
