@@ -10,11 +10,15 @@
 //! query alone was faster (see BENCHMARKS.md). The distance transform remains for the map
 //! generator's solvability check.
 
+mod distance_grid;
 mod edt;
 mod rects;
 
+pub use distance_grid::DistanceGrid;
 pub use edt::distance_transform;
 pub use rects::{CellRect, merge_cells};
+
+use std::sync::OnceLock;
 
 use parry2d_f64::bounding_volume::Aabb;
 use parry2d_f64::math::Vector;
@@ -38,6 +42,10 @@ pub struct CollisionChecker {
     hi: Vec2,
     obstacles: Vec<Obstacle>,
     bvh: Bvh,
+    /// The map's cells: width, height, resolution (mm).
+    cells: (usize, usize, f64),
+    /// The sampled clearance, built on first use.
+    grid: OnceLock<DistanceGrid>,
 }
 
 impl CollisionChecker {
@@ -73,7 +81,29 @@ impl CollisionChecker {
             hi,
             obstacles,
             bvh,
+            cells: (map.width(), map.height(), map.resolution()),
+            grid: OnceLock::new(),
         }
+    }
+
+    /// The map's sampled signed clearance ([`DistanceGrid`]), built from the obstacle
+    /// rectangles on the first call (two distance transforms over the map's cells) and
+    /// kept for later calls (a clone made afterwards carries a copy).
+    pub fn distance_grid(&self) -> &DistanceGrid {
+        self.grid.get_or_init(|| {
+            let (w, h, res) = self.cells;
+            let mut occupied = vec![false; w * h];
+            let cell =
+                |v: f64, lo: f64, n: usize| (((v - lo) / res).round().max(0.0) as usize).min(n);
+            for (min, max) in self.rectangles() {
+                let (c0, c1) = (cell(min.x, self.lo.x, w), cell(max.x, self.lo.x, w));
+                let (r0, r1) = (cell(min.y, self.lo.y, h), cell(max.y, self.lo.y, h));
+                for r in r0..r1 {
+                    occupied[r * w + c0..r * w + c1].fill(true);
+                }
+            }
+            DistanceGrid::new(w, h, res, self.lo, &occupied)
+        })
     }
 
     /// Number of obstacle rectangles.

@@ -95,6 +95,25 @@ impl<'a> StepProblem<'a> {
         }
     }
 
+    /// F of `betas` plus `penalty(k, P_k)` summed over the body points, in one body
+    /// pass (`+∞` for a wrong number of bends): the obstacle-aware swarm's objective.
+    #[inline]
+    pub fn cost_plus(&self, betas: &[f64], mut penalty: impl FnMut(usize, Vec2) -> f64) -> f64 {
+        let targets = &self.targets;
+        let (mut sum, mut extra) = (0.0, 0.0);
+        let tip = self.layout.planar_visit(self.base, betas, |k, p| {
+            sum += (p - targets[k]).norm_squared();
+            extra += penalty(k, p);
+        });
+        match tip {
+            Ok(tip) => {
+                let e_tip = (tip.position() - targets[targets.len() - 1]).norm();
+                (sum / targets.len() as f64).sqrt() + self.lambda * e_tip + extra
+            }
+            Err(_) => f64::INFINITY,
+        }
+    }
+
     /// The targets Q_k, base to tip.
     pub fn targets(&self) -> &[Vec2] {
         &self.targets

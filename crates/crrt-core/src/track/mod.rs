@@ -16,12 +16,15 @@
 //!
 //! Beyond the paper: each swarm is warm-started from the trajectory's heading changes,
 //! a local Gauss–Newton descent polishes the starts and the swarm's best, the previous
-//! step's posture is carried forward when it is better, and the results are
-//! bit-identical for any thread count (the steps' swarms run concurrently).
+//! step's posture is carried forward when it is better, a touching posture is
+//! repaired (a local descent with a penetration penalty, then an obstacle-aware swarm
+//! on the same penalty), and the results are bit-identical for any thread
+//! count (the steps' swarms run concurrently).
 //!
 //! Scope: the planar case only (bends β_j in the map plane, φ ∈ {0, π}); 3D tracking
 //! with (θ_j, φ_j) decision variables is not implemented.
 
+mod aware;
 mod cost;
 mod fit;
 mod lm;

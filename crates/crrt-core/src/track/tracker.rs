@@ -6,13 +6,14 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::aware::Aware;
 use super::cost::StepProblem;
 use super::fit::descend;
 use super::params::{MAX_STEPS, TrackParams};
 use super::repair::{Clearance, SAFETY, repair};
 use super::result::{CONTACT_TOLERANCE_MM, TrackResult, TrackStep, TrackSummary};
 use super::trajectory::Trajectory;
-use crate::collision::CollisionChecker;
+use crate::collision::{CollisionChecker, DistanceGrid};
 use crate::error::{CrrtError, Result};
 use crate::geom::Vec2;
 use crate::kinematics::{Bend, BodyLayout, Robot, wrap_angle};
@@ -43,6 +44,13 @@ const STEP_SLACK: f64 = 1e-6;
 ///   bends by the previous step's final bends, descended locally, when those are
 ///   better by more than a nanometre (follow-the-leader continuity, with
 ///   `warm_start`).
+/// - With `repair`, a step whose posture touches is descended locally on F plus a
+///   penalty on its penetration; a step still touching is solved again by an
+///   obstacle-aware swarm (seeded from `(seed, steps·(1 + round) + i)`) on that
+///   penalised objective, from its own and its nearest clear neighbours' postures. A
+///   new posture is kept only if the exact check finds it clear and each error stays
+///   within one body radius of the touching posture's or within `repair_bound_pct`
+///   of ℓ.
 /// - The collision flag is exact: a capsule of `body_radius` between each pair of
 ///   consecutive body points is tested with
 ///   [`CollisionChecker::segment_free`] (obstacles and the map border), except the
@@ -186,19 +194,57 @@ pub fn track(
             let step = bend.map(|b| finish(i, b)).transpose();
             (i, step, evals)
         });
-        let slack = robot.body_radius;
-        let bound = params.repair_bound_pct / 100.0 * robot.length();
-        let within = |new: f64, was: f64| new <= was + slack || new <= bound;
         for (i, step, evals) in repaired {
             evaluations += evals;
             if let Some(step) = step? {
                 evaluations += 1;
-                let was = &steps[i];
-                if !step.collision
-                    && within(step.e_path, was.e_path)
-                    && within(step.e_tip, was.e_tip)
-                {
+                if ctx.keeps(&step, &steps[i]) {
                     steps[i] = step;
+                }
+            }
+        }
+        // Steps still touching: the obstacle-aware swarm, from the ends of each run of
+        // touching steps inwards. Round 0 tries the touching steps next to a clear
+        // one; a later round only those next to a step the round before cleared.
+        let mut cleared = vec![false; total];
+        for round in 0..AWARE_ROUNDS {
+            let next_to = |i: usize, flag: &dyn Fn(usize) -> bool| {
+                (i > 0 && flag(i - 1)) || (i + 1 < total && flag(i + 1))
+            };
+            let retry = |i: usize| {
+                steps[i].collision
+                    && if round == 0 {
+                        next_to(i, &|j| !steps[j].collision)
+                    } else {
+                        next_to(i, &|j| cleared[j])
+                    }
+            };
+            let colliding: Vec<usize> = (0..total).filter(|&i| retry(i)).collect();
+            if colliding.is_empty() {
+                break;
+            }
+            let grid = checker.distance_grid();
+            let tried = ctx.map_steps(0..colliding.len(), |c| {
+                let i = colliding[c];
+                let problem = ctx.problem(stations[i]);
+                let starts = neighbour_starts(&steps, i);
+                let stream = (AWARE_STREAM + round as u64) * total as u64 + i as u64;
+                let (bend, evals) = ctx.aware(grid, stream, &problem, &starts, &steps[i]);
+                (
+                    i,
+                    bend.and_then(|b| b.map(|b| finish(i, b)).transpose()),
+                    evals,
+                )
+            });
+            cleared.fill(false);
+            for (i, step, evals) in tried {
+                evaluations += evals;
+                if let Some(step) = step? {
+                    evaluations += 1;
+                    if ctx.keeps(&step, &steps[i]) {
+                        steps[i] = step;
+                        cleared[i] = true;
+                    }
                 }
             }
         }
@@ -223,6 +269,38 @@ pub fn track(
         params: params.clone(),
     })
 }
+
+/// Most rounds of the obstacle-aware swarm over the steps that still touch, each one
+/// step further into the runs of touching steps (a round that clears none ends them).
+const AWARE_ROUNDS: usize = 8;
+
+/// Starts of a touching step's obstacle-aware swarm: its own posture, then the bends
+/// of the nearest clear steps before and after it.
+fn neighbour_starts(steps: &[TrackStep], i: usize) -> Vec<Vec<f64>> {
+    let mut starts = vec![steps[i].bend.clone()];
+    if let Some(before) = steps[..i].iter().rev().find(|s| !s.collision) {
+        starts.push(before.bend.clone());
+    }
+    if let Some(after) = steps[i + 1..].iter().find(|s| !s.collision) {
+        starts.push(after.bend.clone());
+    }
+    starts
+}
+
+/// First seed stream of the obstacle-aware swarms (round r, step i use stream
+/// `(AWARE_STREAM + r)·steps + i`; pass 1's swarms use streams `0..steps`).
+const AWARE_STREAM: u64 = 1;
+
+/// Most iterations of an obstacle-aware swarm (fewer if the tracking swarm's are).
+const AWARE_ITERATIONS: usize = 50;
+
+/// Patience of an obstacle-aware swarm (less if the tracking swarm's is; none if it
+/// has none).
+const AWARE_PATIENCE: usize = 10;
+
+/// Slack (mm) of the screen before an obstacle-aware swarm's best is descended
+/// exactly (see [`Context::aware`]).
+const SCREEN_SLACK: f64 = 2.0;
 
 /// How much lower (mm) the carried-forward posture's cost must be to replace the
 /// swarm's: a nanometre, so round-off differences do not chain steps together.
@@ -347,21 +425,88 @@ impl Context<'_> {
     /// point off the feeder line (or every point, with `check_feeder`) clears the body
     /// radius plus [`SAFETY`], and the evaluations made.
     fn repair(&self, problem: &StepProblem<'_>, bend: &[f64]) -> (Option<Vec<f64>>, usize) {
-        let start = self.traj.start() - 1e-9;
-        let first = if self.params.check_feeder {
-            0
-        } else {
-            // Capsule k (points k, k + 1) is checked when point k + 1 is off the feeder.
-            (1..problem.points())
-                .find(|&k| problem.target_s(k) >= start)
-                .map_or(problem.points(), |k| k - 1)
-        };
         let clear = Clearance {
             checker: self.checker,
             target: self.robot.body_radius + SAFETY,
-            first,
+            first: self.first_checked(problem),
         };
         repair(problem, self.params.lambda, &self.bounds, &clear, bend)
+    }
+
+    /// Whether a repaired posture `new` replaces the touching `was`: the exact check
+    /// finds it clear and it still follows the path (neither error grows by more than
+    /// the body radius, or each stays within `repair_bound_pct` of ℓ).
+    fn keeps(&self, new: &TrackStep, was: &TrackStep) -> bool {
+        let slack = self.robot.body_radius;
+        let bound = self.params.repair_bound_pct / 100.0 * self.robot.length();
+        let within = |new: f64, was: f64| new <= was + slack || new <= bound;
+        !new.collision && within(new.e_path, was.e_path) && within(new.e_tip, was.e_tip)
+    }
+
+    /// Index of the first body point whose capsule is checked: capsule k (points k,
+    /// k + 1) is checked when point k + 1 is off the feeder line, or always with
+    /// `check_feeder`.
+    fn first_checked(&self, problem: &StepProblem<'_>) -> usize {
+        if self.params.check_feeder {
+            return 0;
+        }
+        let start = self.traj.start() - 1e-9;
+        (1..problem.points())
+            .find(|&k| problem.target_s(k) >= start)
+            .map_or(problem.points(), |k| k - 1)
+    }
+
+    /// The obstacle-aware swarm of a touching step (seeded from the run's seed and
+    /// seed stream `stream`), started from `starts` and the heading guess, its best
+    /// polished by the exact [`repair`] descent: the bends if they clear the body
+    /// radius plus [`SAFETY`] by that descent's test, and the evaluations made. The
+    /// descent is skipped (no bends) when the swarm's best penetrates the body radius
+    /// by more than [`SCREEN_SLACK`] plus a cell on the grid, or its errors leave
+    /// [`Context::keeps`]'s bounds against `was` by more than [`SCREEN_SLACK`].
+    fn aware(
+        &self,
+        grid: &DistanceGrid,
+        stream: u64,
+        problem: &StepProblem<'_>,
+        starts: &[Vec<f64>],
+        was: &TrackStep,
+    ) -> (Result<Option<Vec<f64>>>, usize) {
+        let target = self.robot.body_radius + SAFETY + grid.resolution();
+        let aware = Aware {
+            grid,
+            target,
+            radius: self.robot.body_radius,
+            first: self.first_checked(problem),
+        };
+        let mut starts: Vec<&[f64]> = starts.iter().map(Vec::as_slice).collect();
+        let guess = problem.heading_guess(self.traj, self.robot);
+        starts.push(&guess);
+        let pso = &self.params.pso;
+        let config = PsoConfig {
+            seed: Rng64::fork(self.params.seed, stream).next_u64(),
+            parallel: false,
+            iterations: pso.iterations.min(AWARE_ITERATIONS),
+            patience: pso.patience.map(|p| p.min(AWARE_PATIENCE)),
+            ..pso.clone()
+        };
+        let swarm = match aware.minimize(problem, &config, &self.bounds, &starts) {
+            Ok(swarm) => swarm,
+            Err(e) => return (Err(e), 0),
+        };
+        // The exact descent is costly: only for a best that is nearly clear on the grid
+        // and whose errors the rule could keep (with a little room for the descent).
+        let e = problem.errors(&swarm.best_position);
+        let room = self.robot.body_radius + SCREEN_SLACK;
+        let bound = self.params.repair_bound_pct / 100.0 * self.robot.length() + SCREEN_SLACK;
+        let within = |new: f64, was: f64| new <= was + room || new <= bound;
+        let depth = aware.depth(problem, &swarm.best_position);
+        if !(within(e.e_path, was.e_path) && within(e.e_tip, was.e_tip))
+            || depth > SCREEN_SLACK + grid.resolution()
+        {
+            return (Ok(None), swarm.evaluations + 1);
+        }
+        let (bend, evals) = self.repair(problem, &swarm.best_position);
+        (Ok(bend), swarm.evaluations + 1 + evals)
     }
 
     fn problem(&self, s_t: f64) -> StepProblem<'_> {
