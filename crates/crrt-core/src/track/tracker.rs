@@ -291,13 +291,6 @@ fn neighbour_starts(steps: &[TrackStep], i: usize) -> Vec<Vec<f64>> {
 /// `(AWARE_STREAM + r)·steps + i`; pass 1's swarms use streams `0..steps`).
 const AWARE_STREAM: u64 = 1;
 
-/// Most iterations of an obstacle-aware swarm (fewer if the tracking swarm's are).
-const AWARE_ITERATIONS: usize = 50;
-
-/// Patience of an obstacle-aware swarm (less if the tracking swarm's is; none if it
-/// has none).
-const AWARE_PATIENCE: usize = 10;
-
 /// Slack (mm) of the screen before an obstacle-aware swarm's best is descended
 /// exactly (see [`Context::aware`]).
 const SCREEN_SLACK: f64 = 2.0;
@@ -456,8 +449,8 @@ impl Context<'_> {
             .map_or(problem.points(), |k| k - 1)
     }
 
-    /// The obstacle-aware swarm of a touching step (seeded from the run's seed and
-    /// seed stream `stream`), started from `starts` and the heading guess, its best
+    /// The obstacle-aware swarm of a touching step (the tracking swarm's settings,
+    /// seeded from the run's seed and seed stream `stream`), started from `starts` and the heading guess, its best
     /// polished by the exact [`repair`] descent: the bends if they clear the body
     /// radius plus [`SAFETY`] by that descent's test, and the evaluations made. The
     /// descent is skipped (no bends) when the swarm's best penetrates the body radius
@@ -481,13 +474,10 @@ impl Context<'_> {
         let mut starts: Vec<&[f64]> = starts.iter().map(Vec::as_slice).collect();
         let guess = problem.heading_guess(self.traj, self.robot);
         starts.push(&guess);
-        let pso = &self.params.pso;
         let config = PsoConfig {
             seed: Rng64::fork(self.params.seed, stream).next_u64(),
             parallel: false,
-            iterations: pso.iterations.min(AWARE_ITERATIONS),
-            patience: pso.patience.map(|p| p.min(AWARE_PATIENCE)),
-            ..pso.clone()
+            ..self.params.pso.clone()
         };
         let swarm = match aware.minimize(problem, &config, &self.bounds, &starts) {
             Ok(swarm) => swarm,
