@@ -118,7 +118,8 @@ pub struct TrackSummary {
     /// Cost evaluations made (swarm and refinement).
     pub evaluations: usize,
     /// Steps whose swarm found a posture better than its warm start (the heading guess,
-    /// descended locally); every step when `warm_start` is off. When 0, no posture
+    /// descended locally), counting the steps whose posture the obstacle-aware swarm of
+    /// the repair replaced; every step when `warm_start` is off. When 0, no posture
     /// depends on the swarm's settings (seed, particles, iterations, patience): the
     /// warm starts decided them all. Absent in files written before it existed
     /// (read as `None`).

@@ -135,7 +135,8 @@ pub fn track(
         solved
     };
     let mut evaluations: usize = solved.iter().map(|s| s.evaluations).sum();
-    let swarm_improved_steps = solved.iter().filter(|s| s.swarm_improved).count();
+    let improved: Vec<bool> = solved.iter().map(|s| s.swarm_improved).collect();
+    let mut swarm_improved_steps = improved.iter().filter(|&&b| b).count();
 
     // Pass 2: follow-the-leader continuity. Step i's candidate is the previous step's
     // final posture, descended locally on step i's problem; it replaces the swarm's
@@ -244,6 +245,11 @@ pub fn track(
                     if ctx.keeps(&step, &steps[i]) {
                         steps[i] = step;
                         cleared[i] = true;
+                        // The obstacle-aware swarm decided this posture (its seed and
+                        // size matter), unless pass 1's swarm had already counted it.
+                        if !improved[i] {
+                            swarm_improved_steps += 1;
+                        }
                     }
                 }
             }
