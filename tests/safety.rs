@@ -284,3 +284,72 @@ fn soak_generated_paper_style_maps() {
     }
     eprintln!("soak: {safe} of 40 maps safe");
 }
+
+#[test]
+fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
+    // `crrt bench safety --seed 201`'s map 6 (map seed 207, 40 obstacles), run as the
+    // bench runs it: the first round's track touches at one step (before the
+    // deviation-aware push this run ended unsafe, 3.3 mm deep); pushing the same path
+    // again where the body touched makes the second round safe.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::kinematics::Robot;
+    use crrt_core::planner::PlannerParams;
+    use crrt_core::safety::{Job, SafetyParams, plan_smooth_track};
+    use crrt_core::smooth::{SmoothMethod, SmoothParams};
+    use crrt_core::track::TrackParams;
+    let seed = 207;
+    let (start, goal) = (v2(20.0, 20.0), v2(990.0, 990.0));
+    let map = generate_map(&MapGenParams {
+        width: 1000,
+        height: 1000,
+        resolution: 1.0,
+        obstacles: Some(40),
+        start: Some(start),
+        goal: Some(goal),
+        radius: 10.0,
+        seed,
+    })
+    .unwrap()
+    .map;
+    let checker = CollisionChecker::new(&map);
+    let job = Job {
+        map: &map,
+        checker: &checker,
+        start,
+        goal,
+        planner: PlannerParams {
+            radius: 10.0,
+            seed,
+            ..PlannerParams::default()
+        },
+        smooth: SmoothParams {
+            method: SmoothMethod::Auto,
+            radius: 10.0,
+            ..SmoothParams::default()
+        },
+        robot: Robot {
+            body_radius: 10.0,
+            ..Robot::default()
+        },
+        track: TrackParams {
+            include_body: true,
+            timings: false,
+            seed,
+            ..TrackParams::default()
+        },
+    };
+    let run = plan_smooth_track(
+        &job,
+        &SafetyParams::default(),
+        &|_| {},
+        &|_, _| true,
+        &|| false,
+    )
+    .unwrap();
+    assert_eq!((run.rounds, run.chosen), (2, 1), "{:?}", run.notes);
+    assert!(run.pushed_mm > 0.0);
+    let t = run.track.unwrap();
+    check_verdict(&map, &t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+}

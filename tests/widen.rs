@@ -11,7 +11,10 @@ use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::GridMap;
 use crrt_core::pipeline::{Hooks, Pipeline, PlanOptions, RunOptions, TrackOptions};
 use crrt_core::planner::{TurnConstraint, TurnTest};
-use crrt_core::safety::{Keep, RoomMap, TURN_WEIGHT, widen_path};
+use crrt_core::safety::{
+    Deviations, Keep, RoomMap, SAFETY_MM, TURN_WEIGHT, widen_path, widen_path_body,
+};
+use crrt_core::smooth::FilletCurve;
 use crrt_suite::{capsule_clear_local, fillet_arcs_clear, fillets_fit};
 
 /// A map of 1 mm cells with rectangular obstacles `[x0, x1) × [y0, y1)`.
@@ -96,6 +99,69 @@ fn a_path_round_a_block_corner_is_pushed_to_the_target_clearance() {
     assert!(fillets_fit(p, DEFAULT_MIN_TURN_RADIUS));
     // Deterministic.
     assert_eq!(widen_path(&path, &room, target, 0.0, &keep), w);
+}
+
+#[test]
+fn a_measured_body_deviation_pushes_the_path_away_from_what_the_body_hit() {
+    // A block [250, 350) × [0, 170) under a straight path at y = 220: the curve keeps
+    // 50 mm, but a tracked body that sagged 45 mm below it over the block (s = 200–300
+    // mm from the start, x = 250–350 mm) came within 5 mm of the block's top.
+    let map = rect_map(600, 450, &[[250, 350, 0, 170]]);
+    let path = vec![v2(50.0, 220.0), v2(300.0, 220.0), v2(550.0, 220.0)];
+    let checker = CollisionChecker::new(&map);
+    let room = RoomMap::new(&map);
+    let keep = Keep {
+        checker: &checker,
+        radius: R,
+        turn: Some(curvature_test()),
+        start_dir: None,
+    };
+    let sag = v2(0.0, -45.0);
+    let at: Vec<f64> = (0..=25).map(|i| 200.0 + 4.0 * i as f64).collect();
+    let dev = Deviations::new(at.iter().map(|&s| (s, sag, 5.0)).collect());
+    let body = R + SAFETY_MM;
+    let deviated_clear = |p: &[Vec2], c: f64| {
+        let fc = FilletCurve::new(p, DEFAULT_MIN_TURN_RADIUS);
+        at.iter().all(|&s| {
+            let q = fc.eval(s).pos + sag;
+            capsule_clear_local(&map, q, q, c)
+        })
+    };
+    assert!(!deviated_clear(&path, 6.0), "the body as measured touches");
+    // The plain push sees a curve that keeps its target and does not move it.
+    let plain = widen_path(&path, &room, R, TURN_WEIGHT, &keep);
+    assert_eq!(plain.path, path);
+    let w = widen_path_body(&path, &room, R, TURN_WEIGHT, &keep, &dev, body);
+    let p = &w.path;
+    assert_eq!((p[0], p[2]), (path[0], path[2]), "the endpoints stay");
+    assert!(p[1].y > path[1].y, "pushed up, away from the block: {p:?}");
+    assert!(w.cost[1] < w.cost[0]);
+    // The oracle: the deviated body points of the pushed curve keep the body radius
+    // and the safety distance (to the room map's accuracy and the cost's balance).
+    assert!(deviated_clear(p, body - 2.0 * TOL), "{p:?}");
+    assert!(curve_keeps(&map, p, R) && fillets_fit(p, DEFAULT_MIN_TURN_RADIUS));
+    assert_eq!(
+        widen_path_body(&path, &room, R, TURN_WEIGHT, &keep, &dev, body),
+        w
+    );
+    // Without deviations it is the plain push.
+    let none = Deviations::new(Vec::new());
+    assert_eq!(
+        widen_path_body(&path, &room, R, TURN_WEIGHT, &keep, &none, body),
+        plain
+    );
+}
+
+#[test]
+fn deviations_keep_the_closest_few_per_sample() {
+    let points = (0..10)
+        .map(|i| (1.0 + 0.1 * i as f64, v2(i as f64, 0.0), 10.0 - i as f64))
+        .chain([(9.0, v2(0.0, 1.0), 3.0), (f64::NAN, v2(0.0, 0.0), 0.0)])
+        .collect();
+    let dev = Deviations::new(points);
+    // Three of the ten in the first 4 mm bin (the closest), the one in the third bin;
+    // the NaN is dropped.
+    assert_eq!(dev.len(), 4);
 }
 
 #[test]

@@ -39,7 +39,10 @@ mod clearance;
 mod widen;
 
 pub use clearance::{ClearanceField, ramp_factor};
-pub use widen::{Keep, MAX_SWEEPS, MOVES_MM, RoomMap, SAMPLE_MM, TURN_WEIGHT, Widened, widen_path};
+pub use widen::{
+    BODY_WEIGHT, BODY_WINDOW_MM, Deviations, Keep, MAX_SWEEPS, MOVES_MM, RoomMap, SAMPLE_MM,
+    TURN_WEIGHT, Widened, widen_path, widen_path_body,
+};
 
 use serde::{Deserialize, Serialize};
 
@@ -56,6 +59,15 @@ use crate::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, t
 /// Clearance (mm) added beyond a touching point's measured deviation when the required
 /// clearance is raised near a contact.
 pub const SAFETY_MM: f64 = 2.0;
+
+/// Deviation-aware pushes ([`widen_path_body`]) of a touching round's path, each with
+/// the deviations of every track before it, while the track still touches.
+pub const REPUSHES: usize = 2;
+
+/// Most touching steps a round's track may have for [`REPUSHES`] to be tried: tracks
+/// that touch along much of the curve were not made safe by them (BENCHMARKS.md,
+/// "Whole-body safety") and each costs a track.
+pub const REPUSH_MAX_STEPS: usize = 10;
 
 /// How the main job chooses the clearance it plans with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -231,6 +243,8 @@ struct Round {
     extra: f64,
     /// Largest distance (mm) a path node was pushed ([`widen_path`]); 0 if none.
     pushed: f64,
+    /// The planned (optimised) path before any push.
+    planned: Vec<Vec2>,
 }
 
 /// How a round ended without a track.
@@ -248,19 +262,29 @@ fn round(
     plan_params: PlannerParams,
     extra: f64,
     hooks: &RoundHooks<'_>,
+    again: Option<(&Round, &Deviations)>,
 ) -> Result<std::result::Result<Round, Missed>> {
-    (hooks.on_stage)(Stage::Plan);
-    let plan = plan_with_hooks(
-        grown,
-        grown_checker,
-        job.start,
-        job.goal,
-        &plan_params,
-        hooks.cancel,
-    )?;
+    let plan = match again {
+        Some((r, _)) => r.plan.clone(),
+        None => {
+            (hooks.on_stage)(Stage::Plan);
+            plan_with_hooks(
+                grown,
+                grown_checker,
+                job.start,
+                job.goal,
+                &plan_params,
+                hooks.cancel,
+            )?
+        }
+    };
     if !plan.success {
         return Ok(Err(Missed::NoPath(plan)));
     }
+    let optimised = match again {
+        Some((r, _)) => r.planned.clone(),
+        None => plan.path.clone(),
+    };
     let smooth_params = SmoothParams {
         radius: plan_params.radius,
         ..job.smooth.clone()
@@ -280,17 +304,41 @@ fn round(
             turn: Some(turn),
             start_dir: plan_params.start_heading.map(|h| v2(h.cos(), h.sin())),
         };
-        let w = widen_path(
-            &plan.path,
-            room,
-            plan_params.radius + target,
-            TURN_WEIGHT,
-            &keep,
-        );
-        if w.max_move_mm > 0.0 {
-            pushed = w.max_move_mm;
-            planned = Some(std::mem::replace(&mut plan.path, w.path));
+        let target = plan_params.radius + target;
+        match again {
+            Some((r, dev)) => {
+                // The same (pushed) path again, charged where the body touched.
+                let body_target = job.planner.radius + SAFETY_MM;
+                let w = widen_path_body(
+                    &plan.path,
+                    room,
+                    target,
+                    TURN_WEIGHT,
+                    &keep,
+                    dev,
+                    body_target,
+                );
+                if w.max_move_mm <= 0.0 {
+                    return Ok(Err(Missed::NoCurve(plan, "nothing to push".into())));
+                }
+                plan.path = w.path;
+                pushed = plan
+                    .path
+                    .iter()
+                    .zip(&r.planned)
+                    .map(|(a, b)| (a - b).norm())
+                    .fold(0.0, f64::max);
+            }
+            None => {
+                let w = widen_path(&plan.path, room, target, TURN_WEIGHT, &keep);
+                if w.max_move_mm > 0.0 {
+                    pushed = w.max_move_mm;
+                    planned = Some(std::mem::replace(&mut plan.path, w.path));
+                }
+            }
         }
+    } else if again.is_some() {
+        return Ok(Err(Missed::NoCurve(plan, "nothing to push".into())));
     }
     (hooks.on_stage)(Stage::Smooth);
     let smooth = loop {
@@ -327,6 +375,7 @@ fn round(
         track,
         extra,
         pushed,
+        planned: optimised,
     }))
 }
 
@@ -417,7 +466,7 @@ fn uniform(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resu
             ..job.planner.clone()
         };
         // An endpoint without room for the wider body is no error here.
-        match round(job, job.map, job.checker, wide, safety.margin, hooks) {
+        match round(job, job.map, job.checker, wide, safety.margin, hooks, None) {
             Ok(Ok(done)) => return Ok(finish(vec![done], safety.max_e_path_pct, notes)),
             Err(CrrtError::Interrupted) => return Err(CrrtError::Interrupted),
             _ => {}
@@ -440,7 +489,7 @@ fn bare(
 ) -> Result<SafeRun> {
     let params = job.planner.clone();
     Ok(
-        match round(job, job.map, job.checker, params, 0.0, hooks)? {
+        match round(job, job.map, job.checker, params, 0.0, hooks, None)? {
             Ok(done) => finish(vec![done], safety.max_e_path_pct, notes),
             Err(m) => missed(m, notes),
         },
@@ -469,7 +518,15 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
             ..job.planner.clone()
         };
         // An endpoint without room on the grown map counts as no path.
-        let done = match round(job, &grown, &checker, params, field.max_extra(), hooks) {
+        let done = match round(
+            job,
+            &grown,
+            &checker,
+            params.clone(),
+            field.max_extra(),
+            hooks,
+            None,
+        ) {
             Ok(Ok(done)) => Some(done),
             Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => None,
             Err(e) => return Err(e),
@@ -496,11 +553,47 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         };
         let s = &done.track.summary;
         let good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
+        // A touching track: push the same path again where the body touched (and
+        // again, with every track's deviations, while it still touches).
+        let mut agains: Vec<Round> = Vec::new();
+        if !s.safe && s.colliding_steps <= REPUSH_MAX_STEPS && hooks.room.is_some() {
+            let mut points = Vec::new();
+            for _ in 0..REPUSHES {
+                let last = agains.last().unwrap_or(&done);
+                if last.track.summary.safe {
+                    break;
+                }
+                points.extend(deviations(job, last)?);
+                let dev = Deviations::new(points.clone());
+                match round(
+                    job,
+                    &grown,
+                    &checker,
+                    params.clone(),
+                    field.max_extra(),
+                    hooks,
+                    Some((last, &dev)),
+                ) {
+                    Ok(Ok(again)) => agains.push(again),
+                    Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => break,
+                    Err(e) => return Err(e),
+                }
+            }
+        }
         if !s.safe && k < safety.rounds {
             before = Some(field.clone());
             raise_at_contacts(&mut field, job, &done)?;
         }
         rounds.push(done);
+        if good {
+            break;
+        }
+        let mut good = false;
+        for again in agains {
+            let s = &again.track.summary;
+            good |= s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
+            rounds.push(again);
+        }
         if good {
             break;
         }
@@ -513,6 +606,39 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         return bare(job, safety, notes, hooks);
     }
     Ok(finish(rounds, safety.max_e_path_pct, notes))
+}
+
+/// The deviations from the curve of the body points of `done`'s touching steps that
+/// come within [`SAFETY_MM`] of their radius from obstacles (for [`widen_path_body`];
+/// arc length from the curve's start).
+fn deviations(job: &Job<'_>, done: &Round) -> Result<Vec<(f64, Vec2, f64)>> {
+    let robot = &done.track.robot;
+    let r = robot.body_radius;
+    let layout = robot.body_layout()?;
+    let length = robot.length();
+    let start_s = done.traj.start();
+    let mut points = Vec::new();
+    for step in done.track.steps.iter().filter(|s| s.collision) {
+        let base = Pose2 {
+            x: step.base[0],
+            y: step.base[1],
+            heading: step.base[2],
+        };
+        let pts = layout.planar(base, &step.bend)?;
+        for (k, w) in pts.windows(2).enumerate() {
+            let s_k = step.s - length + layout.d()[k + 1];
+            if s_k < start_s - 1e-9 {
+                continue;
+            }
+            let c = job.checker.segment_clearance(w[0], w[1], r + SAFETY_MM);
+            if c >= r + SAFETY_MM {
+                continue;
+            }
+            let (q, _) = done.traj.eval(s_k);
+            points.push((s_k - start_s, w[1] - q, c));
+        }
+    }
+    Ok(points)
 }
 
 /// Raises the required clearance near the target of every touching body point by that

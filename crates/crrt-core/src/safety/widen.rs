@@ -31,6 +31,82 @@ pub const MAX_SWEEPS: usize = 30;
 /// never straighten the path at the cost of clearance) gave fewer safe runs than this.
 pub const TURN_WEIGHT: f64 = 1e6;
 
+/// Weight of the body term in [`widen_path_body`]'s cost against the curve's own
+/// deficit: a body point that touches weighs this many times a curve sample short of
+/// its target by the same depth.
+pub const BODY_WEIGHT: f64 = 100.0;
+
+/// Half-width (mm, in arc length) of the window of measured deviations a curve sample
+/// of [`widen_path_body`]'s cost applies.
+pub const BODY_WINDOW_MM: f64 = 10.0;
+
+/// Most deviations kept per [`SAMPLE_MM`] of arc length (the closest to obstacles).
+const PER_BIN: usize = 3;
+
+/// Measured deviations of the tracked body from its curve: body point `P` tracked
+/// toward the curve point at arc length `s` (from the curve's start) sat at `q(s) + δ`.
+/// [`widen_path_body`] charges the clearance the pushed curve would leave at
+/// `q(s) + δ`, so nodes move away from what the body hit, in the direction it hit it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Deviations {
+    /// `(s, δ)`, sorted by `s`.
+    at: Vec<(f64, Vec2)>,
+}
+
+impl Deviations {
+    /// From `(s, δ, clearance)` triples (the clearance the body point had, to keep the
+    /// [`PER_BIN`] closest per [`SAMPLE_MM`] of arc length).
+    pub fn new(mut points: Vec<(f64, Vec2, f64)>) -> Self {
+        points
+            .retain(|(s, d, c)| s.is_finite() && d.x.is_finite() && d.y.is_finite() && !c.is_nan());
+        points.sort_by(|a, b| {
+            let (ba, bb) = ((a.0 / SAMPLE_MM).floor(), (b.0 / SAMPLE_MM).floor());
+            ba.total_cmp(&bb).then(a.2.total_cmp(&b.2))
+        });
+        let mut at: Vec<(f64, Vec2)> = Vec::new();
+        let mut bin = f64::NAN;
+        let mut count = 0;
+        for (s, d, _) in points {
+            let b = (s / SAMPLE_MM).floor();
+            if b != bin {
+                bin = b;
+                count = 0;
+            }
+            if count < PER_BIN {
+                at.push((s, d));
+                count += 1;
+            }
+        }
+        at.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Deviations { at }
+    }
+
+    /// Whether no deviation was kept.
+    pub fn is_empty(&self) -> bool {
+        self.at.is_empty()
+    }
+
+    /// Number of deviations kept.
+    pub fn len(&self) -> usize {
+        self.at.len()
+    }
+
+    /// The deviations within [`BODY_WINDOW_MM`] of arc length `s`.
+    fn near(&self, s: f64) -> &[(f64, Vec2)] {
+        let lo = self.at.partition_point(|a| a.0 < s - BODY_WINDOW_MM);
+        let hi = self.at.partition_point(|a| a.0 <= s + BODY_WINDOW_MM);
+        &self.at[lo..hi]
+    }
+}
+
+/// What a body term of the cost asks: the measured deviations and the clearance (mm)
+/// the deviated body points must keep.
+#[derive(Debug, Clone, Copy)]
+struct Body<'a> {
+    dev: &'a Deviations,
+    target: f64,
+}
+
 /// Approximate clearance to the obstacles and the border of a map, read from its
 /// distance transform in O(1): the cost [`widen_path`] lowers. (Moves are accepted by
 /// the exact [`CollisionChecker`]; this only says where there is more room.)
@@ -150,15 +226,49 @@ pub fn widen_path(
     turn_weight: f64,
     keep: &Keep<'_>,
 ) -> Widened {
+    push(path, room, target, turn_weight, keep, None)
+}
+
+/// [`widen_path`] with a cost that predicts the body: besides the curve's deficit below
+/// `target` and the turns, each curve sample `q(s)` is charged [`BODY_WEIGHT`] times
+/// the largest squared deficit `max(0, body_target − clearance(q(s) + δ))²` over the
+/// measured deviations `δ` within [`BODY_WINDOW_MM`] of `s` (`dev`, from a track of the
+/// curve through `path`). Only for the fillet curve (`keep.turn` of the `curvature`
+/// test); otherwise it is [`widen_path`]. The same moves and validity rules.
+pub fn widen_path_body(
+    path: &[Vec2],
+    room: &RoomMap,
+    target: f64,
+    turn_weight: f64,
+    keep: &Keep<'_>,
+    dev: &Deviations,
+    body_target: f64,
+) -> Widened {
+    let body = (!dev.is_empty()).then_some(Body {
+        dev,
+        target: body_target,
+    });
+    push(path, room, target, turn_weight, keep, body)
+}
+
+fn push(
+    path: &[Vec2],
+    room: &RoomMap,
+    target: f64,
+    turn_weight: f64,
+    keep: &Keep<'_>,
+    body: Option<Body<'_>>,
+) -> Widened {
     let mut p = path.to_vec();
     let n = p.len();
     let rmin = keep
         .turn
         .filter(|t| t.kind == TurnConstraint::Curvature)
         .map(|t| t.min_radius);
-    let start_cost = cost(&p, room, target, turn_weight, rmin);
+    let body = body.filter(|_| rmin.is_some());
+    let start_cost = cost(&p, room, target, turn_weight, rmin, body);
     let mut best = start_cost;
-    if n < 3 || target <= 0.0 || deficit_cost(&p, room, target, rmin) <= 0.0 {
+    if n < 3 || target <= 0.0 || deficit_cost(&p, room, target, rmin, body) <= 0.0 {
         return Widened {
             path: p,
             max_move_mm: 0.0,
@@ -182,7 +292,7 @@ pub fn widen_path(
                     if !valid_at(&p, k, rmin, keep) {
                         continue;
                     }
-                    let c = cost(&p, room, target, turn_weight, rmin);
+                    let c = cost(&p, room, target, turn_weight, rmin, body);
                     if c < best * (1.0 - 1e-9) {
                         best = c;
                         took = true;
@@ -239,20 +349,45 @@ fn valid_at(p: &[Vec2], k: usize, rmin: Option<f64>, keep: &Keep<'_>) -> bool {
 /// The integral along the curve through `p` (fillets of `rmin`, else the polyline) of
 /// the squared clearance deficit below `target`, by the midpoint rule at about
 /// [`SAMPLE_MM`] spacing, plus `turn_weight` times the sum of the squared turns.
-fn cost(p: &[Vec2], room: &RoomMap, target: f64, turn_weight: f64, rmin: Option<f64>) -> f64 {
+fn cost(
+    p: &[Vec2],
+    room: &RoomMap,
+    target: f64,
+    turn_weight: f64,
+    rmin: Option<f64>,
+    body: Option<Body<'_>>,
+) -> f64 {
     let turning: f64 = p
         .windows(3)
         .map(|w| turn_angle(w[1] - w[0], w[2] - w[1]).powi(2))
         .sum::<f64>()
         * turn_weight;
-    turning + deficit_cost(p, room, target, rmin)
+    turning + deficit_cost(p, room, target, rmin, body)
 }
 
-/// The deficit part of [`cost`].
-fn deficit_cost(p: &[Vec2], room: &RoomMap, target: f64, rmin: Option<f64>) -> f64 {
+/// The deficit part of [`cost`] (with the body term, for the fillet curve).
+fn deficit_cost(
+    p: &[Vec2],
+    room: &RoomMap,
+    target: f64,
+    rmin: Option<f64>,
+    body: Option<Body<'_>>,
+) -> f64 {
     let deficit = |q: Vec2| {
         let d = (target - room.clearance(q)).max(0.0);
         d * d
+    };
+    let body_deficit = |s: f64, q: Vec2| match body {
+        Some(b) => {
+            let worst = b
+                .dev
+                .near(s)
+                .iter()
+                .map(|&(_, d)| b.target - room.clearance(q + d))
+                .fold(0.0, f64::max);
+            BODY_WEIGHT * worst * worst
+        }
+        None => 0.0,
     };
     match rmin {
         Some(rmin) => {
@@ -261,7 +396,11 @@ fn deficit_cost(p: &[Vec2], room: &RoomMap, target: f64, rmin: Option<f64>) -> f
             let m = (len / SAMPLE_MM).ceil().max(1.0);
             let h = len / m;
             (0..m as usize)
-                .map(|i| deficit(fc.eval((i as f64 + 0.5) * h).pos))
+                .map(|i| {
+                    let s = (i as f64 + 0.5) * h;
+                    let q = fc.eval(s).pos;
+                    deficit(q) + body_deficit(s, q)
+                })
                 .sum::<f64>()
                 * h
         }
