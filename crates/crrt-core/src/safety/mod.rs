@@ -20,16 +20,22 @@
 //!    body touched raises the required clearance near the touching points' targets by
 //!    the body's measured deviation there (plus [`SAFETY_MM`]), then plans again — a
 //!    bounded number of rounds;
-//! 4. keeps the best track: safe with the path error within bound, else safe, else the
+//! 4. where a round's track touches at no more than [`REPUSH_MAX_STEPS`] steps, pushes
+//!    the same path again (up to [`REPUSHES`] times, before re-planning) with a cost
+//!    that predicts the body ([`widen_path_body`]): each curve sample is charged the
+//!    clearance its touching body points' measured deviation from the curve would
+//!    leave, so nodes move away from what the body hit, in the direction it hit it;
+//!    each pushed path is smoothed and tracked as a round of its own;
+//! 5. keeps the best track: safe with the path error within bound, else safe, else the
 //!    shallowest contact.
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note).
-//! Measured on two sets of 20 cluttered maps with the goal 10 mm from the border
-//! (`crrt bench safety --seed 1` and `--seed 101`): 13 and 12 safe runs (14 and 9
-//! without pushing, 7 on the first set for the uniform policy; BENCHMARKS.md,
-//! "Whole-body safety"); the rest end with an unsafe track, which the front ends report
-//! (exit 1).
+//! Measured on three sets of 20 cluttered maps with the goal 10 mm from the border
+//! (`crrt bench safety --seed 1`, `--seed 101`, `--seed 201`): 15, 12 and 16 safe runs
+//! (13, 12 and 15 without the deviation-aware push; 14, 9 and 13 without any push; 7
+//! on the first set for the uniform policy; BENCHMARKS.md, "Whole-body safety"); the
+//! rest end with an unsafe track, which the front ends report (exit 1).
 //!
 //! The tracker's own collision repair (see [`crate::track`]) runs inside every round.
 //! [`Strategy::Uniform`] is the earlier policy (one uniform margin, falling back to the
@@ -175,7 +181,8 @@ pub struct SafeRun {
     /// space ([`widen_path`]; `plan.path` is then the pushed path, `plan.raw_path` the
     /// tree's); 0 if none.
     pub pushed_mm: f64,
-    /// Plan–smooth–track rounds that produced a track.
+    /// Plan–smooth–track rounds that produced a track (each deviation-aware push of a
+    /// round's path, [`widen_path_body`], counts as a round of its own).
     pub rounds: usize,
     /// Index of the chosen round among them.
     pub chosen: usize,
