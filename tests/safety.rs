@@ -287,17 +287,18 @@ fn soak_generated_paper_style_maps() {
 
 #[test]
 fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
-    // `crrt bench safety --seed 201`'s map 6 (map seed 207, 40 obstacles), run as the
-    // bench runs it: the first round's track touches at one step (before the
-    // deviation-aware push this run ended unsafe, 3.3 mm deep); pushing the same path
-    // again where the body touched makes the second round safe.
+    // `crrt bench safety --seed 1`'s map 17 (map seed 18, 40 obstacles), run as the
+    // bench runs it: the first round's track touches at one step (without the
+    // deviation-aware push this run ends unsafe after three planned rounds, 0.36 mm
+    // deep); pushing the same path again where the body touched, twice, makes the
+    // third round safe.
     use crrt_core::collision::CollisionChecker;
     use crrt_core::kinematics::Robot;
     use crrt_core::planner::PlannerParams;
     use crrt_core::safety::{Job, SafetyParams, plan_smooth_track};
     use crrt_core::smooth::{SmoothMethod, SmoothParams};
     use crrt_core::track::TrackParams;
-    let seed = 207;
+    let seed = 18;
     let (start, goal) = (v2(20.0, 20.0), v2(990.0, 990.0));
     let map = generate_map(&MapGenParams {
         width: 1000,
@@ -346,7 +347,7 @@ fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
         &|| false,
     )
     .unwrap();
-    assert_eq!((run.rounds, run.chosen), (2, 1), "{:?}", run.notes);
+    assert_eq!((run.rounds, run.chosen), (3, 2), "{:?}", run.notes);
     assert!(run.pushed_mm > 0.0);
     let t = run.track.unwrap();
     check_verdict(&map, &t);

@@ -32,10 +32,10 @@
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note).
 //! Measured on three sets of 20 cluttered maps with the goal 10 mm from the border
-//! (`crrt bench safety --seed 1`, `--seed 101`, `--seed 201`): 15, 12 and 16 safe runs
-//! (13, 12 and 15 without the deviation-aware push; 14, 9 and 13 without any push; 7
-//! on the first set for the uniform policy; BENCHMARKS.md, "Whole-body safety"); the
-//! rest end with an unsafe track, which the front ends report (exit 1).
+//! (`crrt bench safety --seed 1`, `--seed 101`, `--seed 201`): 16, 12 and 17 safe runs
+//! (14, 12 and 17 without the deviation-aware push; 7 on the first set for the uniform
+//! policy; BENCHMARKS.md, "Whole-body safety"); the rest end with an unsafe track,
+//! which the front ends report (exit 1).
 //!
 //! The tracker's own collision repair (see [`crate::track`]) runs inside every round.
 //! [`Strategy::Uniform`] is the earlier policy (one uniform margin, falling back to the
