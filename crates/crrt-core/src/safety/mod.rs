@@ -615,44 +615,15 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
     Ok(finish(rounds, safety.max_e_path_pct, notes))
 }
 
-/// The deviations from the curve of the body points of `done`'s touching steps that
-/// come within [`SAFETY_MM`] of their radius from obstacles (for [`widen_path_body`];
-/// arc length from the curve's start).
-fn deviations(job: &Job<'_>, done: &Round) -> Result<Vec<(f64, Vec2, f64)>> {
+/// Calls `visit(s_k, a, b)` for every checked body segment `a`–`b` of `done`'s touching
+/// steps, `s_k` being the arc length of its end's target on the curve (segments on the
+/// feeder line skipped unless the job checks the feeder).
+fn touching_segments(
+    job: &Job<'_>,
+    done: &Round,
+    mut visit: impl FnMut(f64, Vec2, Vec2),
+) -> Result<()> {
     let robot = &done.track.robot;
-    let r = robot.body_radius;
-    let layout = robot.body_layout()?;
-    let length = robot.length();
-    let start_s = done.traj.start();
-    let mut points = Vec::new();
-    for step in done.track.steps.iter().filter(|s| s.collision) {
-        let base = Pose2 {
-            x: step.base[0],
-            y: step.base[1],
-            heading: step.base[2],
-        };
-        let pts = layout.planar(base, &step.bend)?;
-        for (k, w) in pts.windows(2).enumerate() {
-            let s_k = step.s - length + layout.d()[k + 1];
-            if s_k < start_s - 1e-9 {
-                continue;
-            }
-            let c = job.checker.segment_clearance(w[0], w[1], r + SAFETY_MM);
-            if c >= r + SAFETY_MM {
-                continue;
-            }
-            let (q, _) = done.traj.eval(s_k);
-            points.push((s_k - start_s, w[1] - q, c));
-        }
-    }
-    Ok(points)
-}
-
-/// Raises the required clearance near the target of every touching body point by that
-/// point's deviation from its target plus its penetration and [`SAFETY_MM`].
-fn raise_at_contacts(field: &mut ClearanceField, job: &Job<'_>, done: &Round) -> Result<()> {
-    let robot = &done.track.robot;
-    let r = robot.body_radius;
     let layout = robot.body_layout()?;
     let length = robot.length();
     let start_s = done.traj.start() - 1e-9;
@@ -668,16 +639,41 @@ fn raise_at_contacts(field: &mut ClearanceField, job: &Job<'_>, done: &Round) ->
             if !job.track.check_feeder && s_k < start_s {
                 continue;
             }
-            let pen = r - job.checker.segment_clearance(w[0], w[1], r);
-            if pen <= CONTACT_TOLERANCE_MM {
-                continue;
-            }
+            visit(s_k, w[0], w[1]);
+        }
+    }
+    Ok(())
+}
+
+/// The deviations from the curve of the body points of `done`'s touching steps that
+/// come within [`SAFETY_MM`] of their radius from obstacles (for [`widen_path_body`];
+/// arc length from the curve's start).
+fn deviations(job: &Job<'_>, done: &Round) -> Result<Vec<(f64, Vec2, f64)>> {
+    let r = done.track.robot.body_radius;
+    let start_s = done.traj.start();
+    let mut points = Vec::new();
+    touching_segments(job, done, |s_k, a, b| {
+        let c = job.checker.segment_clearance(a, b, r + SAFETY_MM);
+        if c < r + SAFETY_MM {
             let (q, _) = done.traj.eval(s_k);
-            let dev = (w[1] - q).norm();
+            points.push((s_k - start_s, b - q, c));
+        }
+    })?;
+    Ok(points)
+}
+
+/// Raises the required clearance near the target of every touching body point by that
+/// point's deviation from its target plus its penetration and [`SAFETY_MM`].
+fn raise_at_contacts(field: &mut ClearanceField, job: &Job<'_>, done: &Round) -> Result<()> {
+    let r = done.track.robot.body_radius;
+    touching_segments(job, done, |s_k, a, b| {
+        let pen = r - job.checker.segment_clearance(a, b, r);
+        if pen > CONTACT_TOLERANCE_MM {
+            let (q, _) = done.traj.eval(s_k);
+            let dev = (b - q).norm();
             let extra = done.extra + dev + pen + SAFETY_MM;
             let reach = r + extra + 20.0;
             field.raise_near(job.map, q, reach, extra);
         }
-    }
-    Ok(())
+    })
 }
