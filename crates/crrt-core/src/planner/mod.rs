@@ -22,7 +22,7 @@ mod turn;
 
 pub use clearance::{ClearanceField, RadiusReach};
 pub use document::{PlanFile, check_path};
-pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, Resolution};
+pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, MAX_BINS, Resolution};
 pub use optimize::{NodeScan, optimize_path, optimize_path_with};
 pub use reach::{QUICK_REACH_BUDGET, radius_connected, radius_connected_with};
 pub use search::{

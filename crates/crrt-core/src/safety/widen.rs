@@ -55,7 +55,7 @@ pub struct Deviations {
 
 impl Deviations {
     /// From `(s, δ, clearance)` triples (the clearance the body point had, to keep the
-    /// [`PER_BIN`] closest per [`SAMPLE_MM`] of arc length).
+    /// `PER_BIN` (3) closest per [`SAMPLE_MM`] of arc length).
     pub fn new(mut points: Vec<(f64, Vec2, f64)>) -> Self {
         points
             .retain(|(s, d, c)| s.is_finite() && d.x.is_finite() && d.y.is_finite() && !c.is_nan());
