@@ -312,3 +312,13 @@ macro_rules! uint_arg {
         }
     };
 }
+
+/// A document's `planning_clearance` as a read-only mapping, or `None`.
+pub fn planning_clearance_to_py<'py>(
+    py: Python<'py>,
+    clearance: Option<crrt_core::pipeline::PlanningClearance>,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    clearance
+        .map(|c| mapping_to_py(py, serde_json::to_value(c)))
+        .transpose()
+}

@@ -104,10 +104,7 @@ impl PyPlanResult {
     /// keep the body radius alone).
     #[getter]
     fn planning_clearance<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.result
-            .planning_clearance
-            .map(|c| crate::convert::mapping_to_py(py, serde_json::to_value(c)))
-            .transpose()
+        crate::convert::planning_clearance_to_py(py, self.result.planning_clearance)
     }
 
     /// The search tree's edges as an E×4 float64 array of rows ``[x0, y0, x1, y1]``

@@ -104,10 +104,7 @@ impl PySmoothResult {
     /// keep the body radius alone).
     #[getter]
     fn planning_clearance<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.result
-            .planning_clearance
-            .map(|c| crate::convert::mapping_to_py(py, serde_json::to_value(c)))
-            .transpose()
+        crate::convert::planning_clearance_to_py(py, self.result.planning_clearance)
     }
 
     /// ``m_k`` used at each interior path node (read-only; empty for ``fillet``).

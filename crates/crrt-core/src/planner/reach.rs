@@ -27,6 +27,69 @@ const OPEN: u8 = 2;
 /// Cell state: free and expanded.
 const CLOSED: u8 = 3;
 
+/// The coarse grid of one check: square cells of side `s` over the map's bounds,
+/// indexed row by row.
+struct Cells {
+    lo: Vec2,
+    s: f64,
+    nx: usize,
+    ny: usize,
+}
+
+impl Cells {
+    /// Cells of side `side`, at least two map cells, and coarser if the map would need
+    /// more than `MAX_CELLS` of them.
+    fn new(map: &GridMap, side: f64) -> Self {
+        let (lo, hi) = map.bounds();
+        let size = hi - lo;
+        let s = side
+            .max(2.0 * map.resolution())
+            .max((size.x * size.y / MAX_CELLS as f64).sqrt());
+        let nx = ((size.x / s).ceil() as usize).max(1);
+        let ny = ((size.y / s).ceil() as usize).max(1);
+        Cells { lo, s, nx, ny }
+    }
+
+    fn len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    fn centre(&self, i: usize) -> Vec2 {
+        v2(
+            self.lo.x + (i % self.nx) as f64 * self.s + 0.5 * self.s,
+            self.lo.y + (i / self.nx) as f64 * self.s + 0.5 * self.s,
+        )
+    }
+
+    /// Column and row of the cell holding `p` (clamped into the grid).
+    fn xy(&self, p: Vec2) -> (usize, usize) {
+        let (ix, iy) = (
+            ((p.x - self.lo.x) / self.s) as usize,
+            ((p.y - self.lo.y) / self.s) as usize,
+        );
+        (ix.min(self.nx - 1), iy.min(self.ny - 1))
+    }
+
+    /// Index of the cell holding `p`.
+    fn index(&self, p: Vec2) -> usize {
+        let (ix, iy) = self.xy(p);
+        iy * self.nx + ix
+    }
+
+    /// Cell `i` and its 8 neighbours inside the grid, row by row.
+    fn around(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        let (ix, iy) = (i % self.nx, i / self.nx);
+        (iy.saturating_sub(1)..(iy + 2).min(self.ny)).flat_map(move |jy| {
+            (ix.saturating_sub(1)..(ix + 2).min(self.nx)).map(move |jx| jy * self.nx + jx)
+        })
+    }
+}
+
+/// Best-first order: the distance to the goal, as ordered bits.
+fn key(goal: Vec2, p: Vec2) -> u32 {
+    ((goal - p).norm() as f32).to_bits()
+}
+
 /// Whether a body of radius `r` can certainly move from `start` to `goal` (both
 /// valid body positions). A sufficient test: it walks cells of side `s` whose centre
 /// keeps clearance `r + s·√2/2` (so every point within half a diagonal of a centre is a
@@ -58,26 +121,12 @@ pub fn radius_connected_with(
     if checker.segment_free(start, goal, r) {
         return true;
     }
-    let (lo, hi) = map.bounds();
-    let size = hi - lo;
-    let s = (share * r)
-        .max(2.0 * map.resolution())
-        .max((size.x * size.y / MAX_CELLS as f64).sqrt());
-    let nx = ((size.x / s).ceil() as usize).max(1);
-    let ny = ((size.y / s).ceil() as usize).max(1);
+    let cells = Cells::new(map, share * r);
+    let (s, nx, ny) = (cells.s, cells.nx, cells.ny);
     let need = r + s * std::f64::consts::FRAC_1_SQRT_2;
-    let centre = |i: usize| {
-        v2(
-            lo.x + (i % nx) as f64 * s + 0.5 * s,
-            lo.y + (i / nx) as f64 * s + 0.5 * s,
-        )
-    };
-    let cell = |p: Vec2| {
-        let (ix, iy) = (((p.x - lo.x) / s) as usize, ((p.y - lo.y) / s) as usize);
-        (ix.min(nx - 1), iy.min(ny - 1))
-    };
-    let key = |p: Vec2| ((goal - p).norm() as f32).to_bits();
-    let mut state = vec![UNKNOWN; nx * ny];
+    let centre = |i: usize| cells.centre(i);
+    let key = |p: Vec2| key(goal, p);
+    let mut state = vec![UNKNOWN; cells.len()];
     let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
     let mut tested = 0usize;
     let test = |i: usize, state: &mut [u8], tested: &mut usize| -> bool {
@@ -90,7 +139,7 @@ pub fn radius_connected_with(
     // cells up to `reach` away along free segments.
     let reach = r + 2.0 * s;
     let k = (reach / s).ceil() as usize;
-    let (sx, sy) = cell(start);
+    let (sx, sy) = cells.xy(start);
     for iy in sy.saturating_sub(k)..(sy + k + 1).min(ny) {
         for ix in sx.saturating_sub(k)..(sx + k + 1).min(nx) {
             let i = iy * nx + ix;
@@ -115,17 +164,13 @@ pub fn radius_connected_with(
         if (goal - c).norm() <= reach && checker.segment_free(c, goal, r) {
             return true;
         }
-        let (ix, iy) = (i % nx, i / nx);
-        for jy in iy.saturating_sub(1)..(iy + 2).min(ny) {
-            for jx in ix.saturating_sub(1)..(ix + 2).min(nx) {
-                let j = jy * nx + jx;
-                if state[j] == UNKNOWN {
-                    if tested >= budget {
-                        return false;
-                    }
-                    if test(j, &mut state, &mut tested) {
-                        heap.push(Reverse((key(centre(j)), j as u32)));
-                    }
+        for j in cells.around(i) {
+            if state[j] == UNKNOWN {
+                if tested >= budget {
+                    return false;
+                }
+                if test(j, &mut state, &mut tested) {
+                    heap.push(Reverse((key(centre(j)), j as u32)));
                 }
             }
         }
@@ -166,30 +211,15 @@ pub fn radius_blocked(
     goal: Vec2,
     r: f64,
 ) -> QuickBlock {
-    let (lo, hi) = map.bounds();
-    let size = hi - lo;
-    let s = (0.25 * r)
-        .max(2.0 * map.resolution())
-        .max((size.x * size.y / MAX_CELLS as f64).sqrt());
-    let need = r - s * std::f64::consts::FRAC_1_SQRT_2;
+    let cells = Cells::new(map, 0.25 * r);
+    let need = r - cells.s * std::f64::consts::FRAC_1_SQRT_2;
     if need <= 0.0 {
         return QuickBlock::Unknown;
     }
-    let nx = ((size.x / s).ceil() as usize).max(1);
-    let ny = ((size.y / s).ceil() as usize).max(1);
-    let centre = |i: usize| {
-        v2(
-            lo.x + (i % nx) as f64 * s + 0.5 * s,
-            lo.y + (i / nx) as f64 * s + 0.5 * s,
-        )
-    };
-    let cell = |p: Vec2| {
-        let (ix, iy) = (((p.x - lo.x) / s) as usize, ((p.y - lo.y) / s) as usize);
-        iy.min(ny - 1) * nx + ix.min(nx - 1)
-    };
-    let key = |p: Vec2| ((goal - p).norm() as f32).to_bits();
-    let (first, last) = (cell(start), cell(goal));
-    let mut state = vec![UNKNOWN; nx * ny];
+    let centre = |i: usize| cells.centre(i);
+    let key = |p: Vec2| key(goal, p);
+    let (first, last) = (cells.index(start), cells.index(goal));
+    let mut state = vec![UNKNOWN; cells.len()];
     let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
     // The start's cell holds the start, a valid position.
     state[first] = OPEN;
@@ -207,24 +237,20 @@ pub fn radius_blocked(
             nearest = (d, c);
         }
         state[i] = CLOSED;
-        let (ix, iy) = (i % nx, i / nx);
-        for jy in iy.saturating_sub(1)..(iy + 2).min(ny) {
-            for jx in ix.saturating_sub(1)..(ix + 2).min(nx) {
-                let j = jy * nx + jx;
-                if state[j] != UNKNOWN {
-                    continue;
-                }
-                if tested >= QUICK_REACH_BUDGET {
-                    return QuickBlock::Unknown;
-                }
-                tested += 1;
-                // The goal's cell holds the goal, a valid position.
-                if j == last || checker.point_free(centre(j), need) {
-                    state[j] = OPEN;
-                    heap.push(Reverse((key(centre(j)), j as u32)));
-                } else {
-                    state[j] = BLOCKED;
-                }
+        for j in cells.around(i) {
+            if state[j] != UNKNOWN {
+                continue;
+            }
+            if tested >= QUICK_REACH_BUDGET {
+                return QuickBlock::Unknown;
+            }
+            tested += 1;
+            // The goal's cell holds the goal, a valid position.
+            if j == last || checker.point_free(centre(j), need) {
+                state[j] = OPEN;
+                heap.push(Reverse((key(centre(j)), j as u32)));
+            } else {
+                state[j] = BLOCKED;
             }
         }
     }
