@@ -3,6 +3,8 @@
 //! that keep the bare body radius on the grown map keep `radius + extra` on the real
 //! one.
 
+use std::sync::Arc;
+
 use crate::collision::distance_transform;
 use crate::error::Result;
 use crate::geom::Vec2;
@@ -15,7 +17,7 @@ pub struct ClearanceField {
     height: usize,
     extra: Vec<f32>,
     /// Distance (cells) from each cell to the nearest obstacle cell of the map.
-    field: std::sync::Arc<Vec<f32>>,
+    field: Arc<Vec<f32>>,
     ends: [Vec2; 2],
     hold: f64,
     ramp: f64,
@@ -34,7 +36,23 @@ impl ClearanceField {
         hold: f64,
         ramp: f64,
     ) -> Self {
+        let distances = distance_transform(map.width(), map.height(), map.occupancy());
+        Self::ramped_with(map, Arc::new(distances), start, goal, margin, hold, ramp)
+    }
+
+    /// [`ClearanceField::ramped`] with `map`'s distance transform computed already
+    /// (`distance_transform(width, height, occupancy)`, as [`RoomMap`](super::RoomMap) holds it).
+    pub(crate) fn ramped_with(
+        map: &GridMap,
+        distances: Arc<Vec<f32>>,
+        start: Vec2,
+        goal: Vec2,
+        margin: f64,
+        hold: f64,
+        ramp: f64,
+    ) -> Self {
         let (width, height) = (map.width(), map.height());
+        debug_assert_eq!(distances.len(), width * height);
         let mut extra = vec![0f32; width * height];
         for row in 0..height {
             for col in 0..width {
@@ -47,11 +65,27 @@ impl ClearanceField {
             width,
             height,
             extra,
-            field: std::sync::Arc::new(distance_transform(width, height, map.occupancy())),
+            field: distances,
             ends: [start, goal],
             hold,
             ramp,
         }
+    }
+
+    /// The field [`ClearanceField::ramped`] gives on `map` (the map this one was made
+    /// for) for the same endpoints, hold and ramp but `margin`, sharing this one's
+    /// distance transform.
+    pub fn with_margin(&self, map: &GridMap, margin: f64) -> Self {
+        let [start, goal] = self.ends;
+        Self::ramped_with(
+            map,
+            Arc::clone(&self.field),
+            start,
+            goal,
+            margin,
+            self.hold,
+            self.ramp,
+        )
     }
 
     /// Raises the extra clearance to at least `extra` times the endpoints' ramp factor
@@ -64,9 +98,15 @@ impl ClearanceField {
         let col1 = ((((p.x + reach - o.x) / res).ceil()).max(0.0) as usize).min(self.width);
         let yb0 = (((p.y - reach - o.y) / res).floor().max(0.0)) as usize;
         let yb1 = ((((p.y + reach - o.y) / res).ceil()).max(0.0) as usize).min(self.height);
+        // A cell already asking `extra` (the most the ramp can ask) stays as it is:
+        // overlapping raises near one contact skip the distance and ramp arithmetic.
+        let full = extra as f32;
         for yb in yb0..yb1 {
             let row = self.height - 1 - yb;
             for col in col0..col1 {
+                if self.extra[row * self.width + col] >= full {
+                    continue;
+                }
                 let c = centre(map, col, row);
                 if (c - p).norm() <= reach {
                     let want = (extra * ramp_factor(c, start, goal, hold, ramp)) as f32;

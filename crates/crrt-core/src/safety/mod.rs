@@ -50,6 +50,8 @@ pub use widen::{
     TURN_WEIGHT, Widened, widen_path, widen_path_body,
 };
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::collision::CollisionChecker;
@@ -60,7 +62,9 @@ use crate::map::GridMap;
 use crate::pipeline::Stage;
 use crate::planner::{PlanResult, PlannerParams, TurnConstraint, plan_with_hooks};
 use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
-use crate::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
+use crate::track::{
+    CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackSummary, Trajectory, screen, track,
+};
 
 /// Clearance (mm) added beyond a touching point's measured deviation when the required
 /// clearance is raised near a contact.
@@ -246,6 +250,7 @@ struct Round {
     plan: PlanResult,
     smooth: SmoothResult,
     traj: Trajectory,
+    /// The screening track ([`screen`]); [`finish`] tracks the kept round in full.
     track: TrackResult,
     extra: f64,
     /// Largest distance (mm) a path node was pushed ([`widen_path`]); 0 if none.
@@ -374,7 +379,7 @@ fn round(
         ..job.robot.clone()
     };
     (hooks.on_stage)(Stage::Track);
-    let track = track(&traj, job.checker, &robot, &job.track, hooks.progress)?;
+    let track = screen(&traj, job.checker, &robot, &job.track, hooks.progress)?;
     Ok(Ok(Round {
         plan,
         smooth,
@@ -386,9 +391,8 @@ fn round(
     }))
 }
 
-/// Ranks a round: safe within the path-error bound first, then safe, then shallow.
-fn rank(r: &Round, bound_pct: f64) -> (u8, f64) {
-    let s = &r.track.summary;
+/// Ranks a track: safe within the path-error bound first, then safe, then shallow.
+fn rank(s: &TrackSummary, bound_pct: f64) -> (u8, f64) {
     let class = match (s.safe, s.max_e_path_pct <= bound_pct) {
         (true, true) => 0,
         (true, false) => 1,
@@ -402,40 +406,97 @@ fn rank(r: &Round, bound_pct: f64) -> (u8, f64) {
     (class, key)
 }
 
-/// The best of `rounds` (at least one).
-fn finish(rounds: Vec<Round>, bound_pct: f64, mut notes: Vec<String>) -> SafeRun {
+fn by_rank(a: (u8, f64), b: (u8, f64)) -> std::cmp::Ordering {
+    a.0.cmp(&b.0).then(a.1.total_cmp(&b.1))
+}
+
+/// Most rounds [`finish`] tracks in full, best screened first, while the full track
+/// ranks in a worse class than its screen.
+pub const FULL_TRACKS: usize = 3;
+
+/// The best of `rounds` (at least one) by the full tracker: the rounds in the order
+/// of their screens' rank, each tracked in full ([`track`], with `job`'s parameters,
+/// so `crrt track` on the kept curve reproduces its track) until one keeps its
+/// screen's class or [`FULL_TRACKS`] have been tracked; the best full track is kept.
+fn finish(
+    job: &Job<'_>,
+    hooks: &RoundHooks<'_>,
+    rounds: Vec<Round>,
+    bound_pct: f64,
+    mut notes: Vec<String>,
+) -> Result<SafeRun> {
     let n = rounds.len();
-    let chosen = (0..n)
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| {
+        by_rank(
+            rank(&rounds[a].track.summary, bound_pct),
+            rank(&rounds[b].track.summary, bound_pct),
+        )
+    });
+    let mut full: Vec<(usize, TrackResult)> = Vec::new();
+    for &i in order.iter().take(FULL_TRACKS) {
+        let r = &rounds[i];
+        (hooks.on_stage)(Stage::Track);
+        let t = track(
+            &r.traj,
+            job.checker,
+            &r.track.robot,
+            &job.track,
+            hooks.progress,
+        )?;
+        let kept_class = rank(&t.summary, bound_pct).0 <= rank(&r.track.summary, bound_pct).0;
+        full.push((i, t));
+        if kept_class {
+            break;
+        }
+    }
+    let best = (0..full.len())
         .min_by(|&a, &b| {
-            let (ca, ka) = rank(&rounds[a], bound_pct);
-            let (cb, kb) = rank(&rounds[b], bound_pct);
-            ca.cmp(&cb).then(ka.total_cmp(&kb))
+            by_rank(
+                rank(&full[a].1.summary, bound_pct),
+                rank(&full[b].1.summary, bound_pct),
+            )
         })
-        .unwrap_or(0);
+        .expect("at least one round");
+    let (chosen, t) = full.swap_remove(best);
+    let tracked = full.len() + 1;
+    let r = rounds.into_iter().nth(chosen).expect("at least one round");
+    let base_radius = job.planner.min_turn_radius;
+    let radius = r.plan.params.min_turn_radius;
     if n > 1 {
         notes.push(format!(
-            "whole-body safety: {n} plan-smooth-track rounds, kept round {}",
+            "whole-body safety: {n} plan-smooth-track rounds (screened without the \
+             first-pass swarm, {tracked} tracked in full), kept round {}",
             chosen + 1
         ));
     }
-    let r = rounds.into_iter().nth(chosen).expect("at least one round");
+    if radius != base_radius {
+        notes.push(format!(
+            "whole-body safety: the kept round plans and smooths with turns of radius \
+             {radius} mm ({} x the {base_radius} mm asked)",
+            TURN_RADIUS_FACTORS
+                .iter()
+                .find(|&&f| f * base_radius == radius)
+                .map_or_else(|| format!("{}", radius / base_radius), |f| format!("{f}"))
+        ));
+    }
     if r.pushed > 0.0 {
         notes.push(format!(
             "whole-body safety: path nodes pushed up to {:.1} mm into free space",
             r.pushed
         ));
     }
-    SafeRun {
+    Ok(SafeRun {
         plan: r.plan,
         smooth: Some(r.smooth),
-        track: Some(r.track),
+        track: Some(t),
         extra_clearance_mm: r.extra,
         pushed_mm: r.pushed,
         rounds: n,
         chosen,
         notes,
         failure: None,
-    }
+    })
 }
 
 /// A run that ended without a track.
@@ -474,7 +535,7 @@ fn uniform(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resu
         };
         // An endpoint without room for the wider body is no error here.
         match round(job, job.map, job.checker, wide, safety.margin, hooks, None) {
-            Ok(Ok(done)) => return Ok(finish(vec![done], safety.max_e_path_pct, notes)),
+            Ok(Ok(done)) => return finish(job, hooks, vec![done], safety.max_e_path_pct, notes),
             Err(CrrtError::Interrupted) => return Err(CrrtError::Interrupted),
             _ => {}
         }
@@ -497,26 +558,109 @@ fn bare(
     let params = job.planner.clone();
     Ok(
         match round(job, job.map, job.checker, params, 0.0, hooks, None)? {
-            Ok(done) => finish(vec![done], safety.max_e_path_pct, notes),
+            Ok(done) => finish(job, hooks, vec![done], safety.max_e_path_pct, notes)?,
             Err(m) => missed(m, notes),
         },
     )
 }
 
-/// The ramped field, raised near contacts round after round.
+/// Turning radii of the `Ramped` rounds, as multiples of the job's `min_turn_radius`
+/// (R_min, the robot's L/θmax by default), in the order tried while no round is safe
+/// within the path-error bound. A larger radius is always trackable (the robot's
+/// limits are unchanged) and lowers the body's deviation from the curve, but no one
+/// radius suits every map, and larger ones more often find no path (BENCHMARKS.md,
+/// "Whole-body safety").
+pub const TURN_RADIUS_FACTORS: [f64; 4] = [1.0, 2.0, 1.5, 3.0];
+
+/// `job` planning and smoothing with turns of `factor` × its radius (and the
+/// smoother's curvature limit divided by `factor`).
+fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
+    let mut at = job.clone();
+    if factor != 1.0 {
+        at.planner.min_turn_radius = factor * job.planner.min_turn_radius;
+        at.smooth.min_turn_radius = factor * job.planner.min_turn_radius;
+        at.smooth.curvature_limit = job.smooth.curvature_limit / factor;
+    }
+    at
+}
+
+/// The ramped field, raised near contacts round after round, at each turning radius
+/// of [`TURN_RADIUS_FACTORS`] in turn (the `curvature` turn test only; other tests
+/// plan with the job's radius alone).
 fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
     let r = job.planner.radius;
-    let (start, goal) = (job.start, job.goal);
-    let (hold, ramp) = (r + safety.hold, safety.ramp);
+    let curvature = job
+        .planner
+        .turn_test()
+        .is_some_and(|t| t.kind == TurnConstraint::Curvature);
+    let factors: &[f64] = if curvature {
+        &TURN_RADIUS_FACTORS
+    } else {
+        &TURN_RADIUS_FACTORS[..1]
+    };
     let mut notes = Vec::new();
     let mut rounds: Vec<Round> = Vec::new();
+    // One distance transform of the map for the push and every field.
+    let (start, goal, hold) = (job.start, job.goal, r + safety.hold);
+    let initial = match hooks.room {
+        Some((room, _)) => ClearanceField::ramped_with(
+            job.map,
+            Arc::clone(room.distances()),
+            start,
+            goal,
+            safety.margin,
+            hold,
+            safety.ramp,
+        ),
+        None => ClearanceField::ramped(job.map, start, goal, safety.margin, hold, safety.ramp),
+    };
+    for (i, &factor) in factors.iter().enumerate() {
+        let at = with_turn_radius(job, factor);
+        if ramped_at(
+            &at,
+            safety,
+            hooks,
+            &initial,
+            i == 0,
+            &mut rounds,
+            &mut notes,
+        )? {
+            break;
+        }
+    }
+    if rounds.is_empty() {
+        notes.push(format!(
+            "no path keeps any margin around the {r} mm body; planning with the body radius \
+             alone (the body may touch obstacles)"
+        ));
+        return bare(job, safety, notes, hooks);
+    }
+    finish(job, hooks, rounds, safety.max_e_path_pct, notes)
+}
+
+/// The ramped rounds of `job` (one turning radius) from the field `initial`,
+/// appended to `rounds`: true when one is safe within the path-error bound. Where no
+/// path keeps the margin, the `first` radius halves it down to the bare radius (left
+/// to the caller, with a note each time); a later one halves it once, then gives up.
+fn ramped_at(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    hooks: &RoundHooks<'_>,
+    initial: &ClearanceField,
+    first: bool,
+    rounds: &mut Vec<Round>,
+    notes: &mut Vec<String>,
+) -> Result<bool> {
+    let r = job.planner.radius;
     let mut margin = safety.margin;
-    let mut field = ClearanceField::ramped(job.map, start, goal, margin, hold, ramp);
+    let mut field = initial.clone();
     // The field before the latest raise, to return to if no path keeps the raise.
     let mut before: Option<ClearanceField> = None;
+    // Rounds at this radius.
+    let mut tracked = 0;
     for k in 0..=safety.rounds {
-        if margin <= 0.0 && before.is_none() && rounds.is_empty() {
-            break; // the bare radius: planned below, on the real map
+        if margin <= 0.0 && before.is_none() && tracked == 0 {
+            break; // the bare radius: planned by the caller, on the real map
         }
         let grown = field.grow(job.map)?;
         let checker = CollisionChecker::new(&grown);
@@ -545,19 +689,26 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
                 field = previous;
                 continue;
             }
-            if !rounds.is_empty() {
+            if tracked > 0 {
                 continue;
             }
-            // No path keeps the margin: halve it, down to the bare radius.
+            if !first && margin < safety.margin {
+                return Ok(false);
+            }
+            // No path keeps the margin: halve it (down to the bare radius at the
+            // first turning radius, once at a later one).
             let half = if margin > 2.0 { margin * 0.5 } else { 0.0 };
-            notes.push(format!(
-                "no path keeps the {margin} mm tracking margin around the {r} mm body where \
-                 the map has room; trying {half} mm"
-            ));
+            if first {
+                notes.push(format!(
+                    "no path keeps the {margin} mm tracking margin around the {r} mm body \
+                     where the map has room; trying {half} mm"
+                ));
+            }
             margin = half;
-            field = ClearanceField::ramped(job.map, start, goal, margin, hold, ramp);
+            field = initial.with_margin(job.map, margin);
             continue;
         };
+        tracked += 1;
         let s = &done.track.summary;
         let good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
         // A touching track: push the same path again where the body touched (and
@@ -593,7 +744,7 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         }
         rounds.push(done);
         if good {
-            break;
+            return Ok(true);
         }
         let mut good = false;
         for again in agains {
@@ -602,17 +753,10 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
             rounds.push(again);
         }
         if good {
-            break;
+            return Ok(true);
         }
     }
-    if rounds.is_empty() {
-        notes.push(format!(
-            "no path keeps any margin around the {r} mm body; planning with the body radius \
-             alone (the body may touch obstacles)"
-        ));
-        return bare(job, safety, notes, hooks);
-    }
-    Ok(finish(rounds, safety.max_e_path_pct, notes))
+    Ok(false)
 }
 
 /// Calls `visit(s_k, a, b)` for every checked body segment `a`–`b` of `done`'s touching
@@ -666,14 +810,20 @@ fn deviations(job: &Job<'_>, done: &Round) -> Result<Vec<(f64, Vec2, f64)>> {
 /// point's deviation from its target plus its penetration and [`SAFETY_MM`].
 fn raise_at_contacts(field: &mut ClearanceField, job: &Job<'_>, done: &Round) -> Result<()> {
     let r = done.track.robot.body_radius;
+    let mut raises = Vec::new();
     touching_segments(job, done, |s_k, a, b| {
         let pen = r - job.checker.segment_clearance(a, b, r);
         if pen > CONTACT_TOLERANCE_MM {
             let (q, _) = done.traj.eval(s_k);
             let dev = (b - q).norm();
-            let extra = done.extra + dev + pen + SAFETY_MM;
-            let reach = r + extra + 20.0;
-            field.raise_near(job.map, q, reach, extra);
+            raises.push((q, done.extra + dev + pen + SAFETY_MM));
         }
-    })
+    })?;
+    // Largest first: a raise leaves the cells a larger one reached as they are (the
+    // field is the same in any order), so later ones mostly skip.
+    raises.sort_by(|a, b| b.1.total_cmp(&a.1));
+    for (q, extra) in raises {
+        field.raise_near(job.map, q, r + extra + 20.0, extra);
+    }
+    Ok(())
 }

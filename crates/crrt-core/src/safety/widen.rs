@@ -141,6 +141,12 @@ impl RoomMap {
         }
     }
 
+    /// The distance transform (cells, from each cell's centre to the nearest obstacle
+    /// cell's centre, row-major as the map's cells).
+    pub(crate) fn distances(&self) -> &Arc<Vec<f32>> {
+        &self.edt
+    }
+
     /// Clearance (mm) of `p`: the smaller of its distance to the map border (negative
     /// outside) and its distance to the nearest obstacle cell's edge, interpolated
     /// bilinearly between cell centres from the distance transform (from half a cell

@@ -103,6 +103,43 @@ pub fn track(
     params: &TrackParams,
     progress: &dyn Fn(usize, usize) -> bool,
 ) -> Result<TrackResult> {
+    run(traj, checker, robot, params, progress, false)
+}
+
+/// A cheaper [`track`] that predicts its verdict, for screening candidate curves (the
+/// whole-body safety rounds of [`crate::safety`]; a result to report comes from
+/// [`track`]). It differs from [`track`] in three ways:
+/// - no pass-1 swarm: each step's posture is the heading guess, descended locally
+///   (with `warm_start`; without it the swarm runs as in [`track`]), and no posture is
+///   carried forward from the step before;
+/// - no repair when more than [`SCREEN_REPAIR_MAX_STEPS`] steps touch before it;
+/// - no obstacle-aware swarm when more than [`SCREEN_AWARE_MAX_STEPS`] steps still
+///   touch after the repair.
+///
+/// Where the swarm does not improve on the warm start (the usual case, see
+/// [`TrackSummary::swarm_improved_steps`]) the postures are close to [`track`]'s; on
+/// the 60 maps of `crrt bench safety --seed 1 | 101 | 201` its safe verdict was
+/// [`track`]'s on every screened round that was then tracked in full
+/// (BENCHMARKS.md, "Whole-body safety"). The result's `params` are `params` as given.
+pub fn screen(
+    traj: &Trajectory,
+    checker: &CollisionChecker,
+    robot: &Robot,
+    params: &TrackParams,
+    progress: &dyn Fn(usize, usize) -> bool,
+) -> Result<TrackResult> {
+    run(traj, checker, robot, params, progress, true)
+}
+
+/// [`track`], or with `screening` [`screen`].
+fn run(
+    traj: &Trajectory,
+    checker: &CollisionChecker,
+    robot: &Robot,
+    params: &TrackParams,
+    progress: &dyn Fn(usize, usize) -> bool,
+    screening: bool,
+) -> Result<TrackResult> {
     params.validate()?;
     let layout = robot.body_layout()?;
     let stations = stations(traj, params.feed_step)?;
@@ -119,6 +156,7 @@ pub fn track(
         params,
         bounds: vec![(-robot.max_bend, robot.max_bend); robot.sections],
         layout,
+        swarm: !(screening && params.warm_start),
     };
 
     // Pass 1: one independent swarm per step, in parallel across steps.
@@ -144,7 +182,7 @@ pub fn track(
     // are computed up front (in parallel); only a step whose predecessor took its
     // candidate needs one from that candidate, computed in order.
     let mut bends: Vec<Vec<f64>> = Vec::with_capacity(total);
-    if params.warm_start && total > 1 {
+    if params.warm_start && total > 1 && !screening {
         let carry = |i: usize, from: &[f64]| ctx.carry(&ctx.problem(stations[i]), from);
         let ahead: Vec<Solved> = ctx.map_steps(1..total, |i| carry(i, &solved[i - 1].bend));
         evaluations += ahead.iter().map(|c| c.evaluations).sum::<usize>();
@@ -187,7 +225,8 @@ pub fn track(
     // Repair: colliding steps descended on F plus a penetration penalty, kept when
     // the exact check then finds them free and they still follow the path (neither
     // error grows by more than the body radius, or each stays within the bound).
-    if params.repair {
+    let touching = |steps: &[TrackStep]| steps.iter().filter(|s| s.collision).count();
+    if params.repair && !(screening && touching(&steps) > SCREEN_REPAIR_MAX_STEPS) {
         let colliding: Vec<usize> = (0..total).filter(|&i| steps[i].collision).collect();
         let repaired = ctx.map_steps(0..colliding.len(), |c| {
             let i = colliding[c];
@@ -208,7 +247,12 @@ pub fn track(
         // touching steps inwards. Round 0 tries the touching steps next to a clear
         // one; a later round only those next to a step the round before cleared.
         let mut cleared = vec![false; total];
-        for round in 0..AWARE_ROUNDS {
+        let aware_rounds = if screening && touching(&steps) > SCREEN_AWARE_MAX_STEPS {
+            0
+        } else {
+            AWARE_ROUNDS
+        };
+        for round in 0..aware_rounds {
             let next_to = |i: usize, flag: &dyn Fn(usize) -> bool| {
                 (i > 0 && flag(i - 1)) || (i + 1 < total && flag(i + 1))
             };
@@ -275,6 +319,14 @@ pub fn track(
         params: params.clone(),
     })
 }
+
+/// Most touching steps before the repair with which [`screen`] still repairs (more:
+/// the track is reported unrepaired, touching).
+pub const SCREEN_REPAIR_MAX_STEPS: usize = 50;
+
+/// Most touching steps after the repair with which [`screen`] still runs the
+/// obstacle-aware swarm (it clears the ends of runs of touching steps, a few steps).
+pub const SCREEN_AWARE_MAX_STEPS: usize = 10;
 
 /// Most rounds of the obstacle-aware swarm over the steps that still touch, each one
 /// step further into the runs of touching steps (a round that clears none ends them).
@@ -381,6 +433,8 @@ struct Context<'a> {
     params: &'a TrackParams,
     bounds: Vec<(f64, f64)>,
     layout: BodyLayout,
+    /// Run pass 1's swarm (false: the descended heading guess only, see [`screen`]).
+    swarm: bool,
 }
 
 impl Context<'_> {
@@ -523,6 +577,13 @@ impl Context<'_> {
         let mut initial = Vec::new();
         if params.warm_start {
             let mut guess = problem.heading_guess(self.traj, self.robot);
+            if !self.swarm {
+                // Screening: the guess, within the bounds, descended.
+                for (v, &(lo, hi)) in guess.iter_mut().zip(&self.bounds) {
+                    *v = v.clamp(lo, hi);
+                }
+                return Ok(self.carry(problem, &guess));
+            }
             if params.refine {
                 let mut fx = problem.cost(&guess);
                 evaluations +=
