@@ -354,3 +354,115 @@ fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
     assert!(t.summary.safe, "{:?}", t.safety_message());
     assert!(t.summary.max_e_path_pct <= 2.51);
 }
+
+/// The job `crrt bench safety` runs on its map of seed `seed` with `obstacles`
+/// obstacles (start (20, 20), goal (990, 990), 10 mm body, bodies kept).
+fn bench_job_map(seed: u64, obstacles: usize) -> GridMap {
+    generate_map(&MapGenParams {
+        width: 1000,
+        height: 1000,
+        resolution: 1.0,
+        obstacles: Some(obstacles),
+        start: Some(v2(20.0, 20.0)),
+        goal: Some(v2(990.0, 990.0)),
+        radius: 10.0,
+        seed,
+    })
+    .unwrap()
+    .map
+}
+
+#[test]
+fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
+    // `crrt bench safety --seed 101`'s map 2 (map seed 103, 31 obstacles): every round
+    // with R_min = L/θmax touches; the first round with twice R_min is safe.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::kinematics::Robot;
+    use crrt_core::planner::PlannerParams;
+    use crrt_core::safety::{Job, SafetyParams, plan_smooth_track};
+    use crrt_core::smooth::{SmoothMethod, SmoothParams};
+    use crrt_core::track::{TrackParams, Trajectory, screen, track};
+    let seed = 103;
+    let map = bench_job_map(seed, 31);
+    let checker = CollisionChecker::new(&map);
+    let job = Job {
+        map: &map,
+        checker: &checker,
+        start: v2(20.0, 20.0),
+        goal: v2(990.0, 990.0),
+        planner: PlannerParams {
+            radius: 10.0,
+            seed,
+            ..PlannerParams::default()
+        },
+        smooth: SmoothParams {
+            method: SmoothMethod::Auto,
+            radius: 10.0,
+            ..SmoothParams::default()
+        },
+        robot: Robot {
+            body_radius: 10.0,
+            ..Robot::default()
+        },
+        track: TrackParams {
+            include_body: true,
+            timings: false,
+            seed,
+            ..TrackParams::default()
+        },
+    };
+    let r_min = job.planner.min_turn_radius;
+    let run_with = |turn_radii: Vec<f64>| {
+        let safety = SafetyParams {
+            turn_radii,
+            ..SafetyParams::default()
+        };
+        plan_smooth_track(&job, &safety, &|_| {}, &|_, _| true, &|| false).unwrap()
+    };
+    // R_min alone: touching, and the verdict says so.
+    let alone = run_with(vec![1.0]);
+    let t = alone.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(!t.summary.safe);
+    assert_eq!(alone.plan.params.min_turn_radius, r_min);
+
+    // The default schedule: R_min's rounds, then 2 R_min's, whose first is kept.
+    let run = run_with(SafetyParams::default().turn_radii);
+    assert_eq!(run.plan.params.min_turn_radius, 2.0 * r_min, "{:?}", run.notes);
+    assert_eq!(run.chosen + 1, run.rounds, "{:?}", run.notes);
+    assert!(run.rounds > alone.rounds);
+    let note = format!("turns of radius {} mm (2 x the {r_min} mm asked)", 2.0 * r_min);
+    assert!(run.notes.iter().any(|n| n.contains(&note)), "{:?}", run.notes);
+    let smooth = run.smooth.as_ref().unwrap();
+    assert_eq!(smooth.curvature_limit, job.smooth.curvature_limit / 2.0);
+    assert!(smooth.max_curvature <= smooth.curvature_limit * (1.0 + 1e-9));
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+
+    // The kept track is the full tracker's on the kept curve (the screen only chose
+    // it), and the screen's verdict on that curve agreed.
+    let traj = Trajectory::from_smooth_result(smooth).unwrap();
+    let full = track(&traj, &checker, &t.robot, &job.track, &|_, _| true).unwrap();
+    assert_eq!(full.steps, t.steps);
+    assert_eq!(full.summary, t.summary);
+    let screened = screen(&traj, &checker, &t.robot, &job.track, &|_, _| true).unwrap();
+    check_verdict(&map, &screened);
+    assert_eq!(screened.summary.safe, t.summary.safe);
+}
+
+#[test]
+fn turning_radius_factors_below_one_or_none_are_refused() {
+    use crrt_core::safety::SafetyParams;
+    for bad in [vec![], vec![1.0, 0.5], vec![f64::NAN], vec![1.0; 9]] {
+        let e = SafetyParams {
+            turn_radii: bad.clone(),
+            ..SafetyParams::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.to_string().contains("`turn_radii`"), "{bad:?}: {e}");
+    }
+    assert_eq!(SafetyParams::default().turn_radii, [1.0, 2.0, 1.5, 3.0]);
+}

@@ -113,6 +113,11 @@ pub struct SafetyParams {
     /// the planned path's nodes where the map has room ([`widen_path`]); 0 turns it
     /// off.
     pub room: f64,
+    /// Turning radii of the `Ramped` rounds as multiples (each at least 1) of the
+    /// job's `min_turn_radius`, in the order tried while no round is safe within the
+    /// path-error bound (the `curvature` turn test only; other tests plan with the
+    /// first). Default [`TURN_RADIUS_FACTORS`].
+    pub turn_radii: Vec<f64>,
 }
 
 impl Default for SafetyParams {
@@ -125,13 +130,30 @@ impl Default for SafetyParams {
             rounds: 3,
             max_e_path_pct: 2.51,
             room: 70.0,
+            turn_radii: TURN_RADIUS_FACTORS.to_vec(),
         }
     }
 }
 
 impl SafetyParams {
-    /// Checks every field (finite, non-negative, bounded rounds).
+    /// Checks every field (finite, non-negative, bounded rounds, 1 to 8 turning radii
+    /// of at least 1 × and at most 100 × the job's).
     pub fn validate(&self) -> Result<()> {
+        if self.turn_radii.is_empty() || self.turn_radii.len() > 8 {
+            return Err(CrrtError::param(
+                "turn_radii",
+                format!("needs 1 to 8 factors, got {}", self.turn_radii.len()),
+            ));
+        }
+        if let Some(f) = self.turn_radii.iter().find(|f| !(1.0..=100.0).contains(*f)) {
+            return Err(CrrtError::param(
+                "turn_radii",
+                format!(
+                    "{f} is not a factor from 1 to 100 (a smaller turning radius than the \
+                     job's is not trackable)"
+                ),
+            ));
+        }
         check_non_negative("margin", self.margin)?;
         check_non_negative("hold", self.hold)?;
         check_non_negative("ramp", self.ramp)?;
@@ -257,6 +279,8 @@ struct Round {
     pushed: f64,
     /// The planned (optimised) path before any push.
     planned: Vec<Vec2>,
+    /// Its turning radius as a multiple of the job's ([`SafetyParams::turn_radii`]).
+    turn_factor: f64,
 }
 
 /// How a round ended without a track.
@@ -388,6 +412,7 @@ fn round(
         extra,
         pushed,
         planned: optimised,
+        turn_factor: 1.0,
     }))
 }
 
@@ -474,10 +499,7 @@ fn finish(
         notes.push(format!(
             "whole-body safety: the kept round plans and smooths with turns of radius \
              {radius} mm ({} x the {base_radius} mm asked)",
-            TURN_RADIUS_FACTORS
-                .iter()
-                .find(|&&f| f * base_radius == radius)
-                .map_or_else(|| format!("{}", radius / base_radius), |f| format!("{f}"))
+            r.turn_factor
         ));
     }
     if r.pushed > 0.0 {
@@ -564,9 +586,9 @@ fn bare(
     )
 }
 
-/// Turning radii of the `Ramped` rounds, as multiples of the job's `min_turn_radius`
-/// (R_min, the robot's L/θmax by default), in the order tried while no round is safe
-/// within the path-error bound. A larger radius is always trackable (the robot's
+/// Default [`SafetyParams::turn_radii`]: turning radii of the `Ramped` rounds, as
+/// multiples of the job's `min_turn_radius` (R_min, the robot's L/θmax by default), in
+/// the order tried while no round is safe within the path-error bound. A larger radius is always trackable (the robot's
 /// limits are unchanged) and lowers the body's deviation from the curve, but no one
 /// radius suits every map, and larger ones more often find no path (BENCHMARKS.md,
 /// "Whole-body safety").
@@ -585,7 +607,7 @@ fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
 }
 
 /// The ramped field, raised near contacts round after round, at each turning radius
-/// of [`TURN_RADIUS_FACTORS`] in turn (the `curvature` turn test only; other tests
+/// of [`SafetyParams::turn_radii`] in turn (the `curvature` turn test only; other tests
 /// plan with the job's radius alone).
 fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
     let r = job.planner.radius;
@@ -593,10 +615,10 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         .planner
         .turn_test()
         .is_some_and(|t| t.kind == TurnConstraint::Curvature);
-    let factors: &[f64] = if curvature {
-        &TURN_RADIUS_FACTORS
+    let factors = if curvature {
+        &safety.turn_radii[..]
     } else {
-        &TURN_RADIUS_FACTORS[..1]
+        &safety.turn_radii[..1]
     };
     let mut notes = Vec::new();
     let mut rounds: Vec<Round> = Vec::new();
@@ -615,16 +637,12 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         None => ClearanceField::ramped(job.map, start, goal, safety.margin, hold, safety.ramp),
     };
     for (i, &factor) in factors.iter().enumerate() {
-        let at = with_turn_radius(job, factor);
-        if ramped_at(
-            &at,
-            safety,
-            hooks,
-            &initial,
-            i == 0,
-            &mut rounds,
-            &mut notes,
-        )? {
+        let at = Turning {
+            job: &with_turn_radius(job, factor),
+            factor,
+            first: i == 0,
+        };
+        if ramped_at(&at, safety, hooks, &initial, &mut rounds, &mut notes)? {
             break;
         }
     }
@@ -638,19 +656,27 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
     finish(job, hooks, rounds, safety.max_e_path_pct, notes)
 }
 
-/// The ramped rounds of `job` (one turning radius) from the field `initial`,
+/// One turning radius of [`ramped`]: the job planning and smoothing with it, its
+/// factor, and whether it is the first tried.
+struct Turning<'j, 'a> {
+    job: &'j Job<'a>,
+    factor: f64,
+    first: bool,
+}
+
+/// The ramped rounds of `at.job` (one turning radius) from the field `initial`,
 /// appended to `rounds`: true when one is safe within the path-error bound. Where no
 /// path keeps the margin, the `first` radius halves it down to the bare radius (left
 /// to the caller, with a note each time); a later one halves it once, then gives up.
 fn ramped_at(
-    job: &Job<'_>,
+    at: &Turning<'_, '_>,
     safety: &SafetyParams,
     hooks: &RoundHooks<'_>,
     initial: &ClearanceField,
-    first: bool,
     rounds: &mut Vec<Round>,
     notes: &mut Vec<String>,
 ) -> Result<bool> {
+    let (job, first) = (at.job, at.first);
     let r = job.planner.radius;
     let mut margin = safety.margin;
     let mut field = initial.clone();
@@ -678,7 +704,10 @@ fn ramped_at(
             hooks,
             None,
         ) {
-            Ok(Ok(done)) => Some(done),
+            Ok(Ok(done)) => Some(Round {
+                turn_factor: at.factor,
+                ..done
+            }),
             Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => None,
             Err(e) => return Err(e),
         };
@@ -732,7 +761,10 @@ fn ramped_at(
                     hooks,
                     Some((last, &dev)),
                 ) {
-                    Ok(Ok(again)) => agains.push(again),
+                    Ok(Ok(again)) => agains.push(Round {
+                        turn_factor: at.factor,
+                        ..again
+                    }),
                     Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => break,
                     Err(e) => return Err(e),
                 }
