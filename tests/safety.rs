@@ -428,11 +428,23 @@ fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
 
     // The default schedule: R_min's rounds, then 2 R_min's, whose first is kept.
     let run = run_with(SafetyParams::default().turn_radii);
-    assert_eq!(run.plan.params.min_turn_radius, 2.0 * r_min, "{:?}", run.notes);
+    assert_eq!(
+        run.plan.params.min_turn_radius,
+        2.0 * r_min,
+        "{:?}",
+        run.notes
+    );
     assert_eq!(run.chosen + 1, run.rounds, "{:?}", run.notes);
     assert!(run.rounds > alone.rounds);
-    let note = format!("turns of radius {} mm (2 x the {r_min} mm asked)", 2.0 * r_min);
-    assert!(run.notes.iter().any(|n| n.contains(&note)), "{:?}", run.notes);
+    let note = format!(
+        "turns of radius {} mm (2 x the {r_min} mm asked)",
+        2.0 * r_min
+    );
+    assert!(
+        run.notes.iter().any(|n| n.contains(&note)),
+        "{:?}",
+        run.notes
+    );
     let smooth = run.smooth.as_ref().unwrap();
     assert_eq!(smooth.curvature_limit, job.smooth.curvature_limit / 2.0);
     assert!(smooth.max_curvature <= smooth.curvature_limit * (1.0 + 1e-9));

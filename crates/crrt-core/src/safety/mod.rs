@@ -16,9 +16,10 @@
 //!    ([`widen_path`]; every segment, fillet and turn stays valid on the planning
 //!    map), so the body's deviation from the curve has room (paths of the `curvature`
 //!    turn test, the default, whose fillet curve the push measures);
-//! 3. tracks on the real map, measures every touching body point exactly, and where the
-//!    body touched raises the required clearance near the touching points' targets by
-//!    the body's measured deviation there (plus [`SAFETY_MM`]), then plans again — a
+//! 3. tracks on the real map with a cheaper screen of the tracker
+//!    ([`crate::track::screen`]), measures every touching body point exactly, and where
+//!    the body touched raises the required clearance near the touching points' targets
+//!    by the body's measured deviation there (plus [`SAFETY_MM`]), then plans again — a
 //!    bounded number of rounds;
 //! 4. where a round's track touches at no more than [`REPUSH_MAX_STEPS`] steps, pushes
 //!    the same path again (up to [`REPUSHES`] times, before re-planning) with a cost
@@ -26,16 +27,24 @@
 //!    clearance its touching body points' measured deviation from the curve would
 //!    leave, so nodes move away from what the body hit, in the direction it hit it;
 //!    each pushed path is smoothed and tracked as a round of its own;
-//! 5. keeps the best track: safe with the path error within bound, else safe, else the
-//!    shallowest contact.
+//! 5. while no round is safe within the path-error bound, does 1–4 again planning and
+//!    smoothing with turns of a larger radius ([`SafetyParams::turn_radii`]: 2, 1.5,
+//!    then 3 × R_min; a larger radius is always trackable and the body deviates less
+//!    from a gentler curve, but no one radius suits every map);
+//! 6. keeps the best round: the rounds ranked by their screens (safe with the path
+//!    error within bound, else safe, else the shallowest contact), the best tracked in
+//!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
+//!    track` reproduces it) and kept unless its full track falls to a worse class than
+//!    its screen, then the next (at most [`FULL_TRACKS`] full tracks).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
-//! planner seed), else the margin is halved down to the bare radius (with a note).
-//! Measured on three sets of 20 cluttered maps with the goal 10 mm from the border
-//! (`crrt bench safety --seed 1`, `--seed 101`, `--seed 201`): 16, 12 and 17 safe runs
-//! (14, 12 and 17 without the deviation-aware push; 7 on the first set for the uniform
-//! policy; BENCHMARKS.md, "Whole-body safety"); the rest end with an unsafe track,
-//! which the front ends report (exit 1).
+//! planner seed), else the margin is halved down to the bare radius (with a note; once
+//! only at a larger turning radius, then the radius is given up). Measured on three
+//! sets of 20 cluttered maps with the goal 10 mm from the border (`crrt bench safety
+//! --seed 1`, `--seed 101`, `--seed 201`): 18, 14 and 19 safe runs (16, 12 and 17 with
+//! R_min alone; 14, 12 and 17 without the deviation-aware push; 7 on the first set for
+//! the uniform policy; BENCHMARKS.md, "Whole-body safety"); the rest end with an
+//! unsafe track, which the front ends report (exit 1).
 //!
 //! The tracker's own collision repair (see [`crate::track`]) runs inside every round.
 //! [`Strategy::Uniform`] is the earlier policy (one uniform margin, falling back to the
@@ -104,7 +113,10 @@ pub struct SafetyParams {
     pub hold: f64,
     /// Length (mm) over which the margin ramps up beyond `hold`.
     pub ramp: f64,
-    /// Further plan–smooth–track rounds after touching tracks (0: one round only).
+    /// Further plan–smooth–track rounds after touching tracks, at each turning radius
+    /// of `turn_radii` (0: one round per radius). Default 1: on the three bench sets
+    /// of BENCHMARKS.md, "Whole-body safety", 3 (the default before the turning
+    /// radii) made no further map safe and cost time.
     pub rounds: usize,
     /// Path-error bound (% of the robot length) a track must keep to be accepted
     /// without looking further (the paper's best physical figure, 2.51 %).
@@ -127,7 +139,7 @@ impl Default for SafetyParams {
             margin: 10.0,
             hold: 5.0,
             ramp: 40.0,
-            rounds: 3,
+            rounds: 1,
             max_e_path_pct: 2.51,
             room: 70.0,
             turn_radii: TURN_RADIUS_FACTORS.to_vec(),
