@@ -55,13 +55,22 @@ pub struct SafetyCmd {
     /// Extra clearance (mm) asked where the map has room.
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub margin: Option<f64>,
-    /// Further rounds after a touching track (`ramped` only).
+    /// Further rounds after a touching track, at each turning radius (`ramped` only).
     #[arg(long)]
     pub rounds: Option<usize>,
     /// Clearance (mm) beyond the radius toward which the planned path's nodes are
     /// pushed where the map has room (0: off).
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub room: Option<f64>,
+    /// Turning radii of the `ramped` rounds as multiples of R_min = L/θmax, in the
+    /// order tried (default 1,2,1.5,3).
+    #[arg(
+        long,
+        value_name = "FACTORS",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub turn_radii: Option<Vec<f64>>,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -185,6 +194,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         margin: c.margin.unwrap_or(d.margin),
         rounds: c.rounds.unwrap_or(d.rounds),
         room: c.room.unwrap_or(d.room),
+        turn_radii: c.turn_radii.clone().unwrap_or(d.turn_radii.clone()),
         ..d
     };
     safety.validate()?;
@@ -334,8 +344,20 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
 fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     let _ = writeln!(
         out,
-        "whole-body safety, {} maps from seed {}, body radius {} mm, strategy {:?}, margin {} mm, rounds {}",
-        r.maps, r.seed, r.radius, r.safety.strategy, r.safety.margin, r.safety.rounds
+        "whole-body safety, {} maps from seed {}, body radius {} mm, strategy {:?}, margin {} mm, \
+         rounds {} per turning radius, turning radii {} x R_min",
+        r.maps,
+        r.seed,
+        r.radius,
+        r.safety.strategy,
+        r.safety.margin,
+        r.safety.rounds,
+        r.safety
+            .turn_radii
+            .iter()
+            .map(f64::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     let _ = writeln!(
         out,
