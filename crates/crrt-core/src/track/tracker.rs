@@ -118,9 +118,8 @@ pub fn track(
 ///
 /// Where the swarm does not improve on the warm start (the usual case, see
 /// [`TrackSummary::swarm_improved_steps`]) the postures are close to [`track`]'s; on
-/// the 60 maps of `crrt bench safety --seed 1 | 101 | 201` its safe verdict was
-/// [`track`]'s on every screened round that was then tracked in full
-/// (BENCHMARKS.md, "Whole-body safety"). The result's `params` are `params` as given.
+/// the three sets of `crrt bench safety` its safe verdict was [`track`]'s on every
+/// round tracked in full where that was checked (BENCHMARKS.md, "Whole-body safety"). The result's `params` are `params` as given.
 pub fn screen(
     traj: &Trajectory,
     checker: &CollisionChecker,
