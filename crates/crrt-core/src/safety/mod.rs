@@ -447,7 +447,7 @@ fn by_rank(a: (u8, f64), b: (u8, f64)) -> std::cmp::Ordering {
     a.0.cmp(&b.0).then(a.1.total_cmp(&b.1))
 }
 
-/// Most rounds [`finish`] tracks in full, best screened first, while the full track
+/// Most rounds the main job tracks in full, best screened first, while the full track
 /// ranks in a worse class than its screen.
 pub const FULL_TRACKS: usize = 3;
 
