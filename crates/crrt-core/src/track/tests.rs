@@ -599,3 +599,34 @@ fn worst_steps_are_not_improved_by_a_big_swarm() {
         assert!(best.best_cost > step.cost - 0.01, "s = {}", step.s);
     }
 }
+
+#[test]
+fn the_screen_runs_no_swarm_and_flags_collisions_exactly() {
+    // On an exactly reachable curve the descended heading guess is the posture: the
+    // screen reaches the track's errors with far fewer evaluations and no swarm.
+    let (robot, traj) = reachable();
+    let map = free_map(3000, 1500);
+    let checker = CollisionChecker::new(&map);
+    let params = fast(25.0);
+    let full = track(&traj, &checker, &robot, &params, &|_, _| true).unwrap();
+    let cheap = screen(&traj, &checker, &robot, &params, &|_, _| true).unwrap();
+    assert_eq!(cheap.steps.len(), full.steps.len());
+    assert_eq!(cheap.summary.swarm_improved_steps, Some(0));
+    assert!(cheap.summary.evaluations * 5 < full.summary.evaluations);
+    let (a, b) = (cheap.steps.last().unwrap(), full.steps.last().unwrap());
+    assert!(a.e_tip < 1e-6 && b.e_tip < 1e-6, "{} {}", a.e_tip, b.e_tip);
+    assert_eq!(cheap.params, params);
+    // Its collision flags are the exact check's, as the track's (repair off).
+    let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1900.0, 200.0)]).unwrap();
+    let params = TrackParams {
+        include_body: false,
+        repair: false,
+        ..fast(50.0)
+    };
+    let near = map_with(2000, 400, &[[1000, 205, 1010, 215]]);
+    let checker = CollisionChecker::new(&near);
+    let r = screen(&traj, &checker, &robot, &params, &|_, _| true).unwrap();
+    for step in &r.steps {
+        assert_eq!(step.collision, step.s >= 885.0, "s = {}", step.s);
+    }
+}
