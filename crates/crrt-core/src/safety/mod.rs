@@ -16,9 +16,10 @@
 //!    ([`widen_path`]; every segment, fillet and turn stays valid on the planning
 //!    map), so the body's deviation from the curve has room (paths of the `curvature`
 //!    turn test, the default, whose fillet curve the push measures);
-//! 3. tracks on the real map, measures every touching body point exactly, and where the
-//!    body touched raises the required clearance near the touching points' targets by
-//!    the body's measured deviation there (plus [`SAFETY_MM`]), then plans again — a
+//! 3. tracks on the real map with a cheaper screen of the tracker
+//!    ([`crate::track::screen`]), measures every touching body point exactly, and where
+//!    the body touched raises the required clearance near the touching points' targets
+//!    by the body's measured deviation there (plus [`SAFETY_MM`]), then plans again — a
 //!    bounded number of rounds;
 //! 4. where a round's track touches at no more than [`REPUSH_MAX_STEPS`] steps, pushes
 //!    the same path again (up to [`REPUSHES`] times, before re-planning) with a cost
@@ -26,16 +27,24 @@
 //!    clearance its touching body points' measured deviation from the curve would
 //!    leave, so nodes move away from what the body hit, in the direction it hit it;
 //!    each pushed path is smoothed and tracked as a round of its own;
-//! 5. keeps the best track: safe with the path error within bound, else safe, else the
-//!    shallowest contact.
+//! 5. while no round is safe within the path-error bound, does 1–4 again planning and
+//!    smoothing with turns of a larger radius ([`SafetyParams::turn_radii`]: 2, 1.5,
+//!    then 3 × R_min; a larger radius is always trackable and the body deviates less
+//!    from a gentler curve, but no one radius suits every map);
+//! 6. keeps the best round: the rounds ranked by their screens (safe with the path
+//!    error within bound, else safe, else the shallowest contact), the best tracked in
+//!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
+//!    track` reproduces it) and kept unless its full track falls to a worse class than
+//!    its screen, then the next (at most [`FULL_TRACKS`] full tracks).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
-//! planner seed), else the margin is halved down to the bare radius (with a note).
-//! Measured on three sets of 20 cluttered maps with the goal 10 mm from the border
-//! (`crrt bench safety --seed 1`, `--seed 101`, `--seed 201`): 16, 12 and 17 safe runs
-//! (14, 12 and 17 without the deviation-aware push; 7 on the first set for the uniform
-//! policy; BENCHMARKS.md, "Whole-body safety"); the rest end with an unsafe track,
-//! which the front ends report (exit 1).
+//! planner seed), else the margin is halved down to the bare radius (with a note; once
+//! only at a larger turning radius, then the radius is given up). Measured on three
+//! sets of 20 cluttered maps with the goal 10 mm from the border (`crrt bench safety
+//! --seed 1`, `--seed 101`, `--seed 201`): 18, 14 and 19 safe runs (16, 12 and 17 with
+//! R_min alone; 14, 12 and 17 without the deviation-aware push; 7 on the first set for
+//! the uniform policy; BENCHMARKS.md, "Whole-body safety"); the rest end with an
+//! unsafe track, which the front ends report (exit 1).
 //!
 //! The tracker's own collision repair (see [`crate::track`]) runs inside every round.
 //! [`Strategy::Uniform`] is the earlier policy (one uniform margin, falling back to the
@@ -50,6 +59,8 @@ pub use widen::{
     TURN_WEIGHT, Widened, widen_path, widen_path_body,
 };
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::collision::CollisionChecker;
@@ -60,7 +71,9 @@ use crate::map::GridMap;
 use crate::pipeline::Stage;
 use crate::planner::{PlanResult, PlannerParams, TurnConstraint, plan_with_hooks};
 use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
-use crate::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
+use crate::track::{
+    CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackSummary, Trajectory, screen, track,
+};
 
 /// Clearance (mm) added beyond a touching point's measured deviation when the required
 /// clearance is raised near a contact.
@@ -100,7 +113,10 @@ pub struct SafetyParams {
     pub hold: f64,
     /// Length (mm) over which the margin ramps up beyond `hold`.
     pub ramp: f64,
-    /// Further plan–smooth–track rounds after touching tracks (0: one round only).
+    /// Further plan–smooth–track rounds after touching tracks, at each turning radius
+    /// of `turn_radii` (0: one round per radius). Default 1: on the three bench sets
+    /// of BENCHMARKS.md, "Whole-body safety", 3 (the default before the turning
+    /// radii) made no further map safe and cost time.
     pub rounds: usize,
     /// Path-error bound (% of the robot length) a track must keep to be accepted
     /// without looking further (the paper's best physical figure, 2.51 %).
@@ -109,6 +125,11 @@ pub struct SafetyParams {
     /// the planned path's nodes where the map has room ([`widen_path`]); 0 turns it
     /// off.
     pub room: f64,
+    /// Turning radii of the `Ramped` rounds as multiples (each at least 1) of the
+    /// job's `min_turn_radius`, in the order tried while no round is safe within the
+    /// path-error bound (the `curvature` turn test only; other tests plan with the
+    /// first). Default [`TURN_RADIUS_FACTORS`].
+    pub turn_radii: Vec<f64>,
 }
 
 impl Default for SafetyParams {
@@ -118,16 +139,33 @@ impl Default for SafetyParams {
             margin: 10.0,
             hold: 5.0,
             ramp: 40.0,
-            rounds: 3,
+            rounds: 1,
             max_e_path_pct: 2.51,
             room: 70.0,
+            turn_radii: TURN_RADIUS_FACTORS.to_vec(),
         }
     }
 }
 
 impl SafetyParams {
-    /// Checks every field (finite, non-negative, bounded rounds).
+    /// Checks every field (finite, non-negative, bounded rounds, 1 to 8 turning radii
+    /// of at least 1 × and at most 100 × the job's).
     pub fn validate(&self) -> Result<()> {
+        if self.turn_radii.is_empty() || self.turn_radii.len() > 8 {
+            return Err(CrrtError::param(
+                "turn_radii",
+                format!("needs 1 to 8 factors, got {}", self.turn_radii.len()),
+            ));
+        }
+        if let Some(f) = self.turn_radii.iter().find(|f| !(1.0..=100.0).contains(*f)) {
+            return Err(CrrtError::param(
+                "turn_radii",
+                format!(
+                    "{f} is not a factor from 1 to 100 (a smaller turning radius than the \
+                     job's is not trackable)"
+                ),
+            ));
+        }
         check_non_negative("margin", self.margin)?;
         check_non_negative("hold", self.hold)?;
         check_non_negative("ramp", self.ramp)?;
@@ -246,12 +284,15 @@ struct Round {
     plan: PlanResult,
     smooth: SmoothResult,
     traj: Trajectory,
+    /// The screening track ([`screen`]); [`finish`] tracks the kept round in full.
     track: TrackResult,
     extra: f64,
     /// Largest distance (mm) a path node was pushed ([`widen_path`]); 0 if none.
     pushed: f64,
     /// The planned (optimised) path before any push.
     planned: Vec<Vec2>,
+    /// Its turning radius as a multiple of the job's ([`SafetyParams::turn_radii`]).
+    turn_factor: f64,
 }
 
 /// How a round ended without a track.
@@ -374,7 +415,7 @@ fn round(
         ..job.robot.clone()
     };
     (hooks.on_stage)(Stage::Track);
-    let track = track(&traj, job.checker, &robot, &job.track, hooks.progress)?;
+    let track = screen(&traj, job.checker, &robot, &job.track, hooks.progress)?;
     Ok(Ok(Round {
         plan,
         smooth,
@@ -383,12 +424,12 @@ fn round(
         extra,
         pushed,
         planned: optimised,
+        turn_factor: 1.0,
     }))
 }
 
-/// Ranks a round: safe within the path-error bound first, then safe, then shallow.
-fn rank(r: &Round, bound_pct: f64) -> (u8, f64) {
-    let s = &r.track.summary;
+/// Ranks a track: safe within the path-error bound first, then safe, then shallow.
+fn rank(s: &TrackSummary, bound_pct: f64) -> (u8, f64) {
     let class = match (s.safe, s.max_e_path_pct <= bound_pct) {
         (true, true) => 0,
         (true, false) => 1,
@@ -402,40 +443,94 @@ fn rank(r: &Round, bound_pct: f64) -> (u8, f64) {
     (class, key)
 }
 
-/// The best of `rounds` (at least one).
-fn finish(rounds: Vec<Round>, bound_pct: f64, mut notes: Vec<String>) -> SafeRun {
+fn by_rank(a: (u8, f64), b: (u8, f64)) -> std::cmp::Ordering {
+    a.0.cmp(&b.0).then(a.1.total_cmp(&b.1))
+}
+
+/// Most rounds the main job tracks in full, best screened first, while the full track
+/// ranks in a worse class than its screen.
+pub const FULL_TRACKS: usize = 3;
+
+/// The best of `rounds` (at least one) by the full tracker: the rounds in the order
+/// of their screens' rank, each tracked in full ([`track`], with `job`'s parameters,
+/// so `crrt track` on the kept curve reproduces its track) until one keeps its
+/// screen's class or [`FULL_TRACKS`] have been tracked; the best full track is kept.
+fn finish(
+    job: &Job<'_>,
+    hooks: &RoundHooks<'_>,
+    rounds: Vec<Round>,
+    bound_pct: f64,
+    mut notes: Vec<String>,
+) -> Result<SafeRun> {
     let n = rounds.len();
-    let chosen = (0..n)
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| {
+        by_rank(
+            rank(&rounds[a].track.summary, bound_pct),
+            rank(&rounds[b].track.summary, bound_pct),
+        )
+    });
+    let mut full: Vec<(usize, TrackResult)> = Vec::new();
+    for &i in order.iter().take(FULL_TRACKS) {
+        let r = &rounds[i];
+        (hooks.on_stage)(Stage::Track);
+        let t = track(
+            &r.traj,
+            job.checker,
+            &r.track.robot,
+            &job.track,
+            hooks.progress,
+        )?;
+        let kept_class = rank(&t.summary, bound_pct).0 <= rank(&r.track.summary, bound_pct).0;
+        full.push((i, t));
+        if kept_class {
+            break;
+        }
+    }
+    let best = (0..full.len())
         .min_by(|&a, &b| {
-            let (ca, ka) = rank(&rounds[a], bound_pct);
-            let (cb, kb) = rank(&rounds[b], bound_pct);
-            ca.cmp(&cb).then(ka.total_cmp(&kb))
+            by_rank(
+                rank(&full[a].1.summary, bound_pct),
+                rank(&full[b].1.summary, bound_pct),
+            )
         })
-        .unwrap_or(0);
+        .expect("at least one round");
+    let (chosen, t) = full.swap_remove(best);
+    let tracked = full.len() + 1;
+    let r = rounds.into_iter().nth(chosen).expect("at least one round");
+    let base_radius = job.planner.min_turn_radius;
+    let radius = r.plan.params.min_turn_radius;
     if n > 1 {
         notes.push(format!(
-            "whole-body safety: {n} plan-smooth-track rounds, kept round {}",
+            "whole-body safety: {n} plan-smooth-track rounds (screened without the \
+             first-pass swarm, {tracked} tracked in full), kept round {}",
             chosen + 1
         ));
     }
-    let r = rounds.into_iter().nth(chosen).expect("at least one round");
+    if radius != base_radius {
+        notes.push(format!(
+            "whole-body safety: the kept round plans and smooths with turns of radius \
+             {radius} mm ({} x the {base_radius} mm asked)",
+            r.turn_factor
+        ));
+    }
     if r.pushed > 0.0 {
         notes.push(format!(
             "whole-body safety: path nodes pushed up to {:.1} mm into free space",
             r.pushed
         ));
     }
-    SafeRun {
+    Ok(SafeRun {
         plan: r.plan,
         smooth: Some(r.smooth),
-        track: Some(r.track),
+        track: Some(t),
         extra_clearance_mm: r.extra,
         pushed_mm: r.pushed,
         rounds: n,
         chosen,
         notes,
         failure: None,
-    }
+    })
 }
 
 /// A run that ended without a track.
@@ -474,7 +569,7 @@ fn uniform(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resu
         };
         // An endpoint without room for the wider body is no error here.
         match round(job, job.map, job.checker, wide, safety.margin, hooks, None) {
-            Ok(Ok(done)) => return Ok(finish(vec![done], safety.max_e_path_pct, notes)),
+            Ok(Ok(done)) => return finish(job, hooks, vec![done], safety.max_e_path_pct, notes),
             Err(CrrtError::Interrupted) => return Err(CrrtError::Interrupted),
             _ => {}
         }
@@ -497,26 +592,113 @@ fn bare(
     let params = job.planner.clone();
     Ok(
         match round(job, job.map, job.checker, params, 0.0, hooks, None)? {
-            Ok(done) => finish(vec![done], safety.max_e_path_pct, notes),
+            Ok(done) => finish(job, hooks, vec![done], safety.max_e_path_pct, notes)?,
             Err(m) => missed(m, notes),
         },
     )
 }
 
-/// The ramped field, raised near contacts round after round.
+/// Default [`SafetyParams::turn_radii`]: turning radii of the `Ramped` rounds, as
+/// multiples of the job's `min_turn_radius` (R_min, the robot's L/θmax by default), in
+/// the order tried while no round is safe within the path-error bound. A larger radius is always trackable (the robot's
+/// limits are unchanged) and lowers the body's deviation from the curve, but no one
+/// radius suits every map, and larger ones more often find no path (BENCHMARKS.md,
+/// "Whole-body safety").
+pub const TURN_RADIUS_FACTORS: [f64; 4] = [1.0, 2.0, 1.5, 3.0];
+
+/// `job` planning and smoothing with turns of `factor` × its radius (and the
+/// smoother's curvature limit divided by `factor`).
+fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
+    let mut at = job.clone();
+    if factor != 1.0 {
+        at.planner.min_turn_radius = factor * job.planner.min_turn_radius;
+        at.smooth.min_turn_radius = factor * job.planner.min_turn_radius;
+        at.smooth.curvature_limit = job.smooth.curvature_limit / factor;
+    }
+    at
+}
+
+/// The ramped field, raised near contacts round after round, at each turning radius
+/// of [`SafetyParams::turn_radii`] in turn (the `curvature` turn test only; other tests
+/// plan with the job's radius alone).
 fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
     let r = job.planner.radius;
-    let (start, goal) = (job.start, job.goal);
-    let (hold, ramp) = (r + safety.hold, safety.ramp);
+    let curvature = job
+        .planner
+        .turn_test()
+        .is_some_and(|t| t.kind == TurnConstraint::Curvature);
+    let factors = if curvature {
+        &safety.turn_radii[..]
+    } else {
+        &safety.turn_radii[..1]
+    };
     let mut notes = Vec::new();
     let mut rounds: Vec<Round> = Vec::new();
+    // One distance transform of the map for the push and every field.
+    let (start, goal, hold) = (job.start, job.goal, r + safety.hold);
+    let initial = match hooks.room {
+        Some((room, _)) => ClearanceField::ramped_with(
+            job.map,
+            Arc::clone(room.distances()),
+            start,
+            goal,
+            safety.margin,
+            hold,
+            safety.ramp,
+        ),
+        None => ClearanceField::ramped(job.map, start, goal, safety.margin, hold, safety.ramp),
+    };
+    for (i, &factor) in factors.iter().enumerate() {
+        let at = Turning {
+            job: &with_turn_radius(job, factor),
+            factor,
+            first: i == 0,
+        };
+        if ramped_at(&at, safety, hooks, &initial, &mut rounds, &mut notes)? {
+            break;
+        }
+    }
+    if rounds.is_empty() {
+        notes.push(format!(
+            "no path keeps any margin around the {r} mm body; planning with the body radius \
+             alone (the body may touch obstacles)"
+        ));
+        return bare(job, safety, notes, hooks);
+    }
+    finish(job, hooks, rounds, safety.max_e_path_pct, notes)
+}
+
+/// One turning radius of [`ramped`]: the job planning and smoothing with it, its
+/// factor, and whether it is the first tried.
+struct Turning<'j, 'a> {
+    job: &'j Job<'a>,
+    factor: f64,
+    first: bool,
+}
+
+/// The ramped rounds of `at.job` (one turning radius) from the field `initial`,
+/// appended to `rounds`: true when one is safe within the path-error bound. Where no
+/// path keeps the margin, the `first` radius halves it down to the bare radius (left
+/// to the caller, with a note each time); a later one halves it once, then gives up.
+fn ramped_at(
+    at: &Turning<'_, '_>,
+    safety: &SafetyParams,
+    hooks: &RoundHooks<'_>,
+    initial: &ClearanceField,
+    rounds: &mut Vec<Round>,
+    notes: &mut Vec<String>,
+) -> Result<bool> {
+    let (job, first) = (at.job, at.first);
+    let r = job.planner.radius;
     let mut margin = safety.margin;
-    let mut field = ClearanceField::ramped(job.map, start, goal, margin, hold, ramp);
+    let mut field = initial.clone();
     // The field before the latest raise, to return to if no path keeps the raise.
     let mut before: Option<ClearanceField> = None;
+    // Rounds at this radius.
+    let mut tracked = 0;
     for k in 0..=safety.rounds {
-        if margin <= 0.0 && before.is_none() && rounds.is_empty() {
-            break; // the bare radius: planned below, on the real map
+        if margin <= 0.0 && before.is_none() && tracked == 0 {
+            break; // the bare radius: planned by the caller, on the real map
         }
         let grown = field.grow(job.map)?;
         let checker = CollisionChecker::new(&grown);
@@ -534,7 +716,10 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
             hooks,
             None,
         ) {
-            Ok(Ok(done)) => Some(done),
+            Ok(Ok(done)) => Some(Round {
+                turn_factor: at.factor,
+                ..done
+            }),
             Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => None,
             Err(e) => return Err(e),
         };
@@ -545,19 +730,26 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
                 field = previous;
                 continue;
             }
-            if !rounds.is_empty() {
+            if tracked > 0 {
                 continue;
             }
-            // No path keeps the margin: halve it, down to the bare radius.
+            if !first && margin < safety.margin {
+                return Ok(false);
+            }
+            // No path keeps the margin: halve it (down to the bare radius at the
+            // first turning radius, once at a later one).
             let half = if margin > 2.0 { margin * 0.5 } else { 0.0 };
-            notes.push(format!(
-                "no path keeps the {margin} mm tracking margin around the {r} mm body where \
-                 the map has room; trying {half} mm"
-            ));
+            if first {
+                notes.push(format!(
+                    "no path keeps the {margin} mm tracking margin around the {r} mm body \
+                     where the map has room; trying {half} mm"
+                ));
+            }
             margin = half;
-            field = ClearanceField::ramped(job.map, start, goal, margin, hold, ramp);
+            field = initial.with_margin(job.map, margin);
             continue;
         };
+        tracked += 1;
         let s = &done.track.summary;
         let good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
         // A touching track: push the same path again where the body touched (and
@@ -581,7 +773,10 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
                     hooks,
                     Some((last, &dev)),
                 ) {
-                    Ok(Ok(again)) => agains.push(again),
+                    Ok(Ok(again)) => agains.push(Round {
+                        turn_factor: at.factor,
+                        ..again
+                    }),
                     Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => break,
                     Err(e) => return Err(e),
                 }
@@ -593,7 +788,7 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         }
         rounds.push(done);
         if good {
-            break;
+            return Ok(true);
         }
         let mut good = false;
         for again in agains {
@@ -602,17 +797,10 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
             rounds.push(again);
         }
         if good {
-            break;
+            return Ok(true);
         }
     }
-    if rounds.is_empty() {
-        notes.push(format!(
-            "no path keeps any margin around the {r} mm body; planning with the body radius \
-             alone (the body may touch obstacles)"
-        ));
-        return bare(job, safety, notes, hooks);
-    }
-    Ok(finish(rounds, safety.max_e_path_pct, notes))
+    Ok(false)
 }
 
 /// Calls `visit(s_k, a, b)` for every checked body segment `a`–`b` of `done`'s touching
@@ -666,14 +854,20 @@ fn deviations(job: &Job<'_>, done: &Round) -> Result<Vec<(f64, Vec2, f64)>> {
 /// point's deviation from its target plus its penetration and [`SAFETY_MM`].
 fn raise_at_contacts(field: &mut ClearanceField, job: &Job<'_>, done: &Round) -> Result<()> {
     let r = done.track.robot.body_radius;
+    let mut raises = Vec::new();
     touching_segments(job, done, |s_k, a, b| {
         let pen = r - job.checker.segment_clearance(a, b, r);
         if pen > CONTACT_TOLERANCE_MM {
             let (q, _) = done.traj.eval(s_k);
             let dev = (b - q).norm();
-            let extra = done.extra + dev + pen + SAFETY_MM;
-            let reach = r + extra + 20.0;
-            field.raise_near(job.map, q, reach, extra);
+            raises.push((q, done.extra + dev + pen + SAFETY_MM));
         }
-    })
+    })?;
+    // Largest first: a raise leaves the cells a larger one reached as they are (the
+    // field is the same in any order), so later ones mostly skip.
+    raises.sort_by(|a, b| b.1.total_cmp(&a.1));
+    for (q, extra) in raises {
+        field.raise_near(job.map, q, r + extra + 20.0, extra);
+    }
+    Ok(())
 }
