@@ -83,17 +83,17 @@ pub struct Lattice<'a> {
     turn: TurnTest,
     radius: f64,
     lo: Vec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
+    pub(super) cell: f64,
+    pub(super) nx: usize,
+    pub(super) ny: usize,
     /// Unit heading vectors, `h0 + k·2π/H`.
-    dirs: Vec<Vec2>,
+    pub(super) dirs: Vec<Vec2>,
     /// Lattice arc radius.
-    r_lat: f64,
+    pub(super) r_lat: f64,
     /// Tangent length of one turning motion.
     tan_step: f64,
     /// Length of a straight motion (= the arc length of a turning one).
-    len_step: f64,
+    pub(super) len_step: f64,
     /// How far a turning motion's arc stands off its polyline corner (mm).
     bulge: f64,
     /// Heuristic weight.
@@ -160,7 +160,7 @@ impl<'a> Lattice<'a> {
         }
     }
 
-    fn bin(&self, p: Vec2, k: usize) -> Option<usize> {
+    pub(super) fn bin(&self, p: Vec2, k: usize) -> Option<usize> {
         let (fx, fy) = ((p.x - self.lo.x) / self.cell, (p.y - self.lo.y) / self.cell);
         if !(fx >= 0.0 && fy >= 0.0) {
             return None;
@@ -172,14 +172,14 @@ impl<'a> Lattice<'a> {
     /// Whether a straight motion keeps the body radius clear: the distance-transform
     /// bound first (cheap, conservative by up to 2.1 cells), the exact test where it is
     /// not conclusive.
-    fn straight_clear(&self, a: Vec2, b: Vec2) -> bool {
+    pub(super) fn straight_clear(&self, a: Vec2, b: Vec2) -> bool {
         self.field.segment_clear(a, b, self.radius) || self.checker.segment_free(a, b, self.radius)
     }
 
     /// Whether a turning motion (legs `p`–`c`–`q`) passes: the bound with the arc's
     /// stand-off added (every arc point lies within it of a leg, and clearance is
     /// 1-Lipschitz), else the exact legs and the exact fillet arc of radius R_min.
-    fn turn_clear(&self, p: Vec2, c: Vec2, q: Vec2) -> bool {
+    pub(super) fn turn_clear(&self, p: Vec2, c: Vec2, q: Vec2) -> bool {
         let r = self.radius;
         if self.field.segment_clear(p, c, r + self.bulge)
             && self.field.segment_clear(c, q, r + self.bulge)
@@ -219,7 +219,7 @@ impl<'a> Lattice<'a> {
 
     /// A final turn along the lattice radius and a straight line from (`p`, `k`) to the
     /// goal, checked exactly: the corner it makes (if any) and the length it adds.
-    fn connect(&self, p: Vec2, k: usize, goal: Vec2) -> Option<(Option<Vec2>, f64)> {
+    pub(super) fn connect(&self, p: Vec2, k: usize, goal: Vec2) -> Option<(Option<Vec2>, f64)> {
         let u = self.dirs[k];
         let d0 = goal - p;
         let dist = d0.norm();
@@ -354,7 +354,7 @@ impl<'a> Lattice<'a> {
     }
 
     /// The planner's exact tests: segments clear, tangent lengths fit, fillet arcs clear.
-    fn valid(&self, path: &[Vec2], start_dir: Option<Vec2>) -> bool {
+    pub(super) fn valid(&self, path: &[Vec2], start_dir: Option<Vec2>) -> bool {
         path.windows(2)
             .all(|w| self.checker.segment_free(w[0], w[1], self.radius))
             && self.turn.path_ok(path, start_dir)

@@ -14,6 +14,7 @@
 mod clearance;
 mod document;
 mod lattice;
+mod open;
 mod optimize;
 mod reach;
 mod search;
@@ -23,6 +24,7 @@ mod turn;
 pub use clearance::{ClearanceField, RadiusReach};
 pub use document::{PlanFile, check_path};
 pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, MAX_BINS, Resolution};
+pub use open::{OpenCosts, open_lattice};
 pub use optimize::{NodeScan, optimize_path, optimize_path_with};
 pub use reach::{QUICK_REACH_BUDGET, radius_connected, radius_connected_with};
 pub use search::{
@@ -318,12 +320,14 @@ pub struct PlanStats {
     pub search_time_s: f64,
     /// Time spent in node optimisation (s).
     pub optimize_time_s: f64,
-    /// What produced the path: `tree` (the sampling planner) or `lattice` (the heading
-    /// lattice after the tree stalled); empty on failure.
+    /// What produced the path: `tree` (the sampling planner), `lattice` (the heading
+    /// lattice after the tree stalled) or `open-lattice` ([`open_lattice`]); empty on
+    /// failure.
     #[serde(default)]
     pub solver: String,
     /// Which limit ended the run: `first-solution`, `max-iterations`,
-    /// `refine-iterations`, `refine-time`, `lattice` (a lattice path),
+    /// `refine-iterations`, `refine-time`, `lattice` (a lattice path), `open-lattice`
+    /// ([`open_lattice`], whether or not it found a path),
     /// `radius-unreachable` (proved up front) or `turn-infeasible` (proved by the
     /// lattice after a stall).
     #[serde(default)]
