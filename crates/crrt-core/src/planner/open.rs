@@ -34,7 +34,15 @@ use crate::error::{CrrtError, Result, check_non_negative};
 use crate::geom::{Vec2, max_turn, polyline_length};
 use crate::map::GridMap;
 
-/// The costs and motions of [`open_lattice`].
+/// Largest [`OpenCosts::max_expansions`].
+pub const MAX_EXPANSIONS: usize = 50_000_000;
+
+/// The costs and motions of [`open_lattice`]. The defaults (room 50 mm, clearance
+/// weight 4, 60 mm per κ_max of curvature change, 150 mm for a reversal within 315 mm,
+/// radii 1, 2 and 4 R_min, heuristic weight 2, 400 000 expansions) were chosen on the
+/// three whole-body safety bench sets (BENCHMARKS.md, "Whole-body safety"): room 70
+/// and no reversal cost made fewer runs safe, heuristic weight 1.5 as many at about
+/// twice the lattice's time, 3 fewer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OpenCosts {
     /// Clearance (mm) beyond the body radius below which a motion is charged.
@@ -55,7 +63,7 @@ pub struct OpenCosts {
     pub radii: Vec<f64>,
     /// Heuristic weight (≥ 1) of the distance to the goal.
     pub heuristic_weight: f64,
-    /// Most states expanded before the search gives up.
+    /// Most states expanded before the search gives up (at most [`MAX_EXPANSIONS`]).
     pub max_expansions: usize,
 }
 
@@ -68,8 +76,8 @@ impl Default for OpenCosts {
             reversal_weight: 150.0,
             reversal_mm: 315.0,
             radii: vec![1.0, 2.0, 4.0],
-            heuristic_weight: 1.5,
-            max_expansions: 600_000,
+            heuristic_weight: 2.0,
+            max_expansions: 400_000,
         }
     }
 }
@@ -101,8 +109,14 @@ impl OpenCosts {
                 format!("{} (expected a finite number >= 1)", self.heuristic_weight),
             ));
         }
-        if self.max_expansions == 0 {
-            return Err(CrrtError::param("max_expansions", "must be at least 1"));
+        if !(1..=MAX_EXPANSIONS).contains(&self.max_expansions) {
+            return Err(CrrtError::param(
+                "max_expansions",
+                format!(
+                    "{} (expected 1 to {MAX_EXPANSIONS})",
+                    self.max_expansions
+                ),
+            ));
         }
         Ok(())
     }
@@ -250,6 +264,12 @@ pub fn open_lattice(
     })
 }
 
+/// Heap ids from here on are goal connections.
+const GOAL_ID: u32 = 1 << 31;
+
+/// Spacing (mm) of the clearance samples along a goal connection.
+const CONNECT_SAMPLE_MM: f64 = 10.0;
+
 enum Found {
     Path(Vec<Vec2>),
     Exhausted,
@@ -353,7 +373,21 @@ impl<'a> OpenSearch<'a> {
         }
         let connect_range = 4.0 * self.lat.r_lat;
         let mut expansions = 0;
+        // Connections to the goal (from node, corner), charged like motions and queued
+        // at their cost: the first one popped ends the search. Heap ids at or above
+        // GOAL_ID index this list.
+        let mut ends: Vec<(u32, Option<Vec2>)> = Vec::new();
         while let Some(Reverse((_, id))) = heap.pop() {
+            if id >= GOAL_ID {
+                let (from, corner) = ends[(id - GOAL_ID) as usize];
+                let path = self.polyline(&nodes, from, corner, goal);
+                let start_dir = fixed_heading.then_some(self.lat.dirs[0]);
+                return if self.lat.valid(&path, start_dir) {
+                    (Found::Path(path), expansions)
+                } else {
+                    (Found::Refused, expansions)
+                };
+            }
             let n = &nodes[id as usize];
             let (p, k, m, g, last_sign, since) =
                 (n.p, n.k as usize, n.m as usize, n.g, n.last_sign, n.since);
@@ -366,18 +400,15 @@ impl<'a> OpenSearch<'a> {
             if expansions > self.costs.max_expansions {
                 return (Found::Budget, expansions - 1);
             }
+            let kappa = self.motions[m].kappa;
             if (goal - p).norm() <= connect_range
                 && let Some((corner, _)) = self.lat.connect(p, k, goal)
             {
-                let path = self.polyline(&nodes, id, corner, goal);
-                let start_dir = fixed_heading.then_some(self.lat.dirs[0]);
-                return if self.lat.valid(&path, start_dir) {
-                    (Found::Path(path), expansions)
-                } else {
-                    (Found::Refused, expansions)
-                };
+                let cost = self.connection_cost(p, corner, goal, kappa);
+                ends.push((id, corner));
+                let end = GOAL_ID + (ends.len() - 1) as u32;
+                heap.push(Reverse(((g + cost).to_bits(), end)));
             }
-            let kappa = self.motions[m].kappa;
             for mi in 0..nm {
                 let Some((q, k2, corner)) = self.step(p, k, mi) else {
                     continue;
@@ -421,6 +452,35 @@ impl<'a> OpenSearch<'a> {
             }
         }
         (Found::Exhausted, expansions)
+    }
+
+    /// The cost of the connection from `p` (reached along curvature `kappa`) over
+    /// `corner` (an arc of R_min there, if any) to the goal: its length with the
+    /// clearance cost sampled every [`CONNECT_SAMPLE_MM`], and its curvature changes.
+    fn connection_cost(&self, p: Vec2, corner: Option<Vec2>, goal: Vec2, kappa: f64) -> f64 {
+        let mut cost = 0.0;
+        let mut legs = vec![p];
+        legs.extend(corner);
+        legs.push(goal);
+        for w in legs.windows(2) {
+            let len = (w[1] - w[0]).norm();
+            let n = (len / CONNECT_SAMPLE_MM).ceil().max(1.0);
+            let mean = (1..=n as usize)
+                .map(|i| self.deficit(w[0] + (w[1] - w[0]) * ((i as f64 - 0.5) / n)))
+                .sum::<f64>()
+                / n;
+            cost += len * (1.0 + mean);
+        }
+        // The arc of R_min at the corner turns toward the goal's side.
+        let changes = match corner {
+            Some(c) => {
+                let (a, b) = (c - p, goal - c);
+                let side = (a.x * b.y - a.y * b.x).signum();
+                (side - kappa).abs() + 1.0
+            }
+            None => kappa.abs(),
+        };
+        cost + self.costs.curvature_weight * changes
     }
 
     /// The polyline: the start, every turning motion's corner, the connection's corner

@@ -26,7 +26,12 @@
 //!    clearance its touching body points' measured deviation from the curve would
 //!    leave, so nodes move away from what the body hit, in the direction it hit it;
 //!    each pushed path is smoothed and tracked as a round of its own;
-//! 5. keeps the best track: safe with the path error within bound, else safe, else the
+//! 5. after the first touching round, plans once with the [`open_lattice`] on the
+//!    same planning map — a heading lattice charged for clearance below the radius
+//!    plus 50 mm on the real map and for curvature changes, where the tree's
+//!    shortest path threads the body through clutter — and pushes, smooths and
+//!    tracks its path as a round of its own;
+//! 6. keeps the best track: safe with the path error within bound, else safe, else the
 //!    shallowest contact.
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
@@ -58,7 +63,9 @@ use crate::geom::{Vec2, max_turn, polyline_length, v2};
 use crate::kinematics::{Pose2, Robot};
 use crate::map::GridMap;
 use crate::pipeline::Stage;
-use crate::planner::{PlanResult, PlannerParams, TurnConstraint, plan_with_hooks};
+use crate::planner::{
+    OpenCosts, PlanResult, PlannerParams, TurnConstraint, open_lattice, plan_with_hooks,
+};
 use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
 use crate::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
 
@@ -285,6 +292,48 @@ fn round(
             )?
         }
     };
+    round_on(job, grown_checker, plan_params, extra, hooks, again, plan)
+}
+
+/// A round on the [`open_lattice`]'s path ([`OpenCosts::default`]) on the planning map
+/// (`grown`), its clearance cost read from the real map's room (`hooks.room`, without
+/// which there is no such round): the lattice keeps to open space and changes
+/// curvature rarely where the tree's shortest path may thread the body through clutter.
+/// `None` when the lattice finds no path or no clear curve along it.
+fn open_round(
+    job: &Job<'_>,
+    grown: &GridMap,
+    grown_checker: &CollisionChecker,
+    plan_params: PlannerParams,
+    extra: f64,
+    hooks: &RoundHooks<'_>,
+) -> Result<Option<Round>> {
+    let Some((room, _)) = hooks.room else {
+        return Ok(None);
+    };
+    (hooks.on_stage)(Stage::Plan);
+    let plan = open_lattice(
+        grown,
+        grown_checker,
+        job.start,
+        job.goal,
+        &plan_params,
+        &OpenCosts::default(),
+        &|p| room.clearance(p),
+    )?;
+    Ok(round_on(job, grown_checker, plan_params, extra, hooks, None, plan)?.ok())
+}
+
+/// The rest of a round from its plan: push, smooth, track.
+fn round_on(
+    job: &Job<'_>,
+    grown_checker: &CollisionChecker,
+    plan_params: PlannerParams,
+    extra: f64,
+    hooks: &RoundHooks<'_>,
+    again: Option<(&Round, &Deviations)>,
+    plan: PlanResult,
+) -> Result<std::result::Result<Round, Missed>> {
     if !plan.success {
         return Ok(Err(Missed::NoPath(plan)));
     }
@@ -514,6 +563,8 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
     let mut field = ClearanceField::ramped(job.map, start, goal, margin, hold, ramp);
     // The field before the latest raise, to return to if no path keeps the raise.
     let mut before: Option<ClearanceField> = None;
+    // Whether the open lattice's round ran (after the first touching round).
+    let mut open_tried = false;
     for k in 0..=safety.rounds {
         if margin <= 0.0 && before.is_none() && rounds.is_empty() {
             break; // the bare radius: planned below, on the real map
@@ -600,6 +651,21 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
             let s = &again.track.summary;
             good |= s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
             rounds.push(again);
+        }
+        // The first touching round: the open lattice's path on the same planning map, as
+        // a round of its own.
+        if !good && !open_tried {
+            open_tried = true;
+            let extra = rounds.last().map_or(0.0, |r| r.extra);
+            match open_round(job, &grown, &checker, params.clone(), extra, hooks) {
+                Ok(Some(open)) => {
+                    let s = &open.track.summary;
+                    good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
+                    rounds.push(open);
+                }
+                Ok(None) | Err(CrrtError::InvalidPoint { .. }) => {}
+                Err(e) => return Err(e),
+            }
         }
         if good {
             break;
