@@ -30,15 +30,15 @@ fn rect_map(w: usize, h: usize, rects: &[[usize; 4]]) -> GridMap {
 }
 
 /// 800 × 560 mm: a solid block under a clutter band x ∈ [215, 595): two rows of 30 mm
-/// pillars (tops at 270 and 360 mm) leave a straight 60 mm lane along y = 300 from the
-/// start (40, 300) to the goal (760, 300), 30 mm from the pillars on either side; above
-/// the pillars, 200 mm of open space to the top border.
+/// pillars (tops at 280 and 350 mm) leave a straight 40 mm lane along y = 300 from the
+/// start (40, 300) to the goal (760, 300), 20 mm from the pillars on either side; above
+/// the pillars, 210 mm of open space to the top border.
 fn clutter_or_open() -> GridMap {
-    let mut rects = vec![[200, 610, 0, 225]];
+    let mut rects = vec![[200, 610, 0, 235]];
     for i in 0..6 {
         let x0 = 215 + 70 * i;
-        rects.push([x0, x0 + 30, 240, 270]);
-        rects.push([x0, x0 + 30, 330, 360]);
+        rects.push([x0, x0 + 30, 250, 280]);
+        rects.push([x0, x0 + 30, 320, 350]);
     }
     rect_map(800, 560, &rects)
 }
@@ -68,7 +68,7 @@ fn through_clutter(path: &[Vec2]) -> bool {
         let n = ((w[1] - w[0]).norm() / 2.0).ceil().max(1.0) as usize;
         (0..=n).any(|i| {
             let p = w[0] + (w[1] - w[0]) * (i as f64 / n as f64);
-            (215.0..595.0).contains(&p.x) && p.y < 365.0
+            (215.0..595.0).contains(&p.x) && p.y < 355.0
         })
     })
 }
@@ -185,7 +185,7 @@ fn bad_costs_and_the_angle_test_are_refused_by_name() {
     let err = open_lattice(
         &map,
         &checker,
-        v2(230.0, 250.0),
+        v2(230.0, 265.0),
         GOAL,
         &params(),
         &OpenCosts::default(),
