@@ -173,9 +173,15 @@ fn bad_costs_and_the_angle_test_are_refused_by_name() {
         turn_constraint: TurnConstraint::Angle,
         ..params()
     };
-    let err = open_lattice(&map, &checker, START, GOAL, &angle, &OpenCosts::default(), &|_| {
-        0.0
-    })
+    let err = open_lattice(
+        &map,
+        &checker,
+        START,
+        GOAL,
+        &angle,
+        &OpenCosts::default(),
+        &|_| 0.0,
+    )
     .unwrap_err();
     assert!(
         matches!(&err, CrrtError::InvalidParameter { name, .. } if name == "turn_constraint"),

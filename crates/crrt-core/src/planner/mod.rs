@@ -24,7 +24,7 @@ mod turn;
 pub use clearance::{ClearanceField, RadiusReach};
 pub use document::{PlanFile, check_path};
 pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, MAX_BINS, Resolution};
-pub use open::{OpenCosts, open_lattice};
+pub use open::{MAX_OPEN_EXPANSIONS, OpenCosts, open_lattice};
 pub use optimize::{NodeScan, optimize_path, optimize_path_with};
 pub use reach::{QUICK_REACH_BUDGET, radius_connected, radius_connected_with};
 pub use search::{

@@ -35,7 +35,7 @@ use crate::geom::{Vec2, max_turn, polyline_length};
 use crate::map::GridMap;
 
 /// Largest [`OpenCosts::max_expansions`].
-pub const MAX_EXPANSIONS: usize = 50_000_000;
+pub const MAX_OPEN_EXPANSIONS: usize = 50_000_000;
 
 /// The costs and motions of [`open_lattice`]. The defaults (room 50 mm, clearance
 /// weight 4, 60 mm per κ_max of curvature change, 150 mm for a reversal within 315 mm,
@@ -63,7 +63,7 @@ pub struct OpenCosts {
     pub radii: Vec<f64>,
     /// Heuristic weight (≥ 1) of the distance to the goal.
     pub heuristic_weight: f64,
-    /// Most states expanded before the search gives up (at most [`MAX_EXPANSIONS`]).
+    /// Most states expanded before the search gives up (at most [`MAX_OPEN_EXPANSIONS`]).
     pub max_expansions: usize,
 }
 
@@ -109,11 +109,11 @@ impl OpenCosts {
                 format!("{} (expected a finite number >= 1)", self.heuristic_weight),
             ));
         }
-        if !(1..=MAX_EXPANSIONS).contains(&self.max_expansions) {
+        if !(1..=MAX_OPEN_EXPANSIONS).contains(&self.max_expansions) {
             return Err(CrrtError::param(
                 "max_expansions",
                 format!(
-                    "{} (expected 1 to {MAX_EXPANSIONS})",
+                    "{} (expected 1 to {MAX_OPEN_EXPANSIONS})",
                     self.max_expansions
                 ),
             ));
