@@ -285,26 +285,21 @@ fn soak_generated_paper_style_maps() {
     eprintln!("soak: {safe} of 40 maps safe");
 }
 
-#[test]
-fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
-    // `crrt bench safety --seed 1`'s map 17 (map seed 18, 40 obstacles), run as the
-    // bench runs it: the first round's track touches at one step (without the
-    // deviation-aware push this run ends unsafe after three planned rounds, 0.36 mm
-    // deep); pushing the same path again where the body touched, twice, makes the
-    // third round safe.
+/// The main job on `crrt bench safety`'s map of seed `seed` with `obstacles`
+/// obstacles, run as the bench runs it (planner and swarm seeded from the map seed).
+fn bench_run(seed: u64, obstacles: usize) -> (GridMap, crrt_core::safety::SafeRun) {
     use crrt_core::collision::CollisionChecker;
     use crrt_core::kinematics::Robot;
     use crrt_core::planner::PlannerParams;
     use crrt_core::safety::{Job, SafetyParams, plan_smooth_track};
     use crrt_core::smooth::{SmoothMethod, SmoothParams};
     use crrt_core::track::TrackParams;
-    let seed = 18;
     let (start, goal) = (v2(20.0, 20.0), v2(990.0, 990.0));
     let map = generate_map(&MapGenParams {
         width: 1000,
         height: 1000,
         resolution: 1.0,
-        obstacles: Some(40),
+        obstacles: Some(obstacles),
         start: Some(start),
         goal: Some(goal),
         radius: 10.0,
@@ -347,8 +342,34 @@ fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
         &|| false,
     )
     .unwrap();
+    (map, run)
+}
+
+#[test]
+fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
+    // `crrt bench safety --seed 1`'s map 17 (map seed 18, 40 obstacles), run as the
+    // bench runs it: the first round's track touches at one step (without the
+    // deviation-aware push this run ends unsafe after three planned rounds, 0.36 mm
+    // deep); pushing the same path again where the body touched, twice, makes the
+    // third round safe.
+    let (map, run) = bench_run(18, 40);
     assert_eq!((run.rounds, run.chosen), (3, 2), "{:?}", run.notes);
     assert!(run.pushed_mm > 0.0);
+    let t = run.track.unwrap();
+    check_verdict(&map, &t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+}
+
+#[test]
+fn a_touching_round_is_followed_by_the_open_lattice_whose_track_is_kept_safe() {
+    // `crrt bench safety --seed 101`'s map 19 (map seed 120, 15 obstacles): the first
+    // round's track touches (without the open lattice's round the run ended unsafe, 26
+    // touching steps; BENCHMARKS.md, "A path through open space"); the open lattice's
+    // path, pushed, smoothed and tracked as the second round, is safe and kept.
+    let (map, run) = bench_run(120, 15);
+    assert_eq!((run.rounds, run.chosen), (2, 1), "{:?}", run.notes);
+    assert_eq!(run.plan.stats.solver, "open-lattice");
     let t = run.track.unwrap();
     check_verdict(&map, &t);
     assert!(t.summary.safe, "{:?}", t.safety_message());
