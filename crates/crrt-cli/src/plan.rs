@@ -93,7 +93,18 @@ pub fn exec(c: &PlanCmd, out: &mut dyn Write) -> Result<(), Failure> {
 /// One summary line on stdout; a failed plan becomes exit code 1.
 pub fn report(result: &PlanResult, path: &str, out: &mut dyn Write) -> Result<(), Failure> {
     let s = &result.stats;
-    if result.success {
+    if result.success && s.solver == "open-lattice" {
+        let _ = writeln!(
+            out,
+            "plan: {} nodes, {:.1} mm, max turn {:.3} rad, open lattice: {} expansions, {:.2} ms -> {path}",
+            s.path_nodes,
+            s.path_length_mm,
+            s.max_turn_rad,
+            s.iterations,
+            s.time_s * 1e3
+        );
+        Ok(())
+    } else if result.success {
         let _ = writeln!(
             out,
             "plan: {} nodes, {:.1} mm (raw {:.1} mm), max turn {:.3} rad, {} iterations, {} tree nodes, {:.2} ms -> {path}",
@@ -136,9 +147,21 @@ pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Picture {
     let mut pic = Picture::new(canvas, map, "");
     let s = &result.stats;
     let m = pic.in_metres();
+    // The heading lattices' paths are no tree paths; the open lattice counts expansions
+    // and its path is not node-optimised (only pushed into free space by `crrt run`).
+    let (raw, counted) = match s.solver.as_str() {
+        "lattice" => ("raw lattice path", "iterations"),
+        "open-lattice" => ("open-lattice path", "lattice expansions"),
+        _ => ("raw tree path", "iterations"),
+    };
+    let returned = match (s.solver.as_str(), result.path == result.raw_path) {
+        ("open-lattice", true) => "returned path",
+        ("open-lattice", false) => "pushed path",
+        _ => "optimised path",
+    };
     pic.title = if result.success {
         format!(
-            "plan: path {} (raw {}), {} nodes, max turn {:.3} rad, {} iterations",
+            "plan: path {} (raw {}), {} nodes, max turn {:.3} rad, {} {counted}",
             length_text(s.path_length_mm, m),
             length_text(s.raw_path_length_mm, m),
             s.path_nodes,
@@ -156,8 +179,8 @@ pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Picture {
             .push((Swatch::Line(colour::TREE), "tree edges".into()));
     }
     pic.legend.extend([
-        (Swatch::Line(colour::RAW), "raw tree path".to_string()),
-        (Swatch::Line(colour::PATH), "optimised path".to_string()),
+        (Swatch::Line(colour::RAW), raw.to_string()),
+        (Swatch::Line(colour::PATH), returned.to_string()),
         (Swatch::Dot(colour::START), "start".to_string()),
         (Swatch::Dot(colour::GOAL), "goal".to_string()),
     ]);

@@ -302,9 +302,11 @@ impl PlannerParams {
 /// Statistics of one planning run (SPEC §4).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PlanStats {
-    /// Loop passes (samples drawn), whether or not a node was added.
+    /// Loop passes (samples drawn), whether or not a node was added; for
+    /// [`open_lattice`], the states it expanded.
     pub iterations: usize,
-    /// Nodes in the tree (including start and, on success, goal).
+    /// Nodes in the tree (including start and, on success, goal); 0 for
+    /// [`open_lattice`].
     pub tree_nodes: usize,
     /// Length of the optimised path (mm).
     pub path_length_mm: f64,

@@ -193,7 +193,6 @@ pub fn open_lattice(
     let time = t0.elapsed().as_secs_f64();
     let mut stats = PlanStats {
         iterations: expansions,
-        tree_nodes: expansions,
         search_time_s: time,
         time_s: time,
         ended_by: "open-lattice".into(),
