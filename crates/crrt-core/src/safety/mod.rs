@@ -27,11 +27,16 @@
 //!    clearance its touching body points' measured deviation from the curve would
 //!    leave, so nodes move away from what the body hit, in the direction it hit it;
 //!    each pushed path is smoothed and tracked as a round of its own;
-//! 5. while no round is safe within the path-error bound, does 1–4 again planning and
+//! 5. after the first touching round at a turning radius, plans once with the
+//!    [`open_lattice`] on the same planning map — a heading lattice charged for
+//!    clearance below the radius plus 50 mm on the real map and for curvature changes,
+//!    where the tree's shortest path threads the body through clutter — and pushes,
+//!    smooths and tracks its path as a round of its own;
+//! 6. while no round is safe within the path-error bound, does 1–5 again planning and
 //!    smoothing with turns of a larger radius ([`SafetyParams::turn_radii`]: 2, 1.5,
 //!    then 3 × R_min; a larger radius is always trackable and the body deviates less
 //!    from a gentler curve, but no one radius suits every map);
-//! 6. keeps the best round: the rounds ranked by their screens (safe with the path
+//! 7. keeps the best round: the rounds ranked by their screens (safe with the path
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
 //!    track` reproduces it) and kept unless its full track falls to a worse class than
@@ -69,7 +74,9 @@ use crate::geom::{Vec2, max_turn, polyline_length, v2};
 use crate::kinematics::{Pose2, Robot};
 use crate::map::GridMap;
 use crate::pipeline::Stage;
-use crate::planner::{PlanResult, PlannerParams, TurnConstraint, plan_with_hooks};
+use crate::planner::{
+    OpenCosts, PlanResult, PlannerParams, TurnConstraint, open_lattice, plan_with_hooks,
+};
 use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
 use crate::track::{
     CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackSummary, Trajectory, screen, track,
@@ -326,6 +333,48 @@ fn round(
             )?
         }
     };
+    round_on(job, grown_checker, plan_params, extra, hooks, again, plan)
+}
+
+/// A round on the [`open_lattice`]'s path ([`OpenCosts::default`]) on the planning map
+/// (`grown`), its clearance cost read from the real map's room (`hooks.room`, without
+/// which there is no such round): the lattice keeps to open space and changes
+/// curvature rarely where the tree's shortest path may thread the body through clutter.
+/// `None` when the lattice finds no path or no clear curve along it.
+fn open_round(
+    job: &Job<'_>,
+    grown: &GridMap,
+    grown_checker: &CollisionChecker,
+    plan_params: PlannerParams,
+    extra: f64,
+    hooks: &RoundHooks<'_>,
+) -> Result<Option<Round>> {
+    let Some((room, _)) = hooks.room else {
+        return Ok(None);
+    };
+    (hooks.on_stage)(Stage::Plan);
+    let plan = open_lattice(
+        grown,
+        grown_checker,
+        job.start,
+        job.goal,
+        &plan_params,
+        &OpenCosts::default(),
+        &|p| room.clearance(p),
+    )?;
+    Ok(round_on(job, grown_checker, plan_params, extra, hooks, None, plan)?.ok())
+}
+
+/// The rest of a round from its plan: push, smooth, track.
+fn round_on(
+    job: &Job<'_>,
+    grown_checker: &CollisionChecker,
+    plan_params: PlannerParams,
+    extra: f64,
+    hooks: &RoundHooks<'_>,
+    again: Option<(&Round, &Deviations)>,
+    plan: PlanResult,
+) -> Result<std::result::Result<Round, Missed>> {
     if !plan.success {
         return Ok(Err(Missed::NoPath(plan)));
     }
@@ -696,6 +745,8 @@ fn ramped_at(
     let mut before: Option<ClearanceField> = None;
     // Rounds at this radius.
     let mut tracked = 0;
+    // Whether the open lattice's round ran (after the first touching round).
+    let mut open_tried = false;
     for k in 0..=safety.rounds {
         if margin <= 0.0 && before.is_none() && tracked == 0 {
             break; // the bare radius: planned by the caller, on the real map
@@ -795,6 +846,24 @@ fn ramped_at(
             let s = &again.track.summary;
             good |= s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
             rounds.push(again);
+        }
+        // The first touching round: the open lattice's path on the same planning map, as
+        // a round of its own.
+        if !good && !open_tried {
+            open_tried = true;
+            let extra = rounds.last().map_or(0.0, |r| r.extra);
+            match open_round(job, &grown, &checker, params.clone(), extra, hooks) {
+                Ok(Some(open)) => {
+                    let s = &open.track.summary;
+                    good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
+                    rounds.push(Round {
+                        turn_factor: at.factor,
+                        ..open
+                    });
+                }
+                Ok(None) | Err(CrrtError::InvalidPoint { .. }) => {}
+                Err(e) => return Err(e),
+            }
         }
         if good {
             return Ok(true);
