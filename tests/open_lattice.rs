@@ -206,9 +206,14 @@ fn bad_costs_and_the_angle_test_are_refused_by_name() {
 
 #[test]
 fn an_unreachable_goal_and_a_spent_budget_are_failures_with_reasons() {
-    // A wall across the map between start and goal.
+    // A wall across the map between start and goal; a budget large enough to expand
+    // every state the start reaches (the default's 50 000 is spent first here).
     let map = rect_map(800, 560, &[[390, 410, 0, 560]]);
-    let res = run(&map, &OpenCosts::default()).unwrap();
+    let everything = OpenCosts {
+        max_expansions: 5_000_000,
+        ..Default::default()
+    };
+    let res = run(&map, &everything).unwrap();
     assert!(!res.success && res.path.is_empty());
     let reason = res.reason.unwrap();
     assert!(

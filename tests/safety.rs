@@ -499,3 +499,32 @@ fn a_touching_round_is_followed_by_the_open_lattice_whose_track_is_kept_safe() {
     assert!(t.summary.safe, "{:?}", t.safety_message());
     assert!(t.summary.max_e_path_pct <= 2.51);
 }
+
+#[test]
+fn the_turning_radii_run_in_pairs_with_the_sequential_result_for_any_thread_count() {
+    // Map seed 103 (see above): R_min's rounds touch and the first round at 2 R_min —
+    // the second radius of the first pair, run on a thread of its own — is kept. The
+    // whole result must not depend on the rayon pool the job runs in.
+    let in_pool = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| bench_run(103, 31).1)
+    };
+    let (one, two) = (in_pool(1), in_pool(2));
+    let tracked = |r: &crrt_core::safety::SafeRun| r.track.as_ref().unwrap().to_json();
+    assert_eq!(tracked(&one), tracked(&two));
+    assert_eq!(
+        one.plan.to_json(false, false),
+        two.plan.to_json(false, false)
+    );
+    assert_eq!((one.rounds, one.chosen), (two.rounds, two.chosen));
+    assert_eq!(one.notes, two.notes);
+    assert!(one.track.as_ref().unwrap().summary.safe, "{:?}", one.notes);
+    assert!(
+        one.notes.iter().any(|n| n.contains("(2 x the")),
+        "{:?}",
+        one.notes
+    );
+}

@@ -39,7 +39,7 @@ pub const MAX_OPEN_EXPANSIONS: usize = 50_000_000;
 
 /// The costs and motions of [`open_lattice`]. The defaults (room 50 mm, clearance
 /// weight 4, 60 mm per κ_max of curvature change, 150 mm for a reversal within 315 mm,
-/// radii 1, 2 and 4 R_min, heuristic weight 2, 400 000 expansions) were chosen on the
+/// radii 1, 2 and 4 R_min, heuristic weight 2, 50 000 expansions) were chosen on the
 /// three whole-body safety bench sets (BENCHMARKS.md, "Whole-body safety"): room 70
 /// and no reversal cost made fewer runs safe, heuristic weight 1.5 as many at about
 /// twice the lattice's time, 3 fewer.
@@ -77,7 +77,7 @@ impl Default for OpenCosts {
             reversal_mm: 315.0,
             radii: vec![1.0, 2.0, 4.0],
             heuristic_weight: 2.0,
-            max_expansions: 400_000,
+            max_expansions: 50_000,
         }
     }
 }

@@ -65,6 +65,7 @@ pub use widen::{
 };
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::{Deserialize, Serialize};
 
@@ -340,7 +341,8 @@ fn round(
 /// (`grown`), its clearance cost read from the real map's room (`hooks.room`, without
 /// which there is no such round): the lattice keeps to open space and changes
 /// curvature rarely where the tree's shortest path may thread the body through clutter.
-/// `None` when the lattice finds no path or no clear curve along it.
+/// `None` when the lattice finds no path or no clear curve along it, and for paths of a
+/// turn test other than `curvature` (the lattice plans only those).
 fn open_round(
     job: &Job<'_>,
     grown: &GridMap,
@@ -349,7 +351,10 @@ fn open_round(
     extra: f64,
     hooks: &RoundHooks<'_>,
 ) -> Result<Option<Round>> {
-    let Some((room, _)) = hooks.room else {
+    let curvature = plan_params
+        .turn_test()
+        .is_some_and(|t| t.kind == TurnConstraint::Curvature);
+    let Some((room, _)) = hooks.room.filter(|_| curvature) else {
         return Ok(None);
     };
     (hooks.on_stage)(Stage::Plan);
@@ -697,14 +702,63 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         ),
         None => ClearanceField::ramped(job.map, start, goal, safety.margin, hold, safety.ramp),
     };
-    for (i, &factor) in factors.iter().enumerate() {
-        let at = Turning {
-            job: &with_turn_radius(job, factor),
-            factor,
-            first: i == 0,
+    // The radii in pairs: the first of a pair runs here with the caller's hooks, the
+    // second at the same time on a thread of its own (quiet, cancelled only when the
+    // first's rounds already hold a good one and its work would be dropped). Each
+    // radius's rounds depend on nothing the other does, and they are appended in the
+    // order of `factors`, up to the first radius with a good round: the result is the
+    // sequential one, whatever the timing or the number of threads.
+    for (pair, two) in factors.chunks(2).enumerate() {
+        let turning = |i: usize| {
+            let factor = two[i];
+            (with_turn_radius(job, factor), factor, pair == 0 && i == 0)
         };
-        if ramped_at(&at, safety, hooks, &initial, &mut rounds, &mut notes)? {
+        let (job0, f0, first0) = turning(0);
+        let at0 = Turning {
+            job: &job0,
+            factor: f0,
+            first: first0,
+        };
+        let stop = AtomicBool::new(false);
+        let (good0, second) = std::thread::scope(|scope| {
+            let other = (two.len() > 1).then(|| {
+                let (stop, initial) = (&stop, &initial);
+                let room = hooks.room;
+                scope.spawn(move || {
+                    let (job1, f1, first1) = turning(1);
+                    let quiet = RoundHooks {
+                        on_stage: &|_| {},
+                        progress: &|_, _| !stop.load(Ordering::Relaxed),
+                        cancel: &|| stop.load(Ordering::Relaxed),
+                        room,
+                    };
+                    let at1 = Turning {
+                        job: &job1,
+                        factor: f1,
+                        first: first1,
+                    };
+                    let (mut rounds1, mut notes1) = (Vec::new(), Vec::new());
+                    ramped_at(&at1, safety, &quiet, initial, &mut rounds1, &mut notes1)
+                        .map(|good| (good, rounds1, notes1))
+                })
+            });
+            let good0 = ramped_at(&at0, safety, hooks, &initial, &mut rounds, &mut notes);
+            if !matches!(good0, Ok(false)) {
+                stop.store(true, Ordering::Relaxed);
+            }
+            let second = other.map(|h| h.join().expect("a turning radius's rounds panicked"));
+            (good0, second)
+        });
+        if good0? {
             break;
+        }
+        if let Some(second) = second {
+            let (good1, rounds1, notes1) = second?;
+            rounds.extend(rounds1);
+            notes.extend(notes1);
+            if good1 {
+                break;
+            }
         }
     }
     if rounds.is_empty() {
