@@ -35,7 +35,9 @@
 //! 6. while no round is safe within the path-error bound, does 1–5 again planning and
 //!    smoothing with turns of a larger radius ([`SafetyParams::turn_radii`]: 2, 1.5,
 //!    then 3 × R_min; a larger radius is always trackable and the body deviates less
-//!    from a gentler curve, but no one radius suits every map);
+//!    from a gentler curve, but no one radius suits every map) — two radii at a time,
+//!    the second of a pair on a thread of its own, appended in order up to the first
+//!    radius with a good round, so the result is that of trying them in turn;
 //! 7. keeps the best round: the rounds ranked by their screens (safe with the path
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
@@ -46,8 +48,9 @@
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
 //! only at a larger turning radius, then the radius is given up). Measured on three
 //! sets of 20 cluttered maps with the goal 10 mm from the border (`crrt bench safety
-//! --seed 1`, `--seed 101`, `--seed 201`): 18, 14 and 19 safe runs (16, 12 and 17 with
-//! R_min alone; 14, 12 and 17 without the deviation-aware push; 7 on the first set for
+//! --seed 1`, `--seed 101`, `--seed 201`): 18, 18 and 19 safe runs (18, 14 and 19
+//! without the open lattice's rounds; 16, 12 and 17 with R_min alone and no lattice;
+//! 14, 12 and 17 without the deviation-aware push; 7 on the first set for
 //! the uniform policy; BENCHMARKS.md, "Whole-body safety"); the rest end with an
 //! unsafe track, which the front ends report (exit 1).
 //!
