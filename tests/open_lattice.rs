@@ -12,22 +12,9 @@ use crrt_core::map::GridMap;
 use crrt_core::planner::{OpenCosts, PlanResult, PlannerParams, TurnConstraint, open_lattice};
 use crrt_core::safety::RoomMap;
 use crrt_core::smooth::{SmoothMethod, SmoothParams, smooth_path};
-use crrt_suite::{fillet_arcs_clear, fillets_fit, path_clear};
+use crrt_suite::{fillet_arcs_clear, fillets_fit, path_clear, rect_map};
 
 const R: f64 = 10.0;
-
-/// A map of 1 mm cells with rectangular obstacles `[x0, x1) × [y0, y1)` (mm).
-fn rect_map(w: usize, h: usize, rects: &[[usize; 4]]) -> GridMap {
-    let mut cells = vec![false; w * h];
-    for &[x0, x1, y0, y1] in rects {
-        for y in y0..y1 {
-            for x in x0..x1 {
-                cells[(h - 1 - y) * w + x] = true;
-            }
-        }
-    }
-    GridMap::new(w, h, 1.0, [0.0, 0.0], cells).unwrap()
-}
 
 /// 800 × 560 mm: a solid block under a clutter band x ∈ [215, 595): two rows of 30 mm
 /// pillars (tops at 280 and 350 mm) leave a straight 40 mm lane along y = 300 from the

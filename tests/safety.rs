@@ -11,7 +11,7 @@ use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::{GridMap, MapGenParams, generate_map};
 use crrt_core::pipeline::{Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, TrackOptions};
 use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackResult};
-use crrt_suite::{capsule_clear_local, cli};
+use crrt_suite::{capsule_clear_local, cli, rect_map};
 
 /// The oracle: whether every capsule of every step's body whose far end lies at or
 /// beyond the trajectory's start (body arc position `s − ℓ + d_k ≥ 0`) clears the
@@ -59,19 +59,6 @@ fn check_verdict(map: &GridMap, t: &TrackResult) {
     }
     // Exactly clear (no contact at all) agrees with the collision count.
     assert_eq!(oracle_clear(map, t, r).is_ok(), s.colliding_steps == 0);
-}
-
-/// A 500 × 400 map of 1 mm cells with rectangular obstacles `[x0, x1) × [y0, y1)`.
-fn rect_map(w: usize, h: usize, rects: &[[usize; 4]]) -> GridMap {
-    let mut cells = vec![false; w * h];
-    for &[x0, x1, y0, y1] in rects {
-        for y in y0..y1 {
-            for x in x0..x1 {
-                cells[(h - 1 - y) * w + x] = true;
-            }
-        }
-    }
-    GridMap::new(w, h, 1.0, [0.0, 0.0], cells).unwrap()
 }
 
 fn options(start: [f64; 2], goal: [f64; 2], radius: f64, seed: u64) -> RunOptions {
@@ -289,30 +276,37 @@ fn soak_generated_paper_style_maps() {
 /// obstacles, run as the bench runs it (planner and swarm seeded from the map seed).
 fn bench_run(seed: u64, obstacles: usize) -> (GridMap, crrt_core::safety::SafeRun) {
     use crrt_core::collision::CollisionChecker;
+    use crrt_core::safety::{SafetyParams, plan_smooth_track};
+    let map = bench_job_map(seed, obstacles);
+    let checker = CollisionChecker::new(&map);
+    let job = bench_job(&map, &checker, seed);
+    let run = plan_smooth_track(
+        &job,
+        &SafetyParams::default(),
+        &|_| {},
+        &|_, _| true,
+        &|| false,
+    )
+    .unwrap();
+    (map, run)
+}
+
+/// The job `crrt bench safety` runs on `map` (its map of seed `seed`): start (20, 20),
+/// goal (990, 990), 10 mm body, planner and swarm seeded with `seed`, bodies kept.
+fn bench_job<'a>(
+    map: &'a GridMap,
+    checker: &'a crrt_core::collision::CollisionChecker,
+    seed: u64,
+) -> crrt_core::safety::Job<'a> {
     use crrt_core::kinematics::Robot;
     use crrt_core::planner::PlannerParams;
-    use crrt_core::safety::{Job, SafetyParams, plan_smooth_track};
     use crrt_core::smooth::{SmoothMethod, SmoothParams};
     use crrt_core::track::TrackParams;
-    let (start, goal) = (v2(20.0, 20.0), v2(990.0, 990.0));
-    let map = generate_map(&MapGenParams {
-        width: 1000,
-        height: 1000,
-        resolution: 1.0,
-        obstacles: Some(obstacles),
-        start: Some(start),
-        goal: Some(goal),
-        radius: 10.0,
-        seed,
-    })
-    .unwrap()
-    .map;
-    let checker = CollisionChecker::new(&map);
-    let job = Job {
-        map: &map,
-        checker: &checker,
-        start,
-        goal,
+    crrt_core::safety::Job {
+        map,
+        checker,
+        start: v2(20.0, 20.0),
+        goal: v2(990.0, 990.0),
         planner: PlannerParams {
             radius: 10.0,
             seed,
@@ -333,16 +327,7 @@ fn bench_run(seed: u64, obstacles: usize) -> (GridMap, crrt_core::safety::SafeRu
             seed,
             ..TrackParams::default()
         },
-    };
-    let run = plan_smooth_track(
-        &job,
-        &SafetyParams::default(),
-        &|_| {},
-        &|_, _| true,
-        &|| false,
-    )
-    .unwrap();
-    (map, run)
+    }
 }
 
 #[test]
@@ -383,40 +368,12 @@ fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
     // `crrt bench safety --seed 101`'s map 2 (map seed 103, 31 obstacles): every round
     // with R_min = L/θmax touches; the first round with twice R_min is safe.
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::kinematics::Robot;
-    use crrt_core::planner::PlannerParams;
-    use crrt_core::safety::{Job, SafetyParams, plan_smooth_track};
-    use crrt_core::smooth::{SmoothMethod, SmoothParams};
-    use crrt_core::track::{TrackParams, Trajectory, screen, track};
+    use crrt_core::safety::{SafetyParams, plan_smooth_track};
+    use crrt_core::track::{Trajectory, screen, track};
     let seed = 103;
     let map = bench_job_map(seed, 31);
     let checker = CollisionChecker::new(&map);
-    let job = Job {
-        map: &map,
-        checker: &checker,
-        start: v2(20.0, 20.0),
-        goal: v2(990.0, 990.0),
-        planner: PlannerParams {
-            radius: 10.0,
-            seed,
-            ..PlannerParams::default()
-        },
-        smooth: SmoothParams {
-            method: SmoothMethod::Auto,
-            radius: 10.0,
-            ..SmoothParams::default()
-        },
-        robot: Robot {
-            body_radius: 10.0,
-            ..Robot::default()
-        },
-        track: TrackParams {
-            include_body: true,
-            timings: false,
-            seed,
-            ..TrackParams::default()
-        },
-    };
+    let job = bench_job(&map, &checker, seed);
     let r_min = job.planner.min_turn_radius;
     let run_with = |turn_radii: Vec<f64>| {
         let safety = SafetyParams {

@@ -15,20 +15,7 @@ use crrt_core::safety::{
     Deviations, Keep, RoomMap, SAFETY_MM, TURN_WEIGHT, widen_path, widen_path_body,
 };
 use crrt_core::smooth::FilletCurve;
-use crrt_suite::{capsule_clear_local, fillet_arcs_clear, fillets_fit};
-
-/// A map of 1 mm cells with rectangular obstacles `[x0, x1) × [y0, y1)`.
-fn rect_map(w: usize, h: usize, rects: &[[usize; 4]]) -> GridMap {
-    let mut cells = vec![false; w * h];
-    for &[x0, x1, y0, y1] in rects {
-        for y in y0..y1 {
-            for x in x0..x1 {
-                cells[(h - 1 - y) * w + x] = true;
-            }
-        }
-    }
-    GridMap::new(w, h, 1.0, [0.0, 0.0], cells).unwrap()
-}
+use crrt_suite::{capsule_clear_local, fillet_arcs_clear, fillets_fit, rect_map};
 
 const R: f64 = 10.0;
 

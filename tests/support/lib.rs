@@ -6,6 +6,20 @@ use std::path::{Path, PathBuf};
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::GridMap;
 
+/// A map of 1 mm cells, `w` × `h`, origin (0, 0), with rectangular obstacles
+/// `[x0, x1) × [y0, y1)` (mm).
+pub fn rect_map(w: usize, h: usize, rects: &[[usize; 4]]) -> GridMap {
+    let mut cells = vec![false; w * h];
+    for &[x0, x1, y0, y1] in rects {
+        for y in y0..y1 {
+            for x in x0..x1 {
+                cells[(h - 1 - y) * w + x] = true;
+            }
+        }
+    }
+    GridMap::new(w, h, 1.0, [0.0, 0.0], cells).unwrap()
+}
+
 /// Squared distance between segments `ab` and `cd` (brute force over the four
 /// endpoint-to-segment distances, plus a proper-crossing test).
 pub fn seg_seg_dist2(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f64 {

@@ -26,7 +26,7 @@ use std::time::Instant;
 
 use super::clearance::ClearanceField;
 use super::lattice::{LATTICE_HEADINGS, Lattice};
-use super::search::check_endpoint;
+use super::search::check_endpoints;
 use super::turn::TurnConstraint;
 use super::{PlanResult, PlanStats, PlannerParams};
 use crate::collision::CollisionChecker;
@@ -174,16 +174,7 @@ pub fn open_lattice(
             "the open lattice plans curvature-bounded paths only (use `curvature`)",
         ));
     };
-    check_endpoint(map, checker, "start", start, params.radius)?;
-    check_endpoint(map, checker, "goal", goal, params.radius)?;
-    if (goal - start).norm() == 0.0 {
-        return Err(CrrtError::InvalidPoint {
-            which: "goal".into(),
-            x: goal.x,
-            y: goal.y,
-            reason: "coincides with the start".into(),
-        });
-    }
+    check_endpoints(map, checker, start, goal, params.radius)?;
     let t0 = Instant::now();
     let field = ClearanceField::new(map);
     let heading = params.start_heading;

@@ -58,16 +58,7 @@ pub fn plan_with_hooks(
     cancel: &dyn Fn() -> bool,
 ) -> Result<PlanResult> {
     params.validate()?;
-    check_endpoint(map, checker, "start", start, params.radius)?;
-    check_endpoint(map, checker, "goal", goal, params.radius)?;
-    if (goal - start).norm() == 0.0 {
-        return Err(CrrtError::InvalidPoint {
-            which: "goal".into(),
-            x: goal.x,
-            y: goal.y,
-            reason: "coincides with the start".into(),
-        });
-    }
+    check_endpoints(map, checker, start, goal, params.radius)?;
     let t0 = Instant::now();
     // Radius feasibility up front: the cheap sufficient check; only when it does not
     // connect, the cheap necessary one; only when that gives up, the full flood fill
@@ -313,6 +304,27 @@ fn fallback(
             )
         }
     }
+}
+
+/// Refuses a start or a goal [`check_endpoint`] refuses, and a goal on the start.
+pub(crate) fn check_endpoints(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    r: f64,
+) -> Result<()> {
+    check_endpoint(map, checker, "start", start, r)?;
+    check_endpoint(map, checker, "goal", goal, r)?;
+    if (goal - start).norm() == 0.0 {
+        return Err(CrrtError::InvalidPoint {
+            which: "goal".into(),
+            x: goal.x,
+            y: goal.y,
+            reason: "coincides with the start".into(),
+        });
+    }
+    Ok(())
 }
 
 /// Refuses a start or goal that is not finite, outside the map, or within the body
