@@ -1,6 +1,7 @@
 //! `crrt bench` in-process: table2's JSON keys and thread-count independence, the OMPL
 //! benchmark log checked against the format's grammar by an independent parser, the
-//! bias sweep's JSON, and bad arguments (exit code 2, one line, no output file).
+//! bias sweep's JSON, the whole-body safety bench's report and switches, and bad
+//! arguments (exit code 2, one line, no output file).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -803,4 +804,67 @@ fn tracking_reports_table3_errors_per_pipeline_identically_for_any_thread_count(
         "particles",
         &out,
     );
+}
+
+#[test]
+fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
+    // Map seeds 2 and 3 (`crrt bench safety --seed 1`'s maps 1 and 2): each run's
+    // verdict, message and counts agree with the summary; `--no-open-lattice` and
+    // `--turn-radii` reach the report; bad factors are refused before any map runs.
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
+    let base = [
+        "bench",
+        "safety",
+        "--maps",
+        "2",
+        "--seed",
+        "2",
+        "--no-timings",
+    ];
+    let mut args = base.to_vec();
+    let (a_s, b_s) = (s(&a), s(&b));
+    args.extend(["--out", &a_s]);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("open lattice on"), "{out}");
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&a).unwrap()).unwrap();
+    let runs = report["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    let mut safe = 0;
+    for (i, r) in runs.iter().enumerate() {
+        assert_eq!(r["map_seed"], 2 + i as u64);
+        assert_eq!(r["completed"], true, "{r}");
+        let is_safe = r["safe"].as_bool().unwrap();
+        safe += usize::from(is_safe);
+        // A safe run has no message; an unsafe one names its touching steps.
+        assert_eq!(r["message"].is_null(), is_safe, "{r}");
+        assert!(r["colliding_steps"].as_u64().unwrap() <= r["steps"].as_u64().unwrap());
+        assert_eq!(r["time_s"], 0.0);
+    }
+    assert_eq!(report["safe"], safe);
+    assert_eq!(report["safety"]["open_lattice"], true);
+    assert_eq!(
+        report["safety"]["turn_radii"],
+        serde_json::json!([1.0, 2.0, 1.5, 3.0])
+    );
+    let mut args = base.to_vec();
+    args.extend(["--no-open-lattice", "--turn-radii", "1,2", "--out", &b_s]);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("open lattice off") && out.contains("radii 1, 2 x"),
+        "{out}"
+    );
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&b).unwrap()).unwrap();
+    assert_eq!(report["safety"]["open_lattice"], false);
+    assert_eq!(
+        report["safety"]["turn_radii"],
+        serde_json::json!([1.0, 2.0])
+    );
+    let c = dir.path().join("c.json");
+    let mut args = base.to_vec();
+    let c_s = s(&c);
+    args.extend(["--turn-radii", "0.5", "--out", &c_s]);
+    assert_bad_input(&args, "turn_radii", &c);
 }

@@ -275,19 +275,21 @@ fn soak_generated_paper_style_maps() {
 /// The main job on `crrt bench safety`'s map of seed `seed` with `obstacles`
 /// obstacles, run as the bench runs it (planner and swarm seeded from the map seed).
 fn bench_run(seed: u64, obstacles: usize) -> (GridMap, crrt_core::safety::SafeRun) {
+    bench_run_with(seed, obstacles, &crrt_core::safety::SafetyParams::default())
+}
+
+/// [`bench_run`] with the safety parameters `safety`.
+fn bench_run_with(
+    seed: u64,
+    obstacles: usize,
+    safety: &crrt_core::safety::SafetyParams,
+) -> (GridMap, crrt_core::safety::SafeRun) {
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::safety::{SafetyParams, plan_smooth_track};
+    use crrt_core::safety::plan_smooth_track;
     let map = bench_job_map(seed, obstacles);
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, seed);
-    let run = plan_smooth_track(
-        &job,
-        &SafetyParams::default(),
-        &|_| {},
-        &|_, _| true,
-        &|| false,
-    )
-    .unwrap();
+    let run = plan_smooth_track(&job, safety, &|_| {}, &|_, _| true, &|| false).unwrap();
     (map, run)
 }
 
@@ -455,6 +457,17 @@ fn a_touching_round_is_followed_by_the_open_lattice_whose_track_is_kept_safe() {
     check_verdict(&map, &t);
     assert!(t.summary.safe, "{:?}", t.safety_message());
     assert!(t.summary.max_e_path_pct <= 2.51);
+    // Without it (`open_lattice: false`, `crrt bench safety --no-open-lattice`) no
+    // round at any turning radius is safe here, and no kept plan is the lattice's.
+    let off = crrt_core::safety::SafetyParams {
+        open_lattice: false,
+        ..Default::default()
+    };
+    let (map, run) = bench_run_with(120, 15, &off);
+    assert_ne!(run.plan.stats.solver, "open-lattice");
+    let t = run.track.unwrap();
+    check_verdict(&map, &t);
+    assert!(!t.summary.safe, "{:?}", run.notes);
 }
 
 #[test]

@@ -71,6 +71,9 @@ pub struct SafetyCmd {
         allow_hyphen_values = true
     )]
     pub turn_radii: Option<Vec<f64>>,
+    /// No round on the open lattice's path after a touching round (`ramped` only).
+    #[arg(long)]
+    pub no_open_lattice: bool,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -195,6 +198,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         rounds: c.rounds.unwrap_or(d.rounds),
         room: c.room.unwrap_or(d.room),
         turn_radii: c.turn_radii.clone().unwrap_or(d.turn_radii.clone()),
+        open_lattice: !c.no_open_lattice,
         ..d
     };
     safety.validate()?;
@@ -345,7 +349,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     let _ = writeln!(
         out,
         "whole-body safety, {} maps from seed {}, body radius {} mm, strategy {:?}, margin {} mm, \
-         rounds {} per turning radius, turning radii {} x R_min",
+         rounds {} per turning radius, turning radii {} x R_min, open lattice {}",
         r.maps,
         r.seed,
         r.radius,
@@ -357,7 +361,8 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             .iter()
             .map(f64::to_string)
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        if r.safety.open_lattice { "on" } else { "off" }
     );
     let _ = writeln!(
         out,

@@ -141,6 +141,11 @@ pub struct SafetyParams {
     /// path-error bound (the `curvature` turn test only; other tests plan with the
     /// first). Default [`TURN_RADIUS_FACTORS`].
     pub turn_radii: Vec<f64>,
+    /// Whether each turning radius's first touching `Ramped` round is followed by a
+    /// round on the [`open_lattice`]'s path (curvature test only). Default on: on the
+    /// three bench sets of BENCHMARKS.md, "Whole-body safety", 55 safe runs of 60
+    /// with it, 51 without.
+    pub open_lattice: bool,
 }
 
 impl Default for SafetyParams {
@@ -154,6 +159,7 @@ impl Default for SafetyParams {
             max_e_path_pct: 2.51,
             room: 70.0,
             turn_radii: TURN_RADIUS_FACTORS.to_vec(),
+            open_lattice: true,
         }
     }
 }
@@ -803,7 +809,7 @@ fn ramped_at(
     // Rounds at this radius.
     let mut tracked = 0;
     // Whether the open lattice's round ran (after the first touching round).
-    let mut open_tried = false;
+    let mut open_tried = !safety.open_lattice;
     for k in 0..=safety.rounds {
         if margin <= 0.0 && before.is_none() && tracked == 0 {
             break; // the bare radius: planned by the caller, on the real map
