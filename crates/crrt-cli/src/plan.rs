@@ -128,6 +128,12 @@ pub fn report(result: &PlanResult, path: &str, out: &mut dyn Write) -> Result<()
 /// Map, tree, raw path, optimised path, start and goal with the body radius, framed
 /// with a title (length, nodes, max turn, or why it failed), axes and a legend.
 pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Picture {
+    plan_picture_of(map, result, false)
+}
+
+/// [`plan_picture`] of a plan whose path `crrt run` may have `pushed` into free space
+/// after planning (the legend then says so).
+pub fn plan_picture_of(map: &GridMap, result: &PlanResult, pushed: bool) -> Picture {
     let (start, goal, radius): (Vec2, Vec2, f64) =
         (result.start, result.goal, result.params.radius);
     let mut canvas = Canvas::new(map);
@@ -154,9 +160,10 @@ pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Picture {
         "open-lattice" => ("open-lattice path", "lattice expansions"),
         _ => ("raw tree path", "iterations"),
     };
-    let returned = match (s.solver.as_str(), result.path == result.raw_path) {
-        ("open-lattice", true) => "returned path",
-        ("open-lattice", false) => "pushed path",
+    let returned = match (s.solver.as_str(), result.path == result.raw_path, pushed) {
+        ("open-lattice", true, _) => "returned path",
+        ("open-lattice", false, _) => "pushed path",
+        (_, _, true) => "optimised path, pushed into free space",
         _ => "optimised path",
     };
     pic.title = if result.success {
@@ -194,4 +201,35 @@ pub fn plan_picture(map: &GridMap, result: &PlanResult) -> Picture {
         ));
     }
     pic
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crrt_core::geom::v2;
+    use crrt_core::planner::{PlannerParams, plan};
+
+    fn legend(pic: &Picture) -> Vec<&str> {
+        pic.legend.iter().map(|(_, s)| s.as_str()).collect()
+    }
+
+    #[test]
+    fn the_legend_says_when_crrt_run_pushed_the_tree_path() {
+        let map = GridMap::new(300, 200, 1.0, [0.0, 0.0], vec![false; 300 * 200]).unwrap();
+        let params = PlannerParams {
+            radius: 5.0,
+            seed: 3,
+            ..PlannerParams::default()
+        };
+        let res = plan(&map, v2(20.0, 20.0), v2(280.0, 180.0), &params).unwrap();
+        assert!(res.success);
+        assert!(legend(&plan_picture(&map, &res)).contains(&"optimised path"));
+        let pushed = plan_picture_of(&map, &res, true);
+        assert!(
+            legend(&pushed).contains(&"optimised path, pushed into free space"),
+            "{:?}",
+            legend(&pushed)
+        );
+        assert!(!legend(&pushed).contains(&"optimised path"));
+    }
 }

@@ -13,7 +13,7 @@ use crrt_core::pipeline::{
 
 use crate::args::MapArgs;
 use crate::output::{check_writable, write_all_atomic};
-use crate::plan::{plan_picture, report};
+use crate::plan::{plan_picture_of, report};
 use crate::{Failure, common, interrupt, smooth, track};
 
 /// `crrt run`.
@@ -126,7 +126,10 @@ fn write_outputs(
     // Everything is rendered first, checked, then written together.
     let mut files: Vec<(&str, Vec<u8>)> = vec![
         ("plan.json", run.plan.to_json(timings, false).into_bytes()),
-        ("plan.png", plan_picture(map, &run.plan).png_bytes()?),
+        (
+            "plan.png",
+            plan_picture_of(map, &run.plan, run.pushed_mm > 0.0).png_bytes()?,
+        ),
     ];
     let tracked = run.smooth.as_ref().zip(run.track.as_ref());
     if let Some((smoothed, tracked)) = tracked {

@@ -112,6 +112,9 @@ pub struct RunResult {
     pub track: Option<TrackResult>,
     /// What the run decided on the user's behalf (e.g. dropping the margin).
     pub notes: Vec<String>,
+    /// Largest distance (mm) the kept round pushed a path node into free space
+    /// (`plan.path` is then the pushed path); 0 if none.
+    pub pushed_mm: f64,
     /// Why the run stopped before tracking (no path, no clear curve); `None` when it
     /// tracked.
     pub failure: Option<String>,
@@ -263,6 +266,7 @@ impl<'m> Pipeline<'m> {
             smooth: done.smooth,
             track: done.track,
             notes: done.notes,
+            pushed_mm: done.pushed_mm,
             failure: done.failure,
         })
     }
