@@ -19,6 +19,16 @@ use crrt_suite::{capsule_clear_local, fillet_arcs_clear, fillets_fit, rect_map};
 
 const R: f64 = 10.0;
 
+/// What the pushes keep on `checker`: the body radius `R` and the `curvature` test.
+fn keep_on(checker: &CollisionChecker) -> Keep<'_> {
+    Keep {
+        checker,
+        radius: R,
+        turn: Some(curvature_test()),
+        start_dir: None,
+    }
+}
+
 fn curvature_test() -> TurnTest {
     TurnTest {
         kind: TurnConstraint::Curvature,
@@ -68,12 +78,7 @@ fn a_path_round_a_block_corner_is_pushed_to_the_target_clearance() {
     // The planned path is valid but keeps less than 20 mm at the block's corners.
     assert!(curve_keeps(&map, &path, R) && fillets_fit(&path, DEFAULT_MIN_TURN_RADIUS));
     assert!(!curve_keeps(&map, &path, 20.0));
-    let keep = Keep {
-        checker: &checker,
-        radius: R,
-        turn: Some(curvature_test()),
-        start_dir: None,
-    };
+    let keep = keep_on(&checker);
     let w = widen_path(&path, &room, target, 0.0, &keep);
     let p = &w.path;
     assert_eq!(p.len(), 3);
@@ -97,12 +102,7 @@ fn a_measured_body_deviation_pushes_the_path_away_from_what_the_body_hit() {
     let path = vec![v2(50.0, 220.0), v2(300.0, 220.0), v2(550.0, 220.0)];
     let checker = CollisionChecker::new(&map);
     let room = RoomMap::new(&map);
-    let keep = Keep {
-        checker: &checker,
-        radius: R,
-        turn: Some(curvature_test()),
-        start_dir: None,
-    };
+    let keep = keep_on(&checker);
     let sag = v2(0.0, -45.0);
     let at: Vec<f64> = (0..=25).map(|i| 200.0 + 4.0 * i as f64).collect();
     let dev = Deviations::new(at.iter().map(|&s| (s, sag, 5.0)).collect());
@@ -156,12 +156,7 @@ fn the_turn_weight_holds_the_turns_back() {
     let (map, path) = corner_scene();
     let checker = CollisionChecker::new(&map);
     let room = RoomMap::new(&map);
-    let keep = Keep {
-        checker: &checker,
-        radius: R,
-        turn: Some(curvature_test()),
-        start_dir: None,
-    };
+    let keep = keep_on(&checker);
     let free = widen_path(&path, &room, R + 40.0, 0.0, &keep);
     let weighed = widen_path(&path, &room, R + 40.0, TURN_WEIGHT, &keep);
     let turn = |p: &[Vec2]| crrt_suite::turns(p)[0];
@@ -182,12 +177,7 @@ fn a_path_keeping_the_target_does_not_move() {
     let room = RoomMap::new(&map);
     let path = vec![v2(60.0, 300.0), v2(300.0, 330.0), v2(540.0, 300.0)];
     assert!(curve_keeps(&map, &path, 60.0));
-    let keep = Keep {
-        checker: &checker,
-        radius: R,
-        turn: Some(curvature_test()),
-        start_dir: None,
-    };
+    let keep = keep_on(&checker);
     let w = widen_path(&path, &room, 60.0, TURN_WEIGHT, &keep);
     assert_eq!(w.path, path);
     assert_eq!(w.max_move_mm, 0.0);
@@ -203,12 +193,7 @@ fn in_a_gap_the_node_settles_in_the_middle() {
     let room = RoomMap::new(&map);
     let path = vec![v2(310.0, 20.0), v2(292.0, 200.0), v2(310.0, 380.0)];
     assert!(curve_keeps(&map, &path, R) && !curve_keeps(&map, &path, 15.0));
-    let keep = Keep {
-        checker: &checker,
-        radius: R,
-        turn: Some(curvature_test()),
-        start_dir: None,
-    };
+    let keep = keep_on(&checker);
     let w = widen_path(&path, &room, R + 40.0, 0.0, &keep);
     // The node moves to the middle, within the finest move (1 mm).
     assert!((w.path[1].x - 310.0).abs() <= 1.0, "{:?}", w.path);

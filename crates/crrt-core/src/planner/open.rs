@@ -26,7 +26,7 @@ use std::time::Instant;
 
 use super::clearance::ClearanceField;
 use super::lattice::{LATTICE_HEADINGS, Lattice};
-use super::search::check_endpoints;
+use super::search::{check_endpoints, failed, pathless};
 use super::turn::TurnConstraint;
 use super::{PlanResult, PlanStats, PlannerParams};
 use crate::collision::CollisionChecker;
@@ -189,18 +189,8 @@ pub fn open_lattice(
         ended_by: "open-lattice".into(),
         ..Default::default()
     };
-    let fail = |reason: String, stats: PlanStats| PlanResult {
-        success: false,
-        reason: Some(reason),
-        path: Vec::new(),
-        raw_path: Vec::new(),
-        stats,
-        tree_edges: Vec::new(),
-        start,
-        goal,
-        params: params.clone(),
-        map: map.source.clone(),
-        planning_clearance: None,
+    let fail = |reason: String, stats: PlanStats| {
+        failed(map, start, goal, params, reason, stats, Vec::new())
     };
     let res = lattice.resolution();
     let path = match found {
@@ -241,16 +231,9 @@ pub fn open_lattice(
     stats.max_turn_rad = max_turn(&path);
     Ok(PlanResult {
         success: true,
-        reason: None,
         raw_path: path.clone(),
         path,
-        stats,
-        tree_edges: Vec::new(),
-        start,
-        goal,
-        params: params.clone(),
-        map: map.source.clone(),
-        planning_clearance: None,
+        ..pathless(map, start, goal, params, stats, Vec::new())
     })
 }
 

@@ -186,21 +186,14 @@ pub fn plan_with_hooks(
     stats.max_turn_rad = max_turn(&path);
     Ok(PlanResult {
         success: true,
-        reason: None,
         path,
         raw_path,
-        stats,
-        tree_edges,
-        start,
-        goal,
-        params: params.clone(),
-        map: map.source.clone(),
-        planning_clearance: None,
+        ..pathless(map, start, goal, params, stats, tree_edges)
     })
 }
 
-/// The result of a run that found no path.
-fn failed(
+/// The result of a run that found no path, for `reason`.
+pub(crate) fn failed(
     map: &GridMap,
     start: Vec2,
     goal: Vec2,
@@ -210,8 +203,25 @@ fn failed(
     tree_edges: Vec<(Vec2, Vec2)>,
 ) -> PlanResult {
     PlanResult {
-        success: false,
         reason: Some(reason),
+        ..pathless(map, start, goal, params, stats, tree_edges)
+    }
+}
+
+/// Every planner's result on `map` from `start` to `goal` before its outcome: no
+/// success, no reason, no paths (a successful run sets `success` and its paths over it,
+/// [`failed`] its reason).
+pub(crate) fn pathless(
+    map: &GridMap,
+    start: Vec2,
+    goal: Vec2,
+    params: &PlannerParams,
+    stats: PlanStats,
+    tree_edges: Vec<(Vec2, Vec2)>,
+) -> PlanResult {
+    PlanResult {
+        success: false,
+        reason: None,
         path: Vec::new(),
         raw_path: Vec::new(),
         stats,
