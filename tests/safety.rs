@@ -377,22 +377,24 @@ fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, seed);
     let r_min = job.planner.min_turn_radius;
-    let run_with = |turn_radii: Vec<f64>| {
+    let run_with = |turn_radii: Vec<f64>, start_headings: Vec<f64>| {
         let safety = SafetyParams {
             turn_radii,
+            start_headings,
             ..SafetyParams::default()
         };
         plan_smooth_track(&job, &safety, &|_| {}, &|_, _| true, &|| false).unwrap()
     };
-    // R_min alone: touching, and the verdict says so.
-    let alone = run_with(vec![1.0]);
+    // R_min alone (and no other start headings): touching, and the verdict says so.
+    let alone = run_with(vec![1.0], vec![]);
     let t = alone.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(!t.summary.safe);
     assert_eq!(alone.plan.params.min_turn_radius, r_min);
 
     // The default schedule: R_min's rounds, then 2 R_min's, whose first is kept.
-    let run = run_with(SafetyParams::default().turn_radii);
+    let d = SafetyParams::default();
+    let run = run_with(d.turn_radii, d.start_headings);
     assert_eq!(
         run.plan.params.min_turn_radius,
         2.0 * r_min,
@@ -497,4 +499,123 @@ fn the_turning_radii_run_in_pairs_with_the_sequential_result_for_any_thread_coun
         "{:?}",
         one.notes
     );
+}
+
+#[test]
+fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe() {
+    // `crrt bench safety --seed 1`'s map 11 (map seed 12, 19 obstacles): every round at
+    // every turning radius touches (3 steps at best, 3.7 mm deep, path error 2.58 %);
+    // a round starting 0.3 rad further counter-clockwise than the first round, at
+    // 1.5 × R_min, is safe and kept.
+    use crrt_core::safety::SafetyParams;
+    let none = SafetyParams {
+        start_headings: vec![],
+        ..SafetyParams::default()
+    };
+    let (map, without) = bench_run_with(12, 19, &none);
+    let t = without.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(!t.summary.safe, "{:?}", without.notes);
+    assert_eq!(without.plan.params.start_heading, None);
+    // The first round alone: its curve's start heading is the one turned.
+    let first_only = SafetyParams {
+        turn_radii: vec![1.0],
+        rounds: 0,
+        open_lattice: false,
+        ..none.clone()
+    };
+    let (_, first) = bench_run_with(12, 19, &first_only);
+    assert_eq!(first.rounds, 1, "{:?}", first.notes);
+    let h0 = first.smooth.as_ref().unwrap().samples[0][3];
+
+    let (map, run) = bench_run(12, 19);
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+    assert!(run.rounds > without.rounds);
+    assert!(run.chosen >= without.rounds, "{:?}", run.notes);
+    // The kept round planned with a start heading of its own (its first edge respects
+    // it), one of the turns of the first round's curve's heading, at 1.5 × R_min; a
+    // note says so.
+    let h = run
+        .plan
+        .params
+        .start_heading
+        .expect("a start heading of its own");
+    let turned = SafetyParams::default()
+        .start_headings
+        .iter()
+        .any(|d| (h - (h0 + d)).abs() < 1e-9);
+    assert!(turned, "{h} is no turn of {h0}");
+    assert_eq!(run.plan.params.min_turn_radius, 1.5 * 143.2394487827058f64);
+    assert!(
+        run.notes
+            .iter()
+            .any(|n| n.contains("plans with start heading")),
+        "{:?}",
+        run.notes
+    );
+
+    // A start heading the job fixes is kept: no rounds at other headings.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::safety::plan_smooth_track;
+    let checker = CollisionChecker::new(&map);
+    let mut job = bench_job(&map, &checker, 12);
+    job.planner.start_heading = Some(h0);
+    let fixed = plan_smooth_track(
+        &job,
+        &SafetyParams::default(),
+        &|_| {},
+        &|_, _| true,
+        &|| false,
+    )
+    .unwrap();
+    let fixed_none = plan_smooth_track(&job, &none, &|_| {}, &|_, _| true, &|| false).unwrap();
+    assert_eq!(fixed.rounds, fixed_none.rounds);
+    assert_eq!(fixed.plan.params.start_heading, Some(h0));
+}
+
+#[test]
+fn a_turning_radius_round_whose_full_track_is_good_is_kept_without_other_headings() {
+    // `crrt bench safety --seed 101`'s map 10 (map seed 111, 38 obstacles): no round's
+    // screen is good, but the kept round's full track is safe within the bound, so no
+    // start heading is tried (when the start-heading rounds were ranked with the rest
+    // by their screens, a touching one displaced it).
+    use crrt_core::safety::SafetyParams;
+    let (map, run) = bench_run(111, 38);
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+    assert_eq!(run.plan.params.start_heading, None);
+    let none = SafetyParams {
+        start_headings: vec![],
+        ..SafetyParams::default()
+    };
+    let (_, without) = bench_run_with(111, 38, &none);
+    assert_eq!((run.rounds, run.chosen), (without.rounds, without.chosen));
+}
+
+#[test]
+fn start_heading_turns_out_of_range_are_refused() {
+    use crrt_core::safety::SafetyParams;
+    for bad in [vec![f64::NAN], vec![4.0], vec![0.1; 9]] {
+        let e = SafetyParams {
+            start_headings: bad.clone(),
+            ..SafetyParams::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.to_string().contains("`start_headings`"), "{bad:?}: {e}");
+    }
+    for bad in [0.5, f64::NAN, f64::INFINITY] {
+        let e = SafetyParams {
+            start_heading_turn: bad,
+            ..SafetyParams::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.to_string().contains("`start_heading_turn`"), "{bad}: {e}");
+    }
 }

@@ -74,6 +74,18 @@ pub struct SafetyCmd {
     /// No round on the open lattice's path after a touching round (`ramped` only).
     #[arg(long)]
     pub no_open_lattice: bool,
+    /// Start headings tried after the turning radii, as turns (rad) of the first
+    /// round's, in the order tried (default 0.3,-0.3,0.1,-0.1; `ramped` only).
+    #[arg(
+        long,
+        value_name = "RADS",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub start_headings: Option<Vec<f64>>,
+    /// No rounds at other start headings (`ramped` only).
+    #[arg(long, conflicts_with = "start_headings")]
+    pub no_start_headings: bool,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -199,6 +211,11 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         room: c.room.unwrap_or(d.room),
         turn_radii: c.turn_radii.clone().unwrap_or(d.turn_radii.clone()),
         open_lattice: !c.no_open_lattice,
+        start_headings: if c.no_start_headings {
+            Vec::new()
+        } else {
+            c.start_headings.clone().unwrap_or(d.start_headings.clone())
+        },
         ..d
     };
     safety.validate()?;
@@ -349,7 +366,8 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     let _ = writeln!(
         out,
         "whole-body safety, {} maps from seed {}, body radius {} mm, strategy {:?}, margin {} mm, \
-         rounds {} per turning radius, turning radii {} x R_min, open lattice {}",
+         rounds {} per turning radius, turning radii {} x R_min, open lattice {}, start \
+         headings turned by {} rad at {} x R_min",
         r.maps,
         r.seed,
         r.radius,
@@ -362,7 +380,18 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             .map(f64::to_string)
             .collect::<Vec<_>>()
             .join(", "),
-        if r.safety.open_lattice { "on" } else { "off" }
+        if r.safety.open_lattice { "on" } else { "off" },
+        if r.safety.start_headings.is_empty() {
+            "none".to_string()
+        } else {
+            r.safety
+                .start_headings
+                .iter()
+                .map(f64::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        },
+        r.safety.start_heading_turn
     );
     let _ = writeln!(
         out,

@@ -42,14 +42,21 @@
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
 //!    track` reproduces it) and kept unless its full track falls to a worse class than
-//!    its screen, then the next (at most [`FULL_TRACKS`] full tracks).
+//!    its screen, then the next (at most [`FULL_TRACKS`] full tracks);
+//! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
+//!    R_min with the planner's start heading fixed to turns of the first round's
+//!    curve's ([`SafetyParams::start_headings`]: ±0.3, then ±0.1 rad; the first edge
+//!    respects it), in pairs, keeps the best of those rounds as in 7, and keeps it in
+//!    place of the first only where its full track ranks above — the start heading
+//!    sets the feeder line and where the first turns fall along the body.
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
 //! only at a larger turning radius, then the radius is given up). Measured on three
 //! sets of 20 cluttered maps with the goal 10 mm from the border (`crrt bench safety
-//! --seed 1`, `--seed 101`, `--seed 201`): 18, 18 and 19 safe runs (18, 14 and 19
-//! without the open lattice's rounds; 16, 12 and 17 with R_min alone and no lattice;
+//! --seed 1`, `--seed 101`, `--seed 201`): 19, 19 and 19 safe runs (18, 18 and 19
+//! without the start headings' rounds; 18, 14 and 19 without those nor the open
+//! lattice's rounds; 16, 12 and 17 with R_min alone and no lattice;
 //! 14, 12 and 17 without the deviation-aware push; 7 on the first set for
 //! the uniform policy; BENCHMARKS.md, "Whole-body safety"); the rest end with an
 //! unsafe track, which the front ends report (exit 1).
@@ -67,6 +74,7 @@ pub use widen::{
     TURN_WEIGHT, Widened, widen_path, widen_path_body,
 };
 
+use std::f64::consts::PI;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -75,7 +83,7 @@ use serde::{Deserialize, Serialize};
 use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result, check_non_negative};
 use crate::geom::{Vec2, max_turn, polyline_length, v2};
-use crate::kinematics::{Pose2, Robot};
+use crate::kinematics::{Pose2, Robot, wrap_angle};
 use crate::map::GridMap;
 use crate::pipeline::Stage;
 use crate::planner::{
@@ -146,6 +154,16 @@ pub struct SafetyParams {
     /// three bench sets of BENCHMARKS.md, "Whole-body safety", 55 safe runs of 60
     /// with it, 51 without.
     pub open_lattice: bool,
+    /// Start headings for the planner (its first edge respects them), as turns (rad,
+    /// counter-clockwise positive) of the start heading of the first round's curve,
+    /// tried after every turning radius of `turn_radii` while no round is
+    /// safe within the path-error bound: each a radius's ramped rounds of its own, at
+    /// `start_heading_turn` (curvature test, and only when the job leaves the start
+    /// heading free). Default [`START_HEADING_OFFSETS`]; empty turns them off.
+    pub start_headings: Vec<f64>,
+    /// Turning radius (a multiple, at least 1, of the job's `min_turn_radius`) of the
+    /// `start_headings` rounds. Default 1.5.
+    pub start_heading_turn: f64,
 }
 
 impl Default for SafetyParams {
@@ -160,6 +178,8 @@ impl Default for SafetyParams {
             room: 70.0,
             turn_radii: TURN_RADIUS_FACTORS.to_vec(),
             open_lattice: true,
+            start_headings: START_HEADING_OFFSETS.to_vec(),
+            start_heading_turn: 1.5,
         }
     }
 }
@@ -180,6 +200,32 @@ impl SafetyParams {
                 format!(
                     "{f} is not a factor from 1 to 100 (a smaller turning radius than the \
                      job's is not trackable)"
+                ),
+            ));
+        }
+        if self.start_headings.len() > 8 {
+            return Err(CrrtError::param(
+                "start_headings",
+                format!("at most 8 turns, got {}", self.start_headings.len()),
+            ));
+        }
+        if let Some(d) = self
+            .start_headings
+            .iter()
+            .find(|d| !(-PI..=PI).contains(*d))
+        {
+            return Err(CrrtError::param(
+                "start_headings",
+                format!("{d} is not a turn (rad) from -pi to pi"),
+            ));
+        }
+        if !(1.0..=100.0).contains(&self.start_heading_turn) {
+            return Err(CrrtError::param(
+                "start_heading_turn",
+                format!(
+                    "{} is not a factor from 1 to 100 (a smaller turning radius than the \
+                     job's is not trackable)",
+                    self.start_heading_turn
                 ),
             ));
         }
@@ -523,8 +569,30 @@ fn finish(
     hooks: &RoundHooks<'_>,
     rounds: Vec<Round>,
     bound_pct: f64,
-    mut notes: Vec<String>,
+    notes: Vec<String>,
 ) -> Result<SafeRun> {
+    Ok(kept(job, pick(job, hooks, rounds, bound_pct)?, notes))
+}
+
+/// The round [`finish`] keeps, with its full track.
+struct Picked {
+    round: Round,
+    track: TrackResult,
+    /// Its index among the rounds.
+    chosen: usize,
+    /// Rounds screened.
+    rounds: usize,
+    /// Rounds tracked in full.
+    tracked: usize,
+}
+
+/// [`finish`]'s choice among `rounds` (at least one).
+fn pick(
+    job: &Job<'_>,
+    hooks: &RoundHooks<'_>,
+    rounds: Vec<Round>,
+    bound_pct: f64,
+) -> Result<Picked> {
     let n = rounds.len();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| {
@@ -558,16 +626,30 @@ fn finish(
             )
         })
         .expect("at least one round");
-    let (chosen, t) = full.swap_remove(best);
+    let (chosen, track) = full.swap_remove(best);
     let tracked = full.len() + 1;
-    let r = rounds.into_iter().nth(chosen).expect("at least one round");
+    let round = rounds.into_iter().nth(chosen).expect("at least one round");
+    Ok(Picked {
+        round,
+        track,
+        chosen,
+        rounds: n,
+        tracked,
+    })
+}
+
+/// The run of a [`Picked`] round, with notes on the rounds, its turning radius and
+/// start heading and its push.
+fn kept(job: &Job<'_>, p: Picked, mut notes: Vec<String>) -> SafeRun {
+    let (r, n) = (p.round, p.rounds);
     let base_radius = job.planner.min_turn_radius;
     let radius = r.plan.params.min_turn_radius;
     if n > 1 {
         notes.push(format!(
             "whole-body safety: {n} plan-smooth-track rounds (screened without the \
-             first-pass swarm, {tracked} tracked in full), kept round {}",
-            chosen + 1
+             first-pass swarm, {} tracked in full), kept round {}",
+            p.tracked,
+            p.chosen + 1
         ));
     }
     if radius != base_radius {
@@ -577,23 +659,29 @@ fn finish(
             r.turn_factor
         ));
     }
+    if let (None, Some(h)) = (job.planner.start_heading, r.plan.params.start_heading) {
+        notes.push(format!(
+            "whole-body safety: the kept round plans with start heading {h:.4} rad (its \
+             first edge respects it; the job left the start heading free)"
+        ));
+    }
     if r.pushed > 0.0 {
         notes.push(format!(
             "whole-body safety: path nodes pushed up to {:.1} mm into free space",
             r.pushed
         ));
     }
-    Ok(SafeRun {
+    SafeRun {
         plan: r.plan,
         smooth: Some(r.smooth),
-        track: Some(t),
+        track: Some(p.track),
         extra_clearance_mm: r.extra,
         pushed_mm: r.pushed,
         rounds: n,
-        chosen,
+        chosen: p.chosen,
         notes,
         failure: None,
-    })
+    }
 }
 
 /// A run that ended without a track.
@@ -669,6 +757,14 @@ fn bare(
 /// "Whole-body safety").
 pub const TURN_RADIUS_FACTORS: [f64; 4] = [1.0, 2.0, 1.5, 3.0];
 
+/// Default [`SafetyParams::start_headings`]: turns (rad) of the start heading of the
+/// first round's curve, in the order tried, each a start heading the rounds' plans
+/// must respect. The start heading sets the feeder line and where the first turns
+/// fall along the body; on the three bench sets of BENCHMARKS.md,
+/// "Whole-body safety", these four at 1.5 × R_min made two more maps safe, and no
+/// single other turn of 0.1–0.3 rad or radius did as well.
+pub const START_HEADING_OFFSETS: [f64; 4] = [0.3, -0.3, 0.1, -0.1];
+
 /// `job` planning and smoothing with turns of `factor` × its radius (and the
 /// smoother's curvature limit divided by `factor`).
 fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
@@ -711,65 +807,19 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         ),
         None => ClearanceField::ramped(job.map, start, goal, safety.margin, hold, safety.ramp),
     };
-    // The radii in pairs: the first of a pair runs here with the caller's hooks, the
-    // second at the same time on a thread of its own (quiet, cancelled only when the
-    // first's rounds already hold a good one and its work would be dropped). Each
-    // radius's rounds depend on nothing the other does, and they are appended in the
-    // order of `factors`, up to the first radius with a good round: the result is the
-    // sequential one, whatever the timing or the number of threads.
-    for (pair, two) in factors.chunks(2).enumerate() {
-        let turning = |i: usize| {
-            let factor = two[i];
-            (with_turn_radius(job, factor), factor, pair == 0 && i == 0)
-        };
-        let (job0, f0, first0) = turning(0);
-        let at0 = Turning {
-            job: &job0,
-            factor: f0,
-            first: first0,
-        };
-        let stop = AtomicBool::new(false);
-        let (good0, second) = std::thread::scope(|scope| {
-            let other = (two.len() > 1).then(|| {
-                let (stop, initial) = (&stop, &initial);
-                let room = hooks.room;
-                scope.spawn(move || {
-                    let (job1, f1, first1) = turning(1);
-                    let quiet = RoundHooks {
-                        on_stage: &|_| {},
-                        progress: &|_, _| !stop.load(Ordering::Relaxed),
-                        cancel: &|| stop.load(Ordering::Relaxed),
-                        room,
-                    };
-                    let at1 = Turning {
-                        job: &job1,
-                        factor: f1,
-                        first: first1,
-                    };
-                    let (mut rounds1, mut notes1) = (Vec::new(), Vec::new());
-                    ramped_at(&at1, safety, &quiet, initial, &mut rounds1, &mut notes1)
-                        .map(|good| (good, rounds1, notes1))
-                })
-            });
-            let good0 = ramped_at(&at0, safety, hooks, &initial, &mut rounds, &mut notes);
-            if !matches!(good0, Ok(false)) {
-                stop.store(true, Ordering::Relaxed);
-            }
-            let second = other.map(|h| h.join().expect("a turning radius's rounds panicked"));
-            (good0, second)
-        });
-        if good0? {
-            break;
-        }
-        if let Some(second) = second {
-            let (good1, rounds1, notes1) = second?;
-            rounds.extend(rounds1);
-            notes.extend(notes1);
-            if good1 {
-                break;
-            }
-        }
-    }
+    let turnings: Vec<(Job<'_>, f64)> = factors
+        .iter()
+        .map(|&f| (with_turn_radius(job, f), f))
+        .collect();
+    let good = in_pairs(
+        &turnings,
+        true,
+        safety,
+        hooks,
+        &initial,
+        &mut rounds,
+        &mut notes,
+    )?;
     if rounds.is_empty() {
         notes.push(format!(
             "no path keeps any margin around the {r} mm body; planning with the body radius \
@@ -777,7 +827,127 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         ));
         return bare(job, safety, notes, hooks);
     }
-    finish(job, hooks, rounds, safety.max_e_path_pct, notes)
+    let h0 = rounds[0].traj.pose(rounds[0].traj.start()).heading;
+    let bound = safety.max_e_path_pct;
+    let first = pick(job, hooks, rounds, bound)?;
+    let free_start = curvature && job.planner.start_heading.is_none();
+    if good || !free_start || safety.start_headings.is_empty() || is_good(&first.track, bound) {
+        return Ok(kept(job, first, notes));
+    }
+    // Then other start headings, turned from that of the first round's curve, at their
+    // own turning radius: kept only where their best full track ranks above the
+    // radii's.
+    let f = safety.start_heading_turn;
+    let headings: Vec<(Job<'_>, f64)> = safety
+        .start_headings
+        .iter()
+        .map(|&d| {
+            let mut at = with_turn_radius(job, f);
+            at.planner.start_heading = Some(wrap_angle(h0 + d));
+            (at, f)
+        })
+        .collect();
+    let mut more = Vec::new();
+    in_pairs(
+        &headings, false, safety, hooks, &initial, &mut more, &mut notes,
+    )?;
+    if more.is_empty() {
+        return Ok(kept(job, first, notes));
+    }
+    let second = pick(job, hooks, more, bound)?;
+    let n = first.rounds + second.rounds;
+    let tracked = first.tracked + second.tracked;
+    let better = by_rank(
+        rank(&second.track.summary, bound),
+        rank(&first.track.summary, bound),
+    ) == std::cmp::Ordering::Less;
+    let p = if better {
+        Picked {
+            chosen: first.rounds + second.chosen,
+            ..second
+        }
+    } else {
+        first
+    };
+    Ok(kept(
+        job,
+        Picked {
+            rounds: n,
+            tracked,
+            ..p
+        },
+        notes,
+    ))
+}
+
+/// Whether a track is safe with its path error within `bound_pct`.
+fn is_good(t: &TrackResult, bound_pct: f64) -> bool {
+    t.summary.safe && t.summary.max_e_path_pct <= bound_pct
+}
+
+/// The ramped rounds of each of `jobs` (a job and its turning-radius factor), two at a
+/// time, appended to `rounds` up to the first job with a good round; true when one is
+/// safe within the path-error bound. `first_is_first`: whether the first job is the
+/// first tried at all (it may halve the margin down to the bare radius).
+///
+/// The first of a pair runs here with the caller's hooks, the second at the same time
+/// on a thread of its own (quiet, cancelled only when the first's rounds already hold
+/// a good one and its work would be dropped). Each job's rounds depend on nothing the
+/// other does, and they are appended in the order of `jobs`: the result is the
+/// sequential one, whatever the timing or the number of threads.
+fn in_pairs(
+    jobs: &[(Job<'_>, f64)],
+    first_is_first: bool,
+    safety: &SafetyParams,
+    hooks: &RoundHooks<'_>,
+    initial: &ClearanceField,
+    rounds: &mut Vec<Round>,
+    notes: &mut Vec<String>,
+) -> Result<bool> {
+    for (pair, two) in jobs.chunks(2).enumerate() {
+        let turning = |i: usize| Turning {
+            job: &two[i].0,
+            factor: two[i].1,
+            first: first_is_first && pair == 0 && i == 0,
+        };
+        let stop = AtomicBool::new(false);
+        let (good0, second) = std::thread::scope(|scope| {
+            let other = (two.len() > 1).then(|| {
+                let stop = &stop;
+                let room = hooks.room;
+                let at1 = turning(1);
+                scope.spawn(move || {
+                    let quiet = RoundHooks {
+                        on_stage: &|_| {},
+                        progress: &|_, _| !stop.load(Ordering::Relaxed),
+                        cancel: &|| stop.load(Ordering::Relaxed),
+                        room,
+                    };
+                    let (mut rounds1, mut notes1) = (Vec::new(), Vec::new());
+                    ramped_at(&at1, safety, &quiet, initial, &mut rounds1, &mut notes1)
+                        .map(|good| (good, rounds1, notes1))
+                })
+            });
+            let good0 = ramped_at(&turning(0), safety, hooks, initial, rounds, notes);
+            if !matches!(good0, Ok(false)) {
+                stop.store(true, Ordering::Relaxed);
+            }
+            let second = other.map(|h| h.join().expect("a turning radius's rounds panicked"));
+            (good0, second)
+        });
+        if good0? {
+            return Ok(true);
+        }
+        if let Some(second) = second {
+            let (good1, rounds1, notes1) = second?;
+            rounds.extend(rounds1);
+            notes.extend(notes1);
+            if good1 {
+                return Ok(true);
+            }
+        }
+    }
+    Ok(false)
 }
 
 /// One turning radius of [`ramped`]: the job planning and smoothing with it, its
