@@ -848,8 +848,23 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         report["safety"]["turn_radii"],
         serde_json::json!([1.0, 2.0, 1.5, 3.0])
     );
+    assert_eq!(
+        report["safety"]["start_headings"],
+        serde_json::json!([0.3, -0.3, 0.1, -0.1])
+    );
+    assert_eq!(report["safety"]["start_heading_turn"], 1.5);
+    assert!(
+        out.contains("other start headings turned by 0.3, -0.3, 0.1, -0.1 rad at 1.5 x R_min"),
+        "{out}"
+    );
     let mut args = base.to_vec();
-    args.extend(["--no-open-lattice", "--turn-radii", "1,2", "--out", &b_s]);
+    args.extend([
+        "--no-open-lattice",
+        "--turn-radii",
+        "1,2",
+        "--no-start-headings",
+    ]);
+    args.extend(["--out", &b_s]);
     let (code, out, err) = cli(&args);
     assert_eq!(code, 0, "{err}");
     assert!(
@@ -862,9 +877,14 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         report["safety"]["turn_radii"],
         serde_json::json!([1.0, 2.0])
     );
+    assert_eq!(report["safety"]["start_headings"], serde_json::json!([]));
+    assert!(out.contains("other start headings off"), "{out}");
     let c = dir.path().join("c.json");
     let mut args = base.to_vec();
     let c_s = s(&c);
     args.extend(["--turn-radii", "0.5", "--out", &c_s]);
     assert_bad_input(&args, "turn_radii", &c);
+    let mut args = base.to_vec();
+    args.extend(["--start-headings", "0.1,4", "--out", &c_s]);
+    assert_bad_input(&args, "start_headings", &c);
 }

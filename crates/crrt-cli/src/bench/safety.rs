@@ -366,8 +366,8 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     let _ = writeln!(
         out,
         "whole-body safety, {} maps from seed {}, body radius {} mm, strategy {:?}, margin {} mm, \
-         rounds {} per turning radius, turning radii {} x R_min, open lattice {}, start \
-         headings turned by {} rad at {} x R_min",
+         rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
+         headings {}",
         r.maps,
         r.seed,
         r.radius,
@@ -382,16 +382,19 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             .join(", "),
         if r.safety.open_lattice { "on" } else { "off" },
         if r.safety.start_headings.is_empty() {
-            "none".to_string()
+            "off".to_string()
         } else {
-            r.safety
-                .start_headings
-                .iter()
-                .map(f64::to_string)
-                .collect::<Vec<_>>()
-                .join(", ")
+            format!(
+                "turned by {} rad at {} x R_min",
+                r.safety
+                    .start_headings
+                    .iter()
+                    .map(f64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                r.safety.start_heading_turn
+            )
         },
-        r.safety.start_heading_turn
     );
     let _ = writeln!(
         out,
