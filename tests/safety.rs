@@ -619,3 +619,27 @@ fn start_heading_turns_out_of_range_are_refused() {
         assert!(e.to_string().contains("`start_heading_turn`"), "{bad}: {e}");
     }
 }
+
+#[test]
+fn every_halving_of_the_margin_is_tried_before_the_bare_radius() {
+    // `crrt bench safety --seed 301`'s map 11 (map seed 312, 34 obstacles): no path
+    // keeps 10 mm or 5 mm beyond the body, one keeps 2.5 mm. With one round after the
+    // first (the default), the halvings used to run out of rounds after 5 mm and the
+    // run fell back to the bare radius saying that no path keeps any margin.
+    let (map, run) = bench_run(312, 34);
+    assert_eq!(run.extra_clearance_mm, 2.5, "{:?}", run.notes);
+    assert!(
+        run.notes.iter().any(|n| n.contains("trying 2.5 mm")),
+        "{:?}",
+        run.notes
+    );
+    assert!(
+        !run.notes
+            .iter()
+            .any(|n| n.contains("no path keeps any margin")),
+        "{:?}",
+        run.notes
+    );
+    let t = run.track.unwrap();
+    check_verdict(&map, &t);
+}

@@ -980,7 +980,13 @@ fn ramped_at(
     let mut tracked = 0;
     // Whether the open lattice's round ran (after the first touching round).
     let mut open_tried = !safety.open_lattice;
-    for k in 0..=safety.rounds {
+    // The last round index: `rounds` more after the first, and one more for each
+    // halving of the margin that would otherwise go untried.
+    let mut last = safety.rounds;
+    for k in 0.. {
+        if k > last {
+            break;
+        }
         if margin <= 0.0 && before.is_none() && tracked == 0 {
             break; // the bare radius: planned by the caller, on the real map
         }
@@ -1031,6 +1037,7 @@ fn ramped_at(
             }
             margin = half;
             field = initial.with_margin(job.map, margin);
+            last = last.max(k + 1);
             continue;
         };
         tracked += 1;
@@ -1066,7 +1073,7 @@ fn ramped_at(
                 }
             }
         }
-        if !s.safe && k < safety.rounds {
+        if !s.safe && k < last {
             before = Some(field.clone());
             raise_at_contacts(&mut field, job, &done)?;
         }
