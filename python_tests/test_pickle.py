@@ -45,6 +45,7 @@ def _same_run(a, b):
         x, y = getattr(a, part), getattr(b, part)
         assert (x is None and y is None) or x.to_json() == y.to_json()
     assert a.notes == b.notes and a.failure == b.failure and a.success == b.success
+    assert a.pushed_mm == b.pushed_mm
 
 
 @pytest.mark.parametrize("how", COPIES)

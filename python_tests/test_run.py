@@ -28,6 +28,21 @@ def test_run_equals_cli_run_byte_for_byte(cli, tmp_path, maps_dir):
     assert crrt.TrackResult.from_json(res.track.to_json()).to_json() == res.track.to_json()
 
 
+def test_run_says_how_far_it_pushed_the_path(lab):
+    # The built-in lab map's run pushes its tree path into free space: the note and
+    # pushed_mm agree.
+    res = crrt.run(lab, seed=3, **FAST)
+    assert res.success
+    assert res.pushed_mm > 0.0
+    note = f"path nodes pushed up to {res.pushed_mm:.1f} mm into free space"
+    assert any(note in n for n in res.notes), res.notes
+    # A straight run through an empty map has room everywhere: nothing is pushed.
+    empty = crrt.GridMap(__import__("numpy").zeros((400, 900), dtype=bool), resolution=1.0)
+    straight = crrt.run(empty, (40, 200), (860, 200), **FAST)
+    assert straight.success and straight.pushed_mm == 0.0
+    assert not any("pushed up to" in n for n in straight.notes), straight.notes
+
+
 def test_run_limits_follow_the_robot():
     occ = __import__("numpy").zeros((400, 900), dtype=bool)
     m = crrt.GridMap(occ, resolution=1.0)

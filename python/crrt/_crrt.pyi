@@ -487,6 +487,10 @@ class RunResult:
     def notes(self) -> list[str]:
         """What the run decided on the user's behalf."""
     @property
+    def pushed_mm(self) -> float:
+        """Largest distance (mm) the kept round pushed a planned path node into free
+        space (plan.path is then the pushed path, plan.raw_path the tree's); 0 if none."""
+    @property
     def failure(self) -> Optional[str]:
         """Why the run stopped before tracking, or None."""
     @property

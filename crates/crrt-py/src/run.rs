@@ -27,6 +27,7 @@ pub struct PyRunResult {
     track: Option<Py<PyTrackResult>>,
     notes: Vec<String>,
     failure: Option<String>,
+    pushed_mm: f64,
 }
 
 #[pymethods]
@@ -53,6 +54,13 @@ impl PyRunResult {
     #[getter]
     fn notes(&self) -> Vec<String> {
         self.notes.clone()
+    }
+
+    /// Largest distance (mm) the kept round pushed a planned path node into free space
+    /// (``plan.path`` is then the pushed path, ``plan.raw_path`` the tree's); 0 if none.
+    #[getter]
+    fn pushed_mm(&self) -> f64 {
+        self.pushed_mm
     }
 
     /// Why the run stopped before tracking (no path, no clear curve), or ``None``.
@@ -89,6 +97,7 @@ impl PyRunResult {
             Option<Py<PyTrackResult>>,
             Vec<String>,
             Option<String>,
+            f64,
         ),
     )> {
         let me = slf.get();
@@ -101,6 +110,7 @@ impl PyRunResult {
                 me.track(py),
                 me.notes.clone(),
                 me.failure.clone(),
+                me.pushed_mm,
             ),
         ))
     }
@@ -113,6 +123,7 @@ impl PyRunResult {
         track: Option<Py<PyTrackResult>>,
         notes: Vec<String>,
         failure: Option<String>,
+        pushed_mm: f64,
     ) -> Self {
         PyRunResult {
             plan,
@@ -120,6 +131,7 @@ impl PyRunResult {
             track,
             notes,
             failure,
+            pushed_mm,
         }
     }
 
@@ -286,6 +298,7 @@ pub fn run(
             .transpose()?,
         notes: outcome.notes,
         failure: outcome.failure,
+        pushed_mm: outcome.pushed_mm,
     })
 }
 
