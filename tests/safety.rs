@@ -334,13 +334,15 @@ fn bench_job<'a>(
 
 #[test]
 fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
-    // `crrt bench safety --seed 1`'s map 17 (map seed 18, 40 obstacles), run as the
-    // bench runs it: the first round's track touches at one step (without the
-    // deviation-aware push this run ends unsafe after three planned rounds, 0.36 mm
-    // deep); pushing the same path again where the body touched, twice, makes the
-    // third round safe.
-    let (map, run) = bench_run(18, 40);
+    // `crrt bench safety --seed 201`'s map 9 (map seed 210, 38 obstacles), run as the
+    // bench runs it: the first round's track touches, its path is pushed again where
+    // the body touched, twice (the rounds before any raise of the field, which would
+    // plan with more than the 10 mm margin), and the third round is safe. (Map seed 18,
+    // this test's scene until the repair asked each body point only for the clearance
+    // its target has, is now safe in its first round.)
+    let (map, run) = bench_run(210, 38);
     assert_eq!((run.rounds, run.chosen), (3, 2), "{:?}", run.notes);
+    assert_eq!(run.extra_clearance_mm, 10.0);
     assert!(run.pushed_mm > 0.0);
     let t = run.track.unwrap();
     check_verdict(&map, &t);
@@ -642,4 +644,22 @@ fn every_halving_of_the_margin_is_tried_before_the_bare_radius() {
     );
     let t = run.track.unwrap();
     check_verdict(&map, &t);
+}
+
+#[test]
+fn a_graze_in_the_last_steps_is_repaired_with_the_tip_on_a_goal_that_only_just_keeps_the_radius() {
+    // `crrt bench safety --seed 301`'s map 12 (map seed 313, 37 obstacles): the goal
+    // (990, 990) keeps exactly the 10 mm radius from the border, and in the last two
+    // steps the body grazed an obstacle 0.03 mm deep mid-body. The repair asked every
+    // point for the radius plus its safety, the tip too, which it can only have off the
+    // goal, so it left both steps touching and the run unsafe; it now asks each point
+    // for no more than its target has.
+    let (map, run) = bench_run(313, 37);
+    let t = run.track.unwrap();
+    check_verdict(&map, &t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+    // The tip still ends on the goal, within a millimetre.
+    let last = t.steps.last().unwrap();
+    assert!(last.e_tip < 1.0, "{}", last.e_tip);
 }

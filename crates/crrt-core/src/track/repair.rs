@@ -1,10 +1,11 @@
 //! Collision repair (beyond the paper): a step whose best posture touches an obstacle
 //! is descended locally on `G = F + μ·C`, where `C = Σ_k ρ_k²` sums the squared
-//! penetrations `ρ_k = max(0, c − clearance(P_k))` of the checked body points into the
-//! clearance `c = body radius + SAFETY` (obstacles and the map border). Damped
+//! penetrations `ρ_k = max(0, c_k − clearance(P_k))` of the checked body points into
+//! the clearance `c_k = body radius + SAFETY` (obstacles and the map border), or less
+//! where the point's target on the curve has less but still the body radius. Damped
 //! Gauss–Newton steps on the majorised F (as in [`descend`](super::fit::descend)) plus
 //! the penetration residuals, Jacobian by forward differences, until no point
-//! penetrates by more than half the safety (a penalty balances F at a small
+//! penetrates by more than half its safety (a penalty balances F at a small
 //! penetration rather than at none) or the descent stalls. The tracker keeps the result
 //! only if the exact capsule check then finds the body collision-free.
 
@@ -31,23 +32,61 @@ const WEIGHT_FLOOR: f64 = 0.1;
 /// Largest number of accepted or rejected steps.
 const MAX_ITERATIONS: usize = 40;
 
-/// What the repair keeps clear: body points `first..` against `checker` with
-/// clearance `target`.
+/// What the repair keeps clear: body points `first..` against `checker`, each with
+/// its own clearance `demand` (see [`Clearance::new`]), `radius` being the body's.
 pub(crate) struct Clearance<'a> {
     pub checker: &'a CollisionChecker,
-    pub target: f64,
+    pub radius: f64,
     pub first: usize,
+    /// Clearance asked of body points `first..`, in order.
+    demand: Vec<f64>,
 }
 
-impl Clearance<'_> {
+impl<'a> Clearance<'a> {
+    /// Asks body point k (from `first`) for the body radius plus [`SAFETY`], or for
+    /// the clearance its target on the curve `targets[k]` has where that keeps the
+    /// radius but not the safety: a target that only just keeps the radius (the goal
+    /// 10 mm from the border for a 10 mm body) cannot be left by the safety without
+    /// leaving the curve, and asking it would keep the tip from the goal and every
+    /// other contact of that step unrepaired. (A target within the radius — the curve
+    /// itself touching — is asked the radius plus the safety: the body must leave the
+    /// curve there anyway.)
+    pub fn new(checker: &'a CollisionChecker, radius: f64, first: usize, targets: &[Vec2]) -> Self {
+        let want = radius + SAFETY;
+        let demand = targets
+            .iter()
+            .skip(first)
+            .map(|&q| {
+                let c = checker.clearance(q, want);
+                if c < radius { want } else { c }
+            })
+            .collect();
+        Clearance {
+            checker,
+            radius,
+            first,
+            demand,
+        }
+    }
+
     /// Penetrations of the body points `pts[first..]` into `out`; returns `C`.
     fn penetrations(&self, pts: &[Vec2], out: &mut [f64]) -> f64 {
         let mut sum = 0.0;
-        for (o, &p) in out.iter_mut().zip(&pts[self.first..]) {
-            *o = (self.target - self.checker.clearance(p, self.target)).max(0.0);
+        let pts = &pts[self.first..];
+        for ((o, &p), &c) in out.iter_mut().zip(pts).zip(&self.demand) {
+            *o = (c - self.checker.clearance(p, c)).max(0.0);
             sum += *o * *o;
         }
         sum
+    }
+
+    /// Whether no penetration in `pen` exceeds half its point's safety (the demand
+    /// beyond the radius; a penalty balances F at a small penetration rather than at
+    /// none).
+    fn clear_enough(&self, pen: &[f64]) -> bool {
+        pen.iter()
+            .zip(&self.demand)
+            .all(|(&p, &c)| p <= 0.5 * (c - self.radius) + 1e-9)
     }
 }
 
@@ -65,12 +104,6 @@ impl State {
             pts: vec![Vec2::zeros(); m],
             pen: vec![0.0; m - first.min(m)],
         }
-    }
-
-    /// Whether no checked point penetrates the clearance by more than `SAFETY / 2`
-    /// (a penalty balances F at a small penetration rather than at none).
-    fn clear_enough(&self) -> bool {
-        self.pen.iter().all(|&p| p <= 0.5 * SAFETY)
     }
 
     /// Fills the state for `x`; returns `G`, or `None` for a wrong bend count.
@@ -102,7 +135,7 @@ pub(crate) fn repair(
     let Some(mut gx) = cur.eval(problem, clear, &x) else {
         return (None, 0);
     };
-    if cur.clear_enough() {
+    if clear.clear_enough(&cur.pen) {
         return (Some(x), 1);
     }
     let mut model = Repair {
@@ -116,7 +149,7 @@ pub(crate) fn repair(
         point: x.clone(),
     };
     let evaluations = 1 + minimize(&mut model, bounds, &mut x, &mut gx, MAX_ITERATIONS);
-    (model.cur.clear_enough().then_some(x), evaluations)
+    (clear.clear_enough(&model.cur.pen).then_some(x), evaluations)
 }
 
 /// [`Model`] of G: the state at the current bends (`cur`) and at the last probe.
@@ -173,6 +206,50 @@ impl Model for Repair<'_, '_> {
 
     fn accepted(&mut self, _f: f64, _gain: f64) -> bool {
         std::mem::swap(&mut self.cur, &mut self.probe);
-        self.cur.clear_enough()
+        self.clear.clear_enough(&self.cur.pen)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::v2;
+    use crate::map::GridMap;
+
+    #[test]
+    fn each_point_is_asked_the_clearance_its_target_has_between_the_radius_and_the_safety() {
+        // 100 × 100 mm, one occupied cell at x ∈ [50, 51), y ∈ [50, 51).
+        let mut cells = vec![false; 100 * 100];
+        cells[(99 - 50) * 100 + 50] = true;
+        let checker =
+            CollisionChecker::new(&GridMap::new(100, 100, 1.0, [0.0, 0.0], cells).unwrap());
+        let r = 10.0;
+        let targets = [
+            v2(5.0, 50.0),  // a feeder point, skipped (first = 1)
+            v2(90.0, 90.0), // 10 mm from the border: the radius, no more
+            v2(30.0, 30.0), // room: the radius plus the safety
+            v2(50.5, 60.0), // 9 mm from the cell, within the radius: radius + safety
+            v2(50.5, 61.3), // 10.3 mm from the cell: that
+        ];
+        let clear = Clearance::new(&checker, r, 1, &targets);
+        assert_eq!(clear.demand.len(), 4);
+        assert_eq!(clear.demand[0], r);
+        assert_eq!(clear.demand[1], r + SAFETY);
+        assert_eq!(clear.demand[2], r + SAFETY);
+        assert!((clear.demand[3] - 10.3).abs() < 1e-9, "{}", clear.demand[3]);
+        // Points on their targets: those asked the radius are clear enough at once.
+        let mut pen = vec![0.0; 4];
+        clear.penetrations(&targets, &mut pen);
+        assert_eq!(pen[0], 0.0);
+        assert_eq!(pen[1], 0.0);
+        assert!(pen[2] > 0.0);
+        // The point asked 10.3 mm, moved to 9.8 mm from the cell, is not clear enough
+        // (0.5 mm short, more than half its 0.3 mm of safety).
+        let mut moved = targets;
+        moved[4] = v2(50.5, 60.8);
+        clear.penetrations(&moved, &mut pen);
+        assert!((pen[3] - 0.5).abs() < 1e-9, "{}", pen[3]);
+        assert!(!clear.clear_enough(&[0.0, 0.0, 0.0, pen[3]]));
+        assert!(clear.clear_enough(&[0.0, 0.5, 0.0, 0.15]));
     }
 }

@@ -477,11 +477,12 @@ impl Context<'_> {
     /// point off the feeder line (or every point, with `check_feeder`) clears the body
     /// radius plus [`SAFETY`], and the evaluations made.
     fn repair(&self, problem: &StepProblem<'_>, bend: &[f64]) -> (Option<Vec<f64>>, usize) {
-        let clear = Clearance {
-            checker: self.checker,
-            target: self.robot.body_radius + SAFETY,
-            first: self.first_checked(problem),
-        };
+        let clear = Clearance::new(
+            self.checker,
+            self.robot.body_radius,
+            self.first_checked(problem),
+            problem.targets(),
+        );
         repair(problem, self.params.lambda, &self.bounds, &clear, bend)
     }
 
