@@ -760,9 +760,11 @@ pub const TURN_RADIUS_FACTORS: [f64; 4] = [1.0, 2.0, 1.5, 3.0];
 /// Default [`SafetyParams::start_headings`]: turns (rad) of the start heading of the
 /// first round's curve, in the order tried, each a start heading the rounds' plans
 /// must respect. The start heading sets the feeder line and where the first turns
-/// fall along the body; on the three bench sets of BENCHMARKS.md,
-/// "Whole-body safety", these four at 1.5 × R_min made two more maps safe, and no
-/// single other turn of 0.1–0.3 rad or radius did as well.
+/// fall along the body. On the three bench sets of BENCHMARKS.md, "Whole-body
+/// safety", these four at 1.5 × R_min made two more maps safe (map seeds 12 and 107,
+/// both by the turn of 0.3 rad); at 1 × R_min they made none, nor did any one turn of
+/// ±0.1, ±0.2 or −0.3 rad alone at 1.5 × R_min. On two further sets (`--seed 301`,
+/// `--seed 401`) they made no map safe: a source of other routes, not a cure.
 pub const START_HEADING_OFFSETS: [f64; 4] = [0.3, -0.3, 0.1, -0.1];
 
 /// `job` planning and smoothing with turns of `factor` × its radius (and the
