@@ -888,3 +888,37 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     args.extend(["--start-headings", "0.1,4", "--out", &c_s]);
     assert_bad_input(&args, "start_headings", &c);
 }
+
+#[test]
+fn bench_safety_puts_a_wider_body_as_close_to_the_corners_as_it_fits() {
+    // A 15 mm body cannot sit at (990, 990), 10 mm from two walls: the bench starts it
+    // at (30, 30) and ends it at (985, 985), r from the walls, instead of refusing.
+    let dir = tempfile::tempdir().unwrap();
+    let (out_json, maps) = (dir.path().join("r15.json"), dir.path().join("maps"));
+    std::fs::create_dir(&maps).unwrap();
+    let (o, m) = (s(&out_json), s(&maps));
+    let args = [
+        "bench",
+        "safety",
+        "--maps",
+        "1",
+        "--seed",
+        "2",
+        "--radius",
+        "15",
+        "--no-timings",
+        "--save-maps",
+        &m,
+        "--out",
+        &o,
+    ];
+    let (code, _, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    assert_eq!(report["runs"][0]["completed"], true, "{report}");
+    let sidecar: Value =
+        serde_json::from_str(&std::fs::read_to_string(maps.join("map-2.json")).unwrap()).unwrap();
+    assert_eq!(sidecar["start"], serde_json::json!([30.0, 30.0]));
+    assert_eq!(sidecar["goal"], serde_json::json!([985.0, 985.0]));
+    assert_eq!(sidecar["radius"], 15.0);
+}

@@ -2,7 +2,8 @@
 //!
 //! Map i is a 1000 × 1000 map (1 mm cells) of 15–40 obstacles (the count drawn from
 //! its seed S + i) with start (20, 20) and goal (990, 990), 10 mm from the border,
-//! solvable for the body radius. On each, the main job (plan → smooth → track with the
+//! solvable for the body radius (for a radius r above 10 mm: start (2r, 2r) and goal
+//! r mm from the border, as close as the body allows; [`endpoints`]). On each, the main job (plan → smooth → track with the
 //! clearance policy of [`crrt_core::safety`], all defaults, planner and swarm seeded
 //! from the map seed) runs once, the maps one after another so each run has the whole
 //! machine. Reported: runs, runs that planned, safe runs, safe runs within the path
@@ -16,7 +17,7 @@ use std::time::Instant;
 use clap::Args;
 use crrt_core::CrrtError;
 use crrt_core::collision::CollisionChecker;
-use crrt_core::geom::v2;
+use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::Robot;
 use crrt_core::map::{MapGenParams, generate_map};
 use crrt_core::planner::PlannerParams;
@@ -171,6 +172,15 @@ pub struct SafetyReport {
     pub runs: Vec<MapRun>,
 }
 
+/// The bench's start and goal for a body of radius `radius`: (20, 20) and (990, 990)
+/// up to 10 mm; beyond, the start 2r and the goal r from both walls of their corners
+/// (the goal as close to the walls as the body allows, as at 10 mm).
+pub fn endpoints(radius: f64) -> (Vec2, Vec2) {
+    let start = START[0].max(2.0 * radius);
+    let goal = GOAL[0].min(SIDE as f64 - radius);
+    (v2(start, start), v2(goal, goal))
+}
+
 /// `crrt bench safety`.
 pub fn run(c: &SafetyCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let report = experiment(c)?;
@@ -244,6 +254,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
     crate::interrupt::install();
     let pb = super::progress(c.maps, "safety maps");
     let mut runs = Vec::with_capacity(c.maps);
+    let (start, goal) = endpoints(c.radius);
     for i in 0..c.maps {
         check_interrupt()?;
         let map_seed = c.seed + i as u64;
@@ -253,8 +264,8 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             height: SIDE,
             resolution: 1.0,
             obstacles: Some(count),
-            start: Some(v2(START[0], START[1])),
-            goal: Some(v2(GOAL[0], GOAL[1])),
+            start: Some(start),
+            goal: Some(goal),
             radius: c.radius,
             seed: map_seed,
         })
@@ -268,8 +279,8 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         let job = Job {
             map,
             checker: &checker,
-            start: v2(START[0], START[1]),
-            goal: v2(GOAL[0], GOAL[1]),
+            start,
+            goal,
             planner: PlannerParams {
                 seed: map_seed,
                 ..planner.clone()
