@@ -334,15 +334,18 @@ fn bench_job<'a>(
 
 #[test]
 fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
-    // `crrt bench safety --seed 201`'s map 9 (map seed 210, 38 obstacles), run as the
+    // `crrt bench safety --seed 301`'s map 14 (map seed 315, 34 obstacles), run as the
     // bench runs it: the first round's track touches, its path is pushed again where
     // the body touched, twice (the rounds before any raise of the field, which would
-    // plan with more than the 10 mm margin), and the third round is safe. (Map seed 18,
-    // this test's scene until the repair asked each body point only for the clearance
-    // its target has, is now safe in its first round.)
-    let (map, run) = bench_run(210, 38);
+    // plan with more than the 10 mm margin, or the open lattice's), and the third round
+    // is safe. (Map seeds 18 and 210, this test's earlier scenes, are safe in their
+    // first round since the repair asks each body point only for what its target has.)
+    let (map, run) = bench_run(315, 34);
     assert_eq!((run.rounds, run.chosen), (3, 2), "{:?}", run.notes);
     assert_eq!(run.extra_clearance_mm, 10.0);
+    assert_ne!(run.plan.stats.solver, "open-lattice");
+    assert_eq!(run.plan.params.min_turn_radius, 143.2394487827058);
+    assert_eq!(run.plan.params.start_heading, None);
     assert!(run.pushed_mm > 0.0);
     let t = run.track.unwrap();
     check_verdict(&map, &t);

@@ -2,7 +2,8 @@
 //! is descended locally on `G = F + μ·C`, where `C = Σ_k ρ_k²` sums the squared
 //! penetrations `ρ_k = max(0, c_k − clearance(P_k))` of the checked body points into
 //! the clearance `c_k = body radius + SAFETY` (obstacles and the map border), or less
-//! where the point's target on the curve has less but still the body radius. Damped
+//! (down to the radius plus half of it) where the point's target on the curve has
+//! less but still the body radius. Damped
 //! Gauss–Newton steps on the majorised F (as in [`descend`](super::fit::descend)) plus
 //! the penetration residuals, Jacobian by forward differences, until no point
 //! penetrates by more than half its safety (a penalty balances F at a small
@@ -23,6 +24,14 @@ const PENALTY: f64 = 10.0;
 /// at body points and the capsules between them (spacing²/(8·radius), 0.2 mm for the
 /// default 5 mm and 15 mm) with room to spare.
 pub(crate) const SAFETY: f64 = 1.0;
+
+/// Least clearance (mm) asked beyond the body radius: of a point whose target only
+/// just keeps the radius (see [`Clearance::new`]).
+pub(crate) const LEAST_SAFETY: f64 = 0.1 * SAFETY;
+
+/// Clearance (mm) beyond the body radius a point asked less than the full safety must
+/// keep to be clear enough (the penalty balances it short of what it is asked).
+const LEAST_KEPT: f64 = 0.01;
 
 /// Floor (mm) of the errors in the majorising weights of F: an exact tip (E_tip ≈ 0,
 /// as at the goal) would otherwise weigh so much that the model allows no step away
@@ -45,12 +54,14 @@ pub(crate) struct Clearance<'a> {
 impl<'a> Clearance<'a> {
     /// Asks body point k (from `first`) for the body radius plus [`SAFETY`], or for
     /// the clearance its target on the curve `targets[k]` has where that keeps the
-    /// radius but not the safety: a target that only just keeps the radius (the goal
-    /// 10 mm from the border for a 10 mm body) cannot be left by the safety without
-    /// leaving the curve, and asking it would keep the tip from the goal and every
-    /// other contact of that step unrepaired. (A target within the radius — the curve
-    /// itself touching — is asked the radius plus the safety: the body must leave the
-    /// curve there anyway.)
+    /// radius but not the safety (at least [`LEAST_SAFETY`] beyond the radius): a
+    /// target that only just keeps the radius (the goal 10 mm from the border for a
+    /// 10 mm body) cannot be left by the safety without leaving the curve, and asking
+    /// it would keep the tip from the goal and every other contact of that step
+    /// unrepaired; asking nothing beyond the radius would let the penalty balance the
+    /// tip a little inside it. (A target within the radius — the curve itself
+    /// touching — is asked the radius plus the safety: the body must leave the curve
+    /// there anyway.)
     pub fn new(checker: &'a CollisionChecker, radius: f64, first: usize, targets: &[Vec2]) -> Self {
         let want = radius + SAFETY;
         let demand = targets
@@ -58,7 +69,11 @@ impl<'a> Clearance<'a> {
             .skip(first)
             .map(|&q| {
                 let c = checker.clearance(q, want);
-                if c < radius { want } else { c }
+                if c < radius {
+                    want
+                } else {
+                    c.max(radius + LEAST_SAFETY)
+                }
             })
             .collect();
         Clearance {
@@ -80,13 +95,13 @@ impl<'a> Clearance<'a> {
         sum
     }
 
-    /// Whether no penetration in `pen` exceeds half its point's safety (the demand
-    /// beyond the radius; a penalty balances F at a small penetration rather than at
-    /// none).
+    /// Whether every point keeps half the safety beyond the radius, or — one asked
+    /// less — its demand less half the safety but at least [`LEAST_KEPT`] (a penalty
+    /// balances F at a small penetration rather than at none).
     fn clear_enough(&self, pen: &[f64]) -> bool {
         pen.iter()
             .zip(&self.demand)
-            .all(|(&p, &c)| p <= 0.5 * (c - self.radius) + 1e-9)
+            .all(|(&p, &c)| p <= (0.5 * SAFETY).min(c - self.radius - LEAST_KEPT))
     }
 }
 
@@ -226,30 +241,35 @@ mod tests {
         let r = 10.0;
         let targets = [
             v2(5.0, 50.0),  // a feeder point, skipped (first = 1)
-            v2(90.0, 90.0), // 10 mm from the border: the radius, no more
+            v2(90.0, 90.0), // 10 mm from the border: the radius and the least safety
             v2(30.0, 30.0), // room: the radius plus the safety
             v2(50.5, 60.0), // 9 mm from the cell, within the radius: radius + safety
             v2(50.5, 61.3), // 10.3 mm from the cell: that
         ];
         let clear = Clearance::new(&checker, r, 1, &targets);
         assert_eq!(clear.demand.len(), 4);
-        assert_eq!(clear.demand[0], r);
+        assert_eq!(clear.demand[0], r + LEAST_SAFETY);
         assert_eq!(clear.demand[1], r + SAFETY);
         assert_eq!(clear.demand[2], r + SAFETY);
         assert!((clear.demand[3] - 10.3).abs() < 1e-9, "{}", clear.demand[3]);
-        // Points on their targets: those asked the radius are clear enough at once.
+        // Points on their targets: the one with room is clear; the one 10 mm from the
+        // border is short of its least safety only, the one within the radius is not.
         let mut pen = vec![0.0; 4];
         clear.penetrations(&targets, &mut pen);
-        assert_eq!(pen[0], 0.0);
+        assert!((pen[0] - LEAST_SAFETY).abs() < 1e-9, "{}", pen[0]);
         assert_eq!(pen[1], 0.0);
         assert!(pen[2] > 0.0);
+        assert!(!clear.clear_enough(&[pen[0], 0.0, 0.0, 0.0]));
+        assert!(clear.clear_enough(&[LEAST_SAFETY - 2.0 * LEAST_KEPT, 0.0, 0.0, 0.0]));
         // The point asked 10.3 mm, moved to 9.8 mm from the cell, is not clear enough
-        // (0.5 mm short, more than half its 0.3 mm of safety).
+        // (0.5 mm short: it must keep 10.01 mm).
         let mut moved = targets;
         moved[4] = v2(50.5, 60.8);
         clear.penetrations(&moved, &mut pen);
         assert!((pen[3] - 0.5).abs() < 1e-9, "{}", pen[3]);
         assert!(!clear.clear_enough(&[0.0, 0.0, 0.0, pen[3]]));
-        assert!(clear.clear_enough(&[0.0, 0.5, 0.0, 0.15]));
+        assert!(clear.clear_enough(&[0.0, 0.5, 0.0, 0.28]));
+        assert!(!clear.clear_enough(&[0.0, 0.5, 0.0, 0.3]));
+        assert!(!clear.clear_enough(&[0.0, 0.51, 0.0, 0.0]));
     }
 }
