@@ -33,6 +33,7 @@ def test_result_shapes_and_dtypes(lab):
     assert res.algorithm == "continuum-rrt-star" and res.radius == 15.0
     assert res.start == lab.start and res.goal == lab.goal
     assert "success=True" in repr(res)
+    assert f"solver={stats['solver']!r}".replace("'", '"') in repr(res), repr(res)
 
 
 def test_path_is_collision_free(lab):

@@ -162,8 +162,9 @@ impl PyPlanResult {
         let s = &self.result.stats;
         if self.result.success {
             format!(
-                "PlanResult(success=True, algorithm={:?}, nodes={}, length={:.1} mm, iterations={}, tree_nodes={})",
+                "PlanResult(success=True, algorithm={:?}, solver={:?}, nodes={}, length={:.1} mm, iterations={}, tree_nodes={})",
                 self.result.params.algorithm.name(),
+                s.solver,
                 s.path_nodes,
                 s.path_length_mm,
                 s.iterations,
