@@ -120,24 +120,37 @@ pub struct RoomMap {
     hi: Vec2,
     /// Distance (cells) from each cell's centre to the nearest obstacle cell's centre.
     edt: Arc<Vec<f32>>,
+    /// Per cell, bottom row first: `(edt − 0.5) · res` (mm), or infinity (no obstacle).
+    mm: Vec<f64>,
 }
 
 impl RoomMap {
     /// The distance transform of `map` (about 10 ms for 1000 × 1000 cells).
     pub fn new(map: &GridMap) -> Self {
         let (lo, hi) = map.bounds();
+        let (w, res) = (map.width(), map.resolution());
+        let edt = distance_transform(w, map.height(), map.occupancy());
+        let mm = edt
+            .chunks(w.max(1))
+            .rev()
+            .flatten()
+            .map(|&d| {
+                if d.is_finite() {
+                    (d as f64 - 0.5) * res
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
         RoomMap {
-            width: map.width(),
+            width: w,
             height: map.height(),
-            res: map.resolution(),
+            res,
             origin: map.origin(),
             lo,
             hi,
-            edt: Arc::new(distance_transform(
-                map.width(),
-                map.height(),
-                map.occupancy(),
-            )),
+            edt: Arc::new(edt),
+            mm,
         }
     }
 
@@ -158,21 +171,16 @@ impl RoomMap {
             .min(p.y - self.lo.y)
             .min(self.hi.y - p.y);
         let (w, h) = (self.width, self.height);
-        let at = |col: usize, yb: usize| -> f64 {
-            let d = self.edt[(h - 1 - yb) * w + col];
-            if d.is_finite() {
-                (d as f64 - 0.5) * self.res
-            } else {
-                f64::INFINITY
-            }
-        };
         let fx = ((p.x - self.origin.x) / self.res - 0.5).clamp(0.0, (w - 1) as f64);
         let fy = ((p.y - self.origin.y) / self.res - 0.5).clamp(0.0, (h - 1) as f64);
-        let (c0, y0) = (fx.floor() as usize, fy.floor() as usize);
+        // Both are at least 0 (or NaN, which casts to 0 as its floor does): the cast is
+        // the floor.
+        let (c0, y0) = (fx as usize, fy as usize);
         let (c1, y1) = ((c0 + 1).min(w - 1), (y0 + 1).min(h - 1));
         let (tx, ty) = (fx - c0 as f64, fy - y0 as f64);
-        let bottom = at(c0, y0) * (1.0 - tx) + at(c1, y0) * tx;
-        let top = at(c0, y1) * (1.0 - tx) + at(c1, y1) * tx;
+        let (row0, row1) = (&self.mm[y0 * w..][..w], &self.mm[y1 * w..][..w]);
+        let bottom = row0[c0] * (1.0 - tx) + row0[c1] * tx;
+        let top = row1[c0] * (1.0 - tx) + row1[c1] * tx;
         let obstacle = bottom * (1.0 - ty) + top * ty;
         if obstacle.is_nan() {
             // Infinite corners (a map without obstacles) interpolate to NaN.
@@ -401,10 +409,11 @@ fn deficit_cost(
             let len = fc.length();
             let m = (len / SAMPLE_MM).ceil().max(1.0);
             let h = len / m;
+            let mut walk = fc.walker();
             (0..m as usize)
                 .map(|i| {
                     let s = (i as f64 + 0.5) * h;
-                    let q = fc.eval(s).pos;
+                    let q = walk.pos(s);
                     deficit(q) + body_deficit(s, q)
                 })
                 .sum::<f64>()

@@ -50,20 +50,31 @@ impl FilletPiece {
 
     /// Position, heading and curvature at arc length `x` into the piece.
     fn at(&self, x: f64) -> (Vec2, f64, f64) {
+        let pos = self.pos(x);
         match *self {
-            FilletPiece::Line { start, dir, .. } => (start + dir * x, dir.y.atan2(dir.x), 0.0),
+            FilletPiece::Line { dir, .. } => (pos, dir.y.atan2(dir.x), 0.0),
+            FilletPiece::Arc {
+                radius,
+                sign,
+                heading0,
+                ..
+            } => (pos, wrap(heading0 + sign * x / radius), sign / radius),
+        }
+    }
+
+    /// Position at arc length `x` into the piece (that of [`FilletPiece::at`]).
+    fn pos(&self, x: f64) -> Vec2 {
+        match *self {
+            FilletPiece::Line { start, dir, .. } => start + dir * x,
             FilletPiece::Arc {
                 centre,
                 radius,
                 phi0,
                 sign,
-                heading0,
                 ..
             } => {
-                let da = sign * x / radius;
-                let phi = phi0 + da;
-                let pos = centre + v2(phi.cos(), phi.sin()) * radius;
-                (pos, wrap(heading0 + da), sign / radius)
+                let phi = phi0 + sign * x / radius;
+                centre + v2(phi.cos(), phi.sin()) * radius
             }
         }
     }
@@ -231,6 +242,12 @@ impl FilletCurve {
         }
     }
 
+    /// Positions at increasing arc lengths, each exactly [`FilletCurve::eval`]'s, found
+    /// by walking the pieces forward instead of searching them.
+    pub fn walker(&self) -> FilletWalker<'_> {
+        FilletWalker { curve: self, i: 0 }
+    }
+
     /// The first corner (path index) whose arc, or the path segment (reported by its
     /// end corner, or the last node) whose line, does not keep radius `r` clear;
     /// `None` if the whole curve is clear. Conservative: arcs are judged by capsules
@@ -273,6 +290,36 @@ impl FilletCurve {
     }
 }
 
+/// A cursor over a [`FilletCurve`] for arc lengths that never decrease
+/// ([`FilletCurve::walker`]).
+#[derive(Debug, Clone)]
+pub struct FilletWalker<'a> {
+    curve: &'a FilletCurve,
+    /// The piece the last arc length fell in.
+    i: usize,
+}
+
+impl FilletWalker<'_> {
+    /// The position at arc length `s` (clamped), equal to `eval(s).pos`; `s` must not
+    /// be below the previous call's (else the answer is that of a later piece).
+    pub fn pos(&mut self, s: f64) -> Vec2 {
+        let c = self.curve;
+        let s = if s.is_nan() {
+            0.0
+        } else {
+            s.clamp(0.0, c.length)
+        };
+        // The last piece starting at or before `s`, as `eval`'s search finds it.
+        while self.i + 1 < c.starts.len() && c.starts[self.i + 1] <= s {
+            self.i += 1;
+        }
+        match c.pieces.get(self.i) {
+            Some(p) => p.pos((s - c.starts[self.i]).min(p.length())),
+            None => c.path[0],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -309,6 +356,32 @@ mod tests {
             let q = c.eval(c.length() * k as f64 / 200.0);
             assert!(q.curvature == 0.0 || (q.curvature.abs() - 1.0 / r).abs() < 1e-15);
         }
+    }
+
+    #[test]
+    fn the_walker_gives_evals_positions_bit_for_bit() {
+        // Lines and arcs, a corner of zero turn (no arc) and the ends, at a spacing that
+        // puts samples on piece boundaries and repeats some.
+        let path = [
+            v2(0.0, 0.0),
+            v2(300.0, 0.0),
+            v2(400.0, 300.0),
+            v2(500.0, 600.0),
+            v2(100.0, 800.0),
+            v2(600.0, 900.0),
+        ];
+        let c = FilletCurve::new(&path, 60.0);
+        let mut at: Vec<f64> = (0..=700).map(|k| c.length() * k as f64 / 697.0).collect();
+        at.extend(c.starts.iter().copied());
+        at.extend([c.length(), c.length() + 5.0]);
+        at.sort_by(f64::total_cmp);
+        let mut walk = c.walker();
+        for s in [-1.0, 0.0].into_iter().chain(at) {
+            assert_eq!(walk.pos(s), c.eval(s).pos, "at s = {s}");
+        }
+        // A path of one repeated point has no pieces: its point, as eval gives.
+        let dot = FilletCurve::new(&[v2(1.0, 2.0), v2(1.0, 2.0)], 60.0);
+        assert_eq!(dot.walker().pos(3.0), dot.eval(3.0).pos);
     }
 
     #[test]

@@ -41,7 +41,7 @@ mod tests;
 pub use bspline::{BSpline, MAX_DEGREE, SpanPoly, curvature};
 pub use control::{ControlPolygon, m_candidates};
 pub use curve::{BsplineCurve, CurvePoint, TABLE_STEP};
-pub use fillet::{FilletCurve, FilletPiece};
+pub use fillet::{FilletCurve, FilletPiece, FilletWalker};
 pub use params::{SmoothMethod, SmoothParams};
 pub use result::SmoothResult;
 pub use sample::SmoothCurve;
