@@ -193,8 +193,9 @@ impl GridMap {
         if !(q.x >= 0.0 && q.y >= 0.0) {
             return None;
         }
-        let col = q.x.floor() as usize;
-        let from_bottom = q.y.floor() as usize;
+        // Both are at least 0 here, so the (saturating) cast is the floor.
+        let col = q.x as usize;
+        let from_bottom = q.y as usize;
         if col >= self.width || from_bottom >= self.height {
             return None;
         }

@@ -5,6 +5,9 @@ use crate::collision::distance_transform;
 use crate::geom::{Vec2, v2};
 use crate::map::GridMap;
 
+/// Most samples [`ClearanceField::segment_blocked`] reads along one segment.
+pub const BLOCKED_SAMPLES: usize = 16;
+
 /// Lower and upper bounds on the clearance (distance to the nearest obstacle or the map
 /// border, the walls [`crate::collision::CollisionChecker`] sees) anywhere on a map.
 pub struct ClearanceField<'a> {
@@ -82,6 +85,47 @@ impl<'a> ClearanceField<'a> {
             return false;
         }
         self.segment_clear(a, m, r) && self.segment_clear(m, b, r)
+    }
+
+    /// Whether some point of segment `a`–`b` surely comes within `r` of an obstacle or
+    /// the border (then [`crate::collision::CollisionChecker::segment_free`] on this
+    /// map is false): a sample whose cell's upper bound on the clearance is below `r`,
+    /// sampling from `a` in steps the lower bound allows (at least two cells, at most
+    /// [`BLOCKED_SAMPLES`] samples). False says nothing (the segment may still be
+    /// blocked); true is never wrong, so checking it before the exact test gives the
+    /// exact test's answer.
+    pub fn segment_blocked(&self, a: Vec2, b: Vec2, r: f64) -> bool {
+        let len = (b - a).norm();
+        if !len.is_finite() {
+            return false;
+        }
+        let res = self.map.resolution();
+        let w = self.map.width();
+        // The f32 distances are within 1e-3 cells of the exact ones.
+        let up = (0.5 * std::f64::consts::SQRT_2 + 1e-3) * res;
+        let down = (std::f64::consts::SQRT_2 + 1e-3) * res;
+        let mut t = 0.0;
+        for _ in 0..BLOCKED_SAMPLES {
+            let p = if len > 0.0 {
+                a + (b - a) * (t / len)
+            } else {
+                a
+            };
+            let Some((c, row)) = self.map.cell_of(p) else {
+                return false;
+            };
+            let d = self.field[row * w + c] as f64 * res;
+            let border = self.border(p);
+            if (d + up).min(border) < r - 1e-6 {
+                return true;
+            }
+            if t >= len {
+                return false;
+            }
+            // Within `lower − r` of `p` the clearance stays at least `r`.
+            t = (t + ((d - down).min(border) - r).max(2.0 * res)).min(len);
+        }
+        false
     }
 
     /// The necessary test: an 8-connected flood fill from the start's cell over the
@@ -208,5 +252,49 @@ mod tests {
             let (c, r) = m.cell_of(p).unwrap();
             assert!(f.cell_upper(c, r) >= exact - 1e-9);
         }
+    }
+
+    #[test]
+    fn a_segment_shown_blocked_is_never_free() {
+        // Random blocks on 2 mm cells; segments of every length, radii 0 to 30 mm, some
+        // ending outside the map. `segment_blocked` must never call a free segment
+        // blocked, and should see most of the blocked long ones.
+        let mut rng = Rng64::new(11);
+        let below = |rng: &mut Rng64, n: usize| (rng.next_u64() % n as u64) as usize;
+        let (w, h, res) = (150usize, 120usize, 2.0);
+        let (mut shown, mut blocked_long) = (0, 0);
+        for _ in 0..20 {
+            let mut occ = vec![false; w * h];
+            for _ in 0..6 {
+                let (c0, r0) = (below(&mut rng, w), below(&mut rng, h));
+                let (cw, rh) = (1 + below(&mut rng, 30), 1 + below(&mut rng, 30));
+                for r in r0..(r0 + rh).min(h) {
+                    occ[r * w + c0..r * w + (c0 + cw).min(w)].fill(true);
+                }
+            }
+            let m = GridMap::new(w, h, res, [0.0, 0.0], occ).unwrap();
+            let (f, checker) = (ClearanceField::new(&m), CollisionChecker::new(&m));
+            for _ in 0..500 {
+                let a = v2(rng.range(-5.0, 305.0), rng.range(-5.0, 245.0));
+                let b = if below(&mut rng, 4) == 0 {
+                    a + v2(rng.range(-6.0, 6.0), rng.range(-6.0, 6.0))
+                } else {
+                    v2(rng.range(-5.0, 305.0), rng.range(-5.0, 245.0))
+                };
+                let r = rng.range(0.0, 30.0);
+                let free = checker.segment_free(a, b, r);
+                if f.segment_blocked(a, b, r) {
+                    assert!(!free, "{a:?}-{b:?} r {r}: shown blocked but free");
+                    shown += 1;
+                }
+                if !free && (b - a).norm() > 100.0 {
+                    blocked_long += 1;
+                }
+            }
+        }
+        assert!(
+            shown * 2 > blocked_long,
+            "{shown} shown of {blocked_long} long blocked"
+        );
     }
 }

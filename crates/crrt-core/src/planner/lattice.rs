@@ -176,6 +176,15 @@ impl<'a> Lattice<'a> {
         self.field.segment_clear(a, b, self.radius) || self.checker.segment_free(a, b, self.radius)
     }
 
+    /// The exact test of a (long) segment for the body radius, skipped where the
+    /// distance transform already shows it blocked ([`ClearanceField::segment_blocked`],
+    /// never wrong): the exact test's answer. For the goal connections, which mostly
+    /// cross obstacles from far away (short motions beside walls gain nothing).
+    fn segment_free(&self, a: Vec2, b: Vec2) -> bool {
+        !self.field.segment_blocked(a, b, self.radius)
+            && self.checker.segment_free(a, b, self.radius)
+    }
+
     /// Whether a turning motion (legs `p`–`c`–`q`) passes: the bound with the arc's
     /// stand-off added (every arc point lies within it of a leg, and clearance is
     /// 1-Lipschitz), else the exact legs and the exact fillet arc of radius R_min.
@@ -229,10 +238,7 @@ impl<'a> Lattice<'a> {
         let mut best: Option<(Option<Vec2>, f64)> = None;
         // Straight ahead.
         let cross = u.x * d0.y - u.y * d0.x;
-        if cross.abs() <= 1e-9 * dist
-            && u.dot(&d0) > 0.0
-            && self.checker.segment_free(p, goal, self.radius)
-        {
+        if cross.abs() <= 1e-9 * dist && u.dot(&d0) > 0.0 && self.segment_free(p, goal) {
             return Some((None, dist));
         }
         for s in [1.0f64, -1.0] {
@@ -256,8 +262,8 @@ impl<'a> Lattice<'a> {
             if best.as_ref().is_some_and(|b| b.1 <= cost) {
                 continue;
             }
-            let ok = self.checker.segment_free(p, c, self.radius)
-                && self.checker.segment_free(c, goal, self.radius)
+            let ok = self.segment_free(p, c)
+                && self.segment_free(c, goal)
                 && corner_arc(c, u, out, self.turn.min_radius)
                     .is_none_or(|a| arc_free(self.checker, &a, self.radius, ARC_CHECK_STEP));
             if ok {
