@@ -478,10 +478,11 @@ fn a_touching_round_is_followed_by_the_open_lattice_whose_track_is_kept_safe() {
 }
 
 #[test]
-fn the_turning_radii_run_in_pairs_with_the_sequential_result_for_any_thread_count() {
+fn the_turning_radii_run_two_at_a_time_with_the_sequential_result_for_any_thread_count() {
     // Map seed 103 (see above): R_min's rounds touch and the first round at 2 R_min —
-    // the second radius of the first pair, run on a thread of its own — is kept. The
-    // whole result must not depend on the rayon pool the job runs in.
+    // the second radius, run on a thread of its own — is kept. The whole result must
+    // not depend on the rayon pool the job runs in (the crate's own test compares the
+    // radii run two at a time with the radii run in turn).
     let in_pool = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

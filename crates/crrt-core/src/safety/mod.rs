@@ -36,8 +36,9 @@
 //!    smoothing with turns of a larger radius ([`SafetyParams::turn_radii`]: 2, 1.5,
 //!    then 3 × R_min; a larger radius is always trackable and the body deviates less
 //!    from a gentler curve, but no one radius suits every map) — two radii at a time,
-//!    the second of a pair on a thread of its own, appended in order up to the first
-//!    radius with a good round, so the result is that of trying them in turn;
+//!    on this thread and one other, each taking the next radius when its last one
+//!    ends, appended in order up to the first radius with a good round, so the result
+//!    is that of trying them in turn;
 //! 7. keeps the best round: the rounds ranked by their screens (safe with the path
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
@@ -46,7 +47,7 @@
 //! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
 //!    R_min with the planner's start heading fixed to turns of the first round's
 //!    curve's ([`SafetyParams::start_headings`]: ±0.3, then ±0.1 rad; the first edge
-//!    respects it), in pairs, keeps the best of those rounds as in 7, and keeps it in
+//!    respects it), two at a time as in 6, keeps the best of those rounds as in 7, and keeps it in
 //!    place of the first only where its full track ranks above — the start heading
 //!    sets the feeder line and where the first turns fall along the body.
 //!
@@ -783,6 +784,20 @@ fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
 /// of [`SafetyParams::turn_radii`] in turn (the `curvature` turn test only; other tests
 /// plan with the job's radius alone).
 fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
+    ramped_on(job, safety, hooks, HELPERS)
+}
+
+/// Threads besides the caller's that run the turning radii (and the start headings) of
+/// the main job: two at a time on the 2 cores the job is meant for.
+const HELPERS: usize = 1;
+
+/// [`ramped`] with `helpers` threads besides this one running radii (0: in turn here).
+fn ramped_on(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    hooks: &RoundHooks<'_>,
+    helpers: usize,
+) -> Result<SafeRun> {
     let r = job.planner.radius;
     let curvature = job
         .planner
@@ -813,15 +828,13 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         .iter()
         .map(|&f| (with_turn_radius(job, f), f))
         .collect();
-    let good = in_pairs(
-        &turnings,
-        true,
+    let at = Radii {
         safety,
         hooks,
-        &initial,
-        &mut rounds,
-        &mut notes,
-    )?;
+        initial: &initial,
+        helpers,
+    };
+    let good = at.run(&turnings, true, &mut rounds, &mut notes)?;
     if rounds.is_empty() {
         notes.push(format!(
             "no path keeps any margin around the {r} mm body; planning with the body radius \
@@ -850,9 +863,7 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         })
         .collect();
     let mut more = Vec::new();
-    in_pairs(
-        &headings, false, safety, hooks, &initial, &mut more, &mut notes,
-    )?;
+    at.run(&headings, false, &mut more, &mut notes)?;
     if more.is_empty() {
         return Ok(kept(job, first, notes));
     }
@@ -887,69 +898,144 @@ fn is_good(t: &TrackResult, bound_pct: f64) -> bool {
     t.summary.safe && t.summary.max_e_path_pct <= bound_pct
 }
 
-/// The ramped rounds of each of `jobs` (a job and its turning-radius factor), two at a
-/// time, appended to `rounds` up to the first job with a good round; true when one is
-/// safe within the path-error bound. `first_is_first`: whether the first job is the
-/// first tried at all (it may halve the margin down to the bare radius).
-///
-/// The first of a pair runs here with the caller's hooks, the second at the same time
-/// on a thread of its own (quiet, cancelled only when the first's rounds already hold
-/// a good one and its work would be dropped). Each job's rounds depend on nothing the
-/// other does, and they are appended in the order of `jobs`: the result is the
-/// sequential one, whatever the timing or the number of threads.
-fn in_pairs(
-    jobs: &[(Job<'_>, f64)],
-    first_is_first: bool,
-    safety: &SafetyParams,
-    hooks: &RoundHooks<'_>,
-    initial: &ClearanceField,
-    rounds: &mut Vec<Round>,
-    notes: &mut Vec<String>,
-) -> Result<bool> {
-    for (pair, two) in jobs.chunks(2).enumerate() {
-        let turning = |i: usize| Turning {
-            job: &two[i].0,
-            factor: two[i].1,
-            first: first_is_first && pair == 0 && i == 0,
-        };
-        let stop = AtomicBool::new(false);
-        let (good0, second) = std::thread::scope(|scope| {
-            let other = (two.len() > 1).then(|| {
-                let stop = &stop;
-                let room = hooks.room;
-                let at1 = turning(1);
-                scope.spawn(move || {
-                    let quiet = RoundHooks {
-                        on_stage: &|_| {},
-                        progress: &|_, _| !stop.load(Ordering::Relaxed),
-                        cancel: &|| stop.load(Ordering::Relaxed),
-                        room,
-                    };
-                    let (mut rounds1, mut notes1) = (Vec::new(), Vec::new());
-                    ramped_at(&at1, safety, &quiet, initial, &mut rounds1, &mut notes1)
-                        .map(|good| (good, rounds1, notes1))
-                })
-            });
-            let good0 = ramped_at(&turning(0), safety, hooks, initial, rounds, notes);
-            if !matches!(good0, Ok(false)) {
-                stop.store(true, Ordering::Relaxed);
-            }
-            let second = other.map(|h| h.join().expect("a turning radius's rounds panicked"));
-            (good0, second)
+/// What runs the ramped rounds of several jobs (turning radii, start headings) for
+/// [`ramped_on`]: the safety parameters, the caller's hooks, the initial field, and
+/// how many threads besides the caller's take jobs.
+struct Radii<'r, 'h> {
+    safety: &'r SafetyParams,
+    hooks: &'r RoundHooks<'h>,
+    initial: &'r ClearanceField,
+    helpers: usize,
+}
+
+/// What one job's [`ramped_at`] gave: whether a round is good, its rounds and its
+/// notes.
+type JobRun = (bool, Vec<Round>, Vec<String>);
+
+/// Which jobs [`Radii::run`] has handed out and what they gave.
+struct Taken {
+    /// The next job to hand out.
+    next: usize,
+    /// The first job with a good round (the number of jobs while none).
+    good: usize,
+    /// Each job's result, once it ended.
+    done: Vec<Option<Result<JobRun>>>,
+    /// Whether the caller cancelled (through this thread's hooks).
+    cancelled: bool,
+}
+
+impl Radii<'_, '_> {
+    /// The ramped rounds of each of `jobs` (a job and its turning-radius factor),
+    /// appended to `rounds` in order up to the first job with a good round; true when
+    /// one is safe within the path-error bound. `first_is_first`: whether the first job
+    /// is the first tried at all (it may halve the margin down to the bare radius).
+    ///
+    /// Two at a time: this thread (with the caller's hooks) and `helpers` others
+    /// (quiet) each take the next job not yet started when their last one ends, while
+    /// no earlier job has a good round; a job after one with a good round is cancelled
+    /// (its flag in `stops`). Each job's rounds depend on nothing the others do, and
+    /// they are appended in the order of `jobs`: the result is the sequential one,
+    /// whatever the timing or the number of threads. Errors: the first in that order
+    /// ([`CrrtError::Interrupted`] when the caller cancelled).
+    fn run(
+        &self,
+        jobs: &[(Job<'_>, f64)],
+        first_is_first: bool,
+        rounds: &mut Vec<Round>,
+        notes: &mut Vec<String>,
+    ) -> Result<bool> {
+        use std::sync::Mutex;
+        let (safety, hooks, initial) = (self.safety, self.hooks, self.initial);
+        let n = jobs.len();
+        let stops: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+        let taken = Mutex::new(Taken {
+            next: 0,
+            good: n,
+            done: (0..n).map(|_| None).collect(),
+            cancelled: false,
         });
-        if good0? {
-            return Ok(true);
+        let lock = || taken.lock().unwrap_or_else(|e| e.into_inner());
+        // Hands out the next job that may still be needed.
+        let take = || {
+            let mut t = lock();
+            (t.next < t.good && !t.cancelled).then(|| {
+                t.next += 1;
+                t.next - 1
+            })
+        };
+        // Records job `i`'s result; a good one cancels every later job.
+        let put = |i: usize, res: Result<JobRun>| {
+            let mut t = lock();
+            if matches!(res, Ok((true, ..))) && i < t.good {
+                t.good = i;
+                for s in &stops[i + 1..] {
+                    s.store(true, Ordering::Relaxed);
+                }
+            }
+            t.done[i] = Some(res);
+        };
+        let run = |i: usize, hooks: &RoundHooks<'_>| {
+            let at = Turning {
+                job: &jobs[i].0,
+                factor: jobs[i].1,
+                first: first_is_first && i == 0,
+            };
+            let (mut rounds, mut notes) = (Vec::new(), Vec::new());
+            ramped_at(&at, safety, hooks, initial, &mut rounds, &mut notes)
+                .map(|good| (good, rounds, notes))
+        };
+        std::thread::scope(|scope| {
+            for _ in 0..self.helpers.min(n.saturating_sub(1)) {
+                let (take, put, run, stops) = (&take, &put, &run, &stops);
+                let room = hooks.room;
+                scope.spawn(move || {
+                    while let Some(i) = take() {
+                        let stop = &stops[i];
+                        let quiet = RoundHooks {
+                            on_stage: &|_| {},
+                            progress: &|_, _| !stop.load(Ordering::Relaxed),
+                            cancel: &|| stop.load(Ordering::Relaxed),
+                            room,
+                        };
+                        put(i, run(i, &quiet));
+                    }
+                });
+            }
+            while let Some(i) = take() {
+                let stop = &stops[i];
+                let mine = RoundHooks {
+                    on_stage: hooks.on_stage,
+                    progress: &|done, total| {
+                        !stop.load(Ordering::Relaxed) && (hooks.progress)(done, total)
+                    },
+                    cancel: &|| stop.load(Ordering::Relaxed) || (hooks.cancel)(),
+                    room: hooks.room,
+                };
+                let res = run(i, &mine);
+                if matches!(res, Err(CrrtError::Interrupted)) && !stop.load(Ordering::Relaxed) {
+                    // The caller cancelled: so is every job.
+                    lock().cancelled = true;
+                    for s in &stops {
+                        s.store(true, Ordering::Relaxed);
+                    }
+                }
+                put(i, res);
+            }
+        });
+        let t = taken.into_inner().unwrap_or_else(|e| e.into_inner());
+        if t.cancelled {
+            return Err(CrrtError::Interrupted);
         }
-        if let Some(second) = second {
-            let (good1, rounds1, notes1) = second?;
-            rounds.extend(rounds1);
-            notes.extend(notes1);
-            if good1 {
+        for res in t.done.into_iter().take(t.good.saturating_add(1).min(n)) {
+            let (good, rounds_i, notes_i) = res.expect("every job up to the first good one ran")?;
+            rounds.extend(rounds_i);
+            notes.extend(notes_i);
+            if good {
                 return Ok(true);
             }
         }
+        Ok(false)
     }
-    Ok(false)
 }
 
 /// One turning radius of [`ramped`]: the job planning and smoothing with it, its
@@ -1182,3 +1268,6 @@ fn raise_at_contacts(field: &mut ClearanceField, job: &Job<'_>, done: &Round) ->
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests;
