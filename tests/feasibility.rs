@@ -858,3 +858,34 @@ fn report_hand_made_maps() {
         }
     }
 }
+
+#[test]
+fn one_distance_transform_serves_every_plan_and_lattice_on_a_map() {
+    // A stalled tree's lattice (the zig map), a turn-infeasible answer (the L-pocket)
+    // and the open lattice, each planned on one shared `Distances` after other plans
+    // used it: the same results as planning afresh.
+    use crrt_core::planner::{
+        Distances, OpenCosts, open_lattice, open_lattice_with, plan_with_distances,
+    };
+    let zig = stall_maps().swap_remove(0);
+    let cases = [
+        (zig.1, zig.2, zig.3),
+        (l_pocket(), v2(100.0, 700.0), v2(650.0, 120.0)),
+    ];
+    for (map, s, g) in cases {
+        let checker = CollisionChecker::new(&map);
+        let shared = Distances::new();
+        for seed in 0..2 {
+            let alone = plan_with_checker(&map, &checker, s, g, &params(seed)).unwrap();
+            let with = plan_with_distances(&map, &checker, s, g, &params(seed), &|| false, &shared)
+                .unwrap();
+            assert_eq!(alone.to_json(false, false), with.to_json(false, false));
+        }
+        let room = |p: Vec2| checker.clearance(p, 1e3);
+        let costs = OpenCosts::default();
+        let alone = open_lattice(&map, &checker, s, g, &params(0), &costs, &room).unwrap();
+        let with =
+            open_lattice_with(&map, &checker, s, g, &params(0), &costs, &room, &shared).unwrap();
+        assert_eq!(alone.to_json(false, false), with.to_json(false, false));
+    }
+}

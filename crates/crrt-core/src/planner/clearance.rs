@@ -1,6 +1,8 @@
 //! Clearance bounds from the grid's distance transform, and the body-radius flood fill
 //! that proves a goal unreachable before (or instead of) more sampling.
 
+use std::sync::{Arc, OnceLock};
+
 use crate::collision::distance_transform;
 use crate::geom::{Vec2, v2};
 use crate::map::GridMap;
@@ -13,7 +15,38 @@ pub const BLOCKED_SAMPLES: usize = 16;
 pub struct ClearanceField<'a> {
     map: &'a GridMap,
     /// Distance (cells) from each cell's centre to the nearest occupied cell's centre.
-    field: Vec<f32>,
+    field: Arc<Vec<f32>>,
+}
+
+/// A map's distance transform for [`ClearanceField`]s, computed on first use and then
+/// shared (the planner's checks and lattices on one map, in one run or several, need
+/// the same one). It belongs to the map it was first used with.
+#[derive(Debug, Default)]
+pub struct Distances {
+    cell: OnceLock<Arc<Vec<f32>>>,
+}
+
+impl Distances {
+    /// None computed yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The clearance field of `map` (the map these distances belong to), computing
+    /// the distance transform on the first call.
+    pub fn field<'a>(&self, map: &'a GridMap) -> ClearanceField<'a> {
+        let field = self.cell.get_or_init(|| {
+            Arc::new(distance_transform(
+                map.width(),
+                map.height(),
+                map.occupancy(),
+            ))
+        });
+        ClearanceField {
+            map,
+            field: Arc::clone(field),
+        }
+    }
 }
 
 /// What the body-radius flood fill found.
@@ -35,8 +68,7 @@ pub enum RadiusReach {
 impl<'a> ClearanceField<'a> {
     /// The distance transform of `map` (about 30 ms for a million cells).
     pub fn new(map: &'a GridMap) -> Self {
-        let field = distance_transform(map.width(), map.height(), map.occupancy());
-        ClearanceField { map, field }
+        Distances::new().field(map)
     }
 
     fn border(&self, p: Vec2) -> f64 {

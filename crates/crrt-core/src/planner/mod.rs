@@ -21,14 +21,15 @@ mod search;
 mod tree;
 mod turn;
 
-pub use clearance::{ClearanceField, RadiusReach};
+pub use clearance::{ClearanceField, Distances, RadiusReach};
 pub use document::{PlanFile, check_path};
 pub use lattice::{LATTICE_CELL, LATTICE_HEADINGS, Lattice, LatticeOutcome, MAX_BINS, Resolution};
-pub use open::{MAX_OPEN_EXPANSIONS, OpenCosts, open_lattice};
+pub use open::{MAX_OPEN_EXPANSIONS, OpenCosts, open_lattice, open_lattice_with};
 pub use optimize::{NodeScan, optimize_path, optimize_path_with};
 pub use reach::{QUICK_REACH_BUDGET, radius_connected, radius_connected_with};
 pub use search::{
-    CANCEL_POLL_ITERATIONS, STALL_PATIENCE, plan, plan_with_checker, plan_with_hooks,
+    CANCEL_POLL_ITERATIONS, STALL_PATIENCE, plan, plan_with_checker, plan_with_distances,
+    plan_with_hooks,
 };
 pub use tree::Tree;
 pub use turn::{TurnConstraint, TurnTest};

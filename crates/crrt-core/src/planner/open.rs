@@ -24,7 +24,7 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::time::Instant;
 
-use super::clearance::ClearanceField;
+use super::clearance::Distances;
 use super::lattice::{LATTICE_HEADINGS, Lattice};
 use super::search::{check_endpoints, failed, pathless};
 use super::turn::TurnConstraint;
@@ -163,6 +163,25 @@ pub fn open_lattice(
     costs: &OpenCosts,
     clearance: &dyn Fn(Vec2) -> f64,
 ) -> Result<PlanResult> {
+    let distances = Distances::new();
+    open_lattice_with(
+        map, checker, start, goal, params, costs, clearance, &distances,
+    )
+}
+
+/// Like [`open_lattice`], taking the map's distance transform from `distances`, which
+/// must belong to `map` (see [`super::plan_with_distances`]): the same result.
+#[allow(clippy::too_many_arguments)]
+pub fn open_lattice_with(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    params: &PlannerParams,
+    costs: &OpenCosts,
+    clearance: &dyn Fn(Vec2) -> f64,
+    distances: &Distances,
+) -> Result<PlanResult> {
     params.validate()?;
     costs.validate()?;
     let Some(turn) = params
@@ -176,7 +195,7 @@ pub fn open_lattice(
     };
     check_endpoints(map, checker, start, goal, params.radius)?;
     let t0 = Instant::now();
-    let field = ClearanceField::new(map);
+    let field = distances.field(map);
     let heading = params.start_heading;
     let lattice = Lattice::new(map, &field, checker, turn, params.radius, heading);
     let search = OpenSearch::new(&lattice, costs, params.radius, clearance);

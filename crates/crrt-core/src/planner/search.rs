@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use super::clearance::{ClearanceField, RadiusReach};
+use super::clearance::{ClearanceField, Distances, RadiusReach};
 use super::lattice::{Lattice, LatticeOutcome};
 use super::reach::{QuickBlock, radius_blocked, radius_connected};
 use super::tree::Tree;
@@ -57,6 +57,21 @@ pub fn plan_with_hooks(
     params: &PlannerParams,
     cancel: &dyn Fn() -> bool,
 ) -> Result<PlanResult> {
+    plan_with_distances(map, checker, start, goal, params, cancel, &Distances::new())
+}
+
+/// Like [`plan_with_hooks`], taking the map's distance transform (for the full flood
+/// fill and the lattice, where they run) from `distances`, which must belong to `map`:
+/// the same result, without computing it again for another plan on the same map.
+pub fn plan_with_distances(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    params: &PlannerParams,
+    cancel: &dyn Fn() -> bool,
+    distances: &Distances,
+) -> Result<PlanResult> {
     params.validate()?;
     check_endpoints(map, checker, start, goal, params.radius)?;
     let t0 = Instant::now();
@@ -74,7 +89,7 @@ pub fn plan_with_hooks(
             QuickBlock::Open => None,
             QuickBlock::Blocked { nearest, distance } => Some((nearest, distance)),
             QuickBlock::Unknown => {
-                let f = ClearanceField::new(map);
+                let f = distances.field(map);
                 let reach = f.radius_reach(start, goal, params.radius);
                 field = Some(f);
                 radius_proved = true;
@@ -116,6 +131,7 @@ pub fn plan_with_hooks(
         let checks = Checks {
             field,
             radius_proved,
+            distances,
         };
         match fallback(map, checker, checks, start, goal, params, search.start_dir) {
             Fallback::Fail(reason, ended_by) => {
@@ -264,6 +280,8 @@ struct Checks<'a> {
     field: Option<ClearanceField<'a>>,
     /// Whether they proved the body radius connects start and goal.
     radius_proved: bool,
+    /// The map's distance transform, for what still needs it.
+    distances: &'a Distances,
 }
 
 /// The checks after a stall (see [`PlannerParams::fallback_after`]): the full
@@ -279,9 +297,10 @@ fn fallback(
     start_dir: Option<Vec2>,
 ) -> Fallback {
     let r = params.radius;
+    let distances = checks.distances;
     let mut field = checks.field;
     if !checks.radius_proved {
-        let f = ClearanceField::new(map);
+        let f = distances.field(map);
         if let RadiusReach::Unreachable { nearest, distance } = f.radius_reach(start, goal, r) {
             return Fallback::Fail(radius_reason(r, nearest, distance), "radius-unreachable");
         }
@@ -293,7 +312,7 @@ fn fallback(
     else {
         return Fallback::Resume;
     };
-    let field = field.unwrap_or_else(|| ClearanceField::new(map));
+    let field = field.unwrap_or_else(|| distances.field(map));
     let heading = params.start_heading.filter(|_| start_dir.is_some());
     let lattice = Lattice::new(map, &field, checker, turn, r, heading);
     match lattice.search(start, goal, heading.is_some()) {

@@ -28,7 +28,7 @@
 //!    leave, so nodes move away from what the body hit, in the direction it hit it;
 //!    each pushed path is smoothed and tracked as a round of its own;
 //! 5. after the first touching round at a turning radius, plans once with the
-//!    [`open_lattice`] on the same planning map — a heading lattice charged for
+//!    [`open_lattice`](crate::planner::open_lattice) on the same planning map — a heading lattice charged for
 //!    clearance below the radius plus 50 mm on the real map and for curvature changes,
 //!    where the tree's shortest path threads the body through clutter — and pushes,
 //!    smooths and tracks its path as a round of its own;
@@ -88,7 +88,8 @@ use crate::kinematics::{Pose2, Robot, wrap_angle};
 use crate::map::GridMap;
 use crate::pipeline::Stage;
 use crate::planner::{
-    OpenCosts, PlanResult, PlannerParams, TurnConstraint, open_lattice, plan_with_hooks,
+    Distances, OpenCosts, PlanResult, PlannerParams, TurnConstraint, open_lattice_with,
+    plan_with_distances,
 };
 use crate::smooth::{SmoothParams, SmoothResult, smooth_path};
 use crate::track::{
@@ -151,7 +152,7 @@ pub struct SafetyParams {
     /// first). Default [`TURN_RADIUS_FACTORS`].
     pub turn_radii: Vec<f64>,
     /// Whether each turning radius's first touching `Ramped` round is followed by a
-    /// round on the [`open_lattice`]'s path (curvature test only). Default on: on the
+    /// round on the [`open_lattice`](crate::planner::open_lattice)'s path (curvature test only). Default on: on the
     /// three bench sets of BENCHMARKS.md, "Whole-body safety", 55 safe runs of 60
     /// with it, 51 without.
     pub open_lattice: bool,
@@ -367,10 +368,89 @@ enum Missed {
     NoCurve(PlanResult, String),
 }
 
+/// A planning map: the map a round plans and smooths on (the real map's obstacles and
+/// border grown by a field), its checker, and its distance transform once computed.
+struct Grown {
+    map: GridMap,
+    checker: CollisionChecker,
+    distances: Distances,
+}
+
+/// Where a round plans: a planning map, its checker and its distances.
+#[derive(Clone, Copy)]
+struct Planning<'a> {
+    map: &'a GridMap,
+    checker: &'a CollisionChecker,
+    distances: &'a Distances,
+}
+
+impl<'a> From<&'a Grown> for Planning<'a> {
+    fn from(g: &'a Grown) -> Self {
+        Planning {
+            map: &g.map,
+            checker: &g.checker,
+            distances: &g.distances,
+        }
+    }
+}
+
+/// Which field a planning map was grown from, where several turning radii share it:
+/// the initial field, or the initial field with another margin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pristine {
+    Initial,
+    Margin(f64),
+}
+
+/// The planning maps of the fields every turning radius starts from (the initial field
+/// and its halved margins), grown once and shared by the radii that plan on them.
+#[derive(Default)]
+struct SharedGrown {
+    slots: std::sync::Mutex<Vec<(Pristine, Arc<GrownSlot>)>>,
+}
+
+/// One shared planning map, grown by the first radius that asks for it.
+type GrownSlot = std::sync::Mutex<Option<Arc<Grown>>>;
+
+impl SharedGrown {
+    /// The planning map of `field` (grown from `key`): the shared one, grown here by
+    /// the first radius that asks (another asking meanwhile waits for it).
+    fn get(&self, key: Pristine, field: &ClearanceField, map: &GridMap) -> Result<Arc<Grown>> {
+        let slot = {
+            let mut slots = self.slots.lock().unwrap_or_else(|e| e.into_inner());
+            match slots.iter().find(|(k, _)| *k == key) {
+                Some((_, s)) => Arc::clone(s),
+                None => {
+                    let s: Arc<GrownSlot> = Arc::default();
+                    slots.push((key, Arc::clone(&s)));
+                    s
+                }
+            }
+        };
+        let mut g = slot.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(g) = &*g {
+            return Ok(Arc::clone(g));
+        }
+        let grown = Arc::new(grow(field, map)?);
+        *g = Some(Arc::clone(&grown));
+        Ok(grown)
+    }
+}
+
+/// The planning map of `field` on `map`.
+fn grow(field: &ClearanceField, map: &GridMap) -> Result<Grown> {
+    let grown = field.grow(map)?;
+    let checker = CollisionChecker::new(&grown);
+    Ok(Grown {
+        map: grown,
+        checker,
+        distances: Distances::new(),
+    })
+}
+
 fn round(
     job: &Job<'_>,
-    grown: &GridMap,
-    grown_checker: &CollisionChecker,
+    at: Planning<'_>,
     plan_params: PlannerParams,
     extra: f64,
     hooks: &RoundHooks<'_>,
@@ -380,20 +460,21 @@ fn round(
         Some((r, _)) => r.plan.clone(),
         None => {
             (hooks.on_stage)(Stage::Plan);
-            plan_with_hooks(
-                grown,
-                grown_checker,
+            plan_with_distances(
+                at.map,
+                at.checker,
                 job.start,
                 job.goal,
                 &plan_params,
                 hooks.cancel,
+                at.distances,
             )?
         }
     };
-    round_on(job, grown_checker, plan_params, extra, hooks, again, plan)
+    round_on(job, at.checker, plan_params, extra, hooks, again, plan)
 }
 
-/// A round on the [`open_lattice`]'s path ([`OpenCosts::default`]) on the planning map
+/// A round on the [`open_lattice`](crate::planner::open_lattice)'s path ([`OpenCosts::default`]) on the planning map
 /// (`grown`), its clearance cost read from the real map's room (`hooks.room`, without
 /// which there is no such round): the lattice keeps to open space and changes
 /// curvature rarely where the tree's shortest path may thread the body through clutter.
@@ -401,8 +482,7 @@ fn round(
 /// turn test other than `curvature` (the lattice plans only those).
 fn open_round(
     job: &Job<'_>,
-    grown: &GridMap,
-    grown_checker: &CollisionChecker,
+    at: Planning<'_>,
     plan_params: PlannerParams,
     extra: f64,
     hooks: &RoundHooks<'_>,
@@ -414,16 +494,17 @@ fn open_round(
         return Ok(None);
     };
     (hooks.on_stage)(Stage::Plan);
-    let plan = open_lattice(
-        grown,
-        grown_checker,
+    let plan = open_lattice_with(
+        at.map,
+        at.checker,
         job.start,
         job.goal,
         &plan_params,
         &OpenCosts::default(),
         &|p| room.clearance(p),
+        at.distances,
     )?;
-    Ok(round_on(job, grown_checker, plan_params, extra, hooks, None, plan)?.ok())
+    Ok(round_on(job, at.checker, plan_params, extra, hooks, None, plan)?.ok())
 }
 
 /// The rest of a round from its plan: push, smooth, track.
@@ -720,7 +801,12 @@ fn uniform(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resu
             ..job.planner.clone()
         };
         // An endpoint without room for the wider body is no error here.
-        match round(job, job.map, job.checker, wide, safety.margin, hooks, None) {
+        let real = Planning {
+            map: job.map,
+            checker: job.checker,
+            distances: &Distances::new(),
+        };
+        match round(job, real, wide, safety.margin, hooks, None) {
             Ok(Ok(done)) => return finish(job, hooks, vec![done], safety.max_e_path_pct, notes),
             Err(CrrtError::Interrupted) => return Err(CrrtError::Interrupted),
             _ => {}
@@ -743,7 +829,18 @@ fn bare(
 ) -> Result<SafeRun> {
     let params = job.planner.clone();
     Ok(
-        match round(job, job.map, job.checker, params, 0.0, hooks, None)? {
+        match round(
+            job,
+            Planning {
+                map: job.map,
+                checker: job.checker,
+                distances: &Distances::new(),
+            },
+            params,
+            0.0,
+            hooks,
+            None,
+        )? {
             Ok(done) => finish(job, hooks, vec![done], safety.max_e_path_pct, notes)?,
             Err(m) => missed(m, notes),
         },
@@ -833,6 +930,7 @@ fn ramped_on(
         hooks,
         initial: &initial,
         helpers,
+        shared: SharedGrown::default(),
     };
     let good = at.run(&turnings, true, &mut rounds, &mut notes)?;
     if rounds.is_empty() {
@@ -906,6 +1004,8 @@ struct Radii<'r, 'h> {
     hooks: &'r RoundHooks<'h>,
     initial: &'r ClearanceField,
     helpers: usize,
+    /// The planning maps of the fields every job starts from, grown once.
+    shared: SharedGrown,
 }
 
 /// What one job's [`ramped_at`] gave: whether a round is good, its rounds and its
@@ -945,7 +1045,8 @@ impl Radii<'_, '_> {
         notes: &mut Vec<String>,
     ) -> Result<bool> {
         use std::sync::Mutex;
-        let (safety, hooks, initial) = (self.safety, self.hooks, self.initial);
+        let (safety, hooks, initial, shared) =
+            (self.safety, self.hooks, self.initial, &self.shared);
         let n = jobs.len();
         let stops: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
         let taken = Mutex::new(Taken {
@@ -981,7 +1082,7 @@ impl Radii<'_, '_> {
                 first: first_is_first && i == 0,
             };
             let (mut rounds, mut notes) = (Vec::new(), Vec::new());
-            ramped_at(&at, safety, hooks, initial, &mut rounds, &mut notes)
+            ramped_at(&at, safety, hooks, initial, shared, &mut rounds, &mut notes)
                 .map(|good| (good, rounds, notes))
         };
         std::thread::scope(|scope| {
@@ -1055,6 +1156,7 @@ fn ramped_at(
     safety: &SafetyParams,
     hooks: &RoundHooks<'_>,
     initial: &ClearanceField,
+    shared: &SharedGrown,
     rounds: &mut Vec<Round>,
     notes: &mut Vec<String>,
 ) -> Result<bool> {
@@ -1062,8 +1164,10 @@ fn ramped_at(
     let r = job.planner.radius;
     let mut margin = safety.margin;
     let mut field = initial.clone();
+    // Which shared field `field` is, if it is one (not raised).
+    let mut pristine = Some(Pristine::Initial);
     // The field before the latest raise, to return to if no path keeps the raise.
-    let mut before: Option<ClearanceField> = None;
+    let mut before: Option<(ClearanceField, Option<Pristine>)> = None;
     // Rounds at this radius.
     let mut tracked = 0;
     // Whether the open lattice's round ran (after the first touching round).
@@ -1078,8 +1182,11 @@ fn ramped_at(
         if margin <= 0.0 && before.is_none() && tracked == 0 {
             break; // the bare radius: planned by the caller, on the real map
         }
-        let grown = field.grow(job.map)?;
-        let checker = CollisionChecker::new(&grown);
+        let grown = match pristine {
+            Some(key) => shared.get(key, &field, job.map)?,
+            None => Arc::new(grow(&field, job.map)?),
+        };
+        let planning = Planning::from(&*grown);
         let params = PlannerParams {
             seed: job.planner.seed.wrapping_add(k as u64),
             ..job.planner.clone()
@@ -1087,8 +1194,7 @@ fn ramped_at(
         // An endpoint without room on the grown map counts as no path.
         let done = match round(
             job,
-            &grown,
-            &checker,
+            planning,
             params.clone(),
             field.max_extra(),
             hooks,
@@ -1102,10 +1208,11 @@ fn ramped_at(
             Err(e) => return Err(e),
         };
         let Some(done) = done else {
-            if let Some(previous) = before.take() {
+            if let Some((previous, was)) = before.take() {
                 // No path keeps the latest raise: back to the field before it (the
                 // next round plans with another seed).
                 field = previous;
+                pristine = was;
                 continue;
             }
             if tracked > 0 {
@@ -1125,6 +1232,7 @@ fn ramped_at(
             }
             margin = half;
             field = initial.with_margin(job.map, margin);
+            pristine = Some(Pristine::Margin(margin));
             last = last.max(k + 1);
             continue;
         };
@@ -1145,8 +1253,7 @@ fn ramped_at(
                 let dev = Deviations::new(points.clone());
                 match round(
                     job,
-                    &grown,
-                    &checker,
+                    planning,
                     params.clone(),
                     field.max_extra(),
                     hooks,
@@ -1162,7 +1269,7 @@ fn ramped_at(
             }
         }
         if !s.safe && k < last {
-            before = Some(field.clone());
+            before = Some((field.clone(), pristine.take()));
             raise_at_contacts(&mut field, job, &done)?;
         }
         rounds.push(done);
@@ -1180,7 +1287,7 @@ fn ramped_at(
         if !good && !open_tried {
             open_tried = true;
             let extra = rounds.last().map_or(0.0, |r| r.extra);
-            match open_round(job, &grown, &checker, params.clone(), extra, hooks) {
+            match open_round(job, planning, params.clone(), extra, hooks) {
                 Ok(Some(open)) => {
                     let s = &open.track.summary;
                     good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
