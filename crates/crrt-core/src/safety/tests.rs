@@ -4,18 +4,18 @@ use crate::planner::PlannerParams;
 use crate::smooth::{SmoothMethod, SmoothParams};
 use crate::track::TrackParams;
 
-/// `crrt bench safety --seed 1`'s map 8 (map seed 9, 20 obstacles), run as the bench
-/// runs it, with `helpers` threads besides this one running turning radii.
-fn bench_map_9(helpers: usize) -> SafeRun {
+/// `crrt bench safety --seed 1`'s map of seed `seed` (with `obstacles` obstacles), run
+/// as the bench runs it, with `helpers` threads besides this one running the jobs.
+fn bench_map(seed: u64, obstacles: usize, helpers: usize) -> SafeRun {
     let map = generate_map(&MapGenParams {
         width: 1000,
         height: 1000,
         resolution: 1.0,
-        obstacles: Some(20),
+        obstacles: Some(obstacles),
         start: Some(v2(20.0, 20.0)),
         goal: Some(v2(990.0, 990.0)),
         radius: 10.0,
-        seed: 9,
+        seed,
     })
     .unwrap()
     .map;
@@ -27,7 +27,7 @@ fn bench_map_9(helpers: usize) -> SafeRun {
         goal: v2(990.0, 990.0),
         planner: PlannerParams {
             radius: 10.0,
-            seed: 9,
+            seed,
             ..PlannerParams::default()
         },
         smooth: SmoothParams {
@@ -41,7 +41,7 @@ fn bench_map_9(helpers: usize) -> SafeRun {
         },
         track: TrackParams {
             timings: false,
-            seed: 9,
+            seed,
             ..TrackParams::default()
         },
     };
@@ -58,13 +58,18 @@ fn bench_map_9(helpers: usize) -> SafeRun {
 
 #[test]
 fn radii_taken_by_two_threads_give_the_result_of_trying_them_in_turn() {
-    // Map seed 9: no round at R_min, 2 or 1.5 R_min is good, the first round at 3 R_min
-    // is. With a helper the four radii are spread over two threads as each frees up
-    // (which thread runs 3 R_min depends on the timing); the rounds must be appended
-    // in the order of the factors all the same.
-    let (alone, two) = (bench_map_9(0), bench_map_9(1));
+    // Map seed 14 (39 obstacles): no round at any turning radius is good, so every
+    // radius runs and then every start heading (two calls of `Radii::run`). With a
+    // helper the jobs are spread over two threads as each frees up (which thread runs
+    // which depends on the timing); the rounds must be appended in the order of the
+    // jobs all the same.
+    let (alone, two) = (bench_map(14, 39, 0), bench_map(14, 39, 1));
+    // The kept round is a start heading's, after the four radii's rounds.
     assert!(
-        alone.notes.iter().any(|n| n.contains("(3 x the")),
+        alone
+            .notes
+            .iter()
+            .any(|n| n.contains("plans with start heading")),
         "{:?}",
         alone.notes
     );
@@ -76,5 +81,4 @@ fn radii_taken_by_two_threads_give_the_result_of_trying_them_in_turn() {
     );
     let tracked = |r: &SafeRun| r.track.as_ref().unwrap().to_json();
     assert_eq!(tracked(&alone), tracked(&two));
-    assert!(alone.track.as_ref().unwrap().summary.safe);
 }
