@@ -60,6 +60,18 @@ impl DistanceGrid {
         }
     }
 
+    /// A lower bound (mm) on the exact clearance of `p` (the distance to the nearest
+    /// obstacle and to the map border, as [`super::CollisionChecker::clearance`]
+    /// measures it): a free cell's value is its centre's distance to the nearest
+    /// obstacle cell's centre less half a cell, and `p` and every point of that
+    /// obstacle cell lie within half a diagonal of their centres, so the truth is at
+    /// least the value less (√2 − ½) cells (and a little for the stored `f32`s).
+    #[inline]
+    pub fn lower_bound(&self, p: Vec2) -> f64 {
+        let slack = (std::f64::consts::SQRT_2 - 0.5 + 1e-3) * self.resolution + 1e-3;
+        self.clearance(p) - slack
+    }
+
     /// Side of a cell (mm).
     pub fn resolution(&self) -> f64 {
         self.resolution
@@ -127,5 +139,46 @@ mod tests {
         assert!(inside > 100);
         // Inside a block it is minus the way out: 22.5 mm to the block's side at x = 100.
         assert_eq!(grid.clearance(lo + v2(127.5, 87.5)), -22.5);
+    }
+
+    #[test]
+    fn the_lower_bound_never_exceeds_the_exact_clearance() {
+        // Random blocks on 3 mm cells and points everywhere (some outside the map):
+        // where the bound clears a demand c, the exact query capped at c gives c itself,
+        // so the repair's penetration there is exactly 0 either way.
+        let mut rng = crate::rng::Rng64::new(5);
+        let (w, h, res) = (120usize, 90usize, 3.0);
+        let mut cleared = 0;
+        for _ in 0..10 {
+            let mut map = GridMap::new(w, h, res, [10.0, -20.0], vec![false; w * h]).unwrap();
+            for _ in 0..8 {
+                let c0 = (rng.next_u64() % w as u64) as usize;
+                let r0 = (rng.next_u64() % h as u64) as usize;
+                for c in c0..(c0 + 1 + (rng.next_u64() % 20) as usize).min(w) {
+                    for r in r0..(r0 + 1 + (rng.next_u64() % 20) as usize).min(h) {
+                        map.set_occupied(c, r, true);
+                    }
+                }
+            }
+            let checker = CollisionChecker::new(&map);
+            assert!(checker.built_distance_grid().is_none());
+            let grid = checker.distance_grid();
+            assert!(checker.built_distance_grid().is_some());
+            let (lo, hi) = map.bounds();
+            for _ in 0..2000 {
+                let p = v2(
+                    rng.range(lo.x - 5.0, hi.x + 5.0),
+                    rng.range(lo.y - 5.0, hi.y + 5.0),
+                );
+                let c = rng.range(0.5, 40.0);
+                let bound = grid.lower_bound(p);
+                assert!(bound <= checker.clearance(p, 1e4) + 1e-9, "{p:?}: {bound}");
+                if bound > c {
+                    assert_eq!(checker.clearance(p, c), c, "{p:?}, c {c}");
+                    cleared += 1;
+                }
+            }
+        }
+        assert!(cleared > 1000, "{cleared}");
     }
 }

@@ -90,7 +90,17 @@ impl CollisionChecker {
     /// rectangles on the first call (two distance transforms over the map's cells) and
     /// kept for later calls (a clone made afterwards carries a copy).
     pub fn distance_grid(&self) -> &DistanceGrid {
-        self.grid.get_or_init(|| {
+        self.grid.get_or_init(|| self.build_distance_grid())
+    }
+
+    /// The [`DistanceGrid`] if an earlier call of [`CollisionChecker::distance_grid`]
+    /// built it (never builds it).
+    pub fn built_distance_grid(&self) -> Option<&DistanceGrid> {
+        self.grid.get()
+    }
+
+    fn build_distance_grid(&self) -> DistanceGrid {
+        {
             let (w, h, res) = self.cells;
             let mut occupied = vec![false; w * h];
             let cell =
@@ -103,7 +113,7 @@ impl CollisionChecker {
                 }
             }
             DistanceGrid::new(w, h, res, self.lo, &occupied)
-        })
+        }
     }
 
     /// Number of obstacle rectangles.

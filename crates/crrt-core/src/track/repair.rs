@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
 use super::lm::{Model, body_model, fd_step, minimize};
-use crate::collision::CollisionChecker;
+use crate::collision::{CollisionChecker, DistanceGrid};
 use crate::geom::Vec2;
 
 /// Weight μ of the penetration term (1/mm): 1 mm of penetration costs 10 mm of F.
@@ -49,6 +49,9 @@ pub(crate) struct Clearance<'a> {
     pub first: usize,
     /// Clearance asked of body points `first..`, in order.
     demand: Vec<f64>,
+    /// The checker's sampled clearance if it is built: a point it shows clear of its
+    /// demand by more than a cell needs no exact query.
+    grid: Option<&'a DistanceGrid>,
 }
 
 impl<'a> Clearance<'a> {
@@ -81,6 +84,7 @@ impl<'a> Clearance<'a> {
             radius,
             first,
             demand,
+            grid: checker.built_distance_grid(),
         }
     }
 
@@ -89,7 +93,13 @@ impl<'a> Clearance<'a> {
         let mut sum = 0.0;
         let pts = &pts[self.first..];
         for ((o, &p), &c) in out.iter_mut().zip(pts).zip(&self.demand) {
-            *o = (c - self.checker.clearance(p, c)).max(0.0);
+            // Shown clear by the grid's lower bound: the exact query would give `c`
+            // (its distances above `c` are capped at `c`), so no penetration.
+            *o = if self.grid.is_some_and(|g| g.lower_bound(p) > c) {
+                0.0
+            } else {
+                (c - self.checker.clearance(p, c)).max(0.0)
+            };
             sum += *o * *o;
         }
         sum
