@@ -28,10 +28,10 @@
 //!    leave, so nodes move away from what the body hit, in the direction it hit it;
 //!    each pushed path is smoothed and tracked as a round of its own;
 //! 5. after the first touching round at a turning radius, plans once with the
-//!    [`open_lattice`](crate::planner::open_lattice) on the same planning map — a heading lattice charged for
-//!    clearance below the radius plus 50 mm on the real map and for curvature changes,
-//!    where the tree's shortest path threads the body through clutter — and pushes,
-//!    smooths and tracks its path as a round of its own;
+//!    [`open_lattice`](crate::planner::open_lattice) on the same planning map — a
+//!    heading lattice charged for clearance below the radius plus 50 mm on the real
+//!    map and for curvature changes, where the tree's shortest path threads the body
+//!    through clutter — and pushes, smooths and tracks its path as a round of its own;
 //! 6. while no round is safe within the path-error bound, does 1–5 again planning and
 //!    smoothing with turns of a larger radius ([`SafetyParams::turn_radii`]: 2, 1.5,
 //!    then 3 × R_min; a larger radius is always trackable and the body deviates less
@@ -47,9 +47,10 @@
 //! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
 //!    R_min with the planner's start heading fixed to turns of the first round's
 //!    curve's ([`SafetyParams::start_headings`]: ±0.3, then ±0.1 rad; the first edge
-//!    respects it), two at a time as in 6, keeps the best of those rounds as in 7, and keeps it in
-//!    place of the first only where its full track ranks above — the start heading
-//!    sets the feeder line and where the first turns fall along the body.
+//!    respects it), two at a time as in 6, keeps the best of those rounds as in 7,
+//!    and keeps it in place of the first only where its full track ranks above — the
+//!    start heading sets the feeder line and where the first turns fall along the
+//!    body.
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
@@ -152,9 +153,9 @@ pub struct SafetyParams {
     /// first). Default [`TURN_RADIUS_FACTORS`].
     pub turn_radii: Vec<f64>,
     /// Whether each turning radius's first touching `Ramped` round is followed by a
-    /// round on the [`open_lattice`](crate::planner::open_lattice)'s path (curvature test only). Default on: on the
-    /// three bench sets of BENCHMARKS.md, "Whole-body safety", 55 safe runs of 60
-    /// with it, 51 without.
+    /// round on the [`open_lattice`](crate::planner::open_lattice)'s path (curvature
+    /// test only). Default on: on the three bench sets of BENCHMARKS.md, "Whole-body
+    /// safety", 55 safe runs of 60 with it, 51 without (at ba7d765).
     pub open_lattice: bool,
     /// Start headings for the planner (its first edge respects them), as turns (rad,
     /// counter-clockwise positive) of the start heading of the first round's curve,
@@ -474,10 +475,11 @@ fn round(
     round_on(job, at.checker, plan_params, extra, hooks, again, plan)
 }
 
-/// A round on the [`open_lattice`](crate::planner::open_lattice)'s path ([`OpenCosts::default`]) on the planning map
-/// (`grown`), its clearance cost read from the real map's room (`hooks.room`, without
-/// which there is no such round): the lattice keeps to open space and changes
-/// curvature rarely where the tree's shortest path may thread the body through clutter.
+/// A round on the [`open_lattice`](crate::planner::open_lattice)'s path
+/// ([`OpenCosts::default`]) on the planning map (`at`), its clearance cost read from
+/// the real map's room (`hooks.room`, without which there is no such round): the
+/// lattice keeps to open space and changes curvature rarely where the tree's shortest
+/// path may thread the body through clutter.
 /// `None` when the lattice finds no path or no clear curve along it, and for paths of a
 /// turn test other than `curvature` (the lattice plans only those).
 fn open_round(
@@ -849,10 +851,10 @@ fn bare(
 
 /// Default [`SafetyParams::turn_radii`]: turning radii of the `Ramped` rounds, as
 /// multiples of the job's `min_turn_radius` (R_min, the robot's L/θmax by default), in
-/// the order tried while no round is safe within the path-error bound. A larger radius is always trackable (the robot's
-/// limits are unchanged) and lowers the body's deviation from the curve, but no one
-/// radius suits every map, and larger ones more often find no path (BENCHMARKS.md,
-/// "Whole-body safety").
+/// the order tried while no round is safe within the path-error bound. A larger radius
+/// is always trackable (the robot's limits are unchanged) and lowers the body's
+/// deviation from the curve, but no one radius suits every map, and larger ones more
+/// often find no path (BENCHMARKS.md, "Whole-body safety").
 pub const TURN_RADIUS_FACTORS: [f64; 4] = [1.0, 2.0, 1.5, 3.0];
 
 /// Default [`SafetyParams::start_headings`]: turns (rad) of the start heading of the
