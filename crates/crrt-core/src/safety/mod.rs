@@ -50,7 +50,8 @@
 //!    respects it), two at a time as in 6, keeps the best of those rounds as in 7,
 //!    and keeps it in place of the first only where its full track ranks above — the
 //!    start heading sets the feeder line and where the first turns fall along the
-//!    body.
+//!    body (not where 1.5 × R_min, tried with the heading free, planned no round: a
+//!    start heading only narrows the paths).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
@@ -943,16 +944,25 @@ fn ramped_on(
         return bare(job, safety, notes, hooks);
     }
     let h0 = rounds[0].traj.pose(rounds[0].traj.start()).heading;
+    let f = safety.start_heading_turn;
+    // A start heading only narrows the paths a job may plan: where the turning radius
+    // of the start headings' rounds, tried with the heading free, planned no round
+    // (no path keeps its field, or no clear curve along one), neither would they.
+    let none_at_f = factors.contains(&f) && !rounds.iter().any(|r| r.turn_factor == f);
     let bound = safety.max_e_path_pct;
     let first = pick(job, hooks, rounds, bound)?;
     let free_start = curvature && job.planner.start_heading.is_none();
-    if good || !free_start || safety.start_headings.is_empty() || is_good(&first.track, bound) {
+    if good
+        || !free_start
+        || none_at_f
+        || safety.start_headings.is_empty()
+        || is_good(&first.track, bound)
+    {
         return Ok(kept(job, first, notes));
     }
     // Then other start headings, turned from that of the first round's curve, at their
     // own turning radius: kept only where their best full track ranks above the
     // radii's.
-    let f = safety.start_heading_turn;
     let headings: Vec<(Job<'_>, f64)> = safety
         .start_headings
         .iter()

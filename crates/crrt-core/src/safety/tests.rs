@@ -7,6 +7,18 @@ use crate::track::TrackParams;
 /// `crrt bench safety --seed 1`'s map of seed `seed` (with `obstacles` obstacles), run
 /// as the bench runs it, with `helpers` threads besides this one running the jobs.
 fn bench_map(seed: u64, obstacles: usize, helpers: usize) -> SafeRun {
+    bench_map_with(seed, obstacles, helpers, &SafetyParams::default(), &|_| {})
+}
+
+/// [`bench_map`] with `safety`, calling `on_stage` as the caller's thread's rounds'
+/// stages start.
+fn bench_map_with(
+    seed: u64,
+    obstacles: usize,
+    helpers: usize,
+    safety: &SafetyParams,
+    on_stage: &dyn Fn(Stage),
+) -> SafeRun {
     let map = generate_map(&MapGenParams {
         width: 1000,
         height: 1000,
@@ -45,15 +57,14 @@ fn bench_map(seed: u64, obstacles: usize, helpers: usize) -> SafeRun {
             ..TrackParams::default()
         },
     };
-    let safety = SafetyParams::default();
     let room = RoomMap::new(&map);
     let hooks = RoundHooks {
-        on_stage: &|_| {},
+        on_stage,
         progress: &|_, _| true,
         cancel: &|| false,
         room: Some((&room, safety.room)),
     };
-    ramped_on(&job, &safety, &hooks, helpers).unwrap()
+    ramped_on(&job, safety, &hooks, helpers).unwrap()
 }
 
 #[test]
@@ -81,4 +92,35 @@ fn radii_taken_by_two_threads_give_the_result_of_trying_them_in_turn() {
     );
     let tracked = |r: &SafeRun| r.track.as_ref().unwrap().to_json();
     assert_eq!(tracked(&alone), tracked(&two));
+}
+
+#[test]
+fn no_start_heading_is_tried_at_a_radius_that_planned_no_round_with_the_heading_free() {
+    // `crrt bench safety --seed 401`'s map 7 (map seed 408, 28 obstacles): no round at
+    // any radius is good, and at 1.5 × R_min (the start headings' radius) no path keeps
+    // the field even with the heading free, so the start headings' rounds, which could
+    // only plan fewer paths, are not run: the same plans as without them. Map seed 14
+    // (see above), whose 1.5 × R_min rounds did plan, runs them: more plans.
+    use std::cell::Cell;
+    let plans = |seed: u64, obstacles: usize, safety: &SafetyParams| {
+        let n = Cell::new(0);
+        let run = bench_map_with(seed, obstacles, 0, safety, &|s| {
+            if s == Stage::Plan {
+                n.set(n.get() + 1);
+            }
+        });
+        (run, n.get())
+    };
+    let none = SafetyParams {
+        start_headings: vec![],
+        ..SafetyParams::default()
+    };
+    let (with, n_with) = plans(408, 28, &SafetyParams::default());
+    let (without, n_without) = plans(408, 28, &none);
+    assert_eq!(n_with, n_without);
+    assert_eq!((with.rounds, with.chosen), (without.rounds, without.chosen));
+    assert!(!with.track.as_ref().unwrap().summary.safe);
+    let (_, n_with) = plans(14, 39, &SafetyParams::default());
+    let (_, n_without) = plans(14, 39, &none);
+    assert!(n_with > n_without, "{n_with} {n_without}");
 }
