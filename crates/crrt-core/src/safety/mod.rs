@@ -956,7 +956,7 @@ fn ramped_on(
         || !free_start
         || none_at_f
         || safety.start_headings.is_empty()
-        || is_good(&first.track, bound)
+        || is_good(&first.track.summary, bound)
     {
         return Ok(kept(job, first, notes));
     }
@@ -1004,8 +1004,8 @@ fn ramped_on(
 }
 
 /// Whether a track is safe with its path error within `bound_pct`.
-fn is_good(t: &TrackResult, bound_pct: f64) -> bool {
-    t.summary.safe && t.summary.max_e_path_pct <= bound_pct
+fn is_good(s: &TrackSummary, bound_pct: f64) -> bool {
+    s.safe && s.max_e_path_pct <= bound_pct
 }
 
 /// What runs the ramped rounds of several jobs (turning radii, start headings) for
@@ -1250,7 +1250,7 @@ fn ramped_at(
         };
         tracked += 1;
         let s = &done.track.summary;
-        let good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
+        let good = is_good(s, safety.max_e_path_pct);
         // A touching track: push the same path again where the body touched (and
         // again, with every track's deviations, while it still touches).
         let mut agains: Vec<Round> = Vec::new();
@@ -1291,7 +1291,7 @@ fn ramped_at(
         let mut good = false;
         for again in agains {
             let s = &again.track.summary;
-            good |= s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
+            good |= is_good(s, safety.max_e_path_pct);
             rounds.push(again);
         }
         // The first touching round: the open lattice's path on the same planning map, as
@@ -1302,7 +1302,7 @@ fn ramped_at(
             match open_round(job, planning, params.clone(), extra, hooks) {
                 Ok(Some(open)) => {
                     let s = &open.track.summary;
-                    good = s.safe && s.max_e_path_pct <= safety.max_e_path_pct;
+                    good = is_good(s, safety.max_e_path_pct);
                     rounds.push(Round {
                         turn_factor: at.factor,
                         ..open

@@ -225,19 +225,24 @@ fn the_warm_start_and_refinement_never_do_worse_than_the_heading_guess() {
     }
 }
 
-#[test]
-fn obstacles_near_the_body_set_the_collision_flag() {
-    let robot = Robot::default();
-    // Straight along y = 200 from x = 100 to 1900 (s = x − 100).
+/// A straight trajectory along y = 200 from x = 100 to 1900 (s = x − 100), tracking
+/// parameters with 50 mm steps, no bodies and no repair, and a 2000 × 400 map with a
+/// block 5 mm from the backbone, inside the 15 mm body radius: the tip's disc reaches
+/// x = 1000 at s = 885, and the body stays across it from then on.
+fn straight_past_a_block() -> (Trajectory, TrackParams, GridMap) {
     let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1900.0, 200.0)]).unwrap();
     let params = TrackParams {
         include_body: false,
         repair: false,
         ..fast(50.0)
     };
-    // 5 mm from the backbone, inside the 15 mm body radius: the tip's disc reaches
-    // x = 1000 at s = 885, and the body stays across it from then on.
-    let near = map_with(2000, 400, &[[1000, 205, 1010, 215]]);
+    (traj, params, map_with(2000, 400, &[[1000, 205, 1010, 215]]))
+}
+
+#[test]
+fn obstacles_near_the_body_set_the_collision_flag() {
+    let robot = Robot::default();
+    let (traj, params, near) = straight_past_a_block();
     let r = run(&traj, &near, &robot, &params);
     for step in &r.steps {
         assert_eq!(step.collision, step.s >= 885.0, "s = {}", step.s);
@@ -617,13 +622,7 @@ fn the_screen_runs_no_swarm_and_flags_collisions_exactly() {
     assert!(a.e_tip < 1e-6 && b.e_tip < 1e-6, "{} {}", a.e_tip, b.e_tip);
     assert_eq!(cheap.params, params);
     // Its collision flags are the exact check's, as the track's (repair off).
-    let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1900.0, 200.0)]).unwrap();
-    let params = TrackParams {
-        include_body: false,
-        repair: false,
-        ..fast(50.0)
-    };
-    let near = map_with(2000, 400, &[[1000, 205, 1010, 215]]);
+    let (traj, params, near) = straight_past_a_block();
     let checker = CollisionChecker::new(&near);
     let r = screen(&traj, &checker, &robot, &params, &|_, _| true).unwrap();
     for step in &r.steps {
