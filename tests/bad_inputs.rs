@@ -1537,6 +1537,25 @@ fn outputs_that_are_inputs_are_refused() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--save-maps"), "{err}");
     assert!(s.names("saved").is_empty());
+    // The same refusal in the safety bench, before any map is run or written.
+    let (code, _, err) = cli(&[
+        "bench",
+        "safety",
+        "--maps",
+        "2",
+        "--seed",
+        "5",
+        "--save-maps",
+        &d,
+        "--out",
+        &s.p("saved/map-5.json"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("sidecar --save-maps writes for map seed 5"),
+        "{err}"
+    );
+    assert!(s.names("saved").is_empty());
 }
 
 /// Messages (issue 15): huge numbers print compactly and blame the right parameter;

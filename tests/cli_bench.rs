@@ -893,9 +893,9 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
 fn bench_safety_puts_a_wider_body_as_close_to_the_corners_as_it_fits() {
     // A 15 mm body cannot sit at (990, 990), 10 mm from two walls: the bench starts it
     // at (30, 30) and ends it at (985, 985), r from the walls, instead of refusing.
+    // The --save-maps folder does not exist yet: the bench makes it (and its parent).
     let dir = tempfile::tempdir().unwrap();
-    let (out_json, maps) = (dir.path().join("r15.json"), dir.path().join("maps"));
-    std::fs::create_dir(&maps).unwrap();
+    let (out_json, maps) = (dir.path().join("r15.json"), dir.path().join("saved/maps"));
     let (o, m) = (s(&out_json), s(&maps));
     let args = [
         "bench",

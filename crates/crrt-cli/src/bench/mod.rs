@@ -183,6 +183,44 @@ pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), Fai
     write_atomic(path, text.as_bytes())
 }
 
+/// Creates the `--save-maps` folder (and its parents) if it does not exist yet.
+pub(crate) fn create_save_dir(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::input(format!(
+            "cannot create --save-maps folder {}: {e}",
+            dir.display()
+        ))
+    })
+}
+
+/// Refuses an `--out` that one of the `--save-maps` files would overwrite (or that
+/// would overwrite one), `DIR/map-SEED.json` for a seed of a run of `maps` maps from
+/// `seed`.
+pub(crate) fn check_not_a_saved_map(
+    dir: &Path,
+    out: &Path,
+    seed: u64,
+    maps: usize,
+) -> Result<(), Failure> {
+    let canon = |d: &Path| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf());
+    let out_dir = out.parent().filter(|d| !d.as_os_str().is_empty());
+    if canon(out_dir.unwrap_or(Path::new("."))) != canon(dir) {
+        return Ok(());
+    }
+    let name = out.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let saved = name
+        .strip_prefix("map-")
+        .and_then(|n| n.strip_suffix(".json"))
+        .and_then(|n| n.parse::<u64>().ok());
+    match saved {
+        Some(s) if (seed..=seed + (maps as u64 - 1)).contains(&s) => Err(Failure::input(format!(
+            "--out `{}` is the sidecar --save-maps writes for map seed {s}",
+            out.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Writes `map` as a binary PGM (P5: 0 obstacle, 255 free) at `dir/name.pgm` with a
 /// sidecar `dir/name.json` (start, goal, radius), readable by `crrt` and by plain numpy.
 pub(crate) fn save_map(dir: &Path, name: &str, map: &GridMap) -> Result<PathBuf, Failure> {

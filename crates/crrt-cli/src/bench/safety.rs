@@ -205,6 +205,12 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
     if c.seed.checked_add(c.maps as u64 - 1).is_none() {
         return Err(Failure::input("--seed + --maps overflows a 64-bit seed"));
     }
+    if let Some(dir) = &c.save_maps {
+        if let Some(out) = &c.out {
+            super::check_not_a_saved_map(dir, out, c.seed, c.maps)?;
+        }
+        super::create_save_dir(dir)?;
+    }
     let d = SafetyParams::default();
     let safety = SafetyParams {
         strategy: match c.strategy.as_str() {

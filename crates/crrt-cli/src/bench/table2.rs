@@ -1,7 +1,7 @@
 //! `crrt bench table2`: the paper's Table II on N seeded random paper-like maps.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
@@ -269,45 +269,16 @@ fn validate(c: &Table2Cmd) -> Result<(), Failure> {
         return Err(Failure::input("--seed + --maps overflows a 64-bit seed"));
     }
     if let (Some(dir), Some(out)) = (&c.save_maps, &c.common.out) {
-        check_not_a_saved_map(c, dir, out)?;
+        super::check_not_a_saved_map(dir, out, c.common.seed, c.maps)?;
     }
     Ok(())
-}
-
-/// Refuses an `--out` that one of the `--save-maps` files would overwrite (or that
-/// would overwrite one), `DIR/map-SEED.json` for a seed of this run.
-fn check_not_a_saved_map(c: &Table2Cmd, dir: &Path, out: &Path) -> Result<(), Failure> {
-    let canon = |d: &Path| std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf());
-    let out_dir = out.parent().filter(|d| !d.as_os_str().is_empty());
-    if canon(out_dir.unwrap_or(Path::new("."))) != canon(dir) {
-        return Ok(());
-    }
-    let name = out.file_name().and_then(|n| n.to_str()).unwrap_or("");
-    let seed = name
-        .strip_prefix("map-")
-        .and_then(|n| n.strip_suffix(".json"))
-        .and_then(|n| n.parse::<u64>().ok());
-    match seed {
-        Some(s) if (c.common.seed..=c.common.seed + (c.maps as u64 - 1)).contains(&s) => {
-            Err(Failure::input(format!(
-                "--out `{}` is the sidecar --save-maps writes for map seed {s}",
-                out.display()
-            )))
-        }
-        _ => Ok(()),
-    }
 }
 
 /// Runs the experiment; the report and the OMPL log text.
 fn experiment(c: &Table2Cmd) -> Result<(Table2Report, String), Failure> {
     validate(c)?;
     if let Some(dir) = &c.save_maps {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            Failure::input(format!(
-                "cannot create --save-maps folder {}: {e}",
-                dir.display()
-            ))
-        })?;
+        super::create_save_dir(dir)?;
     }
     crate::interrupt::install();
     let timings = !c.common.no_timings;
