@@ -123,7 +123,7 @@ impl<'a> ClearanceField<'a> {
     /// the border (then [`crate::collision::CollisionChecker::segment_free`] on this
     /// map is false): a sample whose cell's upper bound on the clearance is below `r`,
     /// sampling from `a` in steps the lower bound allows (at least two cells, at most
-    /// [`BLOCKED_SAMPLES`] samples). False says nothing (the segment may still be
+    /// `BLOCKED_SAMPLES` samples). False says nothing (the segment may still be
     /// blocked); true is never wrong, so checking it before the exact test gives the
     /// exact test's answer.
     pub fn segment_blocked(&self, a: Vec2, b: Vec2, r: f64) -> bool {

@@ -1,0 +1,140 @@
+//! The safety policy's parameters ([`SafetyParams`]) and their checks.
+
+use super::*;
+
+/// How the main job chooses the clearance it plans with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Strategy {
+    /// Body radius + `margin` everywhere; if no path keeps it, the bare radius
+    /// everywhere (the policy before whole-body safety). One round.
+    Uniform,
+    /// A [`ClearanceField`] ramped from the endpoints, raised near contacts over up to
+    /// `rounds` further rounds.
+    #[default]
+    Ramped,
+}
+
+/// Parameters of [`plan_smooth_track`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SafetyParams {
+    /// The policy.
+    pub strategy: Strategy,
+    /// Clearance (mm) asked beyond the body radius where the map has room.
+    pub margin: f64,
+    /// Distance (mm) from the start and the goal within which no margin is asked.
+    pub hold: f64,
+    /// Length (mm) over which the margin ramps up beyond `hold`.
+    pub ramp: f64,
+    /// Further plan–smooth–track rounds after touching tracks, at each turning radius
+    /// of `turn_radii` (0: one round per radius). Default 1: on the three bench sets
+    /// of BENCHMARKS.md, "Whole-body safety", 3 (the default before the turning
+    /// radii) made no further map safe and cost time.
+    pub rounds: usize,
+    /// Path-error bound (% of the robot length) a track must keep to be accepted
+    /// without looking further (the paper's best physical figure, 2.51 %).
+    pub max_e_path_pct: f64,
+    /// Clearance (mm) beyond the body radius toward which every `Ramped` round pushes
+    /// the planned path's nodes where the map has room ([`widen_path`]); 0 turns it
+    /// off.
+    pub room: f64,
+    /// Turning radii of the `Ramped` rounds as multiples (each at least 1) of the
+    /// job's `min_turn_radius`, in the order tried while no round is safe within the
+    /// path-error bound (the `curvature` turn test only; other tests plan with the
+    /// first). Default [`TURN_RADIUS_FACTORS`].
+    pub turn_radii: Vec<f64>,
+    /// Whether each turning radius's first touching `Ramped` round is followed by a
+    /// round on the [`open_lattice`](crate::planner::open_lattice)'s path (curvature
+    /// test only). Default on: on the three bench sets of BENCHMARKS.md, "Whole-body
+    /// safety", 55 safe runs of 60 with it, 51 without (at ba7d765).
+    pub open_lattice: bool,
+    /// Start headings for the planner (its first edge respects them), as turns (rad,
+    /// counter-clockwise positive) of the start heading of the first round's curve,
+    /// tried after every turning radius of `turn_radii` while no round is
+    /// safe within the path-error bound: each a radius's ramped rounds of its own, at
+    /// `start_heading_turn` (curvature test, and only when the job leaves the start
+    /// heading free). Default [`START_HEADING_OFFSETS`]; empty turns them off.
+    pub start_headings: Vec<f64>,
+    /// Turning radius (a multiple, at least 1, of the job's `min_turn_radius`) of the
+    /// `start_headings` rounds. Default 1.5.
+    pub start_heading_turn: f64,
+}
+
+impl Default for SafetyParams {
+    fn default() -> Self {
+        SafetyParams {
+            strategy: Strategy::Ramped,
+            margin: 10.0,
+            hold: 5.0,
+            ramp: 40.0,
+            rounds: 1,
+            max_e_path_pct: 2.51,
+            room: 70.0,
+            turn_radii: TURN_RADIUS_FACTORS.to_vec(),
+            open_lattice: true,
+            start_headings: START_HEADING_OFFSETS.to_vec(),
+            start_heading_turn: 1.5,
+        }
+    }
+}
+
+impl SafetyParams {
+    /// Checks every field (finite, non-negative, bounded rounds, 1 to 8 turning radii
+    /// of at least 1 × and at most 100 × the job's).
+    pub fn validate(&self) -> Result<()> {
+        if self.turn_radii.is_empty() || self.turn_radii.len() > 8 {
+            return Err(CrrtError::param(
+                "turn_radii",
+                format!("needs 1 to 8 factors, got {}", self.turn_radii.len()),
+            ));
+        }
+        if let Some(f) = self.turn_radii.iter().find(|f| !(1.0..=100.0).contains(*f)) {
+            return Err(CrrtError::param(
+                "turn_radii",
+                format!(
+                    "{f} is not a factor from 1 to 100 (a smaller turning radius than the \
+                     job's is not trackable)"
+                ),
+            ));
+        }
+        if self.start_headings.len() > 8 {
+            return Err(CrrtError::param(
+                "start_headings",
+                format!("at most 8 turns, got {}", self.start_headings.len()),
+            ));
+        }
+        if let Some(d) = self
+            .start_headings
+            .iter()
+            .find(|d| !(-PI..=PI).contains(*d))
+        {
+            return Err(CrrtError::param(
+                "start_headings",
+                format!("{d} is not a turn (rad) from -pi to pi"),
+            ));
+        }
+        if !(1.0..=100.0).contains(&self.start_heading_turn) {
+            return Err(CrrtError::param(
+                "start_heading_turn",
+                format!(
+                    "{} is not a factor from 1 to 100 (a smaller turning radius than the \
+                     job's is not trackable)",
+                    self.start_heading_turn
+                ),
+            ));
+        }
+        check_non_negative("margin", self.margin)?;
+        check_non_negative("hold", self.hold)?;
+        check_non_negative("ramp", self.ramp)?;
+        check_non_negative("max_e_path_pct", self.max_e_path_pct)?;
+        check_non_negative("room", self.room)?;
+        if self.rounds > 20 {
+            return Err(CrrtError::param(
+                "rounds",
+                format!("{} is too many (at most 20)", self.rounds),
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,245 @@
+//! The ramped rounds at one turning radius, and raising the required clearance near
+//! contacts.
+
+use super::*;
+
+/// One turning radius of [`ramped`]: the job planning and smoothing with it, its
+/// factor, and whether it is the first tried.
+pub(super) struct Turning<'j, 'a> {
+    pub(super) job: &'j Job<'a>,
+    pub(super) factor: f64,
+    pub(super) first: bool,
+}
+
+/// The ramped rounds of `at.job` (one turning radius) from the field `initial`,
+/// appended to `rounds`: true when one is safe within the path-error bound. Where no
+/// path keeps the margin, the `first` radius halves it down to the bare radius (left
+/// to the caller, with a note each time); a later one halves it once, then gives up.
+pub(super) fn ramped_at(
+    at: &Turning<'_, '_>,
+    safety: &SafetyParams,
+    hooks: &RoundHooks<'_>,
+    initial: &ClearanceField,
+    shared: &SharedGrown,
+    rounds: &mut Vec<Round>,
+    notes: &mut Vec<String>,
+) -> Result<bool> {
+    let (job, first) = (at.job, at.first);
+    let r = job.planner.radius;
+    let mut margin = safety.margin;
+    let mut field = initial.clone();
+    // Which shared field `field` is, if it is one (not raised).
+    let mut pristine = Some(Pristine::Initial);
+    // The field before the latest raise, to return to if no path keeps the raise.
+    let mut before: Option<(ClearanceField, Option<Pristine>)> = None;
+    // Rounds at this radius.
+    let mut tracked = 0;
+    // Whether the open lattice's round ran (after the first touching round).
+    let mut open_tried = !safety.open_lattice;
+    // The last round index: `rounds` more after the first, and one more for each
+    // halving of the margin that would otherwise go untried.
+    let mut last = safety.rounds;
+    for k in 0.. {
+        if k > last {
+            break;
+        }
+        if margin <= 0.0 && before.is_none() && tracked == 0 {
+            break; // the bare radius: planned by the caller, on the real map
+        }
+        let grown = match pristine {
+            Some(key) => shared.get(key, &field, job.map)?,
+            None => Arc::new(grow(&field, job.map)?),
+        };
+        let planning = Planning::from(&*grown);
+        let params = PlannerParams {
+            seed: job.planner.seed.wrapping_add(k as u64),
+            ..job.planner.clone()
+        };
+        // An endpoint without room on the grown map counts as no path.
+        let done = match round(
+            job,
+            planning,
+            params.clone(),
+            field.max_extra(),
+            hooks,
+            None,
+        ) {
+            Ok(Ok(done)) => Some(Round {
+                turn_factor: at.factor,
+                ..done
+            }),
+            Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => None,
+            Err(e) => return Err(e),
+        };
+        let Some(done) = done else {
+            if let Some((previous, was)) = before.take() {
+                // No path keeps the latest raise: back to the field before it (the
+                // next round plans with another seed).
+                field = previous;
+                pristine = was;
+                continue;
+            }
+            if tracked > 0 {
+                continue;
+            }
+            if !first && margin < safety.margin {
+                return Ok(false);
+            }
+            // No path keeps the margin: halve it (down to the bare radius at the
+            // first turning radius, once at a later one).
+            let half = if margin > 2.0 { margin * 0.5 } else { 0.0 };
+            if first {
+                notes.push(format!(
+                    "no path keeps the {margin} mm tracking margin around the {r} mm body \
+                     where the map has room; trying {half} mm"
+                ));
+            }
+            margin = half;
+            field = initial.with_margin(job.map, margin);
+            pristine = Some(Pristine::Margin(margin));
+            last = last.max(k + 1);
+            continue;
+        };
+        tracked += 1;
+        let s = &done.track.summary;
+        let good = is_good(s, safety.max_e_path_pct);
+        // A touching track: push the same path again where the body touched (and
+        // again, with every track's deviations, while it still touches).
+        let mut agains: Vec<Round> = Vec::new();
+        if !s.safe && s.colliding_steps <= REPUSH_MAX_STEPS && hooks.room.is_some() {
+            let mut points = Vec::new();
+            for _ in 0..REPUSHES {
+                let last = agains.last().unwrap_or(&done);
+                if last.track.summary.safe {
+                    break;
+                }
+                points.extend(deviations(job, last)?);
+                let dev = Deviations::new(points.clone());
+                match round(
+                    job,
+                    planning,
+                    params.clone(),
+                    field.max_extra(),
+                    hooks,
+                    Some((last, &dev)),
+                ) {
+                    Ok(Ok(again)) => agains.push(Round {
+                        turn_factor: at.factor,
+                        ..again
+                    }),
+                    Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => break,
+                    Err(e) => return Err(e),
+                }
+            }
+        }
+        if !s.safe && k < last {
+            before = Some((field.clone(), pristine.take()));
+            raise_at_contacts(&mut field, job, &done)?;
+        }
+        rounds.push(done);
+        if good {
+            return Ok(true);
+        }
+        let mut good = false;
+        for again in agains {
+            let s = &again.track.summary;
+            good |= is_good(s, safety.max_e_path_pct);
+            rounds.push(again);
+        }
+        // The first touching round: the open lattice's path on the same planning map, as
+        // a round of its own.
+        if !good && !open_tried {
+            open_tried = true;
+            let extra = rounds.last().map_or(0.0, |r| r.extra);
+            match open_round(job, planning, params.clone(), extra, hooks) {
+                Ok(Some(open)) => {
+                    let s = &open.track.summary;
+                    good = is_good(s, safety.max_e_path_pct);
+                    rounds.push(Round {
+                        turn_factor: at.factor,
+                        ..open
+                    });
+                }
+                Ok(None) | Err(CrrtError::InvalidPoint { .. }) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        if good {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// Calls `visit(s_k, a, b)` for every checked body segment `a`–`b` of `done`'s touching
+/// steps, `s_k` being the arc length of its end's target on the curve (segments on the
+/// feeder line skipped unless the job checks the feeder).
+pub(super) fn touching_segments(
+    job: &Job<'_>,
+    done: &Round,
+    mut visit: impl FnMut(f64, Vec2, Vec2),
+) -> Result<()> {
+    let robot = &done.track.robot;
+    let layout = robot.body_layout()?;
+    let length = robot.length();
+    let start_s = done.traj.start() - 1e-9;
+    for step in done.track.steps.iter().filter(|s| s.collision) {
+        let base = Pose2 {
+            x: step.base[0],
+            y: step.base[1],
+            heading: step.base[2],
+        };
+        let pts = layout.planar(base, &step.bend)?;
+        for (k, w) in pts.windows(2).enumerate() {
+            let s_k = step.s - length + layout.d()[k + 1];
+            if !job.track.check_feeder && s_k < start_s {
+                continue;
+            }
+            visit(s_k, w[0], w[1]);
+        }
+    }
+    Ok(())
+}
+
+/// The deviations from the curve of the body points of `done`'s touching steps that
+/// come within [`SAFETY_MM`] of their radius from obstacles (for [`widen_path_body`];
+/// arc length from the curve's start).
+pub(super) fn deviations(job: &Job<'_>, done: &Round) -> Result<Vec<(f64, Vec2, f64)>> {
+    let r = done.track.robot.body_radius;
+    let start_s = done.traj.start();
+    let mut points = Vec::new();
+    touching_segments(job, done, |s_k, a, b| {
+        let c = job.checker.segment_clearance(a, b, r + SAFETY_MM);
+        if c < r + SAFETY_MM {
+            let (q, _) = done.traj.eval(s_k);
+            points.push((s_k - start_s, b - q, c));
+        }
+    })?;
+    Ok(points)
+}
+
+/// Raises the required clearance near the target of every touching body point by that
+/// point's deviation from its target plus its penetration and [`SAFETY_MM`].
+pub(super) fn raise_at_contacts(
+    field: &mut ClearanceField,
+    job: &Job<'_>,
+    done: &Round,
+) -> Result<()> {
+    let r = done.track.robot.body_radius;
+    let mut raises = Vec::new();
+    touching_segments(job, done, |s_k, a, b| {
+        let pen = r - job.checker.segment_clearance(a, b, r);
+        if pen > CONTACT_TOLERANCE_MM {
+            let (q, _) = done.traj.eval(s_k);
+            let dev = (b - q).norm();
+            raises.push((q, done.extra + dev + pen + SAFETY_MM));
+        }
+    })?;
+    // Largest first: a raise leaves the cells a larger one reached as they are (the
+    // field is the same in any order), so later ones mostly skip.
+    raises.sort_by(|a, b| b.1.total_cmp(&a.1));
+    for (q, extra) in raises {
+        field.raise_near(job.map, q, r + extra + 20.0, extra);
+    }
+    Ok(())
+}
