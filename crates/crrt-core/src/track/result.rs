@@ -131,8 +131,10 @@ pub struct TrackSummary {
 
 impl TrackResult {
     /// The safety verdict as one line: `None` for a safe track, else how many steps
-    /// touch, where (the tip's arc-length ranges of the touching runs of steps) and how
-    /// deep (the deepest step, its tip position and penetration).
+    /// touch beyond [`CONTACT_TOLERANCE_MM`] (and how many more only within it, which
+    /// `colliding_steps` also counts), where (the tip's arc-length ranges of the
+    /// touching runs of steps) and how deep (the deepest step, its tip position and
+    /// penetration).
     ///
     /// ```
     /// # use crrt_core::track::TrackResult;
@@ -189,9 +191,16 @@ impl TrackResult {
                 st.penetration_mm, self.robot.body_radius, st.s, st.tip[0], st.tip[1]
             )
         });
+        // Steps in `colliding_steps` that touch only within the tolerance: named, so
+        // the count here and the summary's agree.
+        let grazing = self.steps.iter().filter(|st| st.collision).count() - count;
+        let grazing = match grazing {
+            0 => String::new(),
+            n => format!(" (and {n} more touching within the {CONTACT_TOLERANCE_MM} mm tolerance)"),
+        };
         Some(format!(
             "unsafe: the body reaches into its clearance (obstacles, map border) at {} of {} \
-             steps (tip at s = {}{more} mm){depth}",
+             steps{grazing} (tip at s = {}{more} mm){depth}",
             count,
             s.steps,
             shown.join(", "),

@@ -629,3 +629,26 @@ fn the_screen_runs_no_swarm_and_flags_collisions_exactly() {
         assert_eq!(step.collision, step.s >= 885.0, "s = {}", step.s);
     }
 }
+
+#[test]
+fn the_safety_message_counts_steps_beyond_the_tolerance_and_names_the_grazes() {
+    let robot = Robot::default();
+    let (traj, params, near) = straight_past_a_block();
+    let mut r = run(&traj, &near, &robot, &params);
+    assert_eq!(r.summary.colliding_steps, 19);
+    let message = |r: &TrackResult| r.safety_message().expect("unsafe");
+    let m = message(&r);
+    assert!(m.contains("at 19 of "), "{m}");
+    assert!(!m.contains("tolerance"), "{m}");
+    // Two of the touching steps only graze (within the tolerance): they stay in
+    // colliding_steps, and the message counts them apart.
+    for step in r.steps.iter_mut().filter(|st| st.collision).take(2) {
+        step.penetration_mm = 0.5 * CONTACT_TOLERANCE_MM;
+    }
+    let m = message(&r);
+    assert!(m.contains("at 17 of "), "{m}");
+    assert!(
+        m.contains("(and 2 more touching within the 0.01 mm tolerance)"),
+        "{m}"
+    );
+}
