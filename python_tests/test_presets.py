@@ -58,13 +58,15 @@ def test_smooth_and_track_presets_are_the_clis(cli, tmp_path, maps_dir, lab):
     args = ["--feed-step", "40", "--particles", "8", "--pso-iterations", "10"]
     text = cli_doc(cli, tmp_path, "track", "--map", lab_png, "--smooth", str(smooth_path),
                    "--no-timings", "--allow-contact", "--preset", "paper", *args)
-    tracked = crrt.track(lab, smoothed, preset="paper", timings=False, **FAST)
+    tracked = crrt.track(lab, smoothed, preset="paper", timings=False, allow_contact=True,
+                         **FAST)
     assert tracked.to_json() == text
     p = tracked.params
     assert not (p["warm_start"] or p["refine"] or p["repair"]) and p["pso"]["patience"] is None
     assert tracked.summary["robot_length_mm"] == 1333.0
     # Explicit keywords win over the preset.
-    warm = crrt.track(lab, smoothed, preset="paper", warm_start=True, timings=False, **FAST)
+    warm = crrt.track(lab, smoothed, preset="paper", warm_start=True, timings=False,
+                      allow_contact=True, **FAST)
     assert warm.params["warm_start"] and not warm.params["refine"]
 
 
@@ -74,8 +76,14 @@ def test_run_preset_is_the_clis(cli, tmp_path, maps_dir, lab):
         [str(cli), "run", "--map", str(maps_dir / "lab.png"), "--out-dir", str(out),
          "--no-timings", "--preset", "paper", "--feed-step", "40", "--particles", "8",
          "--pso-iterations", "10"], capture_output=True, text=True)
-    assert proc.returncode in (0, 1), proc.stderr
-    res = crrt.run(lab, preset="paper", timings=False, **FAST)
+    # The paper's settings touch here: the CLI exits 1, Python warns with its verdict.
+    assert proc.returncode == 1, proc.stderr
+    with pytest.warns(crrt.UnsafeTrackWarning) as caught:
+        res = crrt.run(lab, preset="paper", timings=False, **FAST)
+    verdict = str(caught[0].message).split("; the track is returned")[0]
+    assert verdict.startswith("unsafe: ") and verdict in proc.stderr
+    assert res.track is not None and res.track.safety_message == verdict
+    assert res.success and not res.safe and not res.track.safe
     assert res.plan.to_json(timings=False, tree=False) == (out / "plan.json").read_text()
     assert res.smooth is not None and res.track is not None
     assert res.smooth.to_json() == (out / "smooth.json").read_text()
@@ -83,7 +91,8 @@ def test_run_preset_is_the_clis(cli, tmp_path, maps_dir, lab):
     assert res.plan.params["turn_constraint"] == "angle"
     assert json.loads(res.plan.to_json())["planning_clearance"]["margin_mm"] == 0.0
     # With robot= the robot is that one; the preset still sets the other stages.
-    mine = crrt.run(lab, robot=crrt.Robot(), preset="paper", timings=False, **FAST)
+    mine = crrt.run(lab, robot=crrt.Robot(), preset="paper", timings=False,
+                    allow_contact=True, **FAST)
     assert mine.plan.params["turn_constraint"] == "angle"
     assert mine.track is not None and mine.track.summary["robot_length_mm"] == 1260.0
 
@@ -106,7 +115,8 @@ def test_a_bad_preset_name_is_an_input_error(lab, stage):
 
 def test_result_dicts_are_read_only_mappings(lab):
     plan = crrt.plan(lab)
-    tracked = crrt.track(lab, crrt.smooth(lab, plan), timings=False, **FAST)
+    tracked = crrt.track(lab, crrt.smooth(lab, plan), timings=False, allow_contact=True,
+                         **FAST)
     views = [plan.stats, plan.params, tracked.summary, tracked.params, tracked.params["pso"]]
     for view in views:
         assert isinstance(view, MappingProxyType)
@@ -124,9 +134,10 @@ def test_result_dicts_are_read_only_mappings(lab):
 
 def test_the_body_default_is_the_cores_in_track_and_run(lab):
     smoothed = crrt.smooth(lab, crrt.plan(lab))
-    assert crrt.track(lab, smoothed, **FAST).bodies is None
-    assert crrt.track(lab, smoothed, include_body=True, **FAST).bodies is not None
-    assert crrt.track(lab, smoothed, include_body=None, **FAST).params["include_body"] is False
+    fast = dict(FAST, allow_contact=True)  # these fast tracks touch; the test is the default
+    assert crrt.track(lab, smoothed, **fast).bodies is None
+    assert crrt.track(lab, smoothed, include_body=True, **fast).bodies is not None
+    assert crrt.track(lab, smoothed, include_body=None, **fast).params["include_body"] is False
     run = crrt.run(lab, **FAST)
     assert run.track is not None and run.track.bodies is None
     run = crrt.run(lab, include_body=True, **FAST)

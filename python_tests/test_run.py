@@ -1,6 +1,8 @@
 """run(): the core pipeline as `crrt run` runs it, byte for byte; defaults shared with smooth()."""
 
+import pickle
 import subprocess
+import warnings
 
 import pytest
 
@@ -26,6 +28,10 @@ def test_run_equals_cli_run_byte_for_byte(cli, tmp_path, maps_dir):
     assert res.smooth.to_json().encode() == (out / "smooth.json").read_bytes()
     assert res.track.to_json().encode() == (out / "track.json").read_bytes()
     assert crrt.TrackResult.from_json(res.track.to_json()).to_json() == res.track.to_json()
+    # Exit 0 in the CLI is a safe track in Python: no warning (pytest makes warnings
+    # errors), safe everywhere.
+    assert res.safe and res.track.safe and res.track.safety_message is None
+    assert repr(res) == "RunResult(success=True, safe=True)"
 
 
 def test_run_says_how_far_it_pushed_the_path(lab):
@@ -76,3 +82,28 @@ def test_smooth_defaults_to_auto(lab):
     auto = crrt.smooth(lab, plan, method="auto")
     assert default.to_json() == auto.to_json()
     assert default.method in ("bspline", "fillet")
+
+
+def test_an_unsafe_run_warns_with_the_verdict_unless_contact_is_allowed(lab):
+    # The paper's settings (no margin, the paper's robot) touch on the lab map: the CLI
+    # exits 1; Python returns the track with a warning naming steps, place and depth.
+    pattern = (r"^unsafe: the body reaches into its clearance \(obstacles, map border\) at "
+               r"\d+ of \d+ steps.*deepest .*allow_contact=True accepts it\)$")
+    with pytest.warns(crrt.UnsafeTrackWarning, match=pattern) as caught:
+        res = crrt.run(lab, preset="paper", timings=False, **FAST)
+    assert len(caught) == 1 and issubclass(crrt.UnsafeTrackWarning, UserWarning)
+    assert res.success and res.failure is None and not res.safe
+    assert res.track is not None and not res.track.safe
+    assert str(caught[0].message).startswith(res.track.safety_message + "; ")
+    assert repr(res) == "RunResult(success=True, safe=False)"
+    assert not pickle.loads(pickle.dumps(res)).safe
+    # allow_contact=True accepts it quietly, with the same track.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        quiet = crrt.run(lab, preset="paper", timings=False, allow_contact=True, **FAST)
+        again = crrt.track(lab, quiet.smooth, preset="paper", timings=False,
+                           allow_contact=True, **FAST)
+    assert quiet.track.to_json() == res.track.to_json()
+    assert not again.safe
+    with pytest.warns(crrt.UnsafeTrackWarning):
+        crrt.track(lab, quiet.smooth, preset="paper", timings=False, **FAST)

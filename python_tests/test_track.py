@@ -173,7 +173,8 @@ def test_track_json_equals_cli(cli, tmp_path, maps_dir):
     m = crrt.GridMap.from_file(lab)
     sm = crrt.SmoothResult.from_json(smooth_json.read_text())
     res = crrt.track(m, sm, crrt.Robot(sections=3, body_radius=sm.radius), seed=2,
-                     timings=False, feed_step=60.0, particles=10, pso_iterations=20)
+                     timings=False, feed_step=60.0, particles=10, pso_iterations=20,
+                     allow_contact=True)
     assert res.to_json().encode() == track_json.read_bytes()
 
 
@@ -233,8 +234,11 @@ def test_repair_clears_a_body_that_touches_an_obstacle():
     occ[80 - 1 - 43 : 80 - 41, 200:202] = True  # x in [1000, 1010), y in [205, 215)
     m = crrt.GridMap(occ, resolution=5.0)
     samples = np.array([[s, 100.0 + s, 200.0, 0.0, 0.0] for s in np.arange(0.0, 1805.0, 5.0)])
-    plain = crrt.track(m, samples, radius=15.0, repair=False, **FAST)
+    with pytest.warns(crrt.UnsafeTrackWarning, match=r"^unsafe: .* at \d+ of \d+ steps"):
+        plain = crrt.track(m, samples, radius=15.0, repair=False, **FAST)
     fixed = crrt.track(m, samples, radius=15.0, **FAST)
+    assert not plain.safe and plain.safety_message is not None
+    assert fixed.safe and fixed.safety_message is None
     assert plain.summary["colliding_steps"] > 0
     assert fixed.summary["colliding_steps"] == 0
     assert not fixed.collision.any()

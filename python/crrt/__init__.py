@@ -21,7 +21,10 @@ formulas, vectorised over numpy arrays. Results serialise to the CLI's JSON
 
 The heavy work runs in Rust with the GIL released, so plans may run from several
 threads at once. Bad input raises :class:`InputError` (a ``ValueError``) whose message
-names the bad parameter. Drawing helpers live in :mod:`crrt.plot` (``pip install
+names the bad parameter. A returned track whose body touches an obstacle or leaves the
+map (``summary["safe"]`` False, where ``crrt run`` and ``crrt track`` exit 1) comes with
+an :class:`UnsafeTrackWarning` naming how many steps touch, where and how deep, unless
+``allow_contact=True``. Drawing helpers live in :mod:`crrt.plot` (``pip install
 crrt[plot]``).
 """
 
@@ -41,6 +44,7 @@ from ._crrt import (
     RunResult,
     SmoothResult,
     TrackResult,
+    UnsafeTrackWarning,
     __version__,
     plan,
     run,
@@ -59,6 +63,7 @@ __all__ = [
     "RunResult",
     "SmoothResult",
     "TrackResult",
+    "UnsafeTrackWarning",
     "__version__",
     "kinematics",
     "plan",

@@ -19,6 +19,7 @@ __all__ = [
     "InputError",
     "MapError",
     "NoSolutionError",
+    "UnsafeTrackWarning",
     "GridMap",
     "PlanResult",
     "SmoothResult",
@@ -59,6 +60,11 @@ class MapError(InputError):
 
 class NoSolutionError(CrrtError):
     """A computation could not produce a valid result."""
+
+class UnsafeTrackWarning(UserWarning):
+    """A returned track whose body reaches into its clearance (summary['safe'] is
+    False); the message names how many steps touch, where and how deep.
+    ``allow_contact=True`` accepts such a track without the warning."""
 
 @final
 class GridMap:
@@ -305,6 +311,12 @@ class TrackResult:
     def summary(self) -> Mapping[str, Any]:
         """Error and collision summary (SPEC 6; read-only, dict() copies)."""
     @property
+    def safe(self) -> bool:
+        """Whole-body safety (summary['safe'])."""
+    @property
+    def safety_message(self) -> Optional[str]:
+        """How many steps touch, where and how deep; None for a safe track."""
+    @property
     def params(self) -> Mapping[str, Any]:
         """Every tracking parameter as used (read-only; dict() copies)."""
     @property
@@ -466,6 +478,7 @@ def track(
     timings: bool = True,
     progress: Optional[Callable[[int, int], Any]] = None,
     preset: Optional[_Preset] = None,
+    allow_contact: bool = False,
 ) -> TrackResult:
     """Tracks a smoothed trajectory follow-the-leader with a particle swarm."""
 
@@ -496,6 +509,9 @@ class RunResult:
     @property
     def success(self) -> bool:
         """Whether the run planned, smoothed and tracked."""
+    @property
+    def safe(self) -> bool:
+        """Whether the run tracked and its track is safe (what crrt run exits 0 for)."""
     def raise_if_failed(self) -> RunResult:
         """Raises NoSolutionError if the run stopped before tracking."""
 
@@ -509,6 +525,7 @@ def run(
     margin: Optional[float] = None,
     timings: bool = True,
     progress: Optional[Callable[[int, int], Any]] = None,
+    allow_contact: bool = False,
     **options: Any,
 ) -> RunResult:
     """Plans, smooths and tracks in one go, exactly as ``crrt run`` does (every option of

@@ -5,21 +5,25 @@
 //! ├── InputError(CrrtError, ValueError)   bad parameters, points, paths, documents
 //! │   └── MapError(InputError)            a map file that cannot be loaded
 //! └── NoSolutionError(CrrtError)          a computation found no valid result
+//!
+//! UnsafeTrackWarning(UserWarning)          a returned track whose body touches
 //! ```
 //! `CrrtError::Interrupted` becomes `KeyboardInterrupt`.
 
 use crrt_core::CrrtError;
-use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyValueError};
+use crrt_core::track::TrackResult;
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
-/// The four exception classes, created once per interpreter.
+/// The four exception classes and the warning, created once per interpreter.
 struct Classes {
     base: Py<PyType>,
     input: Py<PyType>,
     map: Py<PyType>,
     no_solution: Py<PyType>,
+    unsafe_track: Py<PyType>,
 }
 
 static CLASSES: PyOnceLock<Classes> = PyOnceLock::new();
@@ -72,11 +76,21 @@ fn classes(py: Python<'_>) -> PyResult<&'static Classes> {
              collision-free smoothing, or a failed plan where a path is required).",
             &[base.bind(py).clone()],
         )?;
+        let unsafe_track = new_class(
+            py,
+            "UnsafeTrackWarning",
+            "A returned track whose body reaches into its clearance (obstacles, map \
+             border) at some step: summary['safe'] is False. The message names how many \
+             steps touch, where and how deep (as `crrt run` and `crrt track` print before \
+             exiting 1). allow_contact=True accepts such a track without the warning.",
+            &[py.get_type::<PyUserWarning>()],
+        )?;
         Ok(Classes {
             base,
             input,
             map,
             no_solution,
+            unsafe_track,
         })
     })
 }
@@ -89,7 +103,26 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", c.input.bind(py))?;
     m.add("MapError", c.map.bind(py))?;
     m.add("NoSolutionError", c.no_solution.bind(py))?;
+    m.add("UnsafeTrackWarning", c.unsafe_track.bind(py))?;
     Ok(())
+}
+
+/// Issues an `UnsafeTrackWarning` for an unsafe `track` unless `allow_contact` (the
+/// CLI's exit 1, or its note under `--allow-contact`).
+pub fn warn_if_unsafe(py: Python<'_>, track: &TrackResult, allow_contact: bool) -> PyResult<()> {
+    let Some(m) = track.safety_message() else {
+        return Ok(());
+    };
+    if allow_contact {
+        return Ok(());
+    }
+    let text = format!(
+        "{m}; the track is returned with summary['safe'] False (allow_contact=True accepts it)"
+    );
+    let text = std::ffi::CString::new(text.replace('\0', " "))
+        .unwrap_or_else(|_| c"unsafe track".to_owned());
+    let category = classes(py)?.unsafe_track.bind(py).clone();
+    PyErr::warn(py, &category, &text, 1)
 }
 
 /// The one mapping from the core's error to a Python exception; the message is the

@@ -10,7 +10,7 @@ use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
 use crate::convert::{opt_point, preset_arg};
-use crate::error::{no_solution, param_err};
+use crate::error::{no_solution, param_err, warn_if_unsafe};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 use crate::plan::PyPlanResult;
@@ -75,6 +75,15 @@ impl PyRunResult {
         self.track.is_some()
     }
 
+    /// Whether the run tracked and its track is safe (``track.safe``): what ``crrt run``
+    /// exits 0 for.
+    #[getter]
+    fn safe(&self, py: Python<'_>) -> bool {
+        self.track
+            .as_ref()
+            .is_some_and(|t| t.bind(py).get().result.summary.safe)
+    }
+
     /// Raises :class:`NoSolutionError` (with the reason) if the run stopped before
     /// tracking; returns the result itself otherwise.
     fn raise_if_failed(slf: Bound<'_, Self>) -> PyResult<Bound<'_, Self>> {
@@ -135,9 +144,12 @@ impl PyRunResult {
         }
     }
 
-    fn __repr__(&self) -> String {
+    fn __repr__(&self, py: Python<'_>) -> String {
         match &self.failure {
-            None => "RunResult(success=True)".into(),
+            None => {
+                let safe = if self.safe(py) { "True" } else { "False" };
+                format!("RunResult(success=True, safe={safe})")
+            }
             Some(f) => format!("RunResult(success=False, failure={f:?})"),
         }
     }
@@ -173,10 +185,13 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// is then 0 unless ``margin`` is given); another name raises :class:`InputError`. ``progress(done, total)`` reports
 /// tracking steps; returning ``False`` stops the run (``KeyboardInterrupt``), as does
 /// Ctrl-C (while tracking); an exception raised by the callback is re-raised. ``timings=False`` writes 0 for every time field.
+/// An unsafe track (``RunResult.safe`` False, where ``crrt run`` exits 1) is returned
+/// with an :class:`UnsafeTrackWarning` naming how many steps touch, where and how deep;
+/// ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it without the warning.
 #[pyfunction]
 #[pyo3(signature = (
     map, start=None, goal=None, *, robot=None, seed=0, margin=None, timings=true,
-    progress=None, **options
+    progress=None, allow_contact=false, **options
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn run(
@@ -189,6 +204,7 @@ pub fn run(
     margin: Option<f64>,
     timings: bool,
     progress: Option<Py<PyAny>>,
+    allow_contact: bool,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRunResult> {
     let mut given = Map::new();
@@ -273,6 +289,9 @@ pub fn run(
             ..Hooks::default()
         })
     })?;
+    if let Some(t) = &outcome.track {
+        warn_if_unsafe(py, t, allow_contact)?;
+    }
     Ok(PyRunResult {
         plan: Py::new(
             py,

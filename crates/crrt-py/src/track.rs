@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use crate::convert::{
     detached_interruptible, mapping_to_py, preset_arg, preset_robot, readonly, rows_array,
 };
-use crate::error::{param_err, py_err};
+use crate::error::{param_err, py_err, warn_if_unsafe};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 use crate::smooth::PySmoothResult;
@@ -194,6 +194,20 @@ impl PyTrackResult {
         mapping_to_py(py, serde_json::to_value(&self.result.summary))
     }
 
+    /// Whole-body safety (``summary['safe']``): no checked body point of any step comes
+    /// within the body radius of an obstacle or the map border.
+    #[getter]
+    fn safe(&self) -> bool {
+        self.result.summary.safe
+    }
+
+    /// The verdict of an unsafe track in one line (how many steps touch, where, how
+    /// deep), as ``crrt track`` prints it; ``None`` for a safe track.
+    #[getter]
+    fn safety_message(&self) -> Option<String> {
+        self.result.safety_message()
+    }
+
     /// Every tracking parameter as used (a read-only mapping; ``dict(...)`` copies it).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -302,13 +316,17 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// from: the paper's is the plain swarm (no warm start, descent, patience or repair);
 /// keywords given explicitly override it (except ``repair=True``, which, like the
 /// CLI's ``--no-repair``, can only turn repair off); another name raises
-/// :class:`InputError`.
+/// :class:`InputError`. An unsafe track (``safe`` False, where ``crrt track`` exits 1)
+/// is returned with an :class:`UnsafeTrackWarning` naming how many steps touch, where
+/// and how deep; ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it
+/// without the warning.
 #[pyfunction]
 #[pyo3(signature = (
     map, trajectory, robot=None, *, radius=None, seed=0, feed_step=None, lambda_=None,
     particles=None, pso_iterations=None, inertia=None, cognitive=None, social=None,
     max_velocity=None, patience=None, include_body=None, warm_start=None, parallel=None,
-    refine=None, repair=None, check_feeder=None, timings=true, progress=None, preset=None
+    refine=None, repair=None, check_feeder=None, timings=true, progress=None, preset=None,
+    allow_contact=false
 ))]
 #[allow(clippy::too_many_arguments, clippy::needless_update)]
 pub fn track(
@@ -336,6 +354,7 @@ pub fn track(
     timings: bool,
     progress: Option<Py<PyAny>>,
     preset: Option<&str>,
+    allow_contact: bool,
 ) -> PyResult<PyTrackResult> {
     let preset = preset_arg(preset)?;
     let (traj, smooth_radius) = trajectory_of(trajectory)?;
@@ -378,10 +397,10 @@ pub fn track(
         core_track(&traj, &checker, &robot, &params, on_step)
     });
     let source = map.get().map().source.clone();
-    outcome.map(|mut result| {
-        result.map = source;
-        PyTrackResult { result }
-    })
+    let mut result = outcome?;
+    result.map = source;
+    warn_if_unsafe(py, &result, allow_contact)?;
+    Ok(PyTrackResult { result })
 }
 
 /// Runs `f` with the GIL released (see [`detached_interruptible`]), handing it a
