@@ -922,3 +922,67 @@ fn bench_safety_puts_a_wider_body_as_close_to_the_corners_as_it_fits() {
     assert_eq!(sidecar["goal"], serde_json::json!([985.0, 985.0]));
     assert_eq!(sidecar["radius"], 15.0);
 }
+
+#[test]
+fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
+    // Map seed 3 with run seeds 3 + 5: the bench's run is `crrt run --seed 8` on the
+    // saved map, step for step.
+    let dir = tempfile::tempdir().unwrap();
+    let (out_json, maps, run_dir) = (
+        dir.path().join("k.json"),
+        dir.path().join("maps"),
+        dir.path().join("run"),
+    );
+    let (o, m, r) = (s(&out_json), s(&maps), s(&run_dir));
+    let args = [
+        "bench",
+        "safety",
+        "--maps",
+        "1",
+        "--seed",
+        "3",
+        "--run-seed-offset",
+        "5",
+        "--no-timings",
+        "--save-maps",
+        &m,
+        "--out",
+        &o,
+    ];
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("from seed 3 (run seeds: map seed + 5)"),
+        "{out}"
+    );
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    assert_eq!(report["run_seed_offset"], 5);
+    let bench = &report["runs"][0];
+    assert_eq!(bench["map_seed"], 3);
+    let map = s(&maps.join("map-3.pgm"));
+    let (code, _, err) = cli(&[
+        "run",
+        "--map",
+        &map,
+        "--seed",
+        "8",
+        "--no-timings",
+        "--allow-contact",
+        "--out-dir",
+        &r,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let track: Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("track.json")).unwrap())
+            .unwrap();
+    let summary = &track["summary"];
+    for key in [
+        "safe",
+        "colliding_steps",
+        "steps",
+        "max_e_path_pct",
+        "max_penetration_mm",
+    ] {
+        assert_eq!(bench[key], summary[key], "{key}");
+    }
+}

@@ -38,9 +38,14 @@ pub struct SafetyCmd {
     /// Number of random maps; map i has seed S+i.
     #[arg(long, default_value_t = 20)]
     pub maps: usize,
-    /// Seed S of the first map (planner and swarm seeds are the map seeds).
+    /// Seed S of the first map (planner and swarm seeds are the map seeds, plus
+    /// `--run-seed-offset`).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Offset K of the runs' seeds: map seed + K seeds the planner and the swarm, so
+    /// the same maps are run as a user with another `--seed` would (default 0).
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub run_seed_offset: u64,
     /// Body radius (mm) the maps are solvable for and the robot has.
     #[arg(
         long,
@@ -144,6 +149,8 @@ pub struct SafetyReport {
     pub maps: usize,
     /// Seed of the first map.
     pub seed: u64,
+    /// Offset of the runs' seeds from the map seeds (0: the map seeds).
+    pub run_seed_offset: u64,
     /// Body radius (mm).
     pub radius: f64,
     /// Clearance policy.
@@ -264,6 +271,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
     for i in 0..c.maps {
         check_interrupt()?;
         let map_seed = c.seed + i as u64;
+        let run_seed = map_seed.wrapping_add(c.run_seed_offset);
         let count = obstacles(map_seed);
         let generated = generate_map(&MapGenParams {
             width: SIDE,
@@ -288,13 +296,13 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             start,
             goal,
             planner: PlannerParams {
-                seed: map_seed,
+                seed: run_seed,
                 ..planner.clone()
             },
             smooth: smooth.clone(),
             robot: robot.clone(),
             track: TrackParams {
-                seed: map_seed,
+                seed: run_seed,
                 ..track_params.clone()
             },
         };
@@ -357,6 +365,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
     Ok(SafetyReport {
         maps: c.maps,
         seed: c.seed,
+        run_seed_offset: c.run_seed_offset,
         radius: c.radius,
         track_params,
         completed: done.len(),
@@ -382,11 +391,15 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
 fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     let _ = writeln!(
         out,
-        "whole-body safety, {} maps from seed {}, body radius {} mm, strategy {:?}, margin {} mm, \
+        "whole-body safety, {} maps from seed {}{}, body radius {} mm, strategy {:?}, margin {} mm, \
          rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
          headings {}",
         r.maps,
         r.seed,
+        match r.run_seed_offset {
+            0 => String::new(),
+            k => format!(" (run seeds: map seed + {k})"),
+        },
         r.radius,
         r.safety.strategy,
         r.safety.margin,
