@@ -854,15 +854,20 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     );
     assert_eq!(report["safety"]["start_heading_turn"], 1.5);
     assert!(
-        out.contains("other start headings turned by 0.3, -0.3, 0.1, -0.1 rad at 1.5 x R_min"),
+        out.contains(
+            "other start headings turned by 0.3, -0.3, 0.1, -0.1 rad at 1.5 x R_min, around \
+             contacts on"
+        ),
         "{out}"
     );
+    assert_eq!(report["safety"]["around_contacts"], true);
     let mut args = base.to_vec();
     args.extend([
         "--no-open-lattice",
         "--turn-radii",
         "1,2",
         "--no-start-headings",
+        "--no-around-contacts",
     ]);
     args.extend(["--out", &b_s]);
     let (code, out, err) = cli(&args);
@@ -878,7 +883,11 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         serde_json::json!([1.0, 2.0])
     );
     assert_eq!(report["safety"]["start_headings"], serde_json::json!([]));
-    assert!(out.contains("other start headings off"), "{out}");
+    assert!(
+        out.contains("other start headings off, around contacts off"),
+        "{out}"
+    );
+    assert_eq!(report["safety"]["around_contacts"], false);
     let c = dir.path().join("c.json");
     let mut args = base.to_vec();
     let c_s = s(&c);

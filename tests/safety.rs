@@ -382,24 +382,24 @@ fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, seed);
     let r_min = job.planner.min_turn_radius;
-    let run_with = |turn_radii: Vec<f64>, start_headings: Vec<f64>| {
-        let safety = SafetyParams {
-            turn_radii,
-            start_headings,
-            ..SafetyParams::default()
-        };
+    let run_with = |safety: SafetyParams| {
         plan_smooth_track(&job, &safety, &|_| {}, &|_, _| true, &|| false).unwrap()
     };
-    // R_min alone (and no other start headings): touching, and the verdict says so.
-    let alone = run_with(vec![1.0], vec![]);
+    // R_min alone (and no other start headings, no rounds around the contacts):
+    // touching, and the verdict says so.
+    let alone = run_with(SafetyParams {
+        turn_radii: vec![1.0],
+        start_headings: vec![],
+        around_contacts: false,
+        ..SafetyParams::default()
+    });
     let t = alone.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(!t.summary.safe);
     assert_eq!(alone.plan.params.min_turn_radius, r_min);
 
     // The default schedule: R_min's rounds, then 2 R_min's, whose first is kept.
-    let d = SafetyParams::default();
-    let run = run_with(d.turn_radii, d.start_headings);
+    let run = run_with(SafetyParams::default());
     assert_eq!(
         run.plan.params.min_turn_radius,
         2.0 * r_min,
@@ -666,4 +666,58 @@ fn a_graze_in_the_last_steps_is_repaired_with_the_tip_on_a_goal_that_only_just_k
     // The tip still ends on the goal, within a millimetre.
     let last = t.steps.last().unwrap();
     assert!(last.e_tip < 1.0, "{}", last.e_tip);
+}
+
+#[test]
+fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_safe_route() {
+    // `crrt bench safety --seed 1 --run-seed-offset 1000`'s map 19 (map seed 20, 27
+    // obstacles, run seed 1020): every round takes the diagonal through the middle and
+    // touches (17 steps at best, 9.4 mm deep). With the map blocked at those contacts
+    // the rounds find the route along y ≈ 250 and up x ≈ 840, which is safe.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::safety::{SafetyParams, plan_smooth_track};
+    use crrt_core::track::{Trajectory, track};
+    let map = bench_job_map(20, 27);
+    let checker = CollisionChecker::new(&map);
+    let job = bench_job(&map, &checker, 1020);
+    let run_with = |safety: &SafetyParams| {
+        plan_smooth_track(&job, safety, &|_| {}, &|_, _| true, &|| false).unwrap()
+    };
+    let off = SafetyParams {
+        around_contacts: false,
+        ..SafetyParams::default()
+    };
+    let without = run_with(&off);
+    let t0 = without.track.as_ref().unwrap();
+    check_verdict(&map, t0);
+    assert!(!t0.summary.safe, "{:?}", without.notes);
+
+    let run = run_with(&SafetyParams::default());
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+    assert!(run.rounds > without.rounds && run.chosen >= without.rounds);
+    assert!(
+        run.notes
+            .iter()
+            .any(|n| n.contains("plans around the contacts of the best track")),
+        "{:?}",
+        run.notes
+    );
+    // Another route, not the first one nudged: the kept path is longer by a tenth.
+    let length = |r: &crrt_core::safety::SafeRun| r.smooth.as_ref().unwrap().length;
+    assert!(
+        length(&run) > 1.08 * length(&without),
+        "{} {}",
+        length(&run),
+        length(&without)
+    );
+    // The kept curve is clear on the real map, and its track is the tracker's own
+    // there (what `crrt track` on the run's smooth.json gives).
+    let smooth = run.smooth.as_ref().unwrap();
+    assert!(smooth.collision_free);
+    let traj = Trajectory::from_smooth_result(smooth).unwrap();
+    let again = track(&traj, &checker, &t.robot, &job.track, &|_, _| true).unwrap();
+    assert_eq!(&again, t);
 }

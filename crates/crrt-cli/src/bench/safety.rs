@@ -92,6 +92,9 @@ pub struct SafetyCmd {
     /// No rounds at other start headings (`ramped` only).
     #[arg(long, conflicts_with = "start_headings")]
     pub no_start_headings: bool,
+    /// No rounds around the contacts where every round touches (`ramped` only).
+    #[arg(long)]
+    pub no_around_contacts: bool,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -239,6 +242,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         } else {
             c.start_headings.clone().unwrap_or(d.start_headings.clone())
         },
+        around_contacts: !c.no_around_contacts,
         ..d
     };
     safety.validate()?;
@@ -393,7 +397,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
         out,
         "whole-body safety, {} maps from seed {}{}, body radius {} mm, strategy {:?}, margin {} mm, \
          rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
-         headings {}",
+         headings {}, around contacts {}",
         r.maps,
         r.seed,
         match r.run_seed_offset {
@@ -424,6 +428,11 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
                     .join(", "),
                 r.safety.start_heading_turn
             )
+        },
+        if r.safety.around_contacts {
+            "on"
+        } else {
+            "off"
         },
     );
     let _ = writeln!(

@@ -173,3 +173,27 @@ pub(super) fn missed(m: Missed, notes: Vec<String>) -> SafeRun {
         failure: Some(failure),
     }
 }
+
+/// The better of two picks (`second` only where its full track ranks above `first`'s),
+/// with the rounds and full tracks of both counted.
+pub(super) fn better_of(first: Picked, second: Picked, bound_pct: f64) -> Picked {
+    let n = first.rounds + second.rounds;
+    let tracked = first.tracked + second.tracked;
+    let better = by_rank(
+        rank(&second.track.summary, bound_pct),
+        rank(&first.track.summary, bound_pct),
+    ) == std::cmp::Ordering::Less;
+    let p = if better {
+        Picked {
+            chosen: first.rounds + second.chosen,
+            ..second
+        }
+    } else {
+        first
+    };
+    Picked {
+        rounds: n,
+        tracked,
+        ..p
+    }
+}

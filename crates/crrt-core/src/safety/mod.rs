@@ -51,7 +51,19 @@
 //!    and keeps it in place of the first only where its full track ranks above — the
 //!    start heading sets the feeder line and where the first turns fall along the
 //!    body (not where 1.5 × R_min, tried with the heading free, planned no round: a
-//!    start heading only narrows the paths).
+//!    start heading only narrows the paths);
+//! 9. where the kept track is still not safe within the bound, blocks the map with a
+//!    disc of [`AROUND_DISC`] body radii at each of its touching body points (none
+//!    near the start or the goal) and does 1–8 again on that map, once: every round so
+//!    far may have taken a route the body cannot follow (a gap, an S-bend between
+//!    obstacles), and the blocked map makes the planner look for another. The blocked
+//!    map only adds obstacles, so its curves are clear on the real map; its best
+//!    track, if safe within the bound there, is tracked in full on the real map and
+//!    kept where that track is safe within the bound too
+//!    ([`SafetyParams::around_contacts`]; on the five bench sets of `crrt bench
+//!    safety --seed 1`, `101`, …, `401`: 93 safe runs of 100 against 92 without it,
+//!    and 91 against 89 with the runs' seeds offset by 1000, at the cost of a second
+//!    pass, 1–3 s in all, on the maps that still touch).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
@@ -68,6 +80,7 @@
 //! [`Strategy::Uniform`] is the earlier policy (one uniform margin, falling back to the
 //! bare radius), kept for comparison.
 
+mod around;
 mod clearance;
 mod keep;
 mod params;
@@ -76,6 +89,8 @@ mod rounds;
 mod turning;
 mod widen;
 
+pub use around::AROUND_DISC;
+use around::around_contacts;
 pub use keep::FULL_TRACKS;
 use keep::*;
 pub use params::{SafetyParams, Strategy};
@@ -370,55 +385,43 @@ fn ramped_on(
     let bound = safety.max_e_path_pct;
     let first = pick(job, hooks, rounds, bound)?;
     let free_start = curvature && job.planner.start_heading.is_none();
-    if good
+    let p = if good
         || !free_start
         || none_at_f
         || safety.start_headings.is_empty()
         || is_good(&first.track.summary, bound)
     {
-        return Ok(kept(job, first, notes));
-    }
-    // Then other start headings, turned from that of the first round's curve, at their
-    // own turning radius: kept only where their best full track ranks above the
-    // radii's.
-    let headings: Vec<(Job<'_>, f64)> = safety
-        .start_headings
-        .iter()
-        .map(|&d| {
-            let mut at = with_turn_radius(job, f);
-            at.planner.start_heading = Some(wrap_angle(h0 + d));
-            (at, f)
-        })
-        .collect();
-    let mut more = Vec::new();
-    at.run(&headings, false, &mut more, &mut notes)?;
-    if more.is_empty() {
-        return Ok(kept(job, first, notes));
-    }
-    let second = pick(job, hooks, more, bound)?;
-    let n = first.rounds + second.rounds;
-    let tracked = first.tracked + second.tracked;
-    let better = by_rank(
-        rank(&second.track.summary, bound),
-        rank(&first.track.summary, bound),
-    ) == std::cmp::Ordering::Less;
-    let p = if better {
-        Picked {
-            chosen: first.rounds + second.chosen,
-            ..second
-        }
-    } else {
         first
+    } else {
+        // Then other start headings, turned from that of the first round's curve, at
+        // their own turning radius: kept only where their best full track ranks above
+        // the radii's.
+        let headings: Vec<(Job<'_>, f64)> = safety
+            .start_headings
+            .iter()
+            .map(|&d| {
+                let mut at = with_turn_radius(job, f);
+                at.planner.start_heading = Some(wrap_angle(h0 + d));
+                (at, f)
+            })
+            .collect();
+        let mut more = Vec::new();
+        at.run(&headings, false, &mut more, &mut notes)?;
+        if more.is_empty() {
+            first
+        } else {
+            better_of(first, pick(job, hooks, more, bound)?, bound)
+        }
     };
-    Ok(kept(
-        job,
-        Picked {
-            rounds: n,
-            tracked,
-            ..p
-        },
-        notes,
-    ))
+    if safety.around_contacts
+        && !is_good(&p.track.summary, bound)
+        && let Some(mut run) = around_contacts(job, safety, hooks, helpers, &p)?
+    {
+        notes.append(&mut run.notes);
+        run.notes = notes;
+        return Ok(run);
+    }
+    Ok(kept(job, p, notes))
 }
 
 /// Whether a track is safe with its path error within `bound_pct`.

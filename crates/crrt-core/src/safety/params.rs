@@ -59,6 +59,12 @@ pub struct SafetyParams {
     /// Turning radius (a multiple, at least 1, of the job's `min_turn_radius`) of the
     /// `start_headings` rounds. Default 1.5.
     pub start_heading_turn: f64,
+    /// Whether a `Ramped` run none of whose rounds is safe within the path-error bound
+    /// plans once more around the kept track's contacts (step 9 of the [module
+    /// docs](super)): its rounds again on the map with a disc of
+    /// [`AROUND_DISC`](super::AROUND_DISC) body radii blocked at each touching body
+    /// point, a source of other routes. Default on.
+    pub around_contacts: bool,
 }
 
 impl Default for SafetyParams {
@@ -75,6 +81,7 @@ impl Default for SafetyParams {
             open_lattice: true,
             start_headings: START_HEADING_OFFSETS.to_vec(),
             start_heading_turn: 1.5,
+            around_contacts: true,
         }
     }
 }
