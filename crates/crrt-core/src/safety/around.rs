@@ -61,7 +61,6 @@ pub(super) fn blocked(
 ) -> GridMap {
     let mut out = map.clone();
     let res = map.resolution();
-    let (lo, _) = map.bounds();
     let (w, h) = (map.width() as i64, map.height() as i64);
     let reach = (radius / res).ceil() as i64;
     for &p in points {
@@ -76,7 +75,7 @@ pub(super) fn blocked(
             for c in (col - reach).max(0)..=(col + reach).min(w - 1) {
                 let (a, b) = map.cell_rect(c as usize, r as usize);
                 let centre = (a + b) * 0.5;
-                if (centre - p).norm() <= radius && centre.x >= lo.x && centre.y >= lo.y {
+                if (centre - p).norm() <= radius {
                     out.set_occupied(c as usize, r as usize, true);
                 }
             }
@@ -194,5 +193,16 @@ mod tests {
             (cells as f64 - area).abs() < 0.05 * area,
             "{cells} cells, {area}"
         );
+        // In world coordinates, on a map of 5 mm cells with its origin elsewhere.
+        let map = GridMap::new(40, 20, 5.0, [100.0, 50.0], vec![false; 40 * 20]).unwrap();
+        let far = (v2(110.0, 60.0), v2(290.0, 140.0));
+        let out = blocked(&map, &[v2(200.0, 100.0)], 15.0, 10.0, far.0, far.1);
+        let (c, r) = out.cell_of(v2(200.0, 100.0)).unwrap();
+        assert!(out.is_occupied(c, r));
+        let (c, r) = out.cell_of(v2(218.0, 100.0)).unwrap();
+        assert!(!out.is_occupied(c, r));
+        let area = std::f64::consts::PI * 15.0 * 15.0 / 25.0;
+        let cells = out.occupied_count() as f64;
+        assert!((cells - area).abs() <= 0.35 * area, "{cells} cells, {area}");
     }
 }
