@@ -12,40 +12,31 @@ use crate::map::GridMap;
 /// about two radii beyond the obstacle's edge.
 pub const AROUND_DISC: f64 = 3.0;
 
-/// Body points of `track`'s steps (the feeder part excepted unless the job checks it)
-/// that reach into the body radius beyond [`CONTACT_TOLERANCE_MM`], at most one per
-/// `spacing` mm of body along each step.
+/// Ends of the body segments of `track`'s touching steps (the feeder part excepted
+/// unless the job checks it, as in [`touching_segments`]) that reach into the body
+/// radius beyond [`CONTACT_TOLERANCE_MM`], at most one per `spacing` mm of body along
+/// each step.
 pub(super) fn contacts(
     job: &Job<'_>,
     track: &TrackResult,
     traj: &Trajectory,
     spacing: f64,
 ) -> Result<Vec<Vec2>> {
-    let robot = &track.robot;
-    let r = robot.body_radius;
-    let layout = robot.body_layout()?;
-    let length = robot.length();
-    let start_s = traj.start() - 1e-9;
+    let r = track.robot.body_radius;
     let mut points = Vec::new();
-    for step in track.steps.iter().filter(|s| s.collision) {
-        let base = Pose2 {
-            x: step.base[0],
-            y: step.base[1],
-            heading: step.base[2],
-        };
-        let pts = layout.planar(base, &step.bend)?;
-        let mut last = f64::NEG_INFINITY;
-        for (k, &p) in pts.iter().enumerate() {
-            let d = layout.d()[k];
-            if !job.track.check_feeder && step.s - length + d < start_s {
-                continue;
-            }
-            if d - last >= spacing && job.checker.clearance(p, r) < r - CONTACT_TOLERANCE_MM {
-                points.push(p);
-                last = d;
-            }
+    // Arc lengths of the last segment visited (a step's first is below it) and of the
+    // last point kept in this step.
+    let (mut previous, mut kept) = (f64::INFINITY, f64::NEG_INFINITY);
+    touching_segments(job, track, traj, |s_k, _, b| {
+        if s_k <= previous {
+            kept = f64::NEG_INFINITY;
         }
-    }
+        previous = s_k;
+        if s_k - kept >= spacing && job.checker.clearance(b, r) < r - CONTACT_TOLERANCE_MM {
+            points.push(b);
+            kept = s_k;
+        }
+    })?;
     Ok(points)
 }
 

@@ -171,19 +171,21 @@ pub(super) fn ramped_at(
     Ok(false)
 }
 
-/// Calls `visit(s_k, a, b)` for every checked body segment `a`–`b` of `done`'s touching
-/// steps, `s_k` being the arc length of its end's target on the curve (segments on the
-/// feeder line skipped unless the job checks the feeder).
+/// Calls `visit(s_k, a, b)` for every checked body segment `a`–`b` of `track`'s
+/// touching steps (in order, base to tip), `s_k` being the arc length of its end's
+/// target on `traj` (segments on the feeder line skipped unless the job checks the
+/// feeder).
 pub(super) fn touching_segments(
     job: &Job<'_>,
-    done: &Round,
+    track: &TrackResult,
+    traj: &Trajectory,
     mut visit: impl FnMut(f64, Vec2, Vec2),
 ) -> Result<()> {
-    let robot = &done.track.robot;
+    let robot = &track.robot;
     let layout = robot.body_layout()?;
     let length = robot.length();
-    let start_s = done.traj.start() - 1e-9;
-    for step in done.track.steps.iter().filter(|s| s.collision) {
+    let start_s = traj.start() - 1e-9;
+    for step in track.steps.iter().filter(|s| s.collision) {
         let base = Pose2 {
             x: step.base[0],
             y: step.base[1],
@@ -208,7 +210,7 @@ pub(super) fn deviations(job: &Job<'_>, done: &Round) -> Result<Vec<(f64, Vec2, 
     let r = done.track.robot.body_radius;
     let start_s = done.traj.start();
     let mut points = Vec::new();
-    touching_segments(job, done, |s_k, a, b| {
+    touching_segments(job, &done.track, &done.traj, |s_k, a, b| {
         let c = job.checker.segment_clearance(a, b, r + SAFETY_MM);
         if c < r + SAFETY_MM {
             let (q, _) = done.traj.eval(s_k);
@@ -227,7 +229,7 @@ pub(super) fn raise_at_contacts(
 ) -> Result<()> {
     let r = done.track.robot.body_radius;
     let mut raises = Vec::new();
-    touching_segments(job, done, |s_k, a, b| {
+    touching_segments(job, &done.track, &done.traj, |s_k, a, b| {
         let pen = r - job.checker.segment_clearance(a, b, r);
         if pen > CONTACT_TOLERANCE_MM {
             let (q, _) = done.traj.eval(s_k);
