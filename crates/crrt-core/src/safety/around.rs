@@ -76,8 +76,8 @@ pub(super) fn blocked(
 }
 
 /// The rounds of `safety` again on `job`'s map blocked at the contacts of `best` (discs
-/// of [`AROUND_DISC`] body radii, none within two radii of the endpoints' discs), with
-/// no further blocking: the run if its track, tracked in full on the real map, is safe
+/// of [`AROUND_DISC`] body radii, none reaching within two body radii of the start or
+/// the goal), with no further blocking: the run if its track, tracked in full on the real map, is safe
 /// within the bound, else `None`. The blocked map only adds obstacles, so its plans
 /// and curves are clear on the real map too.
 pub(super) fn around_contacts(
