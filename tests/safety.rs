@@ -701,7 +701,13 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     assert!(
         run.notes
             .iter()
-            .any(|n| n.contains("plans around the contacts of the best track")),
+            .any(|n| n.contains("on the map blocked at the contacts of the best track")),
+        "{:?}",
+        run.notes
+    );
+    // The blocked map's rounds are screened only; the one full track is the real map's.
+    assert!(
+        !run.notes.iter().any(|n| n.contains("tracked in full),")),
         "{:?}",
         run.notes
     );

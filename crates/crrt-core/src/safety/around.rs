@@ -109,7 +109,8 @@ pub(super) fn around_contacts(
         around_contacts: false,
         ..safety.clone()
     };
-    let run = match ramped_on(&job_b, &safety_b, &hooks_b, helpers) {
+    // Screened only: the one track that decides is the real map's, below.
+    let run = match ramped_on(&job_b, &safety_b, &hooks_b, helpers, Choice::Screened) {
         Ok(run) => run,
         Err(CrrtError::Interrupted) => return Err(CrrtError::Interrupted),
         // The blocked map is not the user's input: whatever it refuses (no room at an
@@ -117,10 +118,10 @@ pub(super) fn around_contacts(
         Err(_) => return Ok(None),
     };
     let bound = safety.max_e_path_pct;
-    let (Some(smooth), Some(tracked)) = (run.smooth, run.track) else {
+    let (Some(smooth), Some(screened)) = (run.smooth, run.track) else {
         return Ok(None);
     };
-    if !is_good(&tracked.summary, bound) {
+    if !is_good(&screened.summary, bound) {
         return Ok(None);
     }
     // The kept track is the tracker's own on the real map (as `crrt track` gives it).
@@ -129,7 +130,7 @@ pub(super) fn around_contacts(
     let t = track(
         &traj,
         job.checker,
-        &tracked.robot,
+        &screened.robot,
         &job.track,
         hooks.progress,
     )?;
@@ -138,11 +139,13 @@ pub(super) fn around_contacts(
     }
     let mut notes = run.notes;
     notes.push(format!(
-        "whole-body safety: the kept round plans around the contacts of the best track \
-         of the first {} rounds ({} discs of {disc} mm blocked at its touching body \
-         points)",
+        "whole-body safety: {} plan-smooth-track rounds, then {} on the map blocked at \
+         the contacts of the best track ({} discs of {disc} mm at its touching body \
+         points); kept the blocked map's round {}, tracked in full on the real map",
         best.rounds,
-        points.len()
+        run.rounds,
+        points.len(),
+        run.chosen + 1
     ));
     Ok(Some(SafeRun {
         plan: run.plan,

@@ -109,7 +109,8 @@ pub(super) fn kept(job: &Job<'_>, p: Picked, mut notes: Vec<String>) -> SafeRun 
     let (r, n) = (p.round, p.rounds);
     let base_radius = job.planner.min_turn_radius;
     let radius = r.plan.params.min_turn_radius;
-    if n > 1 {
+    // (A screened-only choice, `tracked` 0, leaves the count to its caller.)
+    if n > 1 && p.tracked > 0 {
         notes.push(format!(
             "whole-body safety: {n} plan-smooth-track rounds (screened without the \
              first-pass swarm, {} tracked in full), kept round {}",
@@ -195,5 +196,47 @@ pub(super) fn better_of(first: Picked, second: Picked, bound_pct: f64) -> Picked
         rounds: n,
         tracked,
         ..p
+    }
+}
+
+/// How a ramped run chooses among its rounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Choice {
+    /// [`pick`]: the best screened rounds tracked in full, the best full track kept.
+    Full,
+    /// The best round by its screen alone, its screen as its track (for a pass whose
+    /// result the caller tracks in full itself).
+    Screened,
+}
+
+impl Choice {
+    /// The round this choice keeps among `rounds` (at least one).
+    pub(super) fn pick(
+        self,
+        job: &Job<'_>,
+        hooks: &RoundHooks<'_>,
+        rounds: Vec<Round>,
+        bound_pct: f64,
+    ) -> Result<Picked> {
+        if self == Choice::Full {
+            return pick(job, hooks, rounds, bound_pct);
+        }
+        let n = rounds.len();
+        let chosen = (0..n)
+            .min_by(|&a, &b| {
+                by_rank(
+                    rank(&rounds[a].track.summary, bound_pct),
+                    rank(&rounds[b].track.summary, bound_pct),
+                )
+            })
+            .expect("at least one round");
+        let round = rounds.into_iter().nth(chosen).expect("at least one round");
+        Ok(Picked {
+            track: round.track.clone(),
+            round,
+            chosen,
+            rounds: n,
+            tracked: 0,
+        })
     }
 }

@@ -317,7 +317,7 @@ fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
 /// of [`SafetyParams::turn_radii`] in turn (the `curvature` turn test only; other tests
 /// plan with the job's radius alone).
 fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
-    ramped_on(job, safety, hooks, HELPERS)
+    ramped_on(job, safety, hooks, HELPERS, Choice::Full)
 }
 
 /// Threads besides the caller's that run the turning radii (and the start headings) of
@@ -330,6 +330,7 @@ fn ramped_on(
     safety: &SafetyParams,
     hooks: &RoundHooks<'_>,
     helpers: usize,
+    choice: Choice,
 ) -> Result<SafeRun> {
     let r = job.planner.radius;
     let curvature = job
@@ -383,7 +384,7 @@ fn ramped_on(
     // (no path keeps its field, or no clear curve along one), neither would they.
     let none_at_f = factors.contains(&f) && !rounds.iter().any(|r| r.turn_factor == f);
     let bound = safety.max_e_path_pct;
-    let first = pick(job, hooks, rounds, bound)?;
+    let first = choice.pick(job, hooks, rounds, bound)?;
     let free_start = curvature && job.planner.start_heading.is_none();
     let p = if good
         || !free_start
@@ -410,7 +411,7 @@ fn ramped_on(
         if more.is_empty() {
             first
         } else {
-            better_of(first, pick(job, hooks, more, bound)?, bound)
+            better_of(first, choice.pick(job, hooks, more, bound)?, bound)
         }
     };
     if safety.around_contacts

@@ -64,7 +64,7 @@ fn bench_map_with(
         cancel: &|| false,
         room: Some((&room, safety.room)),
     };
-    ramped_on(&job, safety, &hooks, helpers).unwrap()
+    ramped_on(&job, safety, &hooks, helpers, Choice::Full).unwrap()
 }
 
 #[test]
