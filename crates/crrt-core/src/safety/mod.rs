@@ -63,7 +63,8 @@
 //!    ([`SafetyParams::around_contacts`]; on the five bench sets of `crrt bench
 //!    safety --seed 1`, `101`, …, `401`: 93 safe runs of 100 against 92 without it,
 //!    and 91 against 89 with the runs' seeds offset by 1000, at the cost of a second
-//!    pass, 1–3 s in all, on the maps that still touch).
+//!    pass on the maps that still touch, 0.2–0.7 s, whose rounds are chosen by their
+//!    screens alone: the real map's full track decides).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
