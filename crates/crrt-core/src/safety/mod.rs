@@ -63,7 +63,7 @@
 //!    ([`SafetyParams::around_contacts`]; on the five bench sets of `crrt bench
 //!    safety --seed 1`, `101`, …, `401`: 93 safe runs of 100 against 92 without it,
 //!    and 91 against 89 with the runs' seeds offset by 1000, at the cost of a second
-//!    pass on the maps that still touch, 0.2–0.7 s, whose rounds are chosen by their
+//!    pass on the maps that still touch, 0.05–0.45 s, whose rounds are chosen by their
 //!    screens alone: the real map's full track decides).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
