@@ -55,7 +55,7 @@ def main() -> None:
     summ = tr.summary
     print(f"track: {summ['steps']} steps, max path error {summ['max_e_path_mm']:.2f} mm "
           f"({summ['max_e_path_pct']:.2f} %), max tip error {summ['max_e_tip_mm']:.2f} mm, "
-          f"{summ['colliding_steps']} colliding step(s), {'safe' if tr.safe else 'NOT SAFE'}")
+          f"{tr.verdict}")
     print(f"tendon-length commands: {tr.tendon_lengths.shape} (steps x sections x tendons)")
     crrt.plot.tracking(grid, tr, axes[2], smooth_result=sm)
     axes[2].set_title(f"follow-the-leader, {robot.sections} sections, {robot.length:.0f} mm")

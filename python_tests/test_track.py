@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import subprocess
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -243,6 +244,30 @@ def test_repair_clears_a_body_that_touches_an_obstacle():
     assert fixed.summary["colliding_steps"] == 0
     assert not fixed.collision.any()
     assert fixed.summary["max_e_path_mm"] > plain.summary["max_e_path_mm"]
+    # The verdict and the per-step depth agree with the summary.
+    touching = int(plain.touching.sum())
+    assert touching == int((plain.collision & (plain.penetration > crrt.CONTACT_TOLERANCE_MM)).sum())
+    assert plain.verdict.startswith(f"NOT SAFE: {touching} of {len(plain)} steps touch (deepest ")
+    assert plain.penetration.max() == pytest.approx(plain.summary["max_penetration_mm"])
+    assert "NOT SAFE" in repr(plain) and repr(fixed).endswith(", safe)")
+    assert fixed.verdict == "safe" and not fixed.touching.any()
+
+
+def test_a_body_exactly_one_radius_from_a_wall_is_safe_and_says_so():
+    # A straight trajectory 15 mm below a wall along the whole map: the 15 mm body
+    # touches it exactly (depth 0) once off the feeder line.
+    occ = np.zeros((80, 400), dtype=bool)  # 5 mm cells: 2000 x 400 mm
+    occ[80 - 1 - 43 : 80 - 43, :] = True  # y in [215, 220)
+    m = crrt.GridMap(occ, resolution=5.0)
+    samples = np.array([[s, 100.0 + s, 200.0, 0.0, 0.0] for s in np.arange(0.0, 1805.0, 5.0)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", crrt.UnsafeTrackWarning)
+        t = crrt.track(m, samples, radius=15.0, **FAST)
+    flagged = int(t.collision.sum())
+    assert t.safe and flagged > 0 and not t.touching.any()
+    assert t.summary["colliding_steps"] == flagged
+    assert float(t.penetration.max()) <= crrt.CONTACT_TOLERANCE_MM
+    assert t.verdict == f"safe ({flagged} steps touching within the 0.01 mm contact tolerance)"
 
 
 def test_smooth_auto_stays_within_the_bending_limit(corridor):

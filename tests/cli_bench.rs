@@ -839,7 +839,11 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         safe += usize::from(is_safe);
         // A safe run has no message; an unsafe one names its touching steps.
         assert_eq!(r["message"].is_null(), is_safe, "{r}");
+        let touching = r["touching_steps"].as_u64().unwrap();
+        assert!(touching <= r["colliding_steps"].as_u64().unwrap());
         assert!(r["colliding_steps"].as_u64().unwrap() <= r["steps"].as_u64().unwrap());
+        // Safe means no step touches beyond the contact tolerance.
+        assert_eq!(touching == 0, is_safe, "{r}");
         assert_eq!(r["time_s"], 0.0);
     }
     assert_eq!(report["safe"], safe);

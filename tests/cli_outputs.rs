@@ -234,13 +234,12 @@ fn pictures_carry_titles_verdicts_units_legends_and_an_inset_when_the_robot_is_s
     let bar = s.colour_bar.as_ref().expect("a curvature colour bar");
     assert!(bar.ticks.iter().any(|(_, l)| l.contains("limit")));
     let t = crrt_cli::track::track_picture(&map, &checker, &smoothed, &tracked);
-    let colliding = tracked.summary.colliding_steps;
     let verdict = if tracked.summary.safe {
-        format!("safe ({colliding} colliding steps)")
+        "track: safe".to_string()
     } else {
-        format!("NOT SAFE: {colliding} of")
+        format!("track: NOT SAFE: {} of", tracked.touching_steps())
     };
-    assert!(t.title.contains(&verdict), "{}", t.title);
+    assert!(t.title.starts_with(&verdict), "{}", t.title);
     let inset = t
         .inset
         .as_ref()

@@ -34,6 +34,7 @@ from types import ModuleType
 
 from . import _crrt, kinematics
 from ._crrt import (
+    CONTACT_TOLERANCE_MM,
     CrrtError,
     GridMap,
     InputError,
@@ -53,6 +54,7 @@ from ._crrt import (
 )
 
 __all__ = [
+    "CONTACT_TOLERANCE_MM",
     "CrrtError",
     "GridMap",
     "InputError",

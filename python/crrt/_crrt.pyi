@@ -12,9 +12,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __version__: str
+CONTACT_TOLERANCE_MM: float
+"""Depth (mm, 0.01) up to which a body reaching into its clearance still counts as safe."""
 
 __all__ = [
     "__version__",
+    "CONTACT_TOLERANCE_MM",
     "CrrtError",
     "InputError",
     "MapError",
@@ -305,6 +308,12 @@ class TrackResult:
     def collision(self) -> NDArray[np.bool_]:
         """Body collision flag, (T,)."""
     @property
+    def penetration(self) -> _FloatArray:
+        """Depth (mm) into the body radius's clearance at each step, (T,)."""
+    @property
+    def touching(self) -> NDArray[np.bool_]:
+        """Touching beyond CONTACT_TOLERANCE_MM at each step, (T,) bool."""
+    @property
     def bodies(self) -> Optional[_FloatArray]:
         """Body points, (T, K, 2) mm, or None without include_body."""
     @property
@@ -316,6 +325,9 @@ class TrackResult:
     @property
     def safety_message(self) -> Optional[str]:
         """How many steps touch, where and how deep; None for a safe track."""
+    @property
+    def verdict(self) -> str:
+        """'safe', 'safe (N steps touching within ...)' or 'NOT SAFE: n of N steps touch ...'."""
     @property
     def params(self) -> Mapping[str, Any]:
         """Every tracking parameter as used (read-only; dict() copies)."""

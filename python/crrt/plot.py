@@ -221,7 +221,8 @@ def tracking(
 ) -> Axes:
     """Map, (optionally) the trajectory, and the robot postures of a
     :class:`crrt.TrackResult` with their tips (bodies recomputed from each step's base
-    and bends when the result holds none); colliding steps are drawn in red. ``every``
+    and bends when the result holds none); steps touching beyond the contact tolerance
+    (``result.touching``) are drawn in red. ``every``
     thins the postures (default: about 20)."""
     ax = map(grid, ax)
     if smooth_result is not None:
@@ -234,7 +235,7 @@ def tracking(
                            for i in range(len(result))])
     step = every or max(1, len(bodies) // 20)
     postures(bodies, ax, every=step)
-    hit = np.flatnonzero(result.collision)[::step]
+    hit = np.flatnonzero(result.touching)[::step]
     for i in hit:
         ax.plot(bodies[i, :, 0], bodies[i, :, 1], color="tab:red", linewidth=1.0, alpha=0.5)
     ax.plot(result.tip[:, 0], result.tip[:, 1], ".", color="k", markersize=2)

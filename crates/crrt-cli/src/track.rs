@@ -10,7 +10,7 @@ use crrt_core::kinematics::{Pose2, Robot};
 use crrt_core::map::GridMap;
 use crrt_core::pipeline::{RobotOptions, TrackOptions};
 use crrt_core::smooth::SmoothResult;
-use crrt_core::track::{TrackParams, TrackResult, Trajectory, track};
+use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, Rgb};
 
@@ -194,19 +194,14 @@ pub fn summary(r: &TrackResult, path: &str, out: &mut dyn Write) {
     let s = &r.summary;
     let _ = writeln!(
         out,
-        "track: {} steps, max path error {:.2} mm ({:.2} % of {:.0} mm), max tip error {:.2} mm ({:.2} %), {} colliding step(s), {}, {:.2} s -> {path}",
+        "track: {} steps, max path error {:.2} mm ({:.2} % of {:.0} mm), max tip error {:.2} mm ({:.2} %), {}, {:.2} s -> {path}",
         s.steps,
         s.max_e_path_mm,
         s.max_e_path_pct,
         s.robot_length_mm,
         s.max_e_tip_mm,
         s.max_e_tip_pct,
-        s.colliding_steps,
-        if s.safe {
-            "safe".to_string()
-        } else {
-            format!("NOT SAFE (deepest {:.2} mm)", s.max_penetration_mm)
-        },
+        r.verdict(),
         s.time_s
     );
     if s.swarm_improved_steps == Some(0) {
@@ -254,7 +249,11 @@ fn draw_posture(
     let pts = body_points(robot, step);
     let width = (2.0 * radius * canvas.scale()).max(2.0);
     for w in pts.windows(2) {
-        let hit = step.collision && !checker.segment_free(w[0], w[1], radius);
+        // Red where the body reaches into its clearance beyond the contact tolerance
+        // (a step touching only within it is safe and drawn as such).
+        let hit = step.collision
+            && step.penetration_mm > CONTACT_TOLERANCE_MM
+            && !checker.segment_free(w[0], w[1], radius - CONTACT_TOLERANCE_MM);
         canvas.line(w[0], w[1], width, if hit { COLLIDING } else { c });
     }
     canvas.polyline(&pts, 1.0, Rgb([255, 255, 255]));
@@ -321,7 +320,7 @@ pub fn track_picture(
             caption: format!(
                 "zoom (black box): step {i} of {n}, s = {:.0} mm{}",
                 step.s,
-                if step.collision { ", colliding" } else { "" }
+                if touches(step) { ", touching" } else { "" }
             ),
         }
     });
@@ -330,16 +329,9 @@ pub fn track_picture(
     }
     let mut pic = Picture::new(canvas, map, "");
     let s = &r.summary;
-    let verdict = if s.colliding_steps == 0 {
-        "safe (0 colliding steps)".to_string()
-    } else {
-        format!(
-            "NOT SAFE: {} of {} steps collide",
-            s.colliding_steps, s.steps
-        )
-    };
     pic.title = format!(
-        "track: {verdict}, max path error {} ({:.2} %), max tip error {}",
+        "track: {}, max path error {} ({:.2} %), max tip error {}",
+        r.verdict(),
         length_text(s.max_e_path_mm, false),
         s.max_e_path_pct,
         length_text(s.max_e_tip_mm, false),
@@ -388,8 +380,13 @@ const INSET_BELOW_PX: f64 = 120.0;
 const INSET_SIDE_PX: f64 = 260.0;
 
 /// The step shown in the inset: the first colliding one, else the largest path error.
+/// Whether a step's body touches beyond the contact tolerance (what makes it unsafe).
+fn touches(step: &crrt_core::track::TrackStep) -> bool {
+    step.collision && step.penetration_mm > CONTACT_TOLERANCE_MM
+}
+
 fn inset_step(r: &TrackResult) -> Option<usize> {
-    r.steps.iter().position(|s| s.collision).or_else(|| {
+    r.steps.iter().position(touches).or_else(|| {
         (0..r.steps.len()).max_by(|&a, &b| r.steps[a].e_path.total_cmp(&r.steps[b].e_path))
     })
 }

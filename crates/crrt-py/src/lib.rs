@@ -29,6 +29,11 @@ fn _crrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<smooth::PySmoothResult>()?;
     kinematics::register(m)?;
     m.add_class::<track::PyTrackResult>()?;
+    // Depth (mm) up to which a body reaching into its clearance still counts as safe.
+    m.add(
+        "CONTACT_TOLERANCE_MM",
+        crrt_core::track::CONTACT_TOLERANCE_MM,
+    )?;
     m.add_function(wrap_pyfunction!(track::track, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(smooth::smooth, m)?)?;

@@ -5,7 +5,7 @@ use std::sync::atomic::Ordering;
 
 use crrt_core::kinematics::Robot;
 use crrt_core::pipeline::TrackOptions;
-use crrt_core::track::{TrackResult, Trajectory, track as core_track};
+use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackResult, Trajectory, track as core_track};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLike2};
 use numpy::{PyUntypedArrayMethods, ndarray::ArrayD, ndarray::IxDyn};
 use pyo3::prelude::*;
@@ -161,6 +161,28 @@ impl PyTrackResult {
         )
     }
 
+    /// How deep (mm) the body reaches into its radius's clearance at each step (0 where
+    /// clear), (T,).
+    #[getter]
+    fn penetration<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.column(py, |s| s.penetration_mm)
+    }
+
+    /// Whether the body touches beyond ``CONTACT_TOLERANCE_MM`` at each step (the steps
+    /// that make a track unsafe; ``collision`` also flags those touching only within
+    /// it), (T,) bool.
+    #[getter]
+    fn touching<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        readonly(
+            self.result
+                .steps
+                .iter()
+                .map(|s| s.collision && s.penetration_mm > CONTACT_TOLERANCE_MM)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )
+    }
+
     /// The body points of every step, (T, K, 2) mm, or ``None`` unless tracked with
     /// ``include_body=True`` (left out by default, as by ``crrt track``; ``Robot.body``
     /// recomputes one from its step's ``base`` and ``bends``).
@@ -208,6 +230,14 @@ impl PyTrackResult {
         self.result.safety_message()
     }
 
+    /// The safety verdict in a few words, as ``crrt track``'s summary line shows it:
+    /// ``safe``, ``safe (N steps touching within the 0.01 mm contact tolerance)`` or
+    /// ``NOT SAFE: n of N steps touch (deepest d mm)``.
+    #[getter]
+    fn verdict(&self) -> String {
+        self.result.verdict()
+    }
+
     /// Every tracking parameter as used (a read-only mapping; ``dict(...)`` copies it).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -243,13 +273,14 @@ impl PyTrackResult {
     fn __repr__(&self) -> String {
         let s = &self.result.summary;
         format!(
-            "TrackResult(steps={}, max_e_path={:.3} mm ({:.2} %), max_e_tip={:.3} mm ({:.2} %), colliding_steps={})",
+            "TrackResult(steps={}, max_e_path={:.3} mm ({:.2} %), max_e_tip={:.3} mm ({:.2} %), colliding_steps={}, {})",
             s.steps,
             s.max_e_path_mm,
             s.max_e_path_pct,
             s.max_e_tip_mm,
             s.max_e_tip_pct,
-            s.colliding_steps
+            s.colliding_steps,
+            self.result.verdict()
         )
     }
 }

@@ -24,7 +24,7 @@ use crrt_core::planner::PlannerParams;
 use crrt_core::rng::Rng64;
 use crrt_core::safety::{Job, SafetyParams, Strategy, plan_smooth_track};
 use crrt_core::smooth::{SmoothMethod, SmoothParams};
-use crrt_core::track::TrackParams;
+use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackParams};
 use serde::Serialize;
 
 use super::{
@@ -125,8 +125,11 @@ pub struct MapRun {
     pub failure: Option<String>,
     /// Whole-body safety of the track.
     pub safe: bool,
-    /// Steps whose body touches.
+    /// Steps whose collision flag is set (the track summary's count, with the steps
+    /// that touch only within the contact tolerance).
     pub colliding_steps: usize,
+    /// Steps whose body touches beyond the contact tolerance (0 for a safe run).
+    pub touching_steps: usize,
     /// Steps.
     pub steps: usize,
     /// Deepest penetration into the body radius (mm).
@@ -166,8 +169,10 @@ pub struct SafetyReport {
     pub safe: usize,
     /// Safe runs with max path error within `safety.max_e_path_pct`.
     pub safe_within_bound: usize,
-    /// Colliding steps over all runs.
+    /// Colliding steps (collision flags) over all runs.
     pub colliding_steps: usize,
+    /// Steps touching beyond the contact tolerance over all runs.
+    pub touching_steps: usize,
     /// Deepest penetration over all runs (mm).
     pub max_penetration_mm: f64,
     /// Largest and median per-run max path error (% of ℓ).
@@ -318,6 +323,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             failure: None,
             safe: false,
             colliding_steps: 0,
+            touching_steps: 0,
             steps: 0,
             max_penetration_mm: 0.0,
             max_e_path_pct: 0.0,
@@ -340,6 +346,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
                     run.completed = true;
                     run.safe = s.safe;
                     run.colliding_steps = s.colliding_steps;
+                    run.touching_steps = track.touching_steps();
                     run.steps = s.steps;
                     run.max_penetration_mm = s.max_penetration_mm;
                     run.max_e_path_pct = s.max_e_path_pct;
@@ -380,6 +387,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             .count(),
         safety,
         colliding_steps: done.iter().map(|r| r.colliding_steps).sum(),
+        touching_steps: done.iter().map(|r| r.touching_steps).sum(),
         max_penetration_mm: done
             .iter()
             .map(|r| r.max_penetration_mm)
@@ -442,8 +450,10 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     );
     let _ = writeln!(
         out,
-        "colliding steps {}, deepest penetration {:.2} mm, max path error {} % (median {} %), time per run mean {} s, max {} s",
+        "touching steps {} ({} flagged, with grazes within the {} mm tolerance), deepest penetration {:.2} mm, max path error {} % (median {} %), time per run mean {} s, max {} s",
+        r.touching_steps,
         r.colliding_steps,
+        CONTACT_TOLERANCE_MM,
         r.max_penetration_mm,
         fmt_opt(r.max_e_path_pct, 2),
         fmt_opt(r.median_e_path_pct, 2),
@@ -462,7 +472,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
                 None => format!(
                     "{} {:>3}/{:>3} touching, depth {:5.2} mm, e_path {:.2} %, rounds {}, extra {:.1} mm, {:.3} s",
                     if m.safe { "safe  " } else { "UNSAFE" },
-                    m.colliding_steps,
+                    m.touching_steps,
                     m.steps,
                     m.max_penetration_mm,
                     m.max_e_path_pct,

@@ -31,6 +31,49 @@ pub struct TrackResult {
 }
 
 impl TrackResult {
+    /// Steps that touch beyond [`CONTACT_TOLERANCE_MM`] (the ones that make a track
+    /// unsafe); `colliding_steps` also counts those touching only within it.
+    pub fn touching_steps(&self) -> usize {
+        self.steps
+            .iter()
+            .filter(|st| st.collision && st.penetration_mm > CONTACT_TOLERANCE_MM)
+            .count()
+    }
+
+    /// The safety verdict in a few words, as the CLI's summary line, the track
+    /// picture's title and Python's `repr` show it: `safe`; `safe (N step(s) touching
+    /// within the 0.01 mm contact tolerance)` when steps touch only within
+    /// [`CONTACT_TOLERANCE_MM`] (a goal exactly one body radius from a wall leaves the
+    /// tip there to rounding); else `NOT SAFE: n of N steps touch (deepest d mm)`,
+    /// counting the steps beyond the tolerance. [`TrackResult::safety_message`] says
+    /// where.
+    ///
+    /// ```
+    /// # use crrt_core::track::TrackResult;
+    /// # fn show(r: &TrackResult) {
+    /// println!("track: {}", r.verdict());
+    /// # }
+    /// ```
+    pub fn verdict(&self) -> String {
+        let s = &self.summary;
+        if s.safe {
+            match s.colliding_steps {
+                0 => "safe".to_string(),
+                n => format!(
+                    "safe ({n} step{} touching within the {CONTACT_TOLERANCE_MM} mm contact tolerance)",
+                    if n == 1 { "" } else { "s" }
+                ),
+            }
+        } else {
+            format!(
+                "NOT SAFE: {} of {} steps touch (deepest {:.2} mm)",
+                self.touching_steps(),
+                s.steps,
+                s.max_penetration_mm
+            )
+        }
+    }
+
     /// The `track.json` text (pretty JSON with a final newline).
     pub fn to_json(&self) -> String {
         crate::json::to_text(self)
@@ -163,7 +206,7 @@ impl TrackResult {
             }
             previous = touching(step);
         }
-        let count = self.steps.iter().filter(|st| touching(st)).count();
+        let count = self.touching_steps();
         let shown: Vec<String> = runs
             .iter()
             .take(4)

@@ -652,3 +652,42 @@ fn the_safety_message_counts_steps_beyond_the_tolerance_and_names_the_grazes() {
         "{m}"
     );
 }
+
+#[test]
+fn the_verdict_counts_the_steps_beyond_the_tolerance_and_calls_grazes_safe() {
+    let robot = Robot::default();
+    let (traj, params, near) = straight_past_a_block();
+    let mut r = run(&traj, &near, &robot, &params);
+    let steps = r.summary.steps;
+    assert!(!r.summary.safe);
+    assert_eq!(r.touching_steps(), 19);
+    let deepest = format!("{:.2}", r.summary.max_penetration_mm);
+    assert_eq!(
+        r.verdict(),
+        format!("NOT SAFE: 19 of {steps} steps touch (deepest {deepest} mm)")
+    );
+    // Two grazes within the tolerance are not counted as touching.
+    for step in r.steps.iter_mut().filter(|st| st.collision).take(2) {
+        step.penetration_mm = 0.5 * CONTACT_TOLERANCE_MM;
+    }
+    assert_eq!(r.touching_steps(), 17);
+    assert!(
+        r.verdict().starts_with("NOT SAFE: 17 of "),
+        "{}",
+        r.verdict()
+    );
+    // Every step a graze: safe, and the verdict says why steps are still flagged.
+    for step in r.steps.iter_mut().filter(|st| st.collision) {
+        step.penetration_mm = 0.5 * CONTACT_TOLERANCE_MM;
+    }
+    r.summary.safe = true;
+    r.summary.max_penetration_mm = 0.5 * CONTACT_TOLERANCE_MM;
+    assert_eq!(r.touching_steps(), 0);
+    assert_eq!(
+        r.verdict(),
+        "safe (19 steps touching within the 0.01 mm contact tolerance)"
+    );
+    r.steps.iter_mut().for_each(|st| st.collision = false);
+    r.summary.colliding_steps = 0;
+    assert_eq!(r.verdict(), "safe");
+}
