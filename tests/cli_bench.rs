@@ -860,11 +860,12 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert!(
         out.contains(
             "other start headings turned by 0.3, -0.3, 0.1, -0.1 rad at 1.5 x R_min, around \
-             contacts on"
+             contacts on, low tip weight lambda = 0.2"
         ),
         "{out}"
     );
     assert_eq!(report["safety"]["around_contacts"], true);
+    assert_eq!(report["safety"]["low_tip_weight"], 0.2);
     let mut args = base.to_vec();
     args.extend([
         "--no-open-lattice",
@@ -872,6 +873,7 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         "1,2",
         "--no-start-headings",
         "--no-around-contacts",
+        "--no-low-tip-weight",
     ]);
     args.extend(["--out", &b_s]);
     let (code, out, err) = cli(&args);
@@ -888,10 +890,11 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     );
     assert_eq!(report["safety"]["start_headings"], serde_json::json!([]));
     assert!(
-        out.contains("other start headings off, around contacts off"),
+        out.contains("other start headings off, around contacts off, low tip weight off"),
         "{out}"
     );
     assert_eq!(report["safety"]["around_contacts"], false);
+    assert!(report["safety"]["low_tip_weight"].is_null());
     let c = dir.path().join("c.json");
     let mut args = base.to_vec();
     let c_s = s(&c);

@@ -727,3 +727,53 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     let again = track(&traj, &checker, &t.robot, &job.track, &|_, _| true).unwrap();
     assert_eq!(&again, t);
 }
+
+#[test]
+fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_track() {
+    // `crrt bench safety --seed 701`'s map 15 (map seed 716, 39 obstacles, run seed
+    // 716): with the tip weight lambda = 1 every round touches, the routes around the
+    // contacts included (one step at best, 3.0 mm deep near (925, 825)). With lambda =
+    // 0.2 a round at 1.5 R_min screens and tracks safe: the body gives up some tip
+    // error for clearance, within the path-error bound.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::safety::{LOW_TIP_WEIGHT, SafetyParams, plan_smooth_track};
+    use crrt_core::track::{Trajectory, track};
+    let map = bench_job_map(716, 39);
+    let checker = CollisionChecker::new(&map);
+    let job = bench_job(&map, &checker, 716);
+    assert_eq!(job.track.lambda, 1.0);
+    let run_with = |safety: &SafetyParams| {
+        plan_smooth_track(&job, safety, &|_| {}, &|_, _| true, &|| false).unwrap()
+    };
+    let off = SafetyParams {
+        low_tip_weight: None,
+        ..SafetyParams::default()
+    };
+    let without = run_with(&off);
+    let t0 = without.track.as_ref().unwrap();
+    check_verdict(&map, t0);
+    assert!(!t0.summary.safe, "{:?}", without.notes);
+    assert_eq!(t0.params.lambda, 1.0);
+
+    let run = run_with(&SafetyParams::default());
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+    assert_eq!(t.params.lambda, LOW_TIP_WEIGHT);
+    assert!(run.rounds > without.rounds && run.chosen >= without.rounds);
+    assert!(
+        run.notes
+            .iter()
+            .any(|n| n.contains("more with lambda = 0.2")),
+        "{:?}",
+        run.notes
+    );
+    // The kept track is the tracker's own with that weight (`crrt track --lambda 0.2`
+    // on the run's smooth.json gives it).
+    let traj = Trajectory::from_smooth_result(run.smooth.as_ref().unwrap()).unwrap();
+    let mut params = job.track.clone();
+    params.lambda = LOW_TIP_WEIGHT;
+    let again = track(&traj, &checker, &t.robot, &params, &|_, _| true).unwrap();
+    assert_eq!(&again, t);
+}

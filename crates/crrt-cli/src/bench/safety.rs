@@ -95,6 +95,10 @@ pub struct SafetyCmd {
     /// No rounds around the contacts where every round touches (`ramped` only).
     #[arg(long)]
     pub no_around_contacts: bool,
+    /// No last pass with the tracker's tip weight lowered to 0.2 where every round
+    /// touches (`ramped` only).
+    #[arg(long)]
+    pub no_low_tip_weight: bool,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -248,6 +252,11 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             c.start_headings.clone().unwrap_or(d.start_headings.clone())
         },
         around_contacts: !c.no_around_contacts,
+        low_tip_weight: if c.no_low_tip_weight {
+            None
+        } else {
+            d.low_tip_weight
+        },
         ..d
     };
     safety.validate()?;
@@ -405,7 +414,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
         out,
         "whole-body safety, {} maps from seed {}{}, body radius {} mm, strategy {:?}, margin {} mm, \
          rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
-         headings {}, around contacts {}",
+         headings {}, around contacts {}, low tip weight {}",
         r.maps,
         r.seed,
         match r.run_seed_offset {
@@ -441,6 +450,10 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             "on"
         } else {
             "off"
+        },
+        match r.safety.low_tip_weight {
+            Some(l) => format!("lambda = {l}"),
+            None => "off".to_string(),
         },
     );
     let _ = writeln!(

@@ -107,6 +107,7 @@ pub(super) fn around_contacts(
     };
     let safety_b = SafetyParams {
         around_contacts: false,
+        low_tip_weight: None,
         ..safety.clone()
     };
     // Screened only: the one track that decides is the real map's, below.

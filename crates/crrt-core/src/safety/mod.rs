@@ -423,7 +423,61 @@ fn ramped_on(
         run.notes = notes;
         return Ok(run);
     }
+    if let Some(lambda) = safety.low_tip_weight
+        && lambda < job.track.lambda
+        && !is_good(&p.track.summary, bound)
+        && let Some(mut run) = low_tip_weight(job, safety, hooks, helpers, choice, lambda)?
+    {
+        notes.push(format!(
+            "whole-body safety: {} plan-smooth-track rounds left the body touching with \
+             the tip weight lambda = {}; {} more with lambda = {lambda} (the body trades \
+             tip error for clearance within the path-error bound), kept its round {} \
+             (`crrt track --lambda {lambda}` on the run's smooth.json reproduces the track)",
+            p.rounds,
+            job.track.lambda,
+            run.rounds,
+            run.chosen + 1
+        ));
+        notes.append(&mut run.notes);
+        run.notes = notes;
+        run.rounds += p.rounds;
+        run.chosen += p.rounds;
+        return Ok(run);
+    }
     Ok(kept(job, p, notes))
+}
+
+/// Default [`SafetyParams::low_tip_weight`]: on the 20 maps of the ten bench sets
+/// (`crrt bench safety --seed 1`, `101`, …, `901`) left unsafe by the passes before
+/// it, the whole policy with λ = 0.1 or 0.2 made two safe and 0.5 one
+/// (BENCHMARKS.md, "Whole-body safety"); re-tracking their kept curves with a lower λ
+/// made none (the lower weight changes which rounds screen safe).
+pub const LOW_TIP_WEIGHT: f64 = 0.2;
+
+/// The rounds of `safety` again with the tracker's tip weight at `lambda` (no routes
+/// around the contacts, no further pass): the run if its track is safe within the
+/// bound, else `None`.
+fn low_tip_weight(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    hooks: &RoundHooks<'_>,
+    helpers: usize,
+    choice: Choice,
+    lambda: f64,
+) -> Result<Option<SafeRun>> {
+    let mut low = job.clone();
+    low.track.lambda = lambda;
+    let once = SafetyParams {
+        around_contacts: false,
+        low_tip_weight: None,
+        ..safety.clone()
+    };
+    let run = ramped_on(&low, &once, hooks, helpers, choice)?;
+    let good = run
+        .track
+        .as_ref()
+        .is_some_and(|t| is_good(&t.summary, safety.max_e_path_pct));
+    Ok(good.then_some(run))
 }
 
 /// Whether a track is safe with its path error within `bound_pct`.

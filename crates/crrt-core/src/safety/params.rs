@@ -65,6 +65,13 @@ pub struct SafetyParams {
     /// [`AROUND_DISC`](super::AROUND_DISC) body radii blocked at each touching body
     /// point, a source of other routes. Default on.
     pub around_contacts: bool,
+    /// Tip weight λ of a last pass: where the kept track is still not safe within the
+    /// bound (after the routes around the contacts), the rounds of steps 1–8 of the
+    /// [module docs](super) again with the tracker's λ lowered to this (when below the
+    /// job's), so the body may trade tip error for clearance within the path-error
+    /// bound; kept only if its track is safe within the bound. `None` turns it off.
+    /// Default [`LOW_TIP_WEIGHT`](super::LOW_TIP_WEIGHT).
+    pub low_tip_weight: Option<f64>,
 }
 
 impl Default for SafetyParams {
@@ -82,6 +89,7 @@ impl Default for SafetyParams {
             start_headings: START_HEADING_OFFSETS.to_vec(),
             start_heading_turn: 1.5,
             around_contacts: true,
+            low_tip_weight: Some(super::LOW_TIP_WEIGHT),
         }
     }
 }
@@ -136,6 +144,9 @@ impl SafetyParams {
         check_non_negative("ramp", self.ramp)?;
         check_non_negative("max_e_path_pct", self.max_e_path_pct)?;
         check_non_negative("room", self.room)?;
+        if let Some(l) = self.low_tip_weight {
+            check_non_negative("low_tip_weight", l)?;
+        }
         if self.rounds > 20 {
             return Err(CrrtError::param(
                 "rounds",
