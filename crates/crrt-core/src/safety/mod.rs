@@ -64,7 +64,15 @@
 //!    safety --seed 1`, `101`, …, `401`: 93 safe runs of 100 against 92 without it,
 //!    and 91 against 89 with the runs' seeds offset by 1000, at the cost of a second
 //!    pass on the maps that still touch, 0.05–0.45 s, whose rounds are chosen by their
-//!    screens alone: the real map's full track decides).
+//!    screens alone: the real map's full track decides);
+//! 10. where even that leaves the kept track unsafe or beyond the bound, does 1–8 once
+//!     more with the tracker's tip weight λ lowered to
+//!     [`SafetyParams::low_tip_weight`] (0.2; the job's λ is 1): the body may then
+//!     trade tip error for clearance within the path-error bound, which changes which
+//!     rounds screen safe; kept only if its track is safe within the bound (on the ten
+//!     bench sets `--seed 1`, `101`, …, `901`: 182 safe runs of 200 against 180, map
+//!     seeds 503 and 716; none of the six unsafe maps of three fresh sets; 0.4–1.3 s
+//!     more on a map that stays unsafe).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
