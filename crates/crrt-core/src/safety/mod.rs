@@ -95,6 +95,7 @@ mod keep;
 mod params;
 mod radii;
 mod rounds;
+mod tip_weight;
 mod turning;
 mod widen;
 
@@ -105,6 +106,8 @@ use keep::*;
 pub use params::{SafetyParams, Strategy};
 use radii::*;
 use rounds::*;
+pub use tip_weight::LOW_TIP_WEIGHT;
+use tip_weight::low_tip_weight;
 use turning::*;
 
 pub use clearance::{ClearanceField, ramp_factor};
@@ -453,39 +456,6 @@ fn ramped_on(
         return Ok(run);
     }
     Ok(kept(job, p, notes))
-}
-
-/// Default [`SafetyParams::low_tip_weight`]: on the 20 maps of the ten bench sets
-/// (`crrt bench safety --seed 1`, `101`, …, `901`) left unsafe by the passes before
-/// it, the whole policy with λ = 0.1 or 0.2 made two safe and 0.5 one
-/// (BENCHMARKS.md, "Whole-body safety"); re-tracking their kept curves with a lower λ
-/// made none (the lower weight changes which rounds screen safe).
-pub const LOW_TIP_WEIGHT: f64 = 0.2;
-
-/// The rounds of `safety` again with the tracker's tip weight at `lambda` (no routes
-/// around the contacts, no further pass): the run if its track is safe within the
-/// bound, else `None`.
-fn low_tip_weight(
-    job: &Job<'_>,
-    safety: &SafetyParams,
-    hooks: &RoundHooks<'_>,
-    helpers: usize,
-    choice: Choice,
-    lambda: f64,
-) -> Result<Option<SafeRun>> {
-    let mut low = job.clone();
-    low.track.lambda = lambda;
-    let once = SafetyParams {
-        around_contacts: false,
-        low_tip_weight: None,
-        ..safety.clone()
-    };
-    let run = ramped_on(&low, &once, hooks, helpers, choice)?;
-    let good = run
-        .track
-        .as_ref()
-        .is_some_and(|t| is_good(&t.summary, safety.max_e_path_pct));
-    Ok(good.then_some(run))
 }
 
 /// Whether a track is safe with its path error within `bound_pct`.
