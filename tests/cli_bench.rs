@@ -850,7 +850,7 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert_eq!(report["safety"]["open_lattice"], true);
     assert_eq!(
         report["safety"]["turn_radii"],
-        serde_json::json!([1.0, 2.0, 1.5, 3.0])
+        serde_json::json!([1.0, 2.0, 1.5, 3.0, 2.25, 2.5])
     );
     assert_eq!(
         report["safety"]["start_headings"],

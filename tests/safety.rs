@@ -448,7 +448,10 @@ fn turning_radius_factors_below_one_or_none_are_refused() {
         .unwrap_err();
         assert!(e.to_string().contains("`turn_radii`"), "{bad:?}: {e}");
     }
-    assert_eq!(SafetyParams::default().turn_radii, [1.0, 2.0, 1.5, 3.0]);
+    assert_eq!(
+        SafetyParams::default().turn_radii,
+        [1.0, 2.0, 1.5, 3.0, 2.25, 2.5]
+    );
 }
 
 #[test]
@@ -465,9 +468,14 @@ fn a_touching_round_is_followed_by_the_open_lattice_whose_track_is_kept_safe() {
     assert!(t.summary.safe, "{:?}", t.safety_message());
     assert!(t.summary.max_e_path_pct <= 2.51);
     // Without it (`open_lattice: false`, `crrt bench safety --no-open-lattice`) no
-    // round at any turning radius is safe here, and no kept plan is the lattice's.
+    // round at the first four turning radii is safe here, and no kept plan is the
+    // lattice's (2.25 × R_min, tried after them, is safe without the lattice too; the
+    // later passes are off here to keep to the lattice's part).
     let off = crrt_core::safety::SafetyParams {
         open_lattice: false,
+        turn_radii: vec![1.0, 2.0, 1.5, 3.0],
+        around_contacts: false,
+        low_tip_weight: None,
         ..Default::default()
     };
     let (map, run) = bench_run_with(120, 15, &off);
@@ -514,8 +522,11 @@ fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe
     // a round starting 0.3 rad further counter-clockwise than the first round, at
     // 1.5 × R_min, is safe and kept.
     use crrt_core::safety::SafetyParams;
+    // (The last pass, with a lower tip weight, is off: it would make this map safe
+    // too.)
     let none = SafetyParams {
         start_headings: vec![],
+        low_tip_weight: None,
         ..SafetyParams::default()
     };
     let (map, without) = bench_run_with(12, 19, &none);
@@ -683,8 +694,11 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     let run_with = |safety: &SafetyParams| {
         plan_smooth_track(&job, safety, &|_| {}, &|_, _| true, &|| false).unwrap()
     };
+    // (The last pass, with a lower tip weight, is off: it would make this map safe
+    // too, in another way.)
     let off = SafetyParams {
         around_contacts: false,
+        low_tip_weight: None,
         ..SafetyParams::default()
     };
     let without = run_with(&off);

@@ -69,7 +69,7 @@ pub struct SafetyCmd {
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub room: Option<f64>,
     /// Turning radii of the `ramped` rounds as multiples of R_min = L/θmax, in the
-    /// order tried (default 1,2,1.5,3).
+    /// order tried (default 1,2,1.5,3,2.25,2.5).
     #[arg(
         long,
         value_name = "FACTORS",

@@ -34,7 +34,7 @@
 //!    through clutter — and pushes, smooths and tracks its path as a round of its own;
 //! 6. while no round is safe within the path-error bound, does 1–5 again planning and
 //!    smoothing with turns of a larger radius ([`SafetyParams::turn_radii`]: 2, 1.5,
-//!    then 3 × R_min; a larger radius is always trackable and the body deviates less
+//!    3, then 2.25 and 2.5 × R_min; a larger radius is always trackable and the body deviates less
 //!    from a gentler curve, but no one radius suits every map) — two radii at a time,
 //!    on this thread and one other, each taking the next radius when its last one
 //!    ends, appended in order up to the first radius with a good round, so the result
@@ -300,8 +300,13 @@ fn bare(
 /// the order tried while no round is safe within the path-error bound. A larger radius
 /// is always trackable (the robot's limits are unchanged) and lowers the body's
 /// deviation from the curve, but no one radius suits every map, and larger ones more
-/// often find no path (BENCHMARKS.md, "Whole-body safety").
-pub const TURN_RADIUS_FACTORS: [f64; 4] = [1.0, 2.0, 1.5, 3.0];
+/// often find no path (BENCHMARKS.md, "Whole-body safety"). 2.25 and 2.5 were added
+/// last: on the 200 maps of the ten bench sets (`--seed 1`, …, `901`) they made map
+/// seeds 711 and 517 safe (711 is safe at 2.25 × R_min with every planner seed tried,
+/// at no radius of the first four), and on three sets fresh for them (`--seed 1301`,
+/// `1401`, `1501`) map seed 1407 (55 of 60 against 54); they cost time only where
+/// no round at the first four is safe within the bound.
+pub const TURN_RADIUS_FACTORS: [f64; 6] = [1.0, 2.0, 1.5, 3.0, 2.25, 2.5];
 
 /// Default [`SafetyParams::start_headings`]: turns (rad) of the start heading of the
 /// first round's curve, in the order tried, each a start heading the rounds' plans
