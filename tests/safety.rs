@@ -791,3 +791,53 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
     let again = track(&traj, &checker, &t.robot, &params, &|_, _| true).unwrap();
     assert_eq!(&again, t);
 }
+
+#[test]
+fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
+    // `crrt gen-map --seed 5 --obstacles 30 --radius 10` then `crrt run --radius 10
+    // --seed 5`: no round keeps the body clear within 2.51 % of the robot length; the
+    // kept track is safe at 2.70 %, and the run says so.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::safety::{SafetyParams, plan_smooth_track};
+    let map = generate_map(&MapGenParams {
+        width: 1000,
+        height: 1000,
+        resolution: 1.0,
+        obstacles: Some(30),
+        start: None,
+        goal: None,
+        radius: 10.0,
+        seed: 5,
+    })
+    .unwrap()
+    .map;
+    let (start, goal) = (map.start.unwrap(), map.goal.unwrap());
+    assert_eq!((start, goal), (v2(30.0, 30.0), v2(970.0, 970.0)));
+    let checker = CollisionChecker::new(&map);
+    let mut job = bench_job(&map, &checker, 5);
+    (job.start, job.goal) = (start, goal);
+    let run = plan_smooth_track(
+        &job,
+        &SafetyParams::default(),
+        &|_| {},
+        &|_, _| true,
+        &|| false,
+    )
+    .unwrap();
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(
+        t.summary.safe && t.summary.max_e_path_pct > 2.51,
+        "{:?}",
+        t.summary
+    );
+    let note = format!(
+        "the kept track is safe with {:.2} %",
+        t.summary.max_e_path_pct
+    );
+    assert!(
+        run.notes.iter().any(|n| n.contains(&note)),
+        "{:?}",
+        run.notes
+    );
+}

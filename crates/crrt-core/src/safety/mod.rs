@@ -460,6 +460,15 @@ fn ramped_on(
         run.chosen += p.rounds;
         return Ok(run);
     }
+    let s = &p.track.summary;
+    if s.safe && s.max_e_path_pct > bound {
+        notes.push(format!(
+            "whole-body safety: no round kept the body clear with the max path error \
+             within {bound} % of the robot length; the kept track is safe with {:.2} % \
+             (the body's clearance comes first)",
+            s.max_e_path_pct
+        ));
+    }
     Ok(kept(job, p, notes))
 }
 
