@@ -70,9 +70,10 @@
 //!     [`SafetyParams::low_tip_weight`] (0.2; the job's λ is 1): the body may then
 //!     trade tip error for clearance within the path-error bound, which changes which
 //!     rounds screen safe; kept only if its track is safe within the bound (on the ten
-//!     bench sets `--seed 1`, `101`, …, `901`: 182 safe runs of 200 against 180, map
-//!     seeds 503 and 716; none of the six unsafe maps of three fresh sets; 0.4–1.3 s
-//!     more on a map that stays unsafe).
+//!     bench sets `--seed 1`, `101`, …, `901`, before the radii 2.25 and 2.5: 182
+//!     safe runs of 200 against 180, map seeds 503 and 716, of which 503 is now safe
+//!     at 2.5 × R_min; none of the six unsafe maps of three fresh sets; 0.4–1.3 s more
+//!     on a map that stays unsafe).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
@@ -302,8 +303,10 @@ fn bare(
 /// deviation from the curve, but no one radius suits every map, and larger ones more
 /// often find no path (BENCHMARKS.md, "Whole-body safety"). 2.25 and 2.5 were added
 /// last: on the 200 maps of the ten bench sets (`--seed 1`, …, `901`) they made map
-/// seeds 711 and 517 safe (711 is safe at 2.25 × R_min with every planner seed tried,
-/// at no radius of the first four), and on three sets fresh for them (`--seed 1301`,
+/// seeds 711, 517 and 503 safe (711 is safe at 2.25 × R_min with every planner seed
+/// tried, at no radius of the first four; 503 was safe before only through the
+/// low-tip-weight pass, now at 2.5 × R_min with less path error), and on three sets
+/// fresh for them (`--seed 1301`,
 /// `1401`, `1501`) map seed 1407 (55 of 60 against 54); they cost time only where
 /// no round at the first four is safe within the bound.
 pub const TURN_RADIUS_FACTORS: [f64; 6] = [1.0, 2.0, 1.5, 3.0, 2.25, 2.5];
@@ -445,8 +448,9 @@ fn ramped_on(
         && let Some(mut run) = low_tip_weight(job, safety, hooks, helpers, choice, lambda)?
     {
         notes.push(format!(
-            "whole-body safety: {} plan-smooth-track rounds left the body touching with \
-             the tip weight lambda = {}; {} more with lambda = {lambda} (the body trades \
+            "whole-body safety: {} plan-smooth-track rounds with the tip weight lambda = \
+             {} kept no track safe within the path-error bound; {} more with lambda = \
+             {lambda} (the body trades \
              tip error for clearance within the path-error bound), kept its round {} \
              (`crrt track --lambda {lambda}` on the run's smooth.json reproduces the track)",
             p.rounds,
