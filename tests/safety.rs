@@ -285,12 +285,19 @@ fn bench_run_with(
     safety: &crrt_core::safety::SafetyParams,
 ) -> (GridMap, crrt_core::safety::SafeRun) {
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::safety::plan_smooth_track;
     let map = bench_job_map(seed, obstacles);
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, seed);
-    let run = plan_smooth_track(&job, safety, &|_| {}, &|_, _| true, &|| false).unwrap();
+    let run = run_safe(&job, safety);
     (map, run)
+}
+
+/// `plan_smooth_track` of `job` with `safety`, without progress, stages or cancelling.
+fn run_safe(
+    job: &crrt_core::safety::Job<'_>,
+    safety: &crrt_core::safety::SafetyParams,
+) -> crrt_core::safety::SafeRun {
+    crrt_core::safety::plan_smooth_track(job, safety, &|_| {}, &|_, _| true, &|| false).unwrap()
 }
 
 /// The job `crrt bench safety` runs on `map` (its map of seed `seed`): start (20, 20),
@@ -375,16 +382,14 @@ fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
     // `crrt bench safety --seed 101`'s map 2 (map seed 103, 31 obstacles): every round
     // with R_min = L/θmax touches; the first round with twice R_min is safe.
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::safety::{SafetyParams, plan_smooth_track};
+    use crrt_core::safety::SafetyParams;
     use crrt_core::track::{Trajectory, screen, track};
     let seed = 103;
     let map = bench_job_map(seed, 31);
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, seed);
     let r_min = job.planner.min_turn_radius;
-    let run_with = |safety: SafetyParams| {
-        plan_smooth_track(&job, &safety, &|_| {}, &|_, _| true, &|| false).unwrap()
-    };
+    let run_with = |safety: SafetyParams| run_safe(&job, &safety);
     // R_min alone (and no other start headings, no rounds around the contacts):
     // touching, and the verdict says so.
     let alone = run_with(SafetyParams {
@@ -576,19 +581,11 @@ fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe
 
     // A start heading the job fixes is kept: no rounds at other headings.
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::safety::plan_smooth_track;
     let checker = CollisionChecker::new(&map);
     let mut job = bench_job(&map, &checker, 12);
     job.planner.start_heading = Some(h0);
-    let fixed = plan_smooth_track(
-        &job,
-        &SafetyParams::default(),
-        &|_| {},
-        &|_, _| true,
-        &|| false,
-    )
-    .unwrap();
-    let fixed_none = plan_smooth_track(&job, &none, &|_| {}, &|_, _| true, &|| false).unwrap();
+    let fixed = run_safe(&job, &SafetyParams::default());
+    let fixed_none = run_safe(&job, &none);
     assert_eq!(fixed.rounds, fixed_none.rounds);
     assert_eq!(fixed.plan.params.start_heading, Some(h0));
 }
@@ -686,14 +683,12 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     // touches (17 steps at best, 9.4 mm deep). With the map blocked at those contacts
     // the rounds find the route along y ≈ 250 and up x ≈ 840, which is safe.
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::safety::{SafetyParams, plan_smooth_track};
+    use crrt_core::safety::SafetyParams;
     use crrt_core::track::{Trajectory, track};
     let map = bench_job_map(20, 27);
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, 1020);
-    let run_with = |safety: &SafetyParams| {
-        plan_smooth_track(&job, safety, &|_| {}, &|_, _| true, &|| false).unwrap()
-    };
+    let run_with = |safety: &SafetyParams| run_safe(&job, safety);
     // (The last pass, with a lower tip weight, is off: it would make this map safe
     // too, in another way.)
     let off = SafetyParams {
@@ -750,15 +745,13 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
     // 0.2 a round at 1.5 R_min screens and tracks safe: the body gives up some tip
     // error for clearance, within the path-error bound.
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::safety::{LOW_TIP_WEIGHT, SafetyParams, plan_smooth_track};
+    use crrt_core::safety::{LOW_TIP_WEIGHT, SafetyParams};
     use crrt_core::track::{Trajectory, track};
     let map = bench_job_map(716, 39);
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, 716);
     assert_eq!(job.track.lambda, 1.0);
-    let run_with = |safety: &SafetyParams| {
-        plan_smooth_track(&job, safety, &|_| {}, &|_, _| true, &|| false).unwrap()
-    };
+    let run_with = |safety: &SafetyParams| run_safe(&job, safety);
     let off = SafetyParams {
         low_tip_weight: None,
         ..SafetyParams::default()
@@ -798,7 +791,7 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
     // --seed 5`: no round keeps the body clear within 2.51 % of the robot length; the
     // kept track is safe at 2.70 %, and the run says so.
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::safety::{SafetyParams, plan_smooth_track};
+    use crrt_core::safety::SafetyParams;
     let map = generate_map(&MapGenParams {
         width: 1000,
         height: 1000,
@@ -816,14 +809,7 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
     let checker = CollisionChecker::new(&map);
     let mut job = bench_job(&map, &checker, 5);
     (job.start, job.goal) = (start, goal);
-    let run = plan_smooth_track(
-        &job,
-        &SafetyParams::default(),
-        &|_| {},
-        &|_, _| true,
-        &|| false,
-    )
-    .unwrap();
+    let run = run_safe(&job, &SafetyParams::default());
     let t = run.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(
