@@ -1,7 +1,7 @@
 //! `crrt track --plot`: tendon lengths and tracking errors over the tip's arc length s,
 //! as stacked line plots in a PNG (the CLI's counterpart of Python's `crrt.plot`).
 
-use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackResult};
+use crrt_core::track::TrackResult;
 use image::{Rgb, RgbImage};
 
 use crate::Failure;
@@ -95,7 +95,7 @@ pub fn track_plot(r: &TrackResult) -> Result<Vec<u8>, Failure> {
     let colliding: Vec<f64> = r
         .steps
         .iter()
-        .filter(|s| s.collision && s.penetration_mm > CONTACT_TOLERANCE_MM)
+        .filter(|s| s.touches())
         .map(|s| s.s)
         .collect();
     let height = 40 + panels.len() as u32 * (PANEL_H + 70);

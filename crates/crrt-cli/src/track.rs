@@ -10,7 +10,9 @@ use crrt_core::kinematics::{Pose2, Robot};
 use crrt_core::map::GridMap;
 use crrt_core::pipeline::{RobotOptions, TrackOptions};
 use crrt_core::smooth::SmoothResult;
-use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackParams, TrackResult, Trajectory, track};
+use crrt_core::track::{
+    CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackStep, Trajectory, track,
+};
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, Rgb};
 
@@ -251,9 +253,8 @@ fn draw_posture(
     for w in pts.windows(2) {
         // Red where the body reaches into its clearance beyond the contact tolerance
         // (a step touching only within it is safe and drawn as such).
-        let hit = step.collision
-            && step.penetration_mm > CONTACT_TOLERANCE_MM
-            && !checker.segment_free(w[0], w[1], radius - CONTACT_TOLERANCE_MM);
+        let hit =
+            step.touches() && !checker.segment_free(w[0], w[1], radius - CONTACT_TOLERANCE_MM);
         canvas.line(w[0], w[1], width, if hit { COLLIDING } else { c });
     }
     canvas.polyline(&pts, 1.0, Rgb([255, 255, 255]));
@@ -320,7 +321,7 @@ pub fn track_picture(
             caption: format!(
                 "zoom (black box): step {i} of {n}, s = {:.0} mm{}",
                 step.s,
-                if touches(step) { ", touching" } else { "" }
+                if step.touches() { ", touching" } else { "" }
             ),
         }
     });
@@ -380,13 +381,8 @@ const INSET_BELOW_PX: f64 = 120.0;
 const INSET_SIDE_PX: f64 = 260.0;
 
 /// The step shown in the inset: the first colliding one, else the largest path error.
-/// Whether a step's body touches beyond the contact tolerance (what makes it unsafe).
-fn touches(step: &crrt_core::track::TrackStep) -> bool {
-    step.collision && step.penetration_mm > CONTACT_TOLERANCE_MM
-}
-
 fn inset_step(r: &TrackResult) -> Option<usize> {
-    r.steps.iter().position(touches).or_else(|| {
+    r.steps.iter().position(TrackStep::touches).or_else(|| {
         (0..r.steps.len()).max_by(|&a, &b| r.steps[a].e_path.total_cmp(&r.steps[b].e_path))
     })
 }

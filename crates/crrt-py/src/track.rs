@@ -5,7 +5,7 @@ use std::sync::atomic::Ordering;
 
 use crrt_core::kinematics::Robot;
 use crrt_core::pipeline::TrackOptions;
-use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackResult, Trajectory, track as core_track};
+use crrt_core::track::{TrackResult, TrackStep, Trajectory, track as core_track};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayLike2};
 use numpy::{PyUntypedArrayMethods, ndarray::ArrayD, ndarray::IxDyn};
 use pyo3::prelude::*;
@@ -177,7 +177,7 @@ impl PyTrackResult {
             self.result
                 .steps
                 .iter()
-                .map(|s| s.collision && s.penetration_mm > CONTACT_TOLERANCE_MM)
+                .map(TrackStep::touches)
                 .collect::<Vec<_>>()
                 .into_pyarray(py),
         )

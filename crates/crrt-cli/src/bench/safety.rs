@@ -252,11 +252,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             c.start_headings.clone().unwrap_or(d.start_headings.clone())
         },
         around_contacts: !c.no_around_contacts,
-        low_tip_weight: if c.no_low_tip_weight {
-            None
-        } else {
-            d.low_tip_weight
-        },
+        low_tip_weight: d.low_tip_weight.filter(|_| !c.no_low_tip_weight),
         ..d
     };
     safety.validate()?;

@@ -34,10 +34,7 @@ impl TrackResult {
     /// Steps that touch beyond [`CONTACT_TOLERANCE_MM`] (the ones that make a track
     /// unsafe); `colliding_steps` also counts those touching only within it.
     pub fn touching_steps(&self) -> usize {
-        self.steps
-            .iter()
-            .filter(|st| st.collision && st.penetration_mm > CONTACT_TOLERANCE_MM)
-            .count()
+        self.steps.iter().filter(|st| st.touches()).count()
     }
 
     /// The safety verdict in a few words, as the CLI's summary line, the track
@@ -125,6 +122,14 @@ pub struct TrackStep {
     pub body: Option<Vec<[f64; 2]>>,
 }
 
+impl TrackStep {
+    /// Whether the body touches beyond [`CONTACT_TOLERANCE_MM`]: what makes a step, and
+    /// so a track, unsafe (`collision` also flags a touch within the tolerance).
+    pub fn touches(&self) -> bool {
+        self.collision && self.penetration_mm > CONTACT_TOLERANCE_MM
+    }
+}
+
 /// Summary of a tracking run (Table III's form: errors relative to the robot length ℓ).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackSummary {
@@ -196,15 +201,14 @@ impl TrackResult {
         // Runs of consecutive touching steps, as tip arc-length ranges.
         let mut runs: Vec<(f64, f64)> = Vec::new();
         let mut previous = false;
-        let touching = |st: &TrackStep| st.collision && st.penetration_mm > CONTACT_TOLERANCE_MM;
         for step in &self.steps {
-            if touching(step) {
+            if step.touches() {
                 match runs.last_mut() {
                     Some(run) if previous => run.1 = step.s,
                     _ => runs.push((step.s, step.s)),
                 }
             }
-            previous = touching(step);
+            previous = step.touches();
         }
         let count = self.touching_steps();
         let shown: Vec<String> = runs
@@ -236,7 +240,7 @@ impl TrackResult {
         });
         // Steps in `colliding_steps` that touch only within the tolerance: named, so
         // the count here and the summary's agree.
-        let grazing = self.steps.iter().filter(|st| st.collision).count() - count;
+        let grazing = s.colliding_steps.saturating_sub(count);
         let grazing = match grazing {
             0 => String::new(),
             n => format!(" (and {n} more touching within the {CONTACT_TOLERANCE_MM} mm tolerance)"),
