@@ -31,11 +31,11 @@ pub struct PyTrackResult {
 }
 
 impl PyTrackResult {
-    fn column<'py>(
+    fn column<'py, T: numpy::Element>(
         &self,
         py: Python<'py>,
-        f: impl Fn(&crrt_core::track::TrackStep) -> f64,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        f: impl Fn(&TrackStep) -> T,
+    ) -> PyResult<Bound<'py, PyArray1<T>>> {
         readonly(
             self.result
                 .steps
@@ -151,14 +151,7 @@ impl PyTrackResult {
     /// Whether the body (with its radius) collides at each step, (T,) bool.
     #[getter]
     fn collision<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        readonly(
-            self.result
-                .steps
-                .iter()
-                .map(|s| s.collision)
-                .collect::<Vec<_>>()
-                .into_pyarray(py),
-        )
+        self.column(py, |s| s.collision)
     }
 
     /// How deep (mm) the body reaches into its radius's clearance at each step (0 where
@@ -173,14 +166,7 @@ impl PyTrackResult {
     /// it), (T,) bool.
     #[getter]
     fn touching<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        readonly(
-            self.result
-                .steps
-                .iter()
-                .map(TrackStep::touches)
-                .collect::<Vec<_>>()
-                .into_pyarray(py),
-        )
+        self.column(py, TrackStep::touches)
     }
 
     /// The body points of every step, (T, K, 2) mm, or ``None`` unless tracked with
