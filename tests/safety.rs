@@ -390,12 +390,14 @@ fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
     let job = bench_job(&map, &checker, seed);
     let r_min = job.planner.min_turn_radius;
     let run_with = |safety: SafetyParams| run_safe(&job, &safety);
-    // R_min alone (and no other start headings, no rounds around the contacts):
+    // R_min alone (and no other start headings, no rounds around the contacts, no
+    // pass with a longer margin ramp):
     // touching, and the verdict says so.
     let alone = run_with(SafetyParams {
         turn_radii: vec![1.0],
         start_headings: vec![],
         around_contacts: false,
+        long_ramp: None,
         ..SafetyParams::default()
     });
     let t = alone.track.as_ref().unwrap();
@@ -481,6 +483,7 @@ fn a_touching_round_is_followed_by_the_open_lattice_whose_track_is_kept_safe() {
         turn_radii: vec![1.0, 2.0, 1.5, 3.0],
         around_contacts: false,
         low_tip_weight: None,
+        long_ramp: None,
         ..Default::default()
     };
     let (map, run) = bench_run_with(120, 15, &off);
@@ -527,11 +530,12 @@ fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe
     // a round starting 0.3 rad further counter-clockwise than the first round, at
     // 1.5 × R_min, is safe and kept.
     use crrt_core::safety::SafetyParams;
-    // (The last pass, with a lower tip weight, is off: it would make this map safe
-    // too.)
+    // (The last passes, a longer margin ramp and a lower tip weight, are off: the
+    // second would make this map safe too.)
     let none = SafetyParams {
         start_headings: vec![],
         low_tip_weight: None,
+        long_ramp: None,
         ..SafetyParams::default()
     };
     let (map, without) = bench_run_with(12, 19, &none);
@@ -689,11 +693,12 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, 1020);
     let run_with = |safety: &SafetyParams| run_safe(&job, safety);
-    // (The last pass, with a lower tip weight, is off: it would make this map safe
-    // too, in another way.)
+    // (The last passes, a longer margin ramp and a lower tip weight, are off: the
+    // second would make this map safe too, in another way.)
     let off = SafetyParams {
         around_contacts: false,
         low_tip_weight: None,
+        long_ramp: None,
         ..SafetyParams::default()
     };
     let without = run_with(&off);
@@ -754,6 +759,7 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
     let run_with = |safety: &SafetyParams| run_safe(&job, safety);
     let off = SafetyParams {
         low_tip_weight: None,
+        long_ramp: None,
         ..SafetyParams::default()
     };
     let without = run_with(&off);
@@ -762,7 +768,12 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
     assert!(!t0.summary.safe, "{:?}", without.notes);
     assert_eq!(t0.params.lambda, 1.0);
 
-    let run = run_with(&SafetyParams::default());
+    // (The pass with a longer margin ramp, before this one, is off: it makes this map
+    // safe too, with lambda = 1.)
+    let run = run_with(&SafetyParams {
+        long_ramp: None,
+        ..SafetyParams::default()
+    });
     let t = run.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(t.summary.safe, "{:?}", t.safety_message());
@@ -786,10 +797,52 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
 }
 
 #[test]
+fn a_run_left_touching_near_the_goal_plans_again_with_a_longer_margin_ramp() {
+    // `crrt bench safety --seed 801`'s map 3 (map seed 804, 35 obstacles): every round
+    // of the passes before it touches near the goal (6 steps at best, 3.9 mm deep at
+    // the tip's s = 1300-1360 mm). With the margin ramped up over 500 mm from the
+    // endpoints instead of 40 mm a round is safe within the path-error bound.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::safety::{LONG_RAMP_MM, SafetyParams};
+    use crrt_core::track::{Trajectory, track};
+    let map = bench_job_map(804, 35);
+    let checker = CollisionChecker::new(&map);
+    let job = bench_job(&map, &checker, 804);
+    let run_with = |safety: &SafetyParams| run_safe(&job, safety);
+    let off = SafetyParams {
+        long_ramp: None,
+        ..SafetyParams::default()
+    };
+    let without = run_with(&off);
+    let t0 = without.track.as_ref().unwrap();
+    check_verdict(&map, t0);
+    assert!(!t0.summary.safe, "{:?}", without.notes);
+
+    let run = run_with(&SafetyParams::default());
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+    assert_eq!(t.params.lambda, 1.0);
+    let ramped = format!("more with it ramped up over {LONG_RAMP_MM} mm");
+    assert!(
+        run.notes.iter().any(|n| n.contains(&ramped)),
+        "{:?}",
+        run.notes
+    );
+    // The kept track is the tracker's own (`crrt track` on the run's smooth.json gives
+    // it).
+    let traj = Trajectory::from_smooth_result(run.smooth.as_ref().unwrap()).unwrap();
+    let again = track(&traj, &checker, &t.robot, &job.track, &|_, _| true).unwrap();
+    assert_eq!(&again, t);
+}
+
+#[test]
 fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
     // `crrt gen-map --seed 5 --obstacles 30 --radius 10` then `crrt run --radius 10
-    // --seed 5`: no round keeps the body clear within 2.51 % of the robot length; the
-    // kept track is safe at 2.70 %, and the run says so.
+    // --seed 5` without the longer margin ramp's pass: no round keeps the body clear
+    // within 2.51 % of the robot length; the kept track is safe at 2.70 %, and the run
+    // says so. (With that pass, the default, a round is safe within the bound.)
     use crrt_core::collision::CollisionChecker;
     use crrt_core::safety::SafetyParams;
     let map = generate_map(&MapGenParams {
@@ -809,7 +862,19 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
     let checker = CollisionChecker::new(&map);
     let mut job = bench_job(&map, &checker, 5);
     (job.start, job.goal) = (start, goal);
-    let run = run_safe(&job, &SafetyParams::default());
+    let within = run_safe(&job, &SafetyParams::default());
+    let t = within.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(
+        t.summary.safe && t.summary.max_e_path_pct <= 2.51,
+        "{:?}",
+        t.summary
+    );
+    let off = SafetyParams {
+        long_ramp: None,
+        ..SafetyParams::default()
+    };
+    let run = run_safe(&job, &off);
     let t = run.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(

@@ -99,6 +99,10 @@ pub struct SafetyCmd {
     /// touches (`ramped` only).
     #[arg(long)]
     pub no_low_tip_weight: bool,
+    /// No pass with the margin ramped up over 500 mm from the endpoints where every
+    /// round touches (`ramped` only).
+    #[arg(long)]
+    pub no_long_ramp: bool,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -253,6 +257,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         },
         around_contacts: !c.no_around_contacts,
         low_tip_weight: d.low_tip_weight.filter(|_| !c.no_low_tip_weight),
+        long_ramp: d.long_ramp.filter(|_| !c.no_long_ramp),
         ..d
     };
     safety.validate()?;
@@ -410,7 +415,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
         out,
         "whole-body safety, {} maps from seed {}{}, body radius {} mm, strategy {:?}, margin {} mm, \
          rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
-         headings {}, around contacts {}, low tip weight {}",
+         headings {}, around contacts {}, long ramp {}, low tip weight {}",
         r.maps,
         r.seed,
         match r.run_seed_offset {
@@ -446,6 +451,10 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             "on"
         } else {
             "off"
+        },
+        match r.safety.long_ramp {
+            Some(l) => format!("{l} mm"),
+            None => "off".to_string(),
         },
         match r.safety.low_tip_weight {
             Some(l) => format!("lambda = {l}"),

@@ -66,6 +66,15 @@
 //!    pass on the maps that still touch, 0.05–0.45 s, whose rounds are chosen by their
 //!    screens alone: the real map's full track decides);
 //! 10. where even that leaves the kept track unsafe or beyond the bound, does 1–8 once
+//!     more with the margin ramped up over [`SafetyParams::long_ramp`] (500 mm) from the
+//!     start and the goal instead of `ramp` (40 mm): paths may then pass closer to
+//!     obstacles within that distance of the endpoints, which gives other routes and
+//!     other approaches to the goal; kept only if its track is safe within the bound
+//!     (on the ten bench sets and six fresh ones, `--seed 1`, `101`, …, `1501`: 5 of
+//!     the 27 maps the policy without it left unsafe, map seeds 804, 818, 906, 1103,
+//!     1217, all touching near the goal before; 1.3 s more on average on a map that
+//!     stays unsafe);
+//! 11. where even that leaves the kept track unsafe or beyond the bound, does 1–8 once
 //!     more with the tracker's tip weight λ lowered to
 //!     [`SafetyParams::low_tip_weight`] (0.2; the job's λ is 1): the body may then
 //!     trade tip error for clearance within the path-error bound, which changes which
@@ -93,10 +102,10 @@
 mod around;
 mod clearance;
 mod keep;
+mod last_passes;
 mod params;
 mod radii;
 mod rounds;
-mod tip_weight;
 mod turning;
 mod widen;
 
@@ -104,11 +113,11 @@ pub use around::AROUND_DISC;
 use around::around_contacts;
 pub use keep::FULL_TRACKS;
 use keep::*;
+use last_passes::last_passes;
+pub use last_passes::{LONG_RAMP_MM, LOW_TIP_WEIGHT};
 pub use params::{SafetyParams, Strategy};
 use radii::*;
 use rounds::*;
-pub use tip_weight::LOW_TIP_WEIGHT;
-use tip_weight::low_tip_weight;
 use turning::*;
 
 pub use clearance::{ClearanceField, ramp_factor};
@@ -442,26 +451,11 @@ fn ramped_on(
         run.notes = notes;
         return Ok(run);
     }
-    if let Some(lambda) = safety.low_tip_weight
-        && lambda < job.track.lambda
-        && !is_good(&p.track.summary, bound)
-        && let Some(mut run) = low_tip_weight(job, safety, hooks, helpers, choice, lambda)?
+    if !is_good(&p.track.summary, bound)
+        && let Some(mut run) = last_passes(job, safety, hooks, helpers, choice, p.rounds)?
     {
-        notes.push(format!(
-            "whole-body safety: {} plan-smooth-track rounds with the tip weight lambda = \
-             {} kept no track safe within the path-error bound; {} more with lambda = \
-             {lambda} (the body trades \
-             tip error for clearance within the path-error bound), kept its round {} \
-             (`crrt track --lambda {lambda}` on the run's smooth.json reproduces the track)",
-            p.rounds,
-            job.track.lambda,
-            run.rounds,
-            run.chosen + 1
-        ));
         notes.append(&mut run.notes);
         run.notes = notes;
-        run.rounds += p.rounds;
-        run.chosen += p.rounds;
         return Ok(run);
     }
     let s = &p.track.summary;

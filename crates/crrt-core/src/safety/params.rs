@@ -72,6 +72,14 @@ pub struct SafetyParams {
     /// bound; kept only if its track is safe within the bound. `None` turns it off.
     /// Default [`LOW_TIP_WEIGHT`](super::LOW_TIP_WEIGHT).
     pub low_tip_weight: Option<f64>,
+    /// Ramp length (mm) of a pass before the low-tip-weight one: where the kept track
+    /// is still not safe within the bound (after the routes around the contacts), the
+    /// rounds of steps 1–8 of the [module docs](super) again with the margin ramped up
+    /// from the start and the goal over this length instead of `ramp` (when longer),
+    /// so paths may pass closer to obstacles within that distance of the endpoints
+    /// (other routes and approaches); kept only if its track is safe within the bound. `None` turns it
+    /// off. Default [`LONG_RAMP_MM`](super::LONG_RAMP_MM).
+    pub long_ramp: Option<f64>,
 }
 
 impl Default for SafetyParams {
@@ -90,6 +98,7 @@ impl Default for SafetyParams {
             start_heading_turn: 1.5,
             around_contacts: true,
             low_tip_weight: Some(super::LOW_TIP_WEIGHT),
+            long_ramp: Some(super::LONG_RAMP_MM),
         }
     }
 }
@@ -146,6 +155,9 @@ impl SafetyParams {
         check_non_negative("room", self.room)?;
         if let Some(l) = self.low_tip_weight {
             check_non_negative("low_tip_weight", l)?;
+        }
+        if let Some(l) = self.long_ramp {
+            check_non_negative("long_ramp", l)?;
         }
         if self.rounds > 20 {
             return Err(CrrtError::param(

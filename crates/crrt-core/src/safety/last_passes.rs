@@ -1,0 +1,108 @@
+//! The last passes of the ramped policy (steps 10 and 11 of the [module docs](super)):
+//! the rounds of steps 1–8 once more with one setting changed — the margin ramped up
+//! over a longer distance from the endpoints, then a lower tip weight λ — where every
+//! round so far touches or strays beyond the path-error bound.
+
+use super::*;
+
+/// Default [`SafetyParams::low_tip_weight`]: on the 20 maps of the ten bench sets
+/// (`crrt bench safety --seed 1`, `101`, …, `901`) left unsafe by the passes before
+/// it, the whole policy with λ = 0.1 or 0.2 made two safe and 0.5 one
+/// (BENCHMARKS.md, "Whole-body safety"); re-tracking their kept curves with a lower λ
+/// made none (the lower weight changes which rounds screen safe). On three fresh sets
+/// (`--seed 1001`, `1101`, `1201`) it saved none of the six unsafe maps.
+pub const LOW_TIP_WEIGHT: f64 = 0.2;
+
+/// Default [`SafetyParams::long_ramp`] (mm): on the 27 maps of sixteen bench sets
+/// (`crrt bench safety --seed 1`, `101`, …, `1501`) that the policy without it left
+/// unsafe, steps 1–8 with the margin ramped over 500 mm made five safe (map seeds 804,
+/// 818, 906, 1103, 1217; every one touched near the goal), over 800 mm three, over
+/// 1000 mm four, with no margin none, with a 20 mm margin two (BENCHMARKS.md, "Where
+/// it stands (ninth session)").
+pub const LONG_RAMP_MM: f64 = 500.0;
+
+/// The rounds of steps 1–8 for `job` with `safety` (no routes around the contacts, no
+/// further pass): the run if its track is safe within the bound, else `None`.
+fn again(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    hooks: &RoundHooks<'_>,
+    helpers: usize,
+    choice: Choice,
+) -> Result<Option<SafeRun>> {
+    let once = SafetyParams {
+        around_contacts: false,
+        long_ramp: None,
+        low_tip_weight: None,
+        ..safety.clone()
+    };
+    let run = ramped_on(job, &once, hooks, helpers, choice)?;
+    let good = run
+        .track
+        .as_ref()
+        .is_some_and(|t| is_good(&t.summary, safety.max_e_path_pct));
+    Ok(good.then_some(run))
+}
+
+/// Steps 10 and 11: where the kept run so far (`rounds` of them; its track not safe
+/// within the bound) can be bettered, the first of the passes of `safety` (a longer
+/// ramp, then a lower tip weight) whose track is safe within the bound, with its rounds
+/// counted after the `rounds` before it and a note on what it changed; else `None`.
+pub(super) fn last_passes(
+    job: &Job<'_>,
+    safety: &SafetyParams,
+    hooks: &RoundHooks<'_>,
+    helpers: usize,
+    choice: Choice,
+    rounds: usize,
+) -> Result<Option<SafeRun>> {
+    let before = |what: &str| {
+        format!(
+            "whole-body safety: {rounds} plan-smooth-track rounds with {what} kept no track \
+             safe within the path-error bound"
+        )
+    };
+    let mut found = None;
+    if let Some(ramp) = safety.long_ramp.filter(|&l| l > safety.ramp) {
+        let longer = SafetyParams {
+            ramp,
+            ..safety.clone()
+        };
+        found = again(job, &longer, hooks, helpers, choice)?.map(|run| {
+            let note = format!(
+                "{}; {} more with it ramped up over {ramp} mm (less margin asked near the \
+                 start and the goal), kept its round {}",
+                before(&format!(
+                    "the margin ramped up over {} mm from the start and the goal",
+                    safety.ramp
+                )),
+                run.rounds,
+                run.chosen + 1
+            );
+            (run, note)
+        });
+    }
+    if found.is_none()
+        && let Some(lambda) = safety.low_tip_weight.filter(|&l| l < job.track.lambda)
+    {
+        let mut low = job.clone();
+        low.track.lambda = lambda;
+        found = again(&low, safety, hooks, helpers, choice)?.map(|run| {
+            let note = format!(
+                "{}; {} more with lambda = {lambda} (the body trades tip error for \
+                 clearance within the path-error bound), kept its round {} (`crrt track \
+                 --lambda {lambda}` on the run's smooth.json reproduces the track)",
+                before(&format!("the tip weight lambda = {}", job.track.lambda)),
+                run.rounds,
+                run.chosen + 1
+            );
+            (run, note)
+        });
+    }
+    Ok(found.map(|(mut run, note)| {
+        run.notes.insert(0, note);
+        run.rounds += rounds;
+        run.chosen += rounds;
+        run
+    }))
+}
