@@ -105,11 +105,7 @@ pub(super) fn around_contacts(
         checker: &checker,
         ..job.clone()
     };
-    let safety_b = SafetyParams {
-        around_contacts: false,
-        low_tip_weight: None,
-        ..safety.clone()
-    };
+    let safety_b = safety.rounds_only();
     // Screened only: the one track that decides is the real map's, below.
     let run = match ramped_on(&job_b, &safety_b, &hooks_b, helpers, Choice::Screened) {
         Ok(run) => run,

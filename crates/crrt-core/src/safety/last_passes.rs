@@ -30,13 +30,7 @@ fn again(
     helpers: usize,
     choice: Choice,
 ) -> Result<Option<SafeRun>> {
-    let once = SafetyParams {
-        around_contacts: false,
-        long_ramp: None,
-        low_tip_weight: None,
-        ..safety.clone()
-    };
-    let run = ramped_on(job, &once, hooks, helpers, choice)?;
+    let run = ramped_on(job, &safety.rounds_only(), hooks, helpers, choice)?;
     let good = run
         .track
         .as_ref()

@@ -66,7 +66,8 @@ pub struct SafetyParams {
     /// point, a source of other routes. Default on.
     pub around_contacts: bool,
     /// Tip weight λ of a last pass: where the kept track is still not safe within the
-    /// bound (after the routes around the contacts), the rounds of steps 1–8 of the
+    /// bound (after the routes around the contacts and the pass with a longer margin
+    /// ramp, `long_ramp`), the rounds of steps 1–8 of the
     /// [module docs](super) again with the tracker's λ lowered to this (when below the
     /// job's), so the body may trade tip error for clearance within the path-error
     /// bound; kept only if its track is safe within the bound. `None` turns it off.
@@ -77,8 +78,8 @@ pub struct SafetyParams {
     /// rounds of steps 1–8 of the [module docs](super) again with the margin ramped up
     /// from the start and the goal over this length instead of `ramp` (when longer),
     /// so paths may pass closer to obstacles within that distance of the endpoints
-    /// (other routes and approaches); kept only if its track is safe within the bound. `None` turns it
-    /// off. Default [`LONG_RAMP_MM`](super::LONG_RAMP_MM).
+    /// (other routes and approaches); kept only if its track is safe within the bound.
+    /// `None` turns it off. Default [`LONG_RAMP_MM`](super::LONG_RAMP_MM).
     pub long_ramp: Option<f64>,
 }
 
@@ -104,6 +105,18 @@ impl Default for SafetyParams {
 }
 
 impl SafetyParams {
+    /// These parameters with every pass after step 8 of the [module docs](super) off
+    /// (the routes around the contacts, the longer ramp, the lower tip weight): what a
+    /// pass that runs steps 1–8 again runs with.
+    pub(super) fn rounds_only(&self) -> SafetyParams {
+        SafetyParams {
+            around_contacts: false,
+            long_ramp: None,
+            low_tip_weight: None,
+            ..self.clone()
+        }
+    }
+
     /// Checks every field (finite, non-negative, bounded rounds, 1 to 8 turning radii
     /// of at least 1 × and at most 100 × the job's).
     pub fn validate(&self) -> Result<()> {
