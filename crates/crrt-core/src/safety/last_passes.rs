@@ -16,9 +16,9 @@ pub const LOW_TIP_WEIGHT: f64 = 0.2;
 /// Default [`SafetyParams::long_ramp`] (mm): on the 27 maps of sixteen bench sets
 /// (`crrt bench safety --seed 1`, `101`, …, `1501`) that the policy without it left
 /// unsafe, steps 1–8 with the margin ramped over 500 mm made five safe (map seeds 804,
-/// 818, 906, 1103, 1217; every one touched near the goal), over 800 mm three, over
-/// 1000 mm four, with no margin none, with a 20 mm margin two (BENCHMARKS.md, "Where
-/// it stands (ninth session)").
+/// 818, 906, 1103, 1217; each touched near the goal, 818 and 906 elsewhere too), over
+/// 800 mm three, over 1000 mm four, with no margin none, with a 20 mm margin two
+/// (BENCHMARKS.md, "Where it stands (ninth session)").
 pub const LONG_RAMP_MM: f64 = 500.0;
 
 /// The rounds of steps 1–8 for `job` with `safety` (no routes around the contacts, no

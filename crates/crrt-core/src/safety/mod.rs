@@ -72,8 +72,8 @@
 //!     other approaches to the goal; kept only if its track is safe within the bound
 //!     (on the ten bench sets and six fresh ones, `--seed 1`, `101`, …, `1501`: 5 of
 //!     the 27 maps the policy without it left unsafe, map seeds 804, 818, 906, 1103,
-//!     1217, all touching near the goal before; 1.3 s more on average on a map that
-//!     stays unsafe);
+//!     1217, each touching near the goal before; about 1.1 s more on a map that stays
+//!     unsafe);
 //! 11. where even that leaves the kept track unsafe or beyond the bound, does 1–8 once
 //!     more with the tracker's tip weight λ lowered to
 //!     [`SafetyParams::low_tip_weight`] (0.2; the job's λ is 1): the body may then
