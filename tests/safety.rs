@@ -300,6 +300,20 @@ fn run_safe(
     crrt_core::safety::plan_smooth_track(job, safety, &|_| {}, &|_, _| true, &|| false).unwrap()
 }
 
+/// Asserts that `run`'s kept track is the tracker's own on its smoothed curve with
+/// `params` (what `crrt track` on the run's smooth.json gives).
+fn check_reproduced(
+    run: &crrt_core::safety::SafeRun,
+    checker: &crrt_core::collision::CollisionChecker,
+    params: &crrt_core::track::TrackParams,
+) {
+    use crrt_core::track::{Trajectory, track};
+    let t = run.track.as_ref().unwrap();
+    let traj = Trajectory::from_smooth_result(run.smooth.as_ref().unwrap()).unwrap();
+    let again = track(&traj, checker, &t.robot, params, &|_, _| true).unwrap();
+    assert_eq!(&again, t);
+}
+
 /// The job `crrt bench safety` runs on `map` (its map of seed `seed`): start (20, 20),
 /// goal (990, 990), 10 mm body, planner and swarm seeded with `seed`, bodies kept.
 fn bench_job<'a>(
@@ -688,7 +702,6 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     // the rounds find the route along y ≈ 250 and up x ≈ 840, which is safe.
     use crrt_core::collision::CollisionChecker;
     use crrt_core::safety::SafetyParams;
-    use crrt_core::track::{Trajectory, track};
     let map = bench_job_map(20, 27);
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, 1020);
@@ -735,11 +748,8 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     );
     // The kept curve is clear on the real map, and its track is the tracker's own
     // there (what `crrt track` on the run's smooth.json gives).
-    let smooth = run.smooth.as_ref().unwrap();
-    assert!(smooth.collision_free);
-    let traj = Trajectory::from_smooth_result(smooth).unwrap();
-    let again = track(&traj, &checker, &t.robot, &job.track, &|_, _| true).unwrap();
-    assert_eq!(&again, t);
+    assert!(run.smooth.as_ref().unwrap().collision_free);
+    check_reproduced(&run, &checker, &job.track);
 }
 
 #[test]
@@ -751,7 +761,6 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
     // error for clearance, within the path-error bound.
     use crrt_core::collision::CollisionChecker;
     use crrt_core::safety::{LOW_TIP_WEIGHT, SafetyParams};
-    use crrt_core::track::{Trajectory, track};
     let map = bench_job_map(716, 39);
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, 716);
@@ -789,11 +798,9 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
     );
     // The kept track is the tracker's own with that weight (`crrt track --lambda 0.2`
     // on the run's smooth.json gives it).
-    let traj = Trajectory::from_smooth_result(run.smooth.as_ref().unwrap()).unwrap();
     let mut params = job.track.clone();
     params.lambda = LOW_TIP_WEIGHT;
-    let again = track(&traj, &checker, &t.robot, &params, &|_, _| true).unwrap();
-    assert_eq!(&again, t);
+    check_reproduced(&run, &checker, &params);
 }
 
 #[test]
@@ -804,7 +811,6 @@ fn a_run_left_touching_near_the_goal_plans_again_with_a_longer_margin_ramp() {
     // endpoints instead of 40 mm a round is safe within the path-error bound.
     use crrt_core::collision::CollisionChecker;
     use crrt_core::safety::{LONG_RAMP_MM, SafetyParams};
-    use crrt_core::track::{Trajectory, track};
     let map = bench_job_map(804, 35);
     let checker = CollisionChecker::new(&map);
     let job = bench_job(&map, &checker, 804);
@@ -832,9 +838,7 @@ fn a_run_left_touching_near_the_goal_plans_again_with_a_longer_margin_ramp() {
     );
     // The kept track is the tracker's own (`crrt track` on the run's smooth.json gives
     // it).
-    let traj = Trajectory::from_smooth_result(run.smooth.as_ref().unwrap()).unwrap();
-    let again = track(&traj, &checker, &t.robot, &job.track, &|_, _| true).unwrap();
-    assert_eq!(&again, t);
+    check_reproduced(&run, &checker, &job.track);
 }
 
 #[test]
