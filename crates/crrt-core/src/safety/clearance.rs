@@ -117,6 +117,12 @@ impl ClearanceField {
         }
     }
 
+    /// The extra clearance (mm) each cell asks, row by row from the top.
+    #[cfg(test)]
+    pub(crate) fn extras(&self) -> &[f32] {
+        &self.extra
+    }
+
     /// Largest extra clearance asked anywhere (mm).
     pub fn max_extra(&self) -> f64 {
         self.extra.iter().copied().fold(0.0, f32::max) as f64

@@ -237,11 +237,86 @@ pub(super) fn raise_at_contacts(
             raises.push((q, done.extra + dev + pen + SAFETY_MM));
         }
     })?;
-    // Largest first: a raise leaves the cells a larger one reached as they are (the
-    // field is the same in any order), so later ones mostly skip.
-    raises.sort_by(|a, b| b.1.total_cmp(&a.1));
-    for (q, extra) in raises {
+    for (q, extra) in uncovered(raises) {
         field.raise_near(job.map, q, r + extra + 20.0, extra);
     }
     Ok(())
+}
+
+/// `raises` (target, extra clearance; each reaching `extra` plus a constant around its
+/// target), largest extra first, without those an earlier kept one covers: a raise
+/// asking `e2` within `e1 - e2` of one asking `e1 >= e2`, or at its very target,
+/// reaches only cells that one reached and asks less of each, so it changes nothing
+/// (a nanometre spare keeps rounding out of it). Applying the rest in this order gives
+/// the field that applying all gives, in any order; the steps' body points share
+/// targets, so most go.
+pub(super) fn uncovered(mut raises: Vec<(Vec2, f64)>) -> Vec<(Vec2, f64)> {
+    // Largest first: a raise leaves the cells a larger one reached as they are.
+    raises.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut kept: Vec<(Vec2, f64)> = Vec::new();
+    for (q, extra) in raises {
+        let covered = kept
+            .iter()
+            .any(|&(q1, e1)| q == q1 || (q - q1).norm() <= e1 - extra - 1e-9);
+        if !covered {
+            kept.push((q, extra));
+        }
+    }
+    kept
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::v2;
+    use crate::rng::Rng64;
+
+    #[test]
+    fn raising_only_the_uncovered_contacts_gives_the_field_of_raising_all() {
+        // 120 x 120 cells of 1 mm, a wall across the middle, endpoints in two corners.
+        let (w, h) = (120, 120);
+        let occ: Vec<bool> = (0..w * h).map(|i| i / w == 60 && i % w < 80).collect();
+        let map = GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap();
+        let (s, g) = (v2(5.0, 5.0), v2(115.0, 115.0));
+        let field = ClearanceField::ramped(&map, s, g, 5.0, 10.0, 20.0);
+        // Body points of many steps: a few shared targets below the wall, jittered
+        // copies, extras of 2-30 mm; above it, a contact along a line whose extra
+        // falls by 0.5 mm per 2 mm (no raise of it covers the next), each twice.
+        let mut rng = Rng64::new(7);
+        let targets: Vec<Vec2> = (0..6)
+            .map(|_| v2(rng.range(10.0, 110.0), rng.range(10.0, 50.0)))
+            .collect();
+        let mut raises = Vec::new();
+        for k in 0..400 {
+            let t = targets[k % targets.len()];
+            let q = if k % 3 == 0 {
+                t
+            } else {
+                t + v2(rng.range(-6.0, 6.0), rng.range(-6.0, 6.0))
+            };
+            raises.push((q, rng.range(2.0, 30.0)));
+        }
+        for k in 0..30 {
+            let q = v2(30.0 + 2.0 * k as f64, 95.0);
+            raises.extend([(q, 20.0 - 0.5 * k as f64); 2]);
+        }
+        let r = 10.0;
+        let mut all = field.clone();
+        for &(q, e) in raises.iter().rev() {
+            all.raise_near(&map, q, r + e + 20.0, e);
+        }
+        let kept = uncovered(raises.clone());
+        assert!(
+            kept.len() < raises.len() / 2,
+            "{} of {}",
+            kept.len(),
+            raises.len()
+        );
+        let mut some = field.clone();
+        for (q, e) in kept {
+            some.raise_near(&map, q, r + e + 20.0, e);
+        }
+        assert_eq!(all.extras(), some.extras());
+        assert!(all.max_extra() > 25.0);
+    }
 }
