@@ -247,8 +247,8 @@ pub(super) fn raise_at_contacts(
 /// target), largest extra first, without those an earlier kept one covers: a raise
 /// asking `e2` within `e1 - e2` of one asking `e1 >= e2`, or at its very target,
 /// reaches only cells that one reached and asks less of each, so it changes nothing
-/// (a nanometre spare keeps rounding out of it). Applying the rest in this order gives
-/// the field that applying all gives, in any order; the steps' body points share
+/// (a spare of 1e-9 mm keeps rounding out of it). Applying the rest in this order
+/// gives the field that applying all gives, in any order; the steps' body points share
 /// targets, so most go.
 pub(super) fn uncovered(mut raises: Vec<(Vec2, f64)>) -> Vec<(Vec2, f64)> {
     // Largest first: a raise leaves the cells a larger one reached as they are.
