@@ -117,10 +117,25 @@ impl ClearanceField {
         }
     }
 
-    /// The extra clearance (mm) each cell asks, row by row from the top.
-    #[cfg(test)]
-    pub(crate) fn extras(&self) -> &[f32] {
-        &self.extra
+    /// [`raise_near`](Self::raise_near) at every `(p, extra)` of `raises`, each reaching
+    /// `beyond` mm further than its `extra`: largest first, skipping each raise an
+    /// applied one covers — asking `e2` within `e1 - e2` of one asking `e1 >= e2`, or
+    /// at its very point, it reaches only cells that one reached and asks less of
+    /// each, so it changes nothing (a spare of 1e-9 mm keeps rounding out of it). The
+    /// field is the one raising at all of them in any order gives; a touching track's
+    /// body points share targets, so most are skipped.
+    pub fn raise_all(&mut self, map: &GridMap, mut raises: Vec<(Vec2, f64)>, beyond: f64) {
+        raises.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let mut applied: Vec<(Vec2, f64)> = Vec::new();
+        for (p, extra) in raises {
+            let covered = applied
+                .iter()
+                .any(|&(q, e)| p == q || (p - q).norm() <= e - extra - 1e-9);
+            if !covered {
+                self.raise_near(map, p, extra + beyond, extra);
+                applied.push((p, extra));
+            }
+        }
     }
 
     /// Largest extra clearance asked anywhere (mm).
@@ -219,5 +234,45 @@ mod tests {
         let grown = raised.grow(&map).unwrap();
         assert!(grown.is_occupied(58, 99 - 50) && !grown.is_occupied(62, 99 - 50));
         assert_eq!(raised.max_extra(), 10.0);
+    }
+
+    #[test]
+    fn raising_at_all_contacts_skips_the_covered_ones_and_gives_the_same_field() {
+        // 120 x 120 cells of 1 mm, a wall across the middle, endpoints in two corners.
+        let (w, h) = (120, 120);
+        let occ: Vec<bool> = (0..w * h).map(|i| i / w == 60 && i % w < 80).collect();
+        let map = GridMap::new(w, h, 1.0, [0.0, 0.0], occ).unwrap();
+        let (s, g) = (v2(5.0, 5.0), v2(115.0, 115.0));
+        let field = ClearanceField::ramped(&map, s, g, 5.0, 10.0, 20.0);
+        // Body points of many steps: a few shared targets below the wall, jittered
+        // copies, extras of 2-30 mm; above it, a contact along a line whose extra
+        // falls by 0.5 mm per 2 mm (no raise of it covers the next), each twice.
+        let mut rng = crate::rng::Rng64::new(7);
+        let targets: Vec<Vec2> = (0..6)
+            .map(|_| v2(rng.range(10.0, 110.0), rng.range(10.0, 50.0)))
+            .collect();
+        let mut raises = Vec::new();
+        for k in 0..400 {
+            let t = targets[k % targets.len()];
+            let q = if k % 3 == 0 {
+                t
+            } else {
+                t + v2(rng.range(-6.0, 6.0), rng.range(-6.0, 6.0))
+            };
+            raises.push((q, rng.range(2.0, 30.0)));
+        }
+        for k in 0..30 {
+            let q = v2(30.0 + 2.0 * k as f64, 95.0);
+            raises.extend([(q, 20.0 - 0.5 * k as f64); 2]);
+        }
+        let beyond = 30.0;
+        let mut each = field.clone();
+        for &(q, e) in raises.iter().rev() {
+            each.raise_near(&map, q, e + beyond, e);
+        }
+        let mut all = field.clone();
+        all.raise_all(&map, raises, beyond);
+        assert_eq!(each.extra, all.extra);
+        assert!(all.max_extra() > 25.0);
     }
 }

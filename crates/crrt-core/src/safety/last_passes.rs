@@ -38,6 +38,16 @@ fn again(
     Ok(good.then_some(run))
 }
 
+/// One of the last passes: the job and parameters it runs steps 1–8 with, and for its
+/// note what the rounds before it had, what it changes, and how to reproduce its track.
+struct Pass<'a> {
+    job: Job<'a>,
+    safety: SafetyParams,
+    was: String,
+    now: String,
+    reproduce: String,
+}
+
 /// Steps 10 and 11: where the kept run so far (`rounds` of them; its track not safe
 /// within the bound) can be bettered, the first of the passes of `safety` (a longer
 /// ramp, then a lower tip weight) whose track is safe within the bound, with its rounds
@@ -50,53 +60,57 @@ pub(super) fn last_passes(
     choice: Choice,
     rounds: usize,
 ) -> Result<Option<SafeRun>> {
-    let before = |what: &str| {
-        format!(
-            "whole-body safety: {rounds} plan-smooth-track rounds with {what} kept no track \
-             safe within the path-error bound"
-        )
-    };
-    let mut found = None;
+    let mut passes = Vec::new();
     if let Some(ramp) = safety.long_ramp.filter(|&l| l > safety.ramp) {
-        let longer = SafetyParams {
-            ramp,
-            ..safety.clone()
-        };
-        found = again(job, &longer, hooks, helpers, choice)?.map(|run| {
-            let note = format!(
-                "{}; {} more with it ramped up over {ramp} mm (less margin asked near the \
-                 start and the goal), kept its round {}",
-                before(&format!(
-                    "the margin ramped up over {} mm from the start and the goal",
-                    safety.ramp
-                )),
-                run.rounds,
-                run.chosen + 1
-            );
-            (run, note)
+        passes.push(Pass {
+            job: job.clone(),
+            safety: SafetyParams {
+                ramp,
+                ..safety.clone()
+            },
+            was: format!(
+                "the margin ramped up over {} mm from the start and the goal",
+                safety.ramp
+            ),
+            now: format!(
+                "it ramped up over {ramp} mm (less margin asked near the start and the goal)"
+            ),
+            reproduce: String::new(),
         });
     }
-    if found.is_none()
-        && let Some(lambda) = safety.low_tip_weight.filter(|&l| l < job.track.lambda)
-    {
+    if let Some(lambda) = safety.low_tip_weight.filter(|&l| l < job.track.lambda) {
         let mut low = job.clone();
         low.track.lambda = lambda;
-        found = again(&low, safety, hooks, helpers, choice)?.map(|run| {
-            let note = format!(
-                "{}; {} more with lambda = {lambda} (the body trades tip error for \
-                 clearance within the path-error bound), kept its round {} (`crrt track \
-                 --lambda {lambda}` on the run's smooth.json reproduces the track)",
-                before(&format!("the tip weight lambda = {}", job.track.lambda)),
-                run.rounds,
-                run.chosen + 1
-            );
-            (run, note)
+        passes.push(Pass {
+            job: low,
+            safety: safety.clone(),
+            was: format!("the tip weight lambda = {}", job.track.lambda),
+            now: format!(
+                "lambda = {lambda} (the body trades tip error for clearance within the \
+                 path-error bound)"
+            ),
+            reproduce: format!(
+                " (`crrt track --lambda {lambda}` on the run's smooth.json reproduces the \
+                 track)"
+            ),
         });
     }
-    Ok(found.map(|(mut run, note)| {
-        run.notes.insert(0, note);
-        run.rounds += rounds;
-        run.chosen += rounds;
-        run
-    }))
+    for pass in passes {
+        if let Some(mut run) = again(&pass.job, &pass.safety, hooks, helpers, choice)? {
+            let note = format!(
+                "whole-body safety: {rounds} plan-smooth-track rounds with {} kept no track \
+                 safe within the path-error bound; {} more with {}, kept its round {}{}",
+                pass.was,
+                run.rounds,
+                pass.now,
+                run.chosen + 1,
+                pass.reproduce
+            );
+            run.notes.insert(0, note);
+            run.rounds += rounds;
+            run.chosen += rounds;
+            return Ok(Some(run));
+        }
+    }
+    Ok(None)
 }

@@ -202,13 +202,14 @@ impl TrackResult {
         let mut runs: Vec<(f64, f64)> = Vec::new();
         let mut previous = false;
         for step in &self.steps {
-            if step.touches() {
+            let touches = step.touches();
+            if touches {
                 match runs.last_mut() {
                     Some(run) if previous => run.1 = step.s,
                     _ => runs.push((step.s, step.s)),
                 }
             }
-            previous = step.touches();
+            previous = touches;
         }
         let count = self.touching_steps();
         let shown: Vec<String> = runs
