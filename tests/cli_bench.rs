@@ -1007,3 +1007,72 @@ fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
         assert_eq!(bench[key], summary[key], "{key}");
     }
 }
+
+#[test]
+fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
+    // Map seed 4 with a 3-section robot of 200 mm arcs (R_min = 200 / (2π/3) = 95.5
+    // mm): the report records the robot, and the bench's run is `crrt run` with the
+    // same robot options on the saved map, its curve bent up to the robot's curvature
+    // limit (not the default robot's), step for step.
+    let dir = tempfile::tempdir().unwrap();
+    let (out_json, maps, run_dir) = (
+        dir.path().join("robot.json"),
+        dir.path().join("maps"),
+        dir.path().join("run"),
+    );
+    let (o, m, r) = (s(&out_json), s(&maps), s(&run_dir));
+    let robot = ["--sections", "3", "--arc-length", "200"];
+    let mut args = vec![
+        "bench",
+        "safety",
+        "--maps",
+        "1",
+        "--seed",
+        "4",
+        "--no-timings",
+    ];
+    args.extend(robot);
+    args.extend(["--save-maps", &m, "--out", &o]);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("robot 3 sections of 200 mm (R_min 95.5 mm)"),
+        "{out}"
+    );
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    assert_eq!(report["robot"]["sections"], 3);
+    assert_eq!(report["robot"]["arc_length"], 200.0);
+    assert_eq!(report["robot"]["body_radius"], 10.0);
+    let bench = &report["runs"][0];
+    assert_eq!(bench["completed"], true, "{bench}");
+    let map = s(&maps.join("map-4.pgm"));
+    let mut args = vec!["run", "--map", &map, "--seed", "4", "--no-timings"];
+    args.extend(robot);
+    args.extend(["--allow-contact", "--out-dir", &r]);
+    let (code, _, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let read = |f: &str| -> Value {
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join(f)).unwrap()).unwrap()
+    };
+    let smooth = read("smooth.json");
+    let limit = 2.0 * std::f64::consts::PI / 3.0 / 200.0;
+    assert!(
+        (smooth["curvature_limit"].as_f64().unwrap() - limit).abs() < 1e-12,
+        "{}",
+        smooth["curvature_limit"]
+    );
+    let track = read("track.json");
+    let summary = &track["summary"];
+    for key in [
+        "safe",
+        "colliding_steps",
+        "steps",
+        "max_e_path_pct",
+        "max_e_tip_pct",
+        "max_penetration_mm",
+    ] {
+        assert_eq!(bench[key], summary[key], "{key}");
+    }
+    // 3 sections of 15 + 200 mm.
+    assert_eq!(track["robot"]["sections"], 3);
+}

@@ -5,7 +5,9 @@
 //! solvable for the body radius (for a radius r above 10 mm: start (2r, 2r) and goal
 //! r mm from the border, as close as the body allows; [`endpoints`]). On each, the main job (plan → smooth → track with the
 //! clearance policy of [`crrt_core::safety`], all defaults, planner and swarm seeded
-//! from the map seed) runs once, the maps one after another so each run has the whole
+//! from the map seed; the default robot or the one `--sections` and `--arc-length`
+//! give, its turning radius and curvature limit resolved as `crrt run` resolves them)
+//! runs once, the maps one after another so each run has the whole
 //! machine. Reported: runs, runs that planned, safe runs, safe runs within the path
 //! error bound, colliding steps, the deepest penetration, max and median path error
 //! and the time per run.
@@ -19,11 +21,11 @@ use crrt_core::CrrtError;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::Robot;
-use crrt_core::map::{MapGenParams, generate_map};
+use crrt_core::map::{GridMap, MapGenParams, generate_map};
+use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions};
 use crrt_core::planner::PlannerParams;
 use crrt_core::rng::Rng64;
 use crrt_core::safety::{Job, SafetyParams, Strategy, plan_smooth_track};
-use crrt_core::smooth::{SmoothMethod, SmoothParams};
 use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackParams};
 use serde::Serialize;
 
@@ -54,6 +56,13 @@ pub struct SafetyCmd {
         allow_hyphen_values = true
     )]
     pub radius: f64,
+    /// Number of sections of the robot (default 4); the turning radius R_min = L/θmax
+    /// and the curvature limit follow the robot, as in `crrt run`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub sections: Option<usize>,
+    /// Arc length L of one section in mm (default 300).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub arc_length: Option<f64>,
     /// Clearance policy: `ramped` (the main job's default) or `uniform` (one margin,
     /// else the bare radius: the policy before whole-body safety).
     #[arg(long, default_value = "ramped")]
@@ -167,6 +176,8 @@ pub struct SafetyReport {
     pub run_seed_offset: u64,
     /// Body radius (mm).
     pub radius: f64,
+    /// The robot (with the body radius).
+    pub robot: Robot,
     /// Clearance policy.
     pub safety: SafetyParams,
     /// Tracking parameters (the seed is per map).
@@ -261,11 +272,13 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         ..d
     };
     safety.validate()?;
-    let robot = Robot {
-        body_radius: c.radius,
-        ..Robot::default()
-    };
-    robot.validate()?;
+    let (start, goal) = endpoints(c.radius);
+    let robot = RobotOptions {
+        sections: c.sections,
+        arc_length: c.arc_length,
+        ..RobotOptions::default()
+    }
+    .resolve(c.radius)?;
     let timings = !c.no_timings;
     let track_params = TrackParams {
         include_body: false,
@@ -273,20 +286,21 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         timings,
         ..TrackParams::default()
     };
-    let smooth = SmoothParams {
-        method: SmoothMethod::Auto,
-        radius: c.radius,
-        ..SmoothParams::default()
+    // The planner's and the smoother's parameters as `crrt run` resolves them for this
+    // robot (R_min = L/θmax, the curvature limit, the largest turn).
+    let plan_options = PlanOptions {
+        start: Some([start.x, start.y]),
+        goal: Some([goal.x, goal.y]),
+        radius: Some(c.radius),
+        ..PlanOptions::default()
     };
-    let planner = PlannerParams {
-        radius: c.radius,
-        ..PlannerParams::default()
-    };
-    planner.validate()?;
+    // (The start, goal and radius are given, so no map default is read.)
+    let no_defaults = GridMap::new(1, 1, 1.0, [0.0, 0.0], vec![false])?;
+    let planner = plan_options.resolve(&no_defaults, &robot)?.params;
+    let smooth = SmoothOptions::default().resolve(&robot, Some(&planner), None)?;
     crate::interrupt::install();
     let pb = super::progress(c.maps, "safety maps");
     let mut runs = Vec::with_capacity(c.maps);
-    let (start, goal) = endpoints(c.radius);
     for i in 0..c.maps {
         check_interrupt()?;
         let map_seed = c.seed + i as u64;
@@ -388,6 +402,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         seed: c.seed,
         run_seed_offset: c.run_seed_offset,
         radius: c.radius,
+        robot,
         track_params,
         completed: done.len(),
         safe: safe.len(),
@@ -413,8 +428,8 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
 fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     let _ = writeln!(
         out,
-        "whole-body safety, {} maps from seed {}{}, body radius {} mm, strategy {:?}, margin {} mm, \
-         rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
+        "whole-body safety, {} maps from seed {}{}, body radius {} mm, robot {} sections of \
+         {} mm (R_min {:.1} mm), strategy {:?}, margin {} mm, rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
          headings {}, around contacts {}, long ramp {}, low tip weight {}",
         r.maps,
         r.seed,
@@ -423,6 +438,9 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             k => format!(" (run seeds: map seed + {k})"),
         },
         r.radius,
+        r.robot.sections,
+        r.robot.arc_length,
+        r.robot.min_turn_radius(),
         r.safety.strategy,
         r.safety.margin,
         r.safety.rounds,
