@@ -944,124 +944,47 @@ fn bench_safety_puts_a_wider_body_as_close_to_the_corners_as_it_fits() {
     assert_eq!(sidecar["radius"], 15.0);
 }
 
-#[test]
-fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
-    // Map seed 3 with run seeds 3 + 5: the bench's run is `crrt run --seed 8` on the
-    // saved map, step for step.
+/// `crrt bench safety --maps 1 --seed SEED` with `bench_args`, saving its map, then
+/// `crrt run` on the saved map with `run_args`: the bench's report (stdout and JSON)
+/// and the run's smooth.json and track.json, after checking that the bench's run has
+/// the run's summary, step for step.
+fn bench_then_run(seed: &str, bench_args: &[&str], run_args: &[&str]) -> [Value; 3] {
     let dir = tempfile::tempdir().unwrap();
     let (out_json, maps, run_dir) = (
-        dir.path().join("k.json"),
+        dir.path().join("bench.json"),
         dir.path().join("maps"),
         dir.path().join("run"),
     );
     let (o, m, r) = (s(&out_json), s(&maps), s(&run_dir));
-    let args = [
-        "bench",
-        "safety",
-        "--maps",
-        "1",
-        "--seed",
-        "3",
-        "--run-seed-offset",
-        "5",
-        "--no-timings",
-        "--save-maps",
-        &m,
-        "--out",
-        &o,
-    ];
-    let (code, out, err) = cli(&args);
-    assert_eq!(code, 0, "{err}");
-    assert!(
-        out.contains("from seed 3 (run seeds: map seed + 5)"),
-        "{out}"
-    );
-    let report: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
-    assert_eq!(report["run_seed_offset"], 5);
-    let bench = &report["runs"][0];
-    assert_eq!(bench["map_seed"], 3);
-    let map = s(&maps.join("map-3.pgm"));
-    let (code, _, err) = cli(&[
-        "run",
-        "--map",
-        &map,
-        "--seed",
-        "8",
-        "--no-timings",
-        "--allow-contact",
-        "--out-dir",
-        &r,
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let track: Value =
-        serde_json::from_str(&std::fs::read_to_string(run_dir.join("track.json")).unwrap())
-            .unwrap();
-    let summary = &track["summary"];
-    for key in [
-        "safe",
-        "colliding_steps",
-        "steps",
-        "max_e_path_pct",
-        "max_penetration_mm",
-    ] {
-        assert_eq!(bench[key], summary[key], "{key}");
-    }
-}
-
-#[test]
-fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
-    // Map seed 4 with a 3-section robot of 200 mm arcs (R_min = 200 / (2π/3) = 95.5
-    // mm): the report records the robot, and the bench's run is `crrt run` with the
-    // same robot options on the saved map, its curve bent up to the robot's curvature
-    // limit (not the default robot's), step for step.
-    let dir = tempfile::tempdir().unwrap();
-    let (out_json, maps, run_dir) = (
-        dir.path().join("robot.json"),
-        dir.path().join("maps"),
-        dir.path().join("run"),
-    );
-    let (o, m, r) = (s(&out_json), s(&maps), s(&run_dir));
-    let robot = ["--sections", "3", "--arc-length", "200"];
     let mut args = vec![
         "bench",
         "safety",
         "--maps",
         "1",
         "--seed",
-        "4",
+        seed,
         "--no-timings",
     ];
-    args.extend(robot);
+    args.extend(bench_args);
     args.extend(["--save-maps", &m, "--out", &o]);
     let (code, out, err) = cli(&args);
     assert_eq!(code, 0, "{err}");
-    assert!(
-        out.contains("robot 3 sections of 200 mm (R_min 95.5 mm)"),
-        "{out}"
-    );
-    let report: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
-    assert_eq!(report["robot"]["sections"], 3);
-    assert_eq!(report["robot"]["arc_length"], 200.0);
-    assert_eq!(report["robot"]["body_radius"], 10.0);
+    let read =
+        |p: &Path| -> Value { serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap() };
+    let mut report = read(&out_json);
+    report["stdout"] = Value::String(out);
     let bench = &report["runs"][0];
     assert_eq!(bench["completed"], true, "{bench}");
-    let map = s(&maps.join("map-4.pgm"));
-    let mut args = vec!["run", "--map", &map, "--seed", "4", "--no-timings"];
-    args.extend(robot);
+    let map = s(&maps.join(format!("map-{seed}.pgm")));
+    let mut args = vec!["run", "--map", &map, "--no-timings"];
+    args.extend(run_args);
     args.extend(["--allow-contact", "--out-dir", &r]);
     let (code, _, err) = cli(&args);
     assert_eq!(code, 0, "{err}");
-    let read = |f: &str| -> Value {
-        serde_json::from_str(&std::fs::read_to_string(run_dir.join(f)).unwrap()).unwrap()
-    };
-    let smooth = read("smooth.json");
-    let limit = 2.0 * std::f64::consts::PI / 3.0 / 200.0;
-    assert!(
-        (smooth["curvature_limit"].as_f64().unwrap() - limit).abs() < 1e-12,
-        "{}",
-        smooth["curvature_limit"]
+    let (smooth, track) = (
+        read(&run_dir.join("smooth.json")),
+        read(&run_dir.join("track.json")),
     );
-    let track = read("track.json");
     let summary = &track["summary"];
     for key in [
         "safe",
@@ -1073,6 +996,50 @@ fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
     ] {
         assert_eq!(bench[key], summary[key], "{key}");
     }
-    // 3 sections of 15 + 200 mm.
+    [report, smooth, track]
+}
+
+#[test]
+fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
+    // Map seed 3 with run seeds 3 + 5: the bench's run is `crrt run --seed 8` on the
+    // saved map, step for step.
+    let [report, _, _] = bench_then_run("3", &["--run-seed-offset", "5"], &["--seed", "8"]);
+    assert!(
+        report["stdout"]
+            .as_str()
+            .unwrap()
+            .contains("from seed 3 (run seeds: map seed + 5)"),
+        "{report}"
+    );
+    assert_eq!(report["run_seed_offset"], 5);
+    assert_eq!(report["runs"][0]["map_seed"], 3);
+}
+
+#[test]
+fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
+    // Map seed 4 with a 3-section robot of 200 mm arcs (R_min = 200 / (2π/3) = 95.5
+    // mm): the report records the robot, and the bench's run is `crrt run` with the
+    // same robot options on the saved map, its curve bent up to the robot's curvature
+    // limit (not the default robot's), step for step.
+    let robot = ["--sections", "3", "--arc-length", "200"];
+    let mut run = vec!["--seed", "4"];
+    run.extend(robot);
+    let [report, smooth, track] = bench_then_run("4", &robot, &run);
+    assert!(
+        report["stdout"]
+            .as_str()
+            .unwrap()
+            .contains("robot 3 sections of 200 mm (R_min 95.5 mm)"),
+        "{report}"
+    );
+    assert_eq!(report["robot"]["sections"], 3);
+    assert_eq!(report["robot"]["arc_length"], 200.0);
+    assert_eq!(report["robot"]["body_radius"], 10.0);
+    let limit = 2.0 * std::f64::consts::PI / 3.0 / 200.0;
+    assert!(
+        (smooth["curvature_limit"].as_f64().unwrap() - limit).abs() < 1e-12,
+        "{}",
+        smooth["curvature_limit"]
+    );
     assert_eq!(track["robot"]["sections"], 3);
 }
