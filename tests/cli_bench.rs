@@ -1042,4 +1042,16 @@ fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
         smooth["curvature_limit"]
     );
     assert_eq!(track["robot"]["sections"], 3);
+    // A robot that cannot be built is refused before any map runs, naming the option.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bad.json");
+    let o = s(&out);
+    for (flag, value, needle) in [
+        ("--sections", "0", "sections"),
+        ("--arc-length", "-5", "arc_length"),
+        ("--arc-length", "nan", "arc_length"),
+    ] {
+        let args = ["bench", "safety", "--maps", "1", flag, value, "--out", &o];
+        assert_bad_input(&args, needle, &out);
+    }
 }
