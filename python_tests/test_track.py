@@ -251,6 +251,17 @@ def test_repair_clears_a_body_that_touches_an_obstacle():
     assert plain.penetration.max() == pytest.approx(plain.summary["max_penetration_mm"])
     assert "NOT SAFE" in repr(plain) and repr(fixed).endswith(", safe)")
     assert fixed.verdict == "safe" and not fixed.touching.any()
+    # Where each colliding step reaches deepest: a body point by the block (within the
+    # radius plus half a 5 mm spacing of it), NaN on the clear steps.
+    hit, where, along = plain.collision, plain.contact, plain.contact_along
+    assert where.shape == (len(plain), 2) and along.shape == (len(plain),)
+    assert np.isnan(where[~hit]).all() and np.isnan(along[~hit]).all()
+    assert np.isfinite(where[hit]).all() and np.isfinite(along[hit]).all()
+    x, y = where[hit, 0], where[hit, 1]
+    assert ((x > 1000.0 - 17.5) & (x < 1010.0 + 17.5) & (abs(y - 200.0) < 1.0)).all(), where[hit]
+    assert ((along[hit] >= 0.0) & (along[hit] <= 4 * (300.0 + 15.0))).all()  # the default robot
+    assert "mm from the base" in plain.safety_message
+    assert np.isnan(fixed.contact).all()
 
 
 def test_a_body_exactly_one_radius_from_a_wall_is_safe_and_says_so():

@@ -56,9 +56,48 @@ fn check_verdict(map: &GridMap, t: &TrackResult) {
         assert!(s.max_penetration_mm > CONTACT_TOLERANCE_MM);
         let m = t.safety_message().expect("a message");
         assert!(m.contains("steps") && m.contains("deepest"), "{m}");
+        // ... and where on the map the body reached deepest.
+        assert!(
+            m.contains(", at body point (") && m.contains("mm from the base"),
+            "{m}"
+        );
     }
     // Exactly clear (no contact at all) agrees with the collision count.
     assert_eq!(oracle_clear(map, t, r).is_ok(), s.colliding_steps == 0);
+    check_contacts(map, t);
+}
+
+/// Each colliding step, and only those, names where it reaches deepest: one of its
+/// body points (at its own d_k) off the feeder part (an end of a checked capsule),
+/// with an obstacle or the border within the clearance left there plus half a
+/// body-point spacing (the deepest place lies on a capsule that ends there).
+fn check_contacts(map: &GridMap, t: &TrackResult) {
+    let (r, spacing) = (t.robot.body_radius, t.robot.spacing);
+    let layout = t.robot.body_layout().unwrap();
+    let d = layout.d();
+    let length = t.robot.length();
+    for step in &t.steps {
+        assert_eq!(step.contact.is_some(), step.collision, "s = {}", step.s);
+        let Some(c) = step.contact else { continue };
+        let j = d
+            .iter()
+            .position(|&dk| dk == c.along_mm)
+            .unwrap_or_else(|| panic!("s = {}: {} mm is no body point's d_k", step.s, c.along_mm));
+        assert_eq!(step.body.as_ref().expect("body points")[j], c.point);
+        assert!(
+            step.s - length + c.along_mm >= -spacing - 1e-9,
+            "s = {}: the contact {} mm along the body lies on the feeder part",
+            step.s,
+            c.along_mm
+        );
+        let p = v2(c.point[0], c.point[1]);
+        let reach = r - step.penetration_mm + 0.5 * spacing + 1e-6;
+        assert!(
+            reach <= 0.0 || !capsule_clear_local(map, p, p, reach),
+            "s = {}: nothing within {reach} mm of the contact {p:?}",
+            step.s
+        );
+    }
 }
 
 fn options(start: [f64; 2], goal: [f64; 2], radius: f64, seed: u64) -> RunOptions {

@@ -311,6 +311,12 @@ class TrackResult:
     def penetration(self) -> _FloatArray:
         """Depth (mm) into the body radius's clearance at each step, (T,)."""
     @property
+    def contact(self) -> _FloatArray:
+        """Deepest-reaching body point at each step, (T, 2) mm; NaN where clear."""
+    @property
+    def contact_along(self) -> _FloatArray:
+        """Its distance along the body from the base, (T,) mm; NaN where clear."""
+    @property
     def touching(self) -> NDArray[np.bool_]:
         """Touching beyond CONTACT_TOLERANCE_MM at each step, (T,) bool."""
     @property

@@ -161,6 +161,27 @@ impl PyTrackResult {
         self.column(py, |s| s.penetration_mm)
     }
 
+    /// Where the body reaches deepest at each step: the body point ``[x, y]`` (mm) next
+    /// to the deepest-reaching capsule, nearer the obstacle; NaN where the step is
+    /// clear, (T, 2). ``contact_along`` is its distance along the body from the base.
+    #[getter]
+    fn contact<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let flat = self
+            .result
+            .steps
+            .iter()
+            .flat_map(|s| s.contact.map_or([f64::NAN; 2], |c| c.point))
+            .collect();
+        readonly(rows_array(py, flat, 2))
+    }
+
+    /// Arc length (mm) from the base along the body of each step's ``contact`` point;
+    /// NaN where the step is clear, (T,).
+    #[getter]
+    fn contact_along<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.column(py, |s| s.contact.map_or(f64::NAN, |c| c.along_mm))
+    }
+
     /// Whether the body touches beyond ``CONTACT_TOLERANCE_MM`` at each step (the steps
     /// that make a track unsafe; ``collision`` also flags those touching only within
     /// it), (T,) bool.

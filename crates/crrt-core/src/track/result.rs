@@ -117,9 +117,25 @@ pub struct TrackStep {
     /// map border (negative outside); 0 when the step is free.
     #[serde(default)]
     pub penetration_mm: f64,
+    /// Where the body reaches deepest at this step (see [`Contact`]); set exactly when
+    /// `collision` is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<Contact>,
     /// The body points `[x, y]`, base to tip (mm); absent when `include_body` is off.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub body: Option<Vec<[f64; 2]>>,
+}
+
+/// Where a colliding step's body reaches deepest into its clearance: of the two body
+/// points that bound the checked capsule reaching deepest (the one that sets
+/// `penetration_mm`), the one nearer an obstacle or the border, within half a body-point
+/// spacing of the deepest place along that capsule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// The body point `[x, y]` (mm).
+    pub point: [f64; 2],
+    /// Its arc length along the body from the base (mm; d_k of Eqs. 13–15).
+    pub along_mm: f64,
 }
 
 impl TrackStep {
@@ -234,8 +250,15 @@ impl TrackResult {
             .filter(|st| st.collision)
             .max_by(|a, b| a.penetration_mm.total_cmp(&b.penetration_mm));
         let depth = deepest.map_or(String::new(), |st| {
+            let at = st.contact.map_or(String::new(), |c| {
+                format!(
+                    ", at body point ({:.1}, {:.1}), {:.0} mm from the base",
+                    c.point[0], c.point[1], c.along_mm
+                )
+            });
             format!(
-                "; deepest {:.3} mm into the {} mm clearance at s = {:.0} mm (tip at ({:.1}, {:.1}))",
+                "; deepest {:.3} mm into the {} mm clearance at s = {:.0} mm (tip at ({:.1}, \
+                 {:.1})){at}",
                 st.penetration_mm, self.robot.body_radius, st.s, st.tip[0], st.tip[1]
             )
         });

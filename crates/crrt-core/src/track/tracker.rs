@@ -11,7 +11,7 @@ use super::cost::StepProblem;
 use super::fit::descend;
 use super::params::{MAX_STEPS, TrackParams};
 use super::repair::{Clearance, SAFETY, repair};
-use super::result::{CONTACT_TOLERANCE_MM, TrackResult, TrackStep, TrackSummary};
+use super::result::{CONTACT_TOLERANCE_MM, Contact, TrackResult, TrackStep, TrackSummary};
 use super::trajectory::Trajectory;
 use crate::collision::{CollisionChecker, DistanceGrid};
 use crate::error::{CrrtError, Result};
@@ -641,15 +641,36 @@ impl Context<'_> {
             .windows(2)
             .enumerate()
             .any(|(k, w)| checked(k) && !self.checker.segment_free(w[0], w[1], r));
-        // The depth is measured only where the exact test found contact.
-        let penetration_mm = if collision {
-            body.windows(2)
-                .enumerate()
-                .filter(|&(k, _)| checked(k))
-                .map(|(_, w)| r - self.checker.segment_clearance(w[0], w[1], r))
-                .fold(0.0, f64::max)
+        // The depth (and where it is) is measured only where the exact test found
+        // contact: the first checked capsule reaching deepest, and its end nearer an
+        // obstacle.
+        let (penetration_mm, contact) = if collision {
+            let mut deepest: Option<(f64, usize)> = None;
+            for (k, w) in body.windows(2).enumerate().filter(|&(k, _)| checked(k)) {
+                let depth = r - self.checker.segment_clearance(w[0], w[1], r);
+                if deepest.is_none_or(|(d, _)| depth > d) {
+                    deepest = Some((depth, k));
+                }
+            }
+            match deepest {
+                Some((depth, k)) => {
+                    let (a, b) = (body[k], body[k + 1]);
+                    let j = if self.checker.clearance(b, r) < self.checker.clearance(a, r) {
+                        k + 1
+                    } else {
+                        k
+                    };
+                    let p = body[j];
+                    let contact = Contact {
+                        point: [p.x, p.y],
+                        along_mm: self.layout.d()[j],
+                    };
+                    (depth.max(0.0), Some(contact))
+                }
+                None => (0.0, None),
+            }
         } else {
-            0.0
+            (0.0, None)
         };
         let bends: Vec<Bend> = bend.iter().map(|&b| Bend::from_planar(b)).collect();
         Ok(TrackStep {
@@ -665,6 +686,7 @@ impl Context<'_> {
             cost: errors.cost,
             collision,
             penetration_mm,
+            contact,
             body: params
                 .include_body
                 .then(|| body.iter().map(|p| [p.x, p.y]).collect()),
