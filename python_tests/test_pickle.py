@@ -98,7 +98,8 @@ ARRAYS = {
     "plan": ["path", "raw_path"],
     "smooth": ["samples", "control_points", "exceeds_limit", "m", "arc_radii"],
     "track": ["s", "base", "bend", "bends", "theta", "phi", "tendon_lengths", "tip",
-              "e_path", "e_tip", "cost", "collision", "penetration", "touching", "bodies"],
+              "e_path", "e_tip", "cost", "collision", "penetration", "contact", "contact_along",
+              "touching", "bodies"],
     "robot": ["body_d", "section_ends"],
 }
 
