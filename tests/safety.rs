@@ -210,7 +210,7 @@ fn the_verdict_matches_the_oracle_on_a_touching_track() {
         &p("smooth.json"),
     ]);
     assert_eq!(code, 0, "{err}");
-    let track_args = |extra: &[&'static str]| {
+    let track_args = |extra: &[&str]| {
         let mut a: Vec<String> = [
             "track",
             "--map",
@@ -243,6 +243,23 @@ fn the_verdict_matches_the_oracle_on_a_touching_track() {
     let (code, out, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("--allow-contact"), "{out}");
+    // The picture rings every touching step's deepest point (dark red, 140/0/0), none
+    // for the 5 mm body the curve was smoothed for, which tracks it safely.
+    let (touching_png, clear_png) = (p("touching.png"), p("clear.png"));
+    let args = track_args(&["--allow-contact", "--png", &touching_png]);
+    let (code, _, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 0, "{err}");
+    let mut args = track_args(&["--png", &clear_png]);
+    let r = args.iter().position(|a| a == "--radius").unwrap();
+    args[r + 1] = "5".to_string();
+    let (code, _, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 0, "the 5 mm body is safe: {err}");
+    let rings = |f: &str| {
+        let img = image::open(f).unwrap().to_rgb8();
+        img.pixels().filter(|px| px.0 == [140, 0, 0]).count()
+    };
+    assert!(rings(&touching_png) > 0);
+    assert_eq!(rings(&clear_png), 0);
 }
 
 #[test]

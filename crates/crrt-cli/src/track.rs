@@ -263,10 +263,11 @@ fn draw_posture(
     }
 }
 
-/// Map, curve, the feeder line and eight postures spread over the run, framed with the
-/// run's verdict in the title, axes, a legend and, when the robot is small on the
-/// picture, a zoomed inset of one posture (the first colliding one, else the one with
-/// the largest path error).
+/// Map, curve, the feeder line and eight postures spread over the run (and the deepest
+/// touching one, if none of those), a ring around each touching step's deepest point,
+/// framed with the run's verdict in the title, axes, a legend and, when the robot is
+/// small on the picture, a zoomed inset of one posture (the first colliding one, else
+/// the one with the largest path error).
 pub fn track_picture(
     map: &GridMap,
     checker: &CollisionChecker,
@@ -287,12 +288,14 @@ pub fn track_picture(
     draw_base(&mut canvas);
     let n = r.steps.len();
     let shown = 8.min(n);
+    let mut drawn = Vec::with_capacity(shown + 1);
     for k in 0..shown {
         let i = if shown > 1 {
             k * (n - 1) / (shown - 1)
         } else {
             0
         };
+        drawn.push(i);
         draw_posture(
             &mut canvas,
             checker,
@@ -300,6 +303,33 @@ pub fn track_picture(
             &r.robot,
             posture_colour(k as f64 / 7.0),
         );
+    }
+    // The eight postures may all miss the steps that touch: the deepest one is drawn
+    // too, and every touching step's deepest point is ringed (1.5 body radii, dark red).
+    let deepest = (0..n).filter(|&i| r.steps[i].touches()).max_by(|&a, &b| {
+        r.steps[a]
+            .penetration_mm
+            .total_cmp(&r.steps[b].penetration_mm)
+    });
+    if let Some(i) = deepest.filter(|i| !drawn.contains(i)) {
+        let at = i as f64 / (n - 1).max(1) as f64;
+        draw_posture(
+            &mut canvas,
+            checker,
+            &r.steps[i],
+            &r.robot,
+            posture_colour(at),
+        );
+        drawn.push(i);
+    }
+    let contacts: Vec<Vec2> = r
+        .steps
+        .iter()
+        .filter(|s| s.touches())
+        .filter_map(|s| s.contact.map(|c| v2(c.point[0], c.point[1])))
+        .collect();
+    for &p in &contacts {
+        canvas.ring(p, 1.5 * r.robot.body_radius, CONTACT_RING);
     }
     let zoom = (r.robot.length() * canvas.scale() < INSET_BELOW_PX)
         .then(|| inset_step(r))
@@ -353,7 +383,7 @@ pub fn track_picture(
         ),
         (
             Swatch::Line(posture_colour(0.0)),
-            format!("{shown} postures, first (blue)"),
+            format!("{} postures, first (blue)", drawn.len()),
         ),
         (
             Swatch::Line(posture_colour(1.0)),
@@ -363,6 +393,14 @@ pub fn track_picture(
             Swatch::Line(COLLIDING),
             "body touching an obstacle".to_string(),
         ),
+    ]);
+    if !contacts.is_empty() {
+        pic.legend.push((
+            Swatch::Dot(CONTACT_RING),
+            "deepest point of each touching step".to_string(),
+        ));
+    }
+    pic.legend.extend([
         (Swatch::Dot(Rgb([0, 0, 0])), "tip".to_string()),
         (Swatch::Dot(colour::START), "start".to_string()),
         (Swatch::Dot(colour::GOAL), "goal".to_string()),
@@ -375,6 +413,8 @@ pub fn track_picture(
 const FEEDER: Rgb<u8> = Rgb([110, 110, 120]);
 /// Colour of body pieces that touch an obstacle.
 const COLLIDING: Rgb<u8> = Rgb([230, 20, 20]);
+/// Colour of the rings around the touching steps' deepest points.
+const CONTACT_RING: Rgb<u8> = Rgb([140, 0, 0]);
 /// A zoomed inset is added when the robot is shorter than this on the picture.
 const INSET_BELOW_PX: f64 = 120.0;
 /// Side of the zoomed inset, px.
