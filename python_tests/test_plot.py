@@ -51,3 +51,20 @@ def test_helpers_draw_into_given_axes():
     assert crrt.plot.trajectory(np.zeros((1, 5)), ax) is ax  # too short: nothing drawn
     m = crrt.GridMap(np.eye(10, dtype=bool), resolution=2.0, origin=(5.0, 5.0))
     assert crrt.plot.map(m, ax).get_xlim() == (5.0, 25.0)
+
+
+def test_tracking_rings_each_touching_steps_deepest_point():
+    # A straight trajectory past a 10 x 10 mm block inside the 15 mm body, unrepaired.
+    occ = np.zeros((80, 400), dtype=bool)  # 5 mm cells: 2000 x 400 mm
+    occ[80 - 1 - 43 : 80 - 41, 200:202] = True  # x in [1000, 1010), y in [205, 215)
+    m = crrt.GridMap(occ, resolution=5.0)
+    samples = np.array([[s, 100.0 + s, 200.0, 0.0, 0.0] for s in np.arange(0.0, 1805.0, 5.0)])
+    with pytest.warns(crrt.UnsafeTrackWarning):
+        tr = crrt.track(m, samples, radius=15.0, repair=False, feed_step=40.0, particles=12,
+                        pso_iterations=25)
+    ax = crrt.plot.tracking(m, tr)
+    (rings,) = [ln for ln in ax.lines if ln.get_label() == "deepest point of a touching step"]
+    want = tr.contact[tr.touching]
+    assert len(want) > 0
+    assert np.array_equal(np.asarray(rings.get_xdata()), want[:, 0])
+    assert np.array_equal(np.asarray(rings.get_ydata()), want[:, 1])

@@ -222,7 +222,8 @@ def tracking(
     """Map, (optionally) the trajectory, and the robot postures of a
     :class:`crrt.TrackResult` with their tips (bodies recomputed from each step's base
     and bends when the result holds none); steps touching beyond the contact tolerance
-    (``result.touching``) are drawn in red. ``every``
+    (``result.touching``) are drawn in red, and each one's deepest point
+    (``result.contact``) is ringed in dark red. ``every``
     thins the postures (default: about 20)."""
     ax = map(grid, ax)
     if smooth_result is not None:
@@ -238,6 +239,11 @@ def tracking(
     hit = np.flatnonzero(result.touching)[::step]
     for i in hit:
         ax.plot(bodies[i, :, 0], bodies[i, :, 1], color="tab:red", linewidth=1.0, alpha=0.5)
+    touching = np.asarray(result.touching, dtype=bool)
+    if touching.any():
+        c = result.contact[touching]
+        ax.plot(c[:, 0], c[:, 1], "o", markerfacecolor="none", markeredgecolor="darkred",
+                markersize=6, label="deepest point of a touching step")
     ax.plot(result.tip[:, 0], result.tip[:, 1], ".", color="k", markersize=2)
     return ax
 
