@@ -306,11 +306,7 @@ pub fn track_picture(
     }
     // The eight postures may all miss the steps that touch: the deepest one is drawn
     // too, and every touching step's deepest point is ringed (1.5 body radii, dark red).
-    let deepest = (0..n).filter(|&i| r.steps[i].touches()).max_by(|&a, &b| {
-        r.steps[a]
-            .penetration_mm
-            .total_cmp(&r.steps[b].penetration_mm)
-    });
+    let deepest = r.deepest_step().filter(|&i| r.steps[i].touches());
     if let Some(i) = deepest.filter(|i| !drawn.contains(i)) {
         let at = i as f64 / (n - 1).max(1) as f64;
         draw_posture(

@@ -21,7 +21,7 @@ use crrt_core::CrrtError;
 use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::Robot;
-use crrt_core::map::{GridMap, MapGenParams, generate_map};
+use crrt_core::map::{MapGenParams, generate_map};
 use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions};
 use crrt_core::planner::PlannerParams;
 use crrt_core::rng::Rng64;
@@ -288,15 +288,11 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
     };
     // The planner's and the smoother's parameters as `crrt run` resolves them for this
     // robot (R_min = L/θmax, the curvature limit, the largest turn).
-    let plan_options = PlanOptions {
-        start: Some([start.x, start.y]),
-        goal: Some([goal.x, goal.y]),
+    let planner = PlanOptions {
         radius: Some(c.radius),
         ..PlanOptions::default()
-    };
-    // (The start, goal and radius are given, so no map default is read.)
-    let no_defaults = GridMap::new(1, 1, 1.0, [0.0, 0.0], vec![false])?;
-    let planner = plan_options.resolve(&no_defaults, &robot)?.params;
+    }
+    .params(&robot, None)?;
     let smooth = SmoothOptions::default().resolve(&robot, Some(&planner), None)?;
     crate::interrupt::install();
     let pb = super::progress(c.maps, "safety maps");

@@ -179,12 +179,24 @@ impl PlanOptions {
     pub fn resolve(&self, map: &GridMap, robot: &Robot) -> Result<PlanSetup> {
         let start = point(self.start, map.start, "start")?;
         let goal = point(self.goal, map.goal, "goal")?;
+        let params = self.params(robot, map.radius)?;
+        Ok(PlanSetup {
+            start,
+            goal,
+            params,
+        })
+    }
+
+    /// The validated planner parameters of [`PlanOptions::resolve`] alone, with
+    /// `map_radius` the map's suggested body radius (if any): what needs no start or
+    /// goal (a benchmark drawing its own maps).
+    pub fn params(&self, robot: &Robot, map_radius: Option<f64>) -> Result<PlannerParams> {
         let d = self.preset.unwrap_or_default().planner();
         let params = PlannerParams {
             algorithm: self.algorithm.unwrap_or(d.algorithm),
             seed: self.seed.unwrap_or(d.seed),
             step: self.step.unwrap_or(d.step),
-            radius: self.radius.or(map.radius).unwrap_or(robot.body_radius),
+            radius: self.radius.or(map_radius).unwrap_or(robot.body_radius),
             max_iterations: self.max_iterations.unwrap_or(d.max_iterations),
             goal_tolerance: self.goal_tolerance,
             rewire_radius: self.rewire_radius,
@@ -207,11 +219,7 @@ impl PlanOptions {
             ..d
         };
         params.validate()?;
-        Ok(PlanSetup {
-            start,
-            goal,
-            params,
-        })
+        Ok(params)
     }
 }
 

@@ -194,6 +194,19 @@ pub struct TrackSummary {
 }
 
 impl TrackResult {
+    /// Index of the colliding step that reaches deepest into its clearance (the last
+    /// of equals), if any step collides: the one the safety message and the track
+    /// picture show.
+    pub fn deepest_step(&self) -> Option<usize> {
+        (0..self.steps.len())
+            .filter(|&i| self.steps[i].collision)
+            .max_by(|&a, &b| {
+                self.steps[a]
+                    .penetration_mm
+                    .total_cmp(&self.steps[b].penetration_mm)
+            })
+    }
+
     /// The safety verdict as one line: `None` for a safe track, else how many steps
     /// touch beyond [`CONTACT_TOLERANCE_MM`] (and how many more only within it, which
     /// `colliding_steps` also counts), where (the tip's arc-length ranges of the
@@ -244,12 +257,8 @@ impl TrackResult {
         } else {
             String::new()
         };
-        let deepest = self
-            .steps
-            .iter()
-            .filter(|st| st.collision)
-            .max_by(|a, b| a.penetration_mm.total_cmp(&b.penetration_mm));
-        let depth = deepest.map_or(String::new(), |st| {
+        let depth = self.deepest_step().map_or(String::new(), |i| {
+            let st = &self.steps[i];
             let at = st.contact.map_or(String::new(), |c| {
                 format!(
                     ", at body point ({:.1}, {:.1}), {:.0} mm from the base",
