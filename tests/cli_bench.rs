@@ -860,13 +860,14 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert!(
         out.contains(
             "other start headings turned by 0.3, -0.3, 0.1, -0.1 rad at 1.5 x R_min, around \
-             contacts on, long ramp 500 mm, low tip weight lambda = 0.2"
+             contacts on, long ramp 500 mm, low tip weight lambda = 0.2, curve shaping on"
         ),
         "{out}"
     );
     assert_eq!(report["safety"]["around_contacts"], true);
     assert_eq!(report["safety"]["low_tip_weight"], 0.2);
     assert_eq!(report["safety"]["long_ramp"], 500.0);
+    assert_eq!(report["safety"]["shape"], true);
     let mut args = base.to_vec();
     args.extend([
         "--no-open-lattice",
@@ -876,6 +877,7 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         "--no-around-contacts",
         "--no-low-tip-weight",
         "--no-long-ramp",
+        "--no-shape",
     ]);
     args.extend(["--out", &b_s]);
     let (code, out, err) = cli(&args);
@@ -893,13 +895,15 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert_eq!(report["safety"]["start_headings"], serde_json::json!([]));
     assert!(
         out.contains(
-            "other start headings off, around contacts off, long ramp off, low tip weight off"
+            "other start headings off, around contacts off, long ramp off, low tip weight off, \
+             curve shaping off"
         ),
         "{out}"
     );
     assert_eq!(report["safety"]["around_contacts"], false);
     assert!(report["safety"]["low_tip_weight"].is_null());
     assert!(report["safety"]["long_ramp"].is_null());
+    assert_eq!(report["safety"]["shape"], false);
     let c = dir.path().join("c.json");
     let mut args = base.to_vec();
     let c_s = s(&c);

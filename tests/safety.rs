@@ -461,9 +461,10 @@ fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
     let r_min = job.planner.min_turn_radius;
     let run_with = |safety: SafetyParams| run_safe(&job, &safety);
     // R_min alone (and no other start headings, no rounds around the contacts, no
-    // pass with a longer margin ramp):
+    // pass with a longer margin ramp, no curve shaping):
     // touching, and the verdict says so.
     let alone = run_with(SafetyParams {
+        shape: false,
         turn_radii: vec![1.0],
         start_headings: vec![],
         around_contacts: false,
@@ -549,6 +550,7 @@ fn a_touching_round_is_followed_by_the_open_lattice_whose_track_is_kept_safe() {
     // lattice's (2.25 × R_min, tried after them, is safe without the lattice too; the
     // later passes are off here to keep to the lattice's part).
     let off = crrt_core::safety::SafetyParams {
+        shape: false,
         open_lattice: false,
         turn_radii: vec![1.0, 2.0, 1.5, 3.0],
         around_contacts: false,
@@ -600,9 +602,10 @@ fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe
     // a round starting 0.3 rad further counter-clockwise than the first round, at
     // 1.5 × R_min, is safe and kept.
     use crrt_core::safety::SafetyParams;
-    // (The last passes, a longer margin ramp and a lower tip weight, are off: the
-    // second would make this map safe too.)
+    // (The last passes, a longer margin ramp and a lower tip weight, and the curve
+    // shaping are off: the second would make this map safe too.)
     let none = SafetyParams {
+        shape: false,
         start_headings: vec![],
         low_tip_weight: None,
         long_ramp: None,
@@ -765,6 +768,7 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     // (The last passes, a longer margin ramp and a lower tip weight, are off: the
     // second would make this map safe too, in another way.)
     let off = SafetyParams {
+        shape: false,
         around_contacts: false,
         low_tip_weight: None,
         long_ramp: None,
@@ -823,6 +827,7 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
     assert_eq!(job.track.lambda, 1.0);
     let run_with = |safety: &SafetyParams| run_safe(&job, safety);
     let off = SafetyParams {
+        shape: false,
         low_tip_weight: None,
         long_ramp: None,
         ..SafetyParams::default()
@@ -872,6 +877,7 @@ fn a_run_left_touching_near_the_goal_plans_again_with_a_longer_margin_ramp() {
     let job = bench_job(&map, &checker, 804);
     let run_with = |safety: &SafetyParams| run_safe(&job, safety);
     let off = SafetyParams {
+        shape: false,
         long_ramp: None,
         ..SafetyParams::default()
     };
@@ -931,6 +937,7 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
         t.summary
     );
     let off = SafetyParams {
+        shape: false,
         long_ramp: None,
         ..SafetyParams::default()
     };
@@ -951,4 +958,74 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
         "{:?}",
         run.notes
     );
+}
+
+#[test]
+fn a_run_left_touching_by_every_pass_reshapes_its_curve_and_keeps_a_safe_track() {
+    // `crrt bench safety --seed 1401`'s map 8 (map seed 1409, 21 obstacles): every round
+    // and pass before the last step leaves the body touching (six steps, 6.3 mm deep,
+    // the base section beside the box at about (80-200, 330-400) as the curve turns
+    // off the left wall). Reshaping the kept curve with the tracker in the loop gives a
+    // B-spline whose track is safe within the bound.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::safety::{SHAPE_CONTROL_POINTS, SafetyParams};
+    use crrt_core::smooth::SmoothMethod;
+    let map = bench_job_map(1409, 21);
+    let checker = CollisionChecker::new(&map);
+    let job = bench_job(&map, &checker, 1409);
+    let without = run_safe(
+        &job,
+        &SafetyParams {
+            shape: false,
+            ..SafetyParams::default()
+        },
+    );
+    let t0 = without.track.as_ref().unwrap();
+    check_verdict(&map, t0);
+    assert!(!t0.summary.safe, "{:?}", without.notes);
+    assert_eq!(
+        without.smooth.as_ref().unwrap().method,
+        SmoothMethod::Fillet
+    );
+
+    let run = run_safe(&job, &SafetyParams::default());
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+    assert!(
+        run.notes
+            .iter()
+            .any(|n| n.contains("the kept curve reshaped with the tracker in the loop")),
+        "{:?}",
+        run.notes
+    );
+    // The plan and the rounds are those of the run without the step; the curve is a
+    // clamped cubic spline from the start to the goal within the curvature limit,
+    // clear of the map for the body radius (within 0.005 mm, at the start 10 mm from
+    // both walls) at every sample.
+    assert_eq!(run.plan.path, without.plan.path);
+    assert_eq!((run.rounds, run.chosen), (without.rounds, without.chosen));
+    let smooth = run.smooth.as_ref().unwrap();
+    assert_eq!((smooth.method, smooth.degree), (SmoothMethod::Bspline, 3));
+    assert_eq!(smooth.control_points.len(), SHAPE_CONTROL_POINTS);
+    assert_eq!(smooth.control_points[0], [20.0, 20.0]);
+    assert_eq!(
+        smooth.control_points[SHAPE_CONTROL_POINTS - 1],
+        [990.0, 990.0]
+    );
+    assert!(smooth.collision_free && smooth.exceeds_limit.is_empty());
+    assert!(smooth.max_curvature <= job.smooth.curvature_limit);
+    for s in &smooth.samples {
+        let p = v2(s[1], s[2]);
+        assert!(checker.clearance(p, 10.0) >= 10.0 - 0.005, "{s:?}");
+    }
+    assert!(
+        smooth
+            .samples
+            .iter()
+            .all(|s| s[4].abs() <= smooth.max_curvature)
+    );
+    // The kept track is the tracker's own (`crrt track` on the run's smooth.json).
+    check_reproduced(&run, &checker, &job.track);
 }

@@ -165,6 +165,34 @@ pub fn minimize<F>(
 where
     F: Fn(&[f64]) -> f64 + Sync,
 {
+    minimize_watched(config, bounds, initial, cost, &mut |_, _| true)
+}
+
+/// [`minimize`] with `watch(iterations, best_cost)` called on the caller's thread after
+/// each iteration's evaluations: returning false ends the run there (to poll a cancel
+/// flag that is not `Sync`, or to stop at a good enough cost). The random stream and
+/// every evaluation up to that point are [`minimize`]'s, so the result is the one
+/// `minimize` would reach with `iterations` set to that many.
+///
+/// ```
+/// use crrt_core::pso::{minimize, minimize_watched, PsoConfig};
+/// let config = PsoConfig { parallel: false, ..PsoConfig::default() };
+/// let sphere = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>();
+/// let r = minimize_watched(&config, &[(-5.0, 5.0); 2], &[], sphere, &mut |_, c| c > 0.1).unwrap();
+/// assert!(r.best_cost <= 0.1 && r.iterations < 100);
+/// let same = PsoConfig { iterations: r.iterations, ..config };
+/// assert_eq!(minimize(&same, &[(-5.0, 5.0); 2], &[], sphere).unwrap(), r);
+/// ```
+pub fn minimize_watched<F>(
+    config: &PsoConfig,
+    bounds: &[(f64, f64)],
+    initial: &[&[f64]],
+    cost: F,
+    watch: &mut dyn FnMut(usize, f64) -> bool,
+) -> Result<PsoResult>
+where
+    F: Fn(&[f64]) -> f64 + Sync,
+{
     config.validate()?;
     check_bounds(bounds)?;
     let dim = bounds.len();
@@ -246,6 +274,9 @@ where
             if config.patience.is_some_and(|p| stall >= p) {
                 break;
             }
+        }
+        if !watch(iterations, gcost) {
+            break;
         }
     }
 

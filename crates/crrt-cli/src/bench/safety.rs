@@ -112,6 +112,10 @@ pub struct SafetyCmd {
     /// round touches (`ramped` only).
     #[arg(long)]
     pub no_long_ramp: bool,
+    /// No last step reshaping the kept curve with the tracker in the loop where every
+    /// pass leaves the body touching (`ramped` only).
+    #[arg(long)]
+    pub no_shape: bool,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -269,6 +273,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         around_contacts: !c.no_around_contacts,
         low_tip_weight: d.low_tip_weight.filter(|_| !c.no_low_tip_weight),
         long_ramp: d.long_ramp.filter(|_| !c.no_long_ramp),
+        shape: !c.no_shape,
         ..d
     };
     safety.validate()?;
@@ -426,7 +431,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
         out,
         "whole-body safety, {} maps from seed {}{}, body radius {} mm, robot {} sections of \
          {} mm (R_min {:.1} mm), strategy {:?}, margin {} mm, rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
-         headings {}, around contacts {}, long ramp {}, low tip weight {}",
+         headings {}, around contacts {}, long ramp {}, low tip weight {}, curve shaping {}",
         r.maps,
         r.seed,
         match r.run_seed_offset {
@@ -474,6 +479,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             Some(l) => format!("lambda = {l}"),
             None => "off".to_string(),
         },
+        if r.safety.shape { "on" } else { "off" },
     );
     let _ = writeln!(
         out,

@@ -82,7 +82,18 @@
 //!     bench sets `--seed 1`, `101`, …, `901`, before the radii 2.25 and 2.5: 182
 //!     safe runs of 200 against 180, map seeds 503 and 716, of which 503 is now safe
 //!     at 2.5 × R_min; none of the six unsafe maps of three fresh sets; 0.4–1.3 s more
-//!     on a map that stays unsafe).
+//!     on a map that stays unsafe);
+//! 12. where even that leaves the kept track unsafe or beyond the bound, reshapes the
+//!     kept curve with the tracker in the loop ([`SafetyParams::shape`]; the module
+//!     `shape`): a clamped cubic B-spline fitted to it over
+//!     [`SHAPE_CONTROL_POINTS`] control points, whose interior points a seeded swarm
+//!     moves by up to [`SHAPE_SPREAD_MM`] to minimise the screened track's summed
+//!     penetration (with its path error, the curve's clearance and its curvature
+//!     limit as penalties); kept only if the curve keeps the radius clear within the
+//!     curvature limit and its full track is safe within the bound. Every pass
+//!     before it plans curves by the map alone; this one lets the body's measured
+//!     deviation — largest in the base section, which is pinned to the curve's pose
+//!     — shape the curve (SHAPE_RESULTS).
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
@@ -106,6 +117,7 @@ mod last_passes;
 mod params;
 mod radii;
 mod rounds;
+mod shape;
 mod turning;
 mod widen;
 
@@ -118,6 +130,10 @@ pub use last_passes::{LONG_RAMP_MM, LOW_TIP_WEIGHT};
 pub use params::{SafetyParams, Strategy};
 use radii::*;
 use rounds::*;
+use shape::shape_curve;
+pub use shape::{
+    SHAPE_CONTROL_POINTS, SHAPE_ITERATIONS, SHAPE_PARTICLES, SHAPE_PATIENCE, SHAPE_SPREAD_MM,
+};
 use turning::*;
 
 pub use clearance::{ClearanceField, ramp_factor};
@@ -346,7 +362,25 @@ fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
 /// of [`SafetyParams::turn_radii`] in turn (the `curvature` turn test only; other tests
 /// plan with the job's radius alone).
 fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
-    ramped_on(job, safety, hooks, HELPERS, Choice::Full)
+    let mut run = ramped_on(job, safety, hooks, HELPERS, Choice::Full)?;
+    let bound = safety.max_e_path_pct;
+    if safety.shape
+        && let (Some(smooth), Some(t)) = (&run.smooth, &run.track)
+        && !is_good(&t.summary, bound)
+        && let Some(shaped) = shape_curve(job, safety, hooks, smooth, t)?
+    {
+        run.notes.push(format!(
+            "whole-body safety: no round's track was safe within the path-error bound; \
+             the kept curve reshaped with the tracker in the loop (a clamped cubic \
+             B-spline over {SHAPE_CONTROL_POINTS} control points, moved up to {:.1} mm \
+             from their fit to the curve, {} screened tracks): its track is safe within \
+             the bound",
+            shaped.moved_mm, shaped.evaluations
+        ));
+        run.smooth = Some(shaped.smooth);
+        run.track = Some(shaped.track);
+    }
+    Ok(run)
 }
 
 /// Threads besides the caller's that run the turning radii (and the start headings) of

@@ -81,6 +81,11 @@ pub struct SafetyParams {
     /// (other routes and approaches); kept only if its track is safe within the bound.
     /// `None` turns it off. Default [`LONG_RAMP_MM`](super::LONG_RAMP_MM).
     pub long_ramp: Option<f64>,
+    /// Whether a `Ramped` run whose kept track is still not safe within the bound after
+    /// every pass reshapes the kept curve with the tracker in the loop (step 12 of the
+    /// [module docs](super), [`SHAPE_CONTROL_POINTS`](super::SHAPE_CONTROL_POINTS)):
+    /// kept only if its track is safe within the bound. Default on.
+    pub shape: bool,
 }
 
 impl Default for SafetyParams {
@@ -100,6 +105,7 @@ impl Default for SafetyParams {
             around_contacts: true,
             low_tip_weight: Some(super::LOW_TIP_WEIGHT),
             long_ramp: Some(super::LONG_RAMP_MM),
+            shape: true,
         }
     }
 }

@@ -50,7 +50,7 @@ use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result};
 use crate::geom::fillet::fillets_fit;
 use crate::geom::{Vec2, turn_angle};
-use result::ResultParts;
+pub(crate) use result::ResultParts;
 
 /// Most samples a result may hold (`length / ds`), so a tiny `ds` is refused instead of
 /// exhausting memory.
