@@ -24,8 +24,9 @@
 //! curve's first 700 mm), and no planner cost predicts that. Here the tracker measures
 //! it for each candidate curve. The swarm polls the run's cancel hook after each
 //! iteration and stops when the objective falls below 0.05, after [`SHAPE_PATIENCE`]
-//! iterations without improving it, or after [`SHAPE_ITERATIONS`]: a deterministic
-//! budget of evaluations, the same for any thread count.
+//! iterations without improving it, at iteration [`SHAPE_CHECK_AT`] if it is still above
+//! [`SHAPE_KEEP_FRACTION`] of its value after the first, or after [`SHAPE_ITERATIONS`]:
+//! a deterministic budget of evaluations, the same for any thread count.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -50,6 +51,16 @@ pub const SHAPE_ITERATIONS: usize = 60;
 
 /// Swarm iterations without a better objective that end the search.
 pub const SHAPE_PATIENCE: usize = 20;
+
+/// Iteration at which a search that has not brought the objective below
+/// [`SHAPE_KEEP_FRACTION`] of its value after the first iteration gives up.
+pub const SHAPE_CHECK_AT: usize = 20;
+
+/// See [`SHAPE_CHECK_AT`]. On the 22 maps of the sixteen bench sets this step was
+/// measured on, the five it made safe had reached 0 by then or were at 4 and 12 % of
+/// their first value (the first reached 0 only at iteration 45); of the rest, those at
+/// 40–70 % (map seeds 14, 118, 408) stayed far from 0 through 60 iterations.
+pub const SHAPE_KEEP_FRACTION: f64 = 0.3;
 
 /// Objective below which the search stops: the screened track touches by less than the
 /// tracker's contact tolerance over a few steps and the curve keeps nearly all its room.
@@ -260,16 +271,20 @@ pub(super) fn shape_curve(
         patience: Some(SHAPE_PATIENCE),
         ..PsoConfig::default()
     };
-    let mut cancelled = false;
+    let (mut cancelled, mut first) = (false, f64::INFINITY);
     (hooks.on_stage)(Stage::Track);
     let out = pso::minimize_watched(
         &config,
         &bounds,
         &[&zero],
         |x| objective.cost(x),
-        &mut |_, best| {
+        &mut |i, best| {
+            if i == 1 {
+                first = best;
+            }
             cancelled = (hooks.cancel)();
-            !cancelled && best >= GOOD_ENOUGH
+            let stalled = i == SHAPE_CHECK_AT && best > SHAPE_KEEP_FRACTION * first;
+            !cancelled && !stalled && best >= GOOD_ENOUGH
         },
     )?;
     if cancelled {
