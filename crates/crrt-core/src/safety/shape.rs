@@ -19,10 +19,11 @@
 //!
 //! The planner and the smoother shape the curve by the map alone; the body, a chain of
 //! four constant-curvature sections pinned at the base to the curve's pose, deviates
-//! from it most in its base section (on the 22 maps of the sixteen bench sets left
-//! unsafe before this step, most touching points lie within the base section, on the
-//! curve's first 700 mm), and no planner cost predicts that. Here the tracker measures
-//! it for each candidate curve. The swarm polls the run's cancel hook after each
+//! from it most near the base (on the 22 maps of the sixteen bench sets left unsafe
+//! before this step, the deepest point of 462 of the 979 touching steps lies in the
+//! base section and 272 in the second, and 920 target the curve's first 700 mm, which
+//! the base sections sweep while the base enters the map), and no planner cost
+//! predicts that. Here the tracker measures it for each candidate curve. The swarm polls the run's cancel hook after each
 //! iteration and stops when the objective falls below 0.05, after [`SHAPE_PATIENCE`]
 //! iterations without improving it, at iteration [`SHAPE_CHECK_AT`] if it is still above
 //! [`SHAPE_KEEP_FRACTION`] of its value after the first, or after [`SHAPE_ITERATIONS`]:
@@ -226,9 +227,11 @@ impl Objective<'_> {
 }
 
 /// Step 12: the kept curve `smooth` (with its track `kept`) reshaped as the module docs
-/// say, if its full track is safe within the bound; `None` otherwise (or where the job
-/// fixes the start heading, which the shaped spline's first control points would not
-/// keep).
+/// say, if its full track is safe within the bound; `None` otherwise, and without a
+/// search where the job does not plan with the `curvature` turn test (as the other
+/// turning radii: the paper's `angle` test makes no curvature-bounded curve to keep),
+/// where the kept curve already exceeds its curvature limit, or where the job fixes
+/// the start heading (which the shaped spline's first control points would not keep).
 pub(super) fn shape_curve(
     job: &Job<'_>,
     safety: &SafetyParams,
@@ -236,7 +239,11 @@ pub(super) fn shape_curve(
     smooth: &SmoothResult,
     kept: &TrackResult,
 ) -> Result<Option<Shaped>> {
-    if job.planner.start_heading.is_some() {
+    let curvature = job
+        .planner
+        .turn_test()
+        .is_some_and(|t| t.kind == TurnConstraint::Curvature);
+    if !curvature || !smooth.exceeds_limit.is_empty() || job.planner.start_heading.is_some() {
         return Ok(None);
     }
     let traj = Trajectory::from_smooth_result(smooth)?;
