@@ -402,10 +402,7 @@ fn ramped_on(
     choice: Choice,
 ) -> Result<SafeRun> {
     let r = job.planner.radius;
-    let curvature = job
-        .planner
-        .turn_test()
-        .is_some_and(|t| t.kind == TurnConstraint::Curvature);
+    let curvature = plans_curvature(job);
     let factors = if curvature {
         &safety.turn_radii[..]
     } else {
@@ -508,6 +505,14 @@ fn ramped_on(
         ));
     }
     Ok(kept(job, p, notes))
+}
+
+/// Whether `job` plans with the `curvature` turn test (curves of bounded curvature,
+/// which the other turning radii and the curve shaping are for).
+fn plans_curvature(job: &Job<'_>) -> bool {
+    job.planner
+        .turn_test()
+        .is_some_and(|t| t.kind == TurnConstraint::Curvature)
 }
 
 /// Whether a track is safe with its path error within `bound_pct`.

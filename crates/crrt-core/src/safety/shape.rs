@@ -239,11 +239,10 @@ pub(super) fn shape_curve(
     smooth: &SmoothResult,
     kept: &TrackResult,
 ) -> Result<Option<Shaped>> {
-    let curvature = job
-        .planner
-        .turn_test()
-        .is_some_and(|t| t.kind == TurnConstraint::Curvature);
-    if !curvature || !smooth.exceeds_limit.is_empty() || job.planner.start_heading.is_some() {
+    if !plans_curvature(job)
+        || !smooth.exceeds_limit.is_empty()
+        || job.planner.start_heading.is_some()
+    {
         return Ok(None);
     }
     let traj = Trajectory::from_smooth_result(smooth)?;
