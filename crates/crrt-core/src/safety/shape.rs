@@ -250,7 +250,6 @@ pub(super) fn shape_curve(
         return Ok(None);
     };
     let robot = kept.robot.clone();
-    let real_radius = robot.body_radius;
     let bound = safety.max_e_path_pct;
     let objective = Objective {
         job,
@@ -299,13 +298,8 @@ pub(super) fn shape_curve(
     let (best, evaluations) = (out.best_position, out.evaluations);
     let ctrl = moved(&objective.fitted, &best);
     let moved_mm = best.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let Some((curve, _, _)) = objective.curve(ctrl.clone()) else {
-        return Ok(None);
-    };
-    let r = real_radius;
-    let SmoothCurve::Bspline(spline) = &curve else {
-        unreachable!("the shaped curve is a spline")
-    };
+    let r = objective.robot.body_radius;
+    let spline = BsplineCurve::new(BSpline::clamped_uniform(ctrl.clone(), 3), TABLE_STEP);
     let free = spline.spans().iter().all(|s| {
         span_free(
             job.checker,
@@ -315,6 +309,7 @@ pub(super) fn shape_curve(
         )
     });
     let limit = job.smooth.curvature_limit;
+    let curve = SmoothCurve::Bspline(spline);
     let result = ResultParts {
         curve: &curve,
         control_points: ctrl.iter().map(|p| [p.x, p.y]).collect(),
