@@ -96,9 +96,9 @@
 //!     — shape the curve. On the sixteen bench sets (`crrt bench safety --seed 1`,
 //!     `101`, …, `1501`) it made 5 of the 22 maps every earlier step left unsafe safe
 //!     within the bound (map seeds 415, 601, 915, 1017, 1409; 190 of the ten sets'
-//!     200 maps, 112 of the six fresh sets' 119 that admit a path), at the cost of
-//!     4–28 s more on a map it leaves unsafe (BENCHMARKS.md, "Shaping the curve with
-//!     the tracker in the loop").
+//!     200 maps, 112 of the six fresh sets' 119 that admit a path); a run it leaves
+//!     unsafe then takes 4–28 s in all, against 0.5–4.4 s before (BENCHMARKS.md,
+//!     "Shaping the curve with the tracker in the loop").
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
