@@ -386,6 +386,17 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         run.smooth = Some(shaped.smooth);
         run.track = Some(shaped.track);
     }
+    if let Some(s) = run.track.as_ref().map(|t| &t.summary)
+        && s.safe
+        && s.max_e_path_pct > bound
+    {
+        run.notes.push(format!(
+            "whole-body safety: no round kept the body clear with the max path error \
+             within {bound} % of the robot length; the kept track is safe with {:.2} % \
+             (the body's clearance comes first)",
+            s.max_e_path_pct
+        ));
+    }
     Ok(run)
 }
 
@@ -494,15 +505,6 @@ fn ramped_on(
         notes.append(&mut run.notes);
         run.notes = notes;
         return Ok(run);
-    }
-    let s = &p.track.summary;
-    if s.safe && s.max_e_path_pct > bound {
-        notes.push(format!(
-            "whole-body safety: no round kept the body clear with the max path error \
-             within {bound} % of the robot length; the kept track is safe with {:.2} % \
-             (the body's clearance comes first)",
-            s.max_e_path_pct
-        ));
     }
     Ok(kept(job, p, notes))
 }
