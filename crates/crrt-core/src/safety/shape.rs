@@ -34,7 +34,7 @@ use nalgebra::{DMatrix, DVector};
 use super::*;
 use crate::pso::{self, PsoConfig};
 use crate::smooth::check::span_free;
-use crate::smooth::{BSpline, BsplineCurve, ResultParts, SmoothCurve, SmoothMethod, TABLE_STEP};
+use crate::smooth::{BSpline, BsplineCurve, ResultParts, SmoothCurve, TABLE_STEP};
 
 /// Control points of the shaped spline (cubic, clamped): 9 polynomial spans, about one
 /// per 170 mm on the bench maps' 1.4–1.7 m curves.
@@ -170,9 +170,6 @@ struct Objective<'a> {
     robot: Robot,
     params: TrackParams,
     fitted: Vec<Vec2>,
-    /// Clearance points within this distance of the start or the goal are asked only the
-    /// radius (an endpoint 10 mm from a wall keeps no more).
-    near_end: f64,
     aim_pct: f64,
 }
 
@@ -200,9 +197,12 @@ impl Objective<'_> {
         let bend = (curve.peak_curvature() / limit - CURVATURE_AIM).max(0.0) * CURVATURE_WEIGHT;
         let r = self.robot.body_radius;
         let (start, goal) = (self.job.start, self.job.goal);
+        // Curve points within two radii of the start or the goal are asked only the
+        // radius (an endpoint 10 mm from a wall keeps no more).
+        let near_end = 2.0 * r;
         let mut short = 0.0;
         for &q in &points {
-            let ask = if (q - start).norm() < self.near_end || (q - goal).norm() < self.near_end {
+            let ask = if (q - start).norm() < near_end || (q - goal).norm() < near_end {
                 r
             } else {
                 r + CURVE_ROOM_MM
@@ -260,7 +260,6 @@ pub(super) fn shape_curve(
             timings: false,
             ..job.track.clone()
         },
-        near_end: 2.0 * robot.body_radius,
         robot,
         fitted,
         aim_pct: bound - BOUND_SLACK_PCT,
@@ -322,7 +321,6 @@ pub(super) fn shape_curve(
         curvature_limit: limit,
     }
     .finish();
-    debug_assert_eq!(result.method, SmoothMethod::Bspline);
     if !free || !result.exceeds_limit.is_empty() {
         return Ok(None);
     }
