@@ -66,6 +66,31 @@ def test_run_refuses_unknown_and_mistyped_options(lab):
         crrt.run(lab, step="long")
     with pytest.raises(crrt.InputError, match="radius"):
         crrt.run(lab, radius=float("nan"))
+    with pytest.raises(crrt.InputError, match="effort.*fast"):
+        crrt.run(lab, effort="fast")
+
+
+def test_the_quick_effort_is_the_clis_and_the_full_efforts_where_a_first_round_is_safe(
+        cli, tmp_path, maps_dir):
+    # lab.png with seed 3 is safe in its first rounds (see above), so --effort quick
+    # changes nothing; Python's effort="quick" is the CLI's byte for byte.
+    lab = maps_dir / "lab.png"
+    out = tmp_path / "quick"
+    proc = subprocess.run(
+        [str(cli), "run", "--map", str(lab), "--seed", "3", "--no-timings", "--effort", "quick",
+         "--out-dir", str(out), *FAST_ARGS],
+        capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    m = crrt.GridMap.from_file(lab)
+    quick = crrt.run(m, seed=3, timings=False, effort="quick", **FAST)
+    full = crrt.run(m, seed=3, timings=False, **FAST)
+    assert quick.safe and quick.track.to_json().encode() == (out / "track.json").read_bytes()
+    assert quick.track.to_json() == full.track.to_json()
+    assert quick.notes == full.notes
+    bad = subprocess.run([str(cli), "run", "--effort", "fast", "--out-dir", str(tmp_path / "bad")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "effort" in bad.stderr and "fast" in bad.stderr
+    assert not (tmp_path / "bad").exists()
 
 
 def test_run_reports_a_failed_plan(lab):

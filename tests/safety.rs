@@ -1029,3 +1029,40 @@ fn a_run_left_touching_by_every_pass_reshapes_its_curve_and_keeps_a_safe_track()
     // The kept track is the tracker's own (`crrt track` on the run's smooth.json).
     check_reproduced(&run, &checker, &job.track);
 }
+
+#[test]
+fn the_quick_effort_stops_after_the_turning_radii_and_says_so() {
+    // Map seed 1409 (see above): no round at the turning radii keeps the body clear, so
+    // the quick effort returns the touching track with a note pointing at the full
+    // effort (whose curve shaping makes it safe). Map seed 315 (see above): a round at
+    // R_min is safe, so the quick effort's run is the full effort's.
+    use crrt_core::safety::Effort;
+    let run = |seed: u64, obstacles: usize, effort: Option<Effort>| {
+        let map = bench_job_map(seed, obstacles);
+        let options = RunOptions {
+            effort,
+            ..options([20.0, 20.0], [990.0, 990.0], 10.0, seed)
+        };
+        let run = Pipeline::new(&map, &options)
+            .unwrap()
+            .run(&Hooks::default())
+            .unwrap();
+        check_verdict(&map, run.track.as_ref().unwrap());
+        run
+    };
+    let quick = run(1409, 21, Some(Effort::Quick));
+    let t = quick.track.as_ref().unwrap();
+    assert!(!t.summary.safe, "{:?}", quick.notes);
+    assert!(
+        quick.notes.iter().any(|n| n.starts_with("effort quick:")
+            && n.contains("the full effort (the default) may find a safe track")),
+        "{:?}",
+        quick.notes
+    );
+    let (quick, full) = (run(315, 34, Some(Effort::Quick)), run(315, 34, None));
+    assert!(full.track.as_ref().unwrap().summary.safe);
+    // (The plan's times differ from run to run.)
+    assert_eq!(quick.plan.path, full.plan.path);
+    assert_eq!((&quick.smooth, &quick.track), (&full.smooth, &full.track));
+    assert_eq!(quick.notes, full.notes);
+}

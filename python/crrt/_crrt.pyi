@@ -541,13 +541,15 @@ def run(
     robot: Optional[Robot] = None,
     seed: int = 0,
     margin: Optional[float] = None,
+    effort: Optional[str] = None,
     timings: bool = True,
     progress: Optional[Callable[[int, int], Any]] = None,
     allow_contact: bool = False,
     **options: Any,
 ) -> RunResult:
     """Plans, smooths and tracks in one go, exactly as ``crrt run`` does (every option of
-    plan, smooth, track and the robot, and ``preset``, as keywords)."""
+    plan, smooth, track and the robot, and ``preset``, as keywords); ``effort`` is
+    ``"full"`` (default) or ``"quick"``."""
 
 # Flat kernels behind crrt.kinematics (equal-length 1-D arrays in, rows out).
 def _kin_section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> _FloatArray: ...

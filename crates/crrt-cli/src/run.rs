@@ -10,6 +10,7 @@ use clap::Args;
 use crrt_core::pipeline::{
     Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, RunResult, SmoothOptions, TrackOptions,
 };
+use crrt_core::safety::Effort;
 
 use crate::args::MapArgs;
 use crate::output::{check_writable, write_all_atomic};
@@ -40,6 +41,12 @@ pub struct RunCmd {
     /// 0 with --preset paper]
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub margin: Option<f64>,
+    /// How far the whole-body safety policy goes where the first rounds leave the body
+    /// touching: `full` (every pass, up to tens of seconds on a hard map) or `quick`
+    /// (the rounds at the turning radii only: a few seconds at most, fewer maps made
+    /// safe; a note says when the full effort might help). [default: full]
+    #[arg(long, value_name = "LEVEL")]
+    pub effort: Option<Effort>,
     /// Also write out-dir/track.gif, an animation of the robot feeding along the path.
     #[arg(long)]
     pub gif: bool,
@@ -74,6 +81,7 @@ impl RunCmd {
                 ..self.track.clone()
             },
             margin: self.margin,
+            effort: self.effort,
             record_tree: true,
         }
     }

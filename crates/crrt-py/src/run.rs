@@ -4,13 +4,14 @@
 use crrt_core::pipeline::{
     Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, SmoothOptions, TrackOptions,
 };
+use crrt_core::safety::Effort;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
 use crate::convert::{opt_point, preset_arg};
-use crate::error::{no_solution, param_err, warn_if_unsafe};
+use crate::error::{no_solution, param_err, py_err, warn_if_unsafe};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 use crate::plan::PyPlanResult;
@@ -188,10 +189,14 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// An unsafe track (``RunResult.safe`` False, where ``crrt run`` exits 1) is returned
 /// with an :class:`UnsafeTrackWarning` naming how many steps touch, where and how deep;
 /// ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it without the warning.
+/// ``effort`` (the CLI's ``--effort``) is ``"full"`` (the default: every pass of the
+/// safety policy) or ``"quick"`` (the rounds at the turning radii only: seconds rather
+/// than tens of seconds on a hard map, fewer maps made safe, with a note when the
+/// full effort might help); another name raises :class:`InputError`.
 #[pyfunction]
 #[pyo3(signature = (
-    map, start=None, goal=None, *, robot=None, seed=0, margin=None, timings=true,
-    progress=None, allow_contact=false, **options
+    map, start=None, goal=None, *, robot=None, seed=0, margin=None, effort=None,
+    timings=true, progress=None, allow_contact=false, **options
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn run(
@@ -202,11 +207,16 @@ pub fn run(
     robot: Option<&Bound<'_, PyRobot>>,
     #[pyo3(from_py_with = seed_arg)] seed: u64,
     margin: Option<f64>,
+    effort: Option<&str>,
     timings: bool,
     progress: Option<Py<PyAny>>,
     allow_contact: bool,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRunResult> {
+    let effort = effort
+        .map(str::parse::<Effort>)
+        .transpose()
+        .map_err(py_err)?;
     let mut given = Map::new();
     if let Some(d) = options {
         for (k, v) in d.iter() {
@@ -276,6 +286,7 @@ pub fn run(
         robot: robot_options,
         track,
         margin,
+        effort,
         record_tree: false,
     };
     let grid = map.get();

@@ -25,7 +25,7 @@ use crrt_core::map::{MapGenParams, generate_map};
 use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions};
 use crrt_core::planner::PlannerParams;
 use crrt_core::rng::Rng64;
-use crrt_core::safety::{Job, SafetyParams, Strategy, plan_smooth_track};
+use crrt_core::safety::{Effort, Job, SafetyParams, Strategy, plan_smooth_track};
 use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackParams};
 use serde::Serialize;
 
@@ -116,6 +116,11 @@ pub struct SafetyCmd {
     /// pass leaves the body touching (`ramped` only).
     #[arg(long)]
     pub no_shape: bool,
+    /// `crrt run --effort`: `quick` turns off every pass after the turning radii's
+    /// rounds (as --no-start-headings --no-around-contacts --no-long-ramp
+    /// --no-low-tip-weight --no-shape together); `full` (default) leaves the flags as given
+    #[arg(long, value_name = "LEVEL")]
+    pub effort: Option<Effort>,
     /// Turn the tracker's collision repair off.
     #[arg(long)]
     pub no_repair: bool,
@@ -276,6 +281,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         shape: !c.no_shape,
         ..d
     };
+    let safety = c.effort.unwrap_or_default().apply(safety);
     safety.validate()?;
     let (start, goal) = endpoints(c.radius);
     let robot = RobotOptions {

@@ -269,6 +269,7 @@ fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
                 ..TrackOptions::default()
             },
             margin: Some(margin),
+            effort: None,
             record_tree: false,
         }
     };

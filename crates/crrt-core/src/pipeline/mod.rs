@@ -42,7 +42,7 @@ use crate::error::{CrrtError, Result};
 use crate::kinematics::Robot;
 use crate::map::GridMap;
 use crate::planner::{PlanResult, PlannerParams};
-use crate::safety::{Job, SafetyParams, plan_smooth_track};
+use crate::safety::{Effort, Job, SafetyParams, plan_smooth_track};
 use crate::smooth::{SmoothParams, SmoothResult};
 use crate::track::{TrackParams, TrackResult};
 
@@ -64,6 +64,9 @@ pub struct RunOptions {
     /// default [`DEFAULT_MARGIN`] (0 with the paper preset, which has no margin); 0
     /// plans and smooths with the body radius.
     pub margin: Option<f64>,
+    /// How far the safety policy goes where the first rounds leave the body touching
+    /// (default [`Effort::Full`]).
+    pub effort: Option<Effort>,
     /// Record the planner's tree (for pictures).
     pub record_tree: bool,
 }
@@ -130,6 +133,7 @@ pub struct Pipeline<'m> {
     robot: Robot,
     track: TrackParams,
     margin: f64,
+    effort: Effort,
 }
 
 impl<'m> Pipeline<'m> {
@@ -189,6 +193,7 @@ impl<'m> Pipeline<'m> {
             robot,
             track,
             margin,
+            effort: options.effort.unwrap_or_default(),
         })
     }
 
@@ -234,10 +239,10 @@ impl<'m> Pipeline<'m> {
             robot: self.robot.clone(),
             track: self.track.clone(),
         };
-        let safety = SafetyParams {
+        let safety = self.effort.apply(SafetyParams {
             margin: self.margin,
             ..SafetyParams::default()
-        };
+        });
         let mut done = plan_smooth_track(
             &job,
             &safety,
@@ -245,6 +250,18 @@ impl<'m> Pipeline<'m> {
             hooks.track_progress,
             hooks.cancel,
         )?;
+        if self.effort == Effort::Quick
+            && let Some(t) = &done.track
+            && !(t.summary.safe && t.summary.max_e_path_pct <= safety.max_e_path_pct)
+        {
+            done.notes.push(format!(
+                "effort quick: no round at the turning radii kept the body clear within \
+                 {} % path error, and the later passes (start headings, routes around the \
+                 contacts, longer ramp, lower tip weight, curve shaping) were not tried; \
+                 the full effort (the default) may find a safe track",
+                safety.max_e_path_pct
+            ));
+        }
         // Every document records the user's map (the rounds plan on grown copies), and
         // the plan and the trajectory the clearance they were made with.
         let source = self.map.source.clone();

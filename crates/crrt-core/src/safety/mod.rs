@@ -132,7 +132,7 @@ pub use keep::FULL_TRACKS;
 use keep::*;
 use last_passes::last_passes;
 pub use last_passes::{LONG_RAMP_MM, LOW_TIP_WEIGHT};
-pub use params::{SafetyParams, Strategy};
+pub use params::{Effort, SafetyParams, Strategy};
 use radii::*;
 use rounds::*;
 use shape::shape_curve;

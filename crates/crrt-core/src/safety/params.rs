@@ -15,6 +15,59 @@ pub enum Strategy {
     Ramped,
 }
 
+/// How far a `Ramped` run goes on a map whose first rounds leave the body touching
+/// (`crrt run --effort`, Python's `effort=`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Effort {
+    /// Every step of the [module docs](super) (the default: the one that keeps the
+    /// body clear on the most maps).
+    #[default]
+    Full,
+    /// Steps 1–7 only: the rounds at every turning radius, without the start
+    /// headings, the routes around the contacts, the longer ramp, the lower tip
+    /// weight and the curve shaping. Where the first rounds find a track safe within
+    /// the bound (most maps) the result is the same as `Full`'s; where they do not, the
+    /// run ends sooner with fewer maps made safe (BENCHMARKS.md, "A quick effort").
+    Quick,
+}
+
+impl Effort {
+    /// The CLI/JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Effort::Full => "full",
+            Effort::Quick => "quick",
+        }
+    }
+
+    /// `params` with the steps this effort leaves out turned off.
+    pub fn apply(self, params: SafetyParams) -> SafetyParams {
+        match self {
+            Effort::Full => params,
+            Effort::Quick => SafetyParams {
+                start_headings: Vec::new(),
+                shape: false,
+                ..params.rounds_only()
+            },
+        }
+    }
+}
+
+impl std::str::FromStr for Effort {
+    type Err = CrrtError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "full" => Ok(Effort::Full),
+            "quick" => Ok(Effort::Quick),
+            _ => Err(CrrtError::param(
+                "effort",
+                format!("unknown `{s}` (expected full or quick)"),
+            )),
+        }
+    }
+}
+
 /// Parameters of [`plan_smooth_track`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -114,7 +167,7 @@ impl SafetyParams {
     /// These parameters with every pass after step 8 of the [module docs](super) off
     /// (the routes around the contacts, the longer ramp, the lower tip weight): what a
     /// pass that runs steps 1–8 again runs with.
-    pub(super) fn rounds_only(&self) -> SafetyParams {
+    pub(crate) fn rounds_only(&self) -> SafetyParams {
         SafetyParams {
             around_contacts: false,
             long_ramp: None,

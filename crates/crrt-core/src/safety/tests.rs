@@ -124,3 +124,27 @@ fn no_start_heading_is_tried_at_a_radius_that_planned_no_round_with_the_heading_
     let (_, n_without) = plans(14, 39, &none);
     assert!(n_with > n_without, "{n_with} {n_without}");
 }
+
+#[test]
+fn the_quick_effort_turns_off_every_pass_after_the_turning_radii_and_full_none() {
+    let d = SafetyParams::default();
+    assert_eq!(Effort::Full.apply(d.clone()), d);
+    let quick = Effort::Quick.apply(d.clone());
+    assert!(quick.start_headings.is_empty() && !quick.around_contacts && !quick.shape);
+    assert_eq!((quick.long_ramp, quick.low_tip_weight), (None, None));
+    // The rounds themselves are the full effort's.
+    let rounds = SafetyParams {
+        start_headings: d.start_headings.clone(),
+        around_contacts: true,
+        long_ramp: d.long_ramp,
+        low_tip_weight: d.low_tip_weight,
+        shape: true,
+        ..quick.clone()
+    };
+    assert_eq!(rounds, d);
+    for e in [Effort::Full, Effort::Quick] {
+        assert_eq!(e.name().parse::<Effort>().unwrap(), e);
+    }
+    let err = "fast".parse::<Effort>().unwrap_err().to_string();
+    assert!(err.contains("effort") && err.contains("fast"), "{err}");
+}
