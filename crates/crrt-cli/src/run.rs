@@ -43,8 +43,9 @@ pub struct RunCmd {
     pub margin: Option<f64>,
     /// How far the whole-body safety policy goes where the first rounds leave the body
     /// touching: `full` (every pass, up to tens of seconds on a hard map) or `quick`
-    /// (the rounds at the turning radii only: a few seconds at most, fewer maps made
-    /// safe; a note says when the full effort might help). [default: full]
+    /// (the rounds at the turning radii only: about a second on the bench's hard maps,
+    /// fewer maps made safe; a note says when the full effort might help). [default:
+    /// full]
     #[arg(long, value_name = "LEVEL")]
     pub effort: Option<Effort>,
     /// Also write out-dir/track.gif, an animation of the robot feeding along the path.

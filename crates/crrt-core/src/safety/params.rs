@@ -167,7 +167,7 @@ impl SafetyParams {
     /// These parameters with every pass after step 8 of the [module docs](super) off
     /// (the routes around the contacts, the longer ramp, the lower tip weight): what a
     /// pass that runs steps 1–8 again runs with.
-    pub(crate) fn rounds_only(&self) -> SafetyParams {
+    pub(super) fn rounds_only(&self) -> SafetyParams {
         SafetyParams {
             around_contacts: false,
             long_ramp: None,
