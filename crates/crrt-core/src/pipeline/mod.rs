@@ -42,7 +42,7 @@ use crate::error::{CrrtError, Result};
 use crate::kinematics::Robot;
 use crate::map::GridMap;
 use crate::planner::{PlanResult, PlannerParams};
-use crate::safety::{Effort, Job, SafetyParams, plan_smooth_track};
+use crate::safety::{Effort, Job, SafetyParams, is_good, plan_smooth_track};
 use crate::smooth::{SmoothParams, SmoothResult};
 use crate::track::{TrackParams, TrackResult};
 
@@ -252,7 +252,7 @@ impl<'m> Pipeline<'m> {
         )?;
         if self.effort == Effort::Quick
             && let Some(t) = &done.track
-            && !(t.summary.safe && t.summary.max_e_path_pct <= safety.max_e_path_pct)
+            && !is_good(&t.summary, safety.max_e_path_pct)
         {
             done.notes.push(format!(
                 "effort quick: no round at the turning radii kept the body clear within \

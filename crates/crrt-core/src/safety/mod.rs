@@ -518,7 +518,7 @@ fn plans_curvature(job: &Job<'_>) -> bool {
 }
 
 /// Whether a track is safe with its path error within `bound_pct`.
-fn is_good(s: &TrackSummary, bound_pct: f64) -> bool {
+pub(crate) fn is_good(s: &TrackSummary, bound_pct: f64) -> bool {
     s.safe && s.max_e_path_pct <= bound_pct
 }
 
