@@ -190,8 +190,8 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// with an :class:`UnsafeTrackWarning` naming how many steps touch, where and how deep;
 /// ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it without the warning.
 /// ``effort`` (the CLI's ``--effort``) is ``"full"`` (the default: every pass of the
-/// safety policy) or ``"quick"`` (the rounds at the turning radii only: seconds rather
-/// than tens of seconds on a hard map, fewer maps made safe, with a note when the
+/// safety policy) or ``"quick"`` (the rounds at the turning radii only: about a second
+/// rather than up to about 20 s on a hard map, fewer maps made safe, with a note when the
 /// full effort might help); another name raises :class:`InputError`.
 #[pyfunction]
 #[pyo3(signature = (

@@ -96,9 +96,12 @@
 //!     — shape the curve. On the sixteen bench sets (`crrt bench safety --seed 1`,
 //!     `101`, …, `1501`) it made 5 of the 22 maps every earlier step left unsafe safe
 //!     within the bound (map seeds 415, 601, 915, 1017, 1409; 190 of the ten sets'
-//!     200 maps, 112 of the six fresh sets' 119 that admit a path); a run it leaves
-//!     unsafe then takes 4–28 s in all, against 0.5–4.4 s before (BENCHMARKS.md,
-//!     "Shaping the curve with the tracker in the loop").
+//!     200 maps, 112 of the six fresh sets' 119 that admit a path). Its objective's
+//!     screens run on a lighter budget (shorter descents, no obstacle-aware swarm),
+//!     which made the same five maps safe: a whole run on those 22 maps takes
+//!     2.4–17.5 s (mean 8.5 s), against 5.3–46.5 s (mean 17.0 s) with the screen's
+//!     own budget and 0.5–4.4 s without the step (BENCHMARKS.md, "Shaping the curve
+//!     with the tracker in the loop", "A cheaper objective for the curve shaping").
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once

@@ -10,7 +10,8 @@
 //!
 //! `Σ_steps penetration + 10 · max(0, e_path% − (bound − 0.2)) + 20 · C + K`,
 //!
-//! the screened track's ([`screen`]) summed penetrations into the body radius, its
+//! the screened track's summed penetrations into the body radius (a [`screen`] on a
+//! lighter budget, [`SHAPE_BUDGET`]: the objective only ranks candidates), its
 //! path error over a little less than the bound, the curve's own shortfall `C` of
 //! clearance (the radius plus 0.5 mm, away from the endpoints) and `K`, 1000 per unit of
 //! peak curvature above 0.99 of the limit. The best curve is kept if it keeps the radius
@@ -35,6 +36,7 @@ use super::*;
 use crate::pso::{self, PsoConfig};
 use crate::smooth::check::span_free;
 use crate::smooth::{BSpline, BsplineCurve, ResultParts, SmoothCurve, TABLE_STEP};
+use crate::track::{Budget, screen_with};
 
 /// Control points of the shaped spline (cubic, clamped): 9 polynomial spans, about one
 /// per 170 mm on the bench maps' 1.4–1.7 m curves.
@@ -71,6 +73,20 @@ const GOOD_ENOUGH: f64 = 0.05;
 /// kept track, by the job's own): half the steps, half the cost of an evaluation, and
 /// the body's deviation changes little over 20 mm.
 const SHAPE_FEED_FACTOR: f64 = 2.0;
+
+/// What each of the objective's screens spends on a step: local descents of at most 5
+/// iterations (the tracker's run 20) and no obstacle-aware swarm (the repair's descent
+/// still runs). The objective only has to rank candidate curves; the kept curve's
+/// track is the tracker's own, in full. On the 22 maps this step runs on (those the
+/// earlier steps leave unsafe on the sixteen bench sets), it made the same five safe
+/// as the screen's own budget, with other curves, and the whole run took 2.4–17.5 s
+/// (mean 8.5 s) against 5.3–46.5 s (mean 17.0 s; BENCHMARKS.md, "A cheaper objective
+/// for the curve shaping"); without the swarm but 20 iterations it also made the five
+/// safe, 13.0 s per run on average; with 2 iterations 601 and 1017 stayed unsafe.
+const SHAPE_BUDGET: Budget = Budget {
+    descent_iterations: 5,
+    aware: false,
+};
 
 /// Points of the kept curve, evenly spaced by arc length, the spline is fitted to.
 const FIT_SAMPLES: usize = 200;
@@ -171,6 +187,7 @@ struct Objective<'a> {
     params: TrackParams,
     fitted: Vec<Vec2>,
     aim_pct: f64,
+    budget: Budget,
 }
 
 impl Objective<'_> {
@@ -209,12 +226,12 @@ impl Objective<'_> {
             };
             short += (ask - self.job.checker.clearance(q, ask)).max(0.0);
         }
-        let Ok(t) = screen(
+        let Ok(t) = screen_with(
             &traj,
             self.job.checker,
             &self.robot,
             &self.params,
-            &|_, _| true,
+            self.budget,
         ) else {
             return f64::INFINITY;
         };
@@ -263,6 +280,7 @@ pub(super) fn shape_curve(
         robot,
         fitted,
         aim_pct: bound - BOUND_SLACK_PCT,
+        budget: SHAPE_BUDGET,
     };
     let dim = 2 * (objective.fitted.len() - 2);
     let bounds = vec![(-SHAPE_SPREAD_MM, SHAPE_SPREAD_MM); dim];

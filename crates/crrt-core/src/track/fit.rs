@@ -15,17 +15,19 @@ use super::cost::StepProblem;
 use super::lm::{Model, WEIGHT_FLOOR, body_model, fd_step, minimize};
 use crate::geom::Vec2;
 
-/// Largest number of accepted or rejected steps.
-const MAX_ITERATIONS: usize = 20;
+/// Largest number of accepted or rejected steps (of [`descend`] in [`track`](super::track)).
+pub(crate) const MAX_ITERATIONS: usize = 20;
 
-/// Improves `x` (with cost `fx`, F at `x`) inside `bounds`; returns the number of cost
-/// evaluations (body passes). Never raises F; deterministic.
+/// Improves `x` (with cost `fx`, F at `x`) inside `bounds` in at most `iterations`
+/// accepted or rejected steps; returns the number of cost evaluations (body passes).
+/// Never raises F; deterministic.
 pub(crate) fn descend(
     problem: &StepProblem<'_>,
     lambda: f64,
     bounds: &[(f64, f64)],
     x: &mut [f64],
     fx: &mut f64,
+    iterations: usize,
 ) -> usize {
     let (n, m) = (x.len(), problem.points());
     let mut model = Descent {
@@ -35,7 +37,7 @@ pub(crate) fn descend(
         jac: vec![vec![Vec2::zeros(); m]; n],
         probe: x.to_vec(),
     };
-    minimize(&mut model, bounds, x, fx, MAX_ITERATIONS)
+    minimize(&mut model, bounds, x, fx, iterations)
 }
 
 /// [`Model`] of F: residuals and their Jacobian at the current bends.

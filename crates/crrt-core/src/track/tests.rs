@@ -691,3 +691,55 @@ fn the_verdict_counts_the_steps_beyond_the_tolerance_and_calls_grazes_safe() {
     r.summary.colliding_steps = 0;
     assert_eq!(r.verdict(), "safe");
 }
+
+#[test]
+fn a_screen_budget_bounds_the_descents_and_can_leave_out_the_aware_swarm() {
+    use super::{Budget, screen_with};
+    let (robot, traj) = reachable();
+    let checker = CollisionChecker::new(&free_map(3000, 1500));
+    let params = fast(25.0);
+    let screened = |budget: Budget| screen_with(&traj, &checker, &robot, &params, budget).unwrap();
+    // The screen's own budget is `screen`.
+    let full = screened(Budget::SCREEN);
+    let plain = screen(&traj, &checker, &robot, &params, &|_, _| true).unwrap();
+    assert_eq!(full, plain);
+    // One descent iteration per step: the guess (1 evaluation), one model (n + 1) and
+    // one trial (1) at most, on a free map (no repair).
+    let one = screened(Budget {
+        descent_iterations: 1,
+        ..Budget::SCREEN
+    });
+    let n = robot.sections;
+    assert!(one.summary.evaluations <= one.steps.len() * (n + 3));
+    assert!(one.summary.evaluations * 3 < full.summary.evaluations);
+    // Fewer iterations never find lower errors than the screen's at any step here.
+    for (a, b) in one.steps.iter().zip(&full.steps) {
+        assert!(
+            a.cost >= b.cost - 1e-9,
+            "s = {}: {} < {}",
+            a.s,
+            a.cost,
+            b.cost
+        );
+    }
+
+    // A 100 mm block across the last 400 mm of a straight trajectory: the body cannot
+    // clear it within the error bounds, so the repair leaves its 9 steps touching (no
+    // more than the screen's limit for the aware swarm), and the aware swarm tries the
+    // first of them, unless the budget leaves it out. The verdicts are the same.
+    let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1400.0, 200.0)]).unwrap();
+    let checker = CollisionChecker::new(&map_with(2000, 400, &[[1000, 150, 1010, 250]]));
+    let params = TrackParams {
+        include_body: false,
+        ..fast(50.0)
+    };
+    let with = screen_with(&traj, &checker, &robot, &params, Budget::SCREEN).unwrap();
+    let without = Budget {
+        aware: false,
+        ..Budget::SCREEN
+    };
+    let without = screen_with(&traj, &checker, &robot, &params, without).unwrap();
+    assert_eq!(with.summary.colliding_steps, 9);
+    assert!(without.summary.evaluations < with.summary.evaluations);
+    assert_eq!(with.steps, without.steps);
+}

@@ -103,7 +103,7 @@ pub fn track(
     params: &TrackParams,
     progress: &dyn Fn(usize, usize) -> bool,
 ) -> Result<TrackResult> {
-    run(traj, checker, robot, params, progress, false)
+    run(traj, checker, robot, params, progress, None)
 }
 
 /// A cheaper [`track`] that predicts its verdict, for screening candidate curves (the
@@ -127,18 +127,49 @@ pub fn screen(
     params: &TrackParams,
     progress: &dyn Fn(usize, usize) -> bool,
 ) -> Result<TrackResult> {
-    run(traj, checker, robot, params, progress, true)
+    run(traj, checker, robot, params, progress, Some(Budget::SCREEN))
 }
 
-/// [`track`], or with `screening` [`screen`].
+/// How much a [`screen`] spends on each step: the local descent's iterations, and
+/// whether the obstacle-aware swarm runs at all.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Budget {
+    /// Most iterations of each local descent.
+    pub descent_iterations: usize,
+    /// Run the obstacle-aware swarm (up to [`SCREEN_AWARE_MAX_STEPS`] steps).
+    pub aware: bool,
+}
+
+impl Budget {
+    /// [`screen`]'s budget.
+    pub const SCREEN: Budget = Budget {
+        descent_iterations: super::fit::MAX_ITERATIONS,
+        aware: true,
+    };
+}
+
+/// [`screen`] with another [`Budget`].
+pub(crate) fn screen_with(
+    traj: &Trajectory,
+    checker: &CollisionChecker,
+    robot: &Robot,
+    params: &TrackParams,
+    budget: Budget,
+) -> Result<TrackResult> {
+    run(traj, checker, robot, params, &|_, _| true, Some(budget))
+}
+
+/// [`track`], or with a budget a [`screen`].
 fn run(
     traj: &Trajectory,
     checker: &CollisionChecker,
     robot: &Robot,
     params: &TrackParams,
     progress: &dyn Fn(usize, usize) -> bool,
-    screening: bool,
+    budget: Option<Budget>,
 ) -> Result<TrackResult> {
+    let screening = budget.is_some();
+    let descent_iterations = budget.map_or(super::fit::MAX_ITERATIONS, |b| b.descent_iterations);
     params.validate()?;
     let layout = robot.body_layout()?;
     let stations = stations(traj, params.feed_step)?;
@@ -156,6 +187,7 @@ fn run(
         bounds: vec![(-robot.max_bend, robot.max_bend); robot.sections],
         layout,
         swarm: !(screening && params.warm_start),
+        descent_iterations,
     };
 
     // Pass 1: one independent swarm per step, in parallel across steps.
@@ -246,10 +278,9 @@ fn run(
         // touching steps inwards. Round 0 tries the touching steps next to a clear
         // one; a later round only those next to a step the round before cleared.
         let mut cleared = vec![false; total];
-        let aware_rounds = if screening && touching(&steps) > SCREEN_AWARE_MAX_STEPS {
-            0
-        } else {
-            AWARE_ROUNDS
+        let aware_rounds = match budget {
+            Some(b) if !b.aware || touching(&steps) > SCREEN_AWARE_MAX_STEPS => 0,
+            _ => AWARE_ROUNDS,
         };
         for round in 0..aware_rounds {
             let next_to = |i: usize, flag: &dyn Fn(usize) -> bool| {
@@ -434,6 +465,8 @@ struct Context<'a> {
     layout: BodyLayout,
     /// Run pass 1's swarm (false: the descended heading guess only, see [`screen`]).
     swarm: bool,
+    /// Most iterations of each local descent of F.
+    descent_iterations: usize,
 }
 
 impl Context<'_> {
@@ -463,6 +496,7 @@ impl Context<'_> {
                 &self.bounds,
                 &mut bend,
                 &mut cost,
+                self.descent_iterations,
             );
         }
         Solved {
@@ -586,8 +620,14 @@ impl Context<'_> {
             }
             if params.refine {
                 let mut fx = problem.cost(&guess);
-                evaluations +=
-                    1 + descend(problem, params.lambda, &self.bounds, &mut guess, &mut fx);
+                evaluations += 1 + descend(
+                    problem,
+                    params.lambda,
+                    &self.bounds,
+                    &mut guess,
+                    &mut fx,
+                    self.descent_iterations,
+                );
             }
             initial.push(guess);
         }
@@ -611,7 +651,14 @@ impl Context<'_> {
         let mut bend = swarm.best_position;
         let mut cost = swarm.best_cost;
         if params.refine {
-            evaluations += descend(problem, params.lambda, &self.bounds, &mut bend, &mut cost);
+            evaluations += descend(
+                problem,
+                params.lambda,
+                &self.bounds,
+                &mut bend,
+                &mut cost,
+                self.descent_iterations,
+            );
         }
         Ok(Solved {
             bend,
