@@ -968,7 +968,8 @@ fn a_run_left_touching_by_every_pass_reshapes_its_curve_and_keeps_a_safe_track()
     // off the left wall). Reshaping the kept curve with the tracker in the loop gives a
     // B-spline whose track is safe within the bound.
     use crrt_core::collision::CollisionChecker;
-    use crrt_core::safety::{SHAPE_CONTROL_POINTS, SafetyParams};
+    use crrt_core::pipeline::Stage;
+    use crrt_core::safety::{SHAPE_CONTROL_POINTS, SafetyParams, plan_smooth_track};
     use crrt_core::smooth::SmoothMethod;
     let map = bench_job_map(1409, 21);
     let checker = CollisionChecker::new(&map);
@@ -988,7 +989,21 @@ fn a_run_left_touching_by_every_pass_reshapes_its_curve_and_keeps_a_safe_track()
         SmoothMethod::Fillet
     );
 
-    let run = run_safe(&job, &SafetyParams::default());
+    // (The stages the caller's thread reports: the shaping once, then the full track
+    // of its curve last.)
+    let stages = std::sync::Mutex::new(Vec::new());
+    let on_stage = |s: Stage| stages.lock().unwrap().push(s);
+    let run = plan_smooth_track(
+        &job,
+        &SafetyParams::default(),
+        &on_stage,
+        &|_, _| true,
+        &|| false,
+    )
+    .unwrap();
+    let stages = stages.into_inner().unwrap();
+    assert_eq!(stages.iter().filter(|&&s| s == Stage::Shape).count(), 1);
+    assert_eq!(stages.last(), Some(&Stage::Track));
     let t = run.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(t.summary.safe, "{:?}", t.safety_message());

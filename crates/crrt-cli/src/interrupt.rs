@@ -3,6 +3,7 @@
 use std::sync::Once;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crrt_core::pipeline::Stage;
 use indicatif::{ProgressBar, ProgressStyle};
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -33,9 +34,13 @@ pub fn bar(len: u64, what: &str) -> ProgressBar {
     pb
 }
 
-/// Runs `f` with a tracking progress hook: Ctrl-C handling installed, a progress bar on
-/// stderr following `(done, total)`, and `false` (stop) once Ctrl-C was pressed.
-pub fn with_track_progress<T>(f: impl FnOnce(&dyn Fn(usize, usize) -> bool) -> T) -> T {
+/// Runs `f` with a tracking progress hook and a stage hook: Ctrl-C handling installed,
+/// a progress bar on stderr following `(done, total)` and labelled with the stage
+/// ("track", or "reshaping the curve" during the safety policy's curve shaping, which
+/// reports no steps), and `false` (stop) once Ctrl-C was pressed.
+pub fn with_track_progress<T>(
+    f: impl FnOnce(&dyn Fn(usize, usize) -> bool, &dyn Fn(Stage)) -> T,
+) -> T {
     install();
     let bar = bar(0, "track");
     let progress = |done: usize, total: usize| {
@@ -43,7 +48,14 @@ pub fn with_track_progress<T>(f: impl FnOnce(&dyn Fn(usize, usize) -> bool) -> T
         bar.set_position(done as u64);
         !interrupted()
     };
-    let out = f(&progress);
+    let on_stage = |stage: Stage| match stage {
+        Stage::Shape => {
+            bar.set_position(0);
+            bar.set_message("reshaping the curve (whole-body safety's last step)");
+        }
+        _ => bar.set_message("track"),
+    };
+    let out = f(&progress, &on_stage);
     bar.finish_and_clear();
     out
 }

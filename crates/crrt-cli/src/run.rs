@@ -103,11 +103,11 @@ pub fn exec(c: &RunCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let pipeline = Pipeline::new(&map, &c.options())?;
     common::warn_units(&map, pipeline.setup().start, pipeline.setup().goal);
     let _ = writeln!(out, "map: {name}, {}x{} cells", map.width(), map.height());
-    let run = interrupt::with_track_progress(|progress| {
+    let run = interrupt::with_track_progress(|progress, on_stage| {
         pipeline.run(&Hooks {
+            on_stage,
             track_progress: progress,
             cancel: &interrupt::interrupted,
-            ..Hooks::default()
         })
     });
     let run = run?;

@@ -186,8 +186,9 @@ pub fn run_tracking(
     params: &TrackParams,
 ) -> Result<TrackResult, Failure> {
     let traj = Trajectory::from_smooth_result(smoothed)?;
-    let result =
-        interrupt::with_track_progress(|progress| track(&traj, checker, robot, params, progress));
+    let result = interrupt::with_track_progress(|progress, _| {
+        track(&traj, checker, robot, params, progress)
+    });
     Ok(result?)
 }
 

@@ -80,6 +80,11 @@ pub enum Stage {
     Smooth,
     /// Tracking.
     Track,
+    /// Reshaping the kept curve with the tracker in the loop: the whole-body safety
+    /// policy's last step, where every round leaves the body touching (a search of up
+    /// to [`SHAPE_ITERATIONS`](crate::safety::SHAPE_ITERATIONS) swarm iterations, no
+    /// tracking progress; its curve's full track follows as [`Stage::Track`]).
+    Shape,
 }
 
 /// Progress and cancellation hooks.

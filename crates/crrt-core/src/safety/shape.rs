@@ -294,7 +294,7 @@ pub(super) fn shape_curve(
         ..PsoConfig::default()
     };
     let (mut cancelled, mut first) = (false, f64::INFINITY);
-    (hooks.on_stage)(Stage::Track);
+    (hooks.on_stage)(Stage::Shape);
     let out = pso::minimize_watched(
         &config,
         &bounds,
