@@ -80,9 +80,11 @@ const SHAPE_FEED_FACTOR: f64 = 2.0;
 /// track is the tracker's own, in full. On the 22 maps this step runs on (those the
 /// earlier steps leave unsafe on the sixteen bench sets), it made the same five safe
 /// as the screen's own budget, with other curves, and the whole run took 2.4–17.5 s
-/// (mean 8.5 s) against 5.3–46.5 s (mean 17.0 s; BENCHMARKS.md, "A cheaper objective
-/// for the curve shaping"); without the swarm but 20 iterations it also made the five
-/// safe, 13.0 s per run on average; with 2 iterations 601 and 1017 stayed unsafe.
+/// (mean 8.5 s) against the twelfth session's 5.3–46.5 s (mean 17.0 s; on one machine
+/// in turn, map 601 7.5 s against 30.7 s, map 815 15.3 s against 40.5 s; BENCHMARKS.md,
+/// "A cheaper objective for the curve shaping"); without the swarm but 20 iterations it
+/// also made the five safe, 13.0 s per run on average; with 2 iterations 601 and 1017
+/// stayed unsafe.
 const SHAPE_BUDGET: Budget = Budget {
     descent_iterations: 5,
     aware: false,
@@ -187,7 +189,6 @@ struct Objective<'a> {
     params: TrackParams,
     fitted: Vec<Vec2>,
     aim_pct: f64,
-    budget: Budget,
 }
 
 impl Objective<'_> {
@@ -231,7 +232,7 @@ impl Objective<'_> {
             self.job.checker,
             &self.robot,
             &self.params,
-            self.budget,
+            SHAPE_BUDGET,
         ) else {
             return f64::INFINITY;
         };
@@ -280,7 +281,6 @@ pub(super) fn shape_curve(
         robot,
         fitted,
         aim_pct: bound - BOUND_SLACK_PCT,
-        budget: SHAPE_BUDGET,
     };
     let dim = 2 * (objective.fitted.len() - 2);
     let bounds = vec![(-SHAPE_SPREAD_MM, SHAPE_SPREAD_MM); dim];
