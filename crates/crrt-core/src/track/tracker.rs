@@ -130,11 +130,12 @@ pub fn screen(
     run(traj, checker, robot, params, progress, Some(Budget::SCREEN))
 }
 
-/// How much a [`screen`] spends on each step: the local descent's iterations, and
-/// whether the obstacle-aware swarm runs at all.
+/// How much a [`screen`] spends on each step: the iterations of its local descents of
+/// F (the repair's descent keeps its own), and whether the obstacle-aware swarm runs at
+/// all. The shaping's objective screens with a lighter one than [`Budget::SCREEN`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Budget {
-    /// Most iterations of each local descent.
+    /// Most iterations of each local descent of F.
     pub descent_iterations: usize,
     /// Run the obstacle-aware swarm (up to [`SCREEN_AWARE_MAX_STEPS`] steps).
     pub aware: bool,
