@@ -33,7 +33,7 @@ pub enum Effort {
 }
 
 impl Effort {
-    /// The CLI/JSON name.
+    /// The CLI/JSON name (what [`FromStr`](std::str::FromStr) parses).
     pub fn name(self) -> &'static str {
         match self {
             Effort::Full => "full",
@@ -57,14 +57,12 @@ impl Effort {
 impl std::str::FromStr for Effort {
     type Err = CrrtError;
     fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "full" => Ok(Effort::Full),
-            "quick" => Ok(Effort::Quick),
-            _ => Err(CrrtError::param(
-                "effort",
-                format!("unknown `{s}` (expected full or quick)"),
-            )),
-        }
+        [Effort::Full, Effort::Quick]
+            .into_iter()
+            .find(|e| e.name() == s)
+            .ok_or_else(|| {
+                CrrtError::param("effort", format!("unknown `{s}` (expected full or quick)"))
+            })
     }
 }
 
