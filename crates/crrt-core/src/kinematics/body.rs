@@ -74,6 +74,19 @@ pub struct BodyLayout {
     section_ends: Vec<usize>,
 }
 
+/// Where one section of a planar body pass starts: the index of its first point (its
+/// connector's first) and the pose of the previous section's end (the base for the
+/// first section). See [`BodyLayout::planar_visit_recording`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SectionStart {
+    /// Index of the section's first body point.
+    pub k: usize,
+    /// Position the section starts from (mm).
+    pub pos: Vec2,
+    /// Heading the section starts with (rad).
+    pub heading: f64,
+}
+
 impl BodyLayout {
     /// The layout of `robot` (validated first).
     pub fn new(robot: &Robot) -> Result<Self> {
@@ -145,17 +158,74 @@ impl BodyLayout {
         &self,
         base: Pose2,
         betas: &[f64],
+        visit: F,
+    ) -> Result<Pose2> {
+        self.planar_visit_recording(base, betas, &mut [], visit)
+    }
+
+    /// [`BodyLayout::planar_visit`] that also writes where each section starts into
+    /// `starts` (as many as it holds, base first), so a later pass with only bends
+    /// `j..` changed can resume from `starts[j]` ([`BodyLayout::planar_visit_from`]).
+    #[inline]
+    pub fn planar_visit_recording<F: FnMut(usize, Vec2)>(
+        &self,
+        base: Pose2,
+        betas: &[f64],
+        starts: &mut [SectionStart],
         mut visit: F,
     ) -> Result<Pose2> {
         self.check_count(betas.len())?;
+        let pos = base.position();
+        visit(0, pos);
+        let start = SectionStart {
+            k: 1,
+            pos,
+            heading: base.heading,
+        };
+        Ok(self.sections_from(0, start, betas, starts, &mut visit))
+    }
+
+    /// The pass of [`BodyLayout::planar_visit`] from section `from` on: `start` must be
+    /// where a pass with the same bends before `from` started that section (recorded by
+    /// [`BodyLayout::planar_visit_recording`]). Visits points `start.k..` only, each
+    /// bit-identical to the whole pass's, and returns the tip pose.
+    /// Errors: `betas.len() != sections`.
+    #[inline]
+    pub fn planar_visit_from<F: FnMut(usize, Vec2)>(
+        &self,
+        from: usize,
+        start: SectionStart,
+        betas: &[f64],
+        mut visit: F,
+    ) -> Result<Pose2> {
+        self.check_count(betas.len())?;
+        Ok(self.sections_from(from, start, betas, &mut [], &mut visit))
+    }
+
+    /// Sections `from..` of a body pass from `start`, recording the starts of those
+    /// `starts` holds.
+    #[inline(always)]
+    fn sections_from<F: FnMut(usize, Vec2)>(
+        &self,
+        from: usize,
+        start: SectionStart,
+        betas: &[f64],
+        starts: &mut [SectionStart],
+        visit: &mut F,
+    ) -> Pose2 {
         let (c, l, h) = (self.connector_length, self.arc_length, self.spacing);
         let uniform = self.arc_s.len() - 1;
-        let mut pos = base.position();
-        let mut psi = base.heading;
-        let mut k = 0;
-        visit(k, pos);
-        k += 1;
-        for &beta in betas {
+        let mut pos = start.pos;
+        let mut psi = start.heading;
+        let mut k = start.k;
+        for (j, &beta) in betas.iter().enumerate().skip(from) {
+            if let Some(slot) = starts.get_mut(j) {
+                *slot = SectionStart {
+                    k,
+                    pos,
+                    heading: psi,
+                };
+            }
             let (sp, cp) = psi.sin_cos();
             let dir = v2(cp, sp);
             for &s in &self.connector_s {
@@ -197,7 +267,7 @@ impl BodyLayout {
             k += 1;
         }
         debug_assert_eq!(k, self.len());
-        Ok(Pose2::at(pos, psi))
+        Pose2::at(pos, psi)
     }
 
     /// Fills `out` with the planar body points (see [`BodyLayout::planar_visit`]) and
@@ -476,6 +546,40 @@ mod tests {
                 prop_assert!(chord <= dd[1] - dd[0] + 1e-9);
             }
             prop_assert!((layout.d().last().unwrap() - robot.length()).abs() < 1e-9);
+        }
+
+        #[test]
+        fn a_pass_resumed_at_any_section_equals_the_whole_pass_bit_for_bit(
+            betas in proptest::collection::vec(-TMAX..=TMAX, 1..6),
+            changed in proptest::collection::vec(-TMAX..=TMAX, 6),
+            heading in -PI..PI,
+            connector in 0.0f64..30.0,
+            spacing in 1.0f64..20.0,
+        ) {
+            let n = betas.len();
+            let robot = Robot { sections: n, connector_length: connector, spacing, ..Robot::default() };
+            let layout = robot.body_layout().unwrap();
+            let base = Pose2::new(50.0, -20.0, heading);
+            let mut starts = vec![SectionStart::default(); n];
+            let mut whole = Vec::new();
+            layout.planar_visit_recording(base, &betas, &mut starts, |_, p| whole.push(p)).unwrap();
+            prop_assert_eq!(&whole, &layout.planar(base, &betas).unwrap());
+            let per_section = (layout.len() - 1) / n;
+            for j in 0..n {
+                prop_assert_eq!(starts[j].k, 1 + j * per_section);
+                // Bends j.. changed: the resumed pass must equal the new whole pass.
+                let mut other = betas.clone();
+                other[j..].copy_from_slice(&changed[..n - j]);
+                let want = layout.planar(base, &other).unwrap();
+                let mut got = vec![None; layout.len()];
+                let tip = layout
+                    .planar_visit_from(j, starts[j], &other, |k, p| got[k] = Some(p))
+                    .unwrap();
+                for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                    prop_assert_eq!(*g, (k >= starts[j].k).then_some(*w), "section {}, point {}", j, k);
+                }
+                prop_assert_eq!(tip.position(), want[want.len() - 1]);
+            }
         }
 
         #[test]

@@ -18,7 +18,7 @@ pub mod section;
 pub mod series;
 pub mod tendons;
 
-pub use body::{BodyLayout, planar_from_local};
+pub use body::{BodyLayout, SectionStart, planar_from_local};
 pub use planar::{Pose2, planar_arc_end, planar_arc_point, planar_section_end};
 pub use robot::{MAX_BODY_POINTS, Robot};
 pub use section::{

@@ -2,7 +2,7 @@
 
 use super::trajectory::Trajectory;
 use crate::geom::Vec2;
-use crate::kinematics::{BodyLayout, Pose2, Robot};
+use crate::kinematics::{BodyLayout, Pose2, Robot, SectionStart};
 
 /// The targets of one step, computed once and shared (read-only) by every particle.
 #[derive(Debug, Clone)]
@@ -76,22 +76,36 @@ impl<'a> StepProblem<'a> {
                 sum[k & 1] += (p - targets[k]).norm_squared();
             })
             .map(|t| t.position());
-        let sum = sum[0] + sum[1];
         match tip {
-            Ok(tip) => {
-                let e_path = (sum / targets.len() as f64).sqrt();
-                let e_tip = (tip - targets[targets.len() - 1]).norm();
-                Errors {
-                    e_path,
-                    e_tip,
-                    cost: e_path + self.lambda * e_tip,
-                }
-            }
+            Ok(tip) => self.errors_of(sum, tip - targets[targets.len() - 1]),
             Err(_) => Errors {
                 e_path: f64::INFINITY,
                 e_tip: f64::INFINITY,
                 cost: f64::INFINITY,
             },
+        }
+    }
+
+    /// The errors of residuals `r` written by [`StepProblem::residuals`]: equal, bit
+    /// for bit, to [`StepProblem::errors`] of the bends that wrote them.
+    pub fn errors_of_residuals(&self, r: &[Vec2]) -> Errors {
+        let mut sum = [0.0; 2];
+        for (k, v) in r.iter().enumerate() {
+            sum[k & 1] += v.norm_squared();
+        }
+        self.errors_of(sum, r[r.len() - 1])
+    }
+
+    /// The errors from the even and odd points' sums of squared residuals and the
+    /// tip's residual.
+    #[inline]
+    fn errors_of(&self, sum: [f64; 2], tip: Vec2) -> Errors {
+        let e_path = ((sum[0] + sum[1]) / self.targets.len() as f64).sqrt();
+        let e_tip = tip.norm();
+        Errors {
+            e_path,
+            e_tip,
+            cost: e_path + self.lambda * e_tip,
         }
     }
 
@@ -125,11 +139,29 @@ impl<'a> StepProblem<'a> {
     }
 
     /// Writes the residuals `P_k − Q_k` of `betas` into `out` (length N, base to tip;
-    /// the last one is the tip's) and returns false for a wrong number of bends.
-    pub fn residuals(&self, betas: &[f64], out: &mut [Vec2]) -> bool {
+    /// the last one is the tip's) and where each section starts into `starts` (as many
+    /// as it holds; see [`BodyLayout::planar_visit_recording`]); returns false for a
+    /// wrong number of bends.
+    pub fn residuals(&self, betas: &[f64], out: &mut [Vec2], starts: &mut [SectionStart]) -> bool {
         let targets = &self.targets;
         self.layout
-            .planar_visit(self.base, betas, |k, p| out[k] = p - targets[k])
+            .planar_visit_recording(self.base, betas, starts, |k, p| out[k] = p - targets[k])
+            .is_ok()
+    }
+
+    /// The residuals of `betas` from section `from` on, into `out[start.k..]` (the
+    /// rest untouched), `start` recorded by [`StepProblem::residuals`] for
+    /// bends equal to `betas` before `from`: bit-identical to the whole pass's.
+    pub fn residuals_from(
+        &self,
+        from: usize,
+        start: SectionStart,
+        betas: &[f64],
+        out: &mut [Vec2],
+    ) -> bool {
+        let targets = &self.targets;
+        self.layout
+            .planar_visit_from(from, start, betas, |k, p| out[k] = p - targets[k])
             .is_ok()
     }
 

@@ -6,14 +6,16 @@
 //! `A/(2√A₀) + λ·B/(2√B₀)` (majorise–minimize), whose Gauss–Newton step with a
 //! Levenberg–Marquardt damping is taken when it lowers the true F ([`minimize`]).
 //! Bends held on a bound by the gradient are left out of the step; the others are
-//! projected onto the bounds. The Jacobian is by forward differences: n + 1 body
-//! evaluations per step.
+//! projected onto the bounds. The Jacobian is by forward differences: n body
+//! evaluations per linearisation, each from the first section its bend moves on, plus
+//! the point's own (kept from the trial that was accepted there).
 
 use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
 use super::lm::{Model, WEIGHT_FLOOR, body_model, fd_step, minimize};
 use crate::geom::Vec2;
+use crate::kinematics::SectionStart;
 
 /// Largest number of accepted or rejected steps (of [`descend`] in [`track`](super::track)).
 pub(crate) const MAX_ITERATIONS: usize = 20;
@@ -36,6 +38,11 @@ pub(crate) fn descend(
         r: vec![Vec2::zeros(); m],
         jac: vec![vec![Vec2::zeros(); m]; n],
         probe: x.to_vec(),
+        starts: vec![SectionStart::default(); n],
+        from: vec![0; n],
+        tried: vec![Vec2::zeros(); m],
+        tried_starts: vec![SectionStart::default(); n],
+        current: false,
     };
     minimize(&mut model, bounds, x, fx, iterations)
 }
@@ -47,6 +54,16 @@ struct Descent<'a, 'p> {
     r: Vec<Vec2>,
     jac: Vec<Vec<Vec2>>,
     probe: Vec<f64>,
+    /// Where each section starts at the current bends.
+    starts: Vec<SectionStart>,
+    /// `starts`' first point indices, for [`body_model`].
+    from: Vec<usize>,
+    /// Residuals and section starts of the last [`Model::value`].
+    tried: Vec<Vec2>,
+    tried_starts: Vec<SectionStart>,
+    /// Whether `r` and `starts` are those of the last accepted point (moved there from
+    /// `tried` on acceptance), so the next linearisation need not evaluate it again.
+    current: bool,
 }
 
 impl Model for Descent<'_, '_> {
@@ -57,27 +74,50 @@ impl Model for Descent<'_, '_> {
         h: &mut DMatrix<f64>,
         g: &mut DVector<f64>,
     ) -> Option<usize> {
-        if !self.problem.residuals(x, &mut self.r) {
+        let fresh = !self.current;
+        if fresh && !self.problem.residuals(x, &mut self.r, &mut self.starts) {
             return None;
         }
         for j in 0..x.len() {
             self.probe.copy_from_slice(x);
             let step = fd_step(x, j, bounds);
             self.probe[j] += step;
-            self.problem.residuals(&self.probe, &mut self.jac[j]);
-            for (dj, rk) in self.jac[j].iter_mut().zip(&self.r) {
+            // Points before section j do not move: their entries stay zero.
+            let start = self.starts[j];
+            self.from[j] = start.k;
+            self.problem
+                .residuals_from(j, start, &self.probe, &mut self.jac[j]);
+            for (dj, rk) in self.jac[j][start.k..].iter_mut().zip(&self.r[start.k..]) {
                 *dj = (*dj - rk) / step;
             }
         }
-        body_model(&self.jac, &self.r, self.lambda, WEIGHT_FLOOR, h, g);
-        Some(x.len() + 1)
+        body_model(
+            &self.jac,
+            &self.from,
+            &self.r,
+            self.lambda,
+            WEIGHT_FLOOR,
+            h,
+            g,
+        );
+        Some(x.len() + usize::from(fresh))
     }
 
     fn value(&mut self, x: &[f64]) -> Option<f64> {
-        Some(self.problem.cost(x))
+        self.current = false;
+        if !self
+            .problem
+            .residuals(x, &mut self.tried, &mut self.tried_starts)
+        {
+            return Some(f64::INFINITY);
+        }
+        Some(self.problem.errors_of_residuals(&self.tried).cost)
     }
 
     fn accepted(&mut self, f: f64, gain: f64) -> bool {
+        std::mem::swap(&mut self.r, &mut self.tried);
+        std::mem::swap(&mut self.starts, &mut self.tried_starts);
+        self.current = true;
         gain <= 1e-12 * f.max(1e-12)
     }
 }

@@ -16,6 +16,7 @@ use super::cost::StepProblem;
 use super::lm::{Model, body_model, fd_step, minimize};
 use crate::collision::{CollisionChecker, DistanceGrid};
 use crate::geom::Vec2;
+use crate::kinematics::SectionStart;
 
 /// Weight μ of the penetration term (1/mm): 1 mm of penetration costs 10 mm of F.
 const PENALTY: f64 = 10.0;
@@ -90,9 +91,16 @@ impl<'a> Clearance<'a> {
 
     /// Penetrations of the body points `pts[first..]` into `out`; returns `C`.
     fn penetrations(&self, pts: &[Vec2], out: &mut [f64]) -> f64 {
+        self.penetrations_from(pts, out, 0)
+    }
+
+    /// Penetrations of the body points `pts[first.max(k)..]` into the matching part of
+    /// `out` (the rest untouched); returns their part of `C`.
+    fn penetrations_from(&self, pts: &[Vec2], out: &mut [f64], k: usize) -> f64 {
         let mut sum = 0.0;
+        let skip = k.saturating_sub(self.first);
         let pts = &pts[self.first..];
-        for ((o, &p), &c) in out.iter_mut().zip(pts).zip(&self.demand) {
+        for ((o, &p), &c) in out.iter_mut().zip(pts).zip(&self.demand).skip(skip) {
             // Shown clear by the grid's lower bound: the exact query would give `c`
             // (its distances above `c` are capped at `c`), so no penetration.
             *o = if self.grid.is_some_and(|g| g.lower_bound(p) > c) {
@@ -115,25 +123,28 @@ impl<'a> Clearance<'a> {
     }
 }
 
-/// Residuals, body points and penetrations of one posture.
+/// Residuals, body points and penetrations of one posture, and where its sections
+/// start.
 struct State {
     r: Vec<Vec2>,
     pts: Vec<Vec2>,
     pen: Vec<f64>,
+    starts: Vec<SectionStart>,
 }
 
 impl State {
-    fn new(m: usize, first: usize) -> Self {
+    fn new(m: usize, first: usize, sections: usize) -> Self {
         State {
             r: vec![Vec2::zeros(); m],
             pts: vec![Vec2::zeros(); m],
             pen: vec![0.0; m - first.min(m)],
+            starts: vec![SectionStart::default(); sections],
         }
     }
 
     /// Fills the state for `x`; returns `G`, or `None` for a wrong bend count.
     fn eval(&mut self, problem: &StepProblem<'_>, clear: &Clearance<'_>, x: &[f64]) -> Option<f64> {
-        if !problem.residuals(x, &mut self.r) {
+        if !problem.residuals(x, &mut self.r, &mut self.starts) {
             return None;
         }
         for ((p, r), q) in self.pts.iter_mut().zip(&self.r).zip(problem.targets()) {
@@ -141,6 +152,33 @@ impl State {
         }
         let c = clear.penetrations(&self.pts, &mut self.pen);
         Some(problem.cost_of_residuals(&self.r) + PENALTY * c)
+    }
+
+    /// Fills the residuals, points and penetrations from section `from` on (its first
+    /// point `start.k`, `start` recorded for bends equal to `x` before `from`), each
+    /// equal to what [`State::eval`] would give; the rest is left as it was. `None`
+    /// for a wrong bend count.
+    fn eval_from(
+        &mut self,
+        problem: &StepProblem<'_>,
+        clear: &Clearance<'_>,
+        from: usize,
+        start: SectionStart,
+        x: &[f64],
+    ) -> Option<()> {
+        if !problem.residuals_from(from, start, x, &mut self.r) {
+            return None;
+        }
+        let k = start.k;
+        for ((p, r), q) in self.pts[k..]
+            .iter_mut()
+            .zip(&self.r[k..])
+            .zip(&problem.targets()[k..])
+        {
+            *p = r + q;
+        }
+        clear.penetrations_from(&self.pts, &mut self.pen, k);
+        Some(())
     }
 }
 
@@ -156,7 +194,7 @@ pub(crate) fn repair(
 ) -> (Option<Vec<f64>>, usize) {
     let (n, m) = (x0.len(), problem.points());
     let mut x = x0.to_vec();
-    let mut cur = State::new(m, clear.first);
+    let mut cur = State::new(m, clear.first, n);
     let Some(mut gx) = cur.eval(problem, clear, &x) else {
         return (None, 0);
     };
@@ -169,9 +207,10 @@ pub(crate) fn repair(
         clear,
         jac_r: vec![vec![Vec2::zeros(); m]; n],
         jac_p: vec![vec![0.0; cur.pen.len()]; n],
-        probe: State::new(m, clear.first),
+        probe: State::new(m, clear.first, n),
         cur,
         point: x.clone(),
+        from: vec![0; n],
     };
     let evaluations = 1 + minimize(&mut model, bounds, &mut x, &mut gx, MAX_ITERATIONS);
     (clear.clear_enough(&model.cur.pen).then_some(x), evaluations)
@@ -187,6 +226,8 @@ struct Repair<'a, 'p> {
     cur: State,
     probe: State,
     point: Vec<f64>,
+    /// First point each bend moves (for [`body_model`]).
+    from: Vec<usize>,
 }
 
 impl Model for Repair<'_, '_> {
@@ -201,16 +242,23 @@ impl Model for Repair<'_, '_> {
             self.point.copy_from_slice(x);
             let step = fd_step(x, j, bounds);
             self.point[j] += step;
-            self.probe.eval(self.problem, self.clear, &self.point)?;
+            // Points before section j do not move: their entries stay zero.
+            let start = self.cur.starts[j];
+            let (k, kp) = (start.k, start.k.saturating_sub(self.clear.first));
+            self.from[j] = k;
+            self.probe
+                .eval_from(self.problem, self.clear, j, start, &self.point)?;
             let (p, c) = (&self.probe, &self.cur);
-            for ((d, a), b) in self.jac_r[j].iter_mut().zip(&p.r).zip(&c.r) {
+            for ((d, a), b) in self.jac_r[j][k..].iter_mut().zip(&p.r[k..]).zip(&c.r[k..]) {
                 *d = (a - b) / step;
             }
-            for ((d, a), b) in self.jac_p[j].iter_mut().zip(&p.pen).zip(&c.pen) {
+            let jac_p = self.jac_p[j].iter_mut().skip(kp);
+            for ((d, a), b) in jac_p.zip(p.pen.iter().skip(kp)).zip(c.pen.iter().skip(kp)) {
                 *d = (a - b) / step;
             }
         }
-        body_model(&self.jac_r, &self.cur.r, self.lambda, WEIGHT_FLOOR, h, g);
+        let (jac, from) = (&self.jac_r, &self.from);
+        body_model(jac, from, &self.cur.r, self.lambda, WEIGHT_FLOOR, h, g);
         let dot = |u: &[f64], v: &[f64]| -> f64 { u.iter().zip(v).map(|(p, q)| p * q).sum() };
         for i in 0..x.len() {
             for l in 0..=i {

@@ -743,3 +743,34 @@ fn a_screen_budget_bounds_the_descents_and_can_leave_out_the_aware_swarm() {
     assert!(without.summary.evaluations < with.summary.evaluations);
     assert_eq!(with.steps, without.steps);
 }
+
+#[test]
+fn errors_of_written_residuals_equal_the_errors_of_the_bends_bit_for_bit() {
+    let (robot, traj) = reachable();
+    let layout = robot.body_layout().unwrap();
+    let mut r = vec![v2(0.0, 0.0); layout.len()];
+    let mut starts = vec![crate::kinematics::SectionStart::default(); robot.sections];
+    for (i, s) in [300.0, 900.0, 1260.0, traj.length()]
+        .into_iter()
+        .enumerate()
+    {
+        let problem = super::cost::StepProblem::new(&layout, &traj, s, robot.length(), 0.7);
+        let guess = problem.heading_guess(&traj, &robot);
+        for t in 0..5 {
+            let betas: Vec<f64> = guess
+                .iter()
+                .enumerate()
+                .map(|(j, b)| b + 0.05 * ((i + j * 3 + t) as f64).sin())
+                .collect();
+            assert!(problem.residuals(&betas, &mut r, &mut starts));
+            let (want, got) = (problem.errors(&betas), problem.errors_of_residuals(&r));
+            assert_eq!(
+                got.cost.to_bits(),
+                want.cost.to_bits(),
+                "s = {s}, trial {t}"
+            );
+            assert_eq!((got.e_path, got.e_tip), (want.e_path, want.e_tip));
+            assert!(want.cost > 0.0 && want.cost.is_finite());
+        }
+    }
+}
