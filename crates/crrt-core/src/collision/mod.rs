@@ -173,7 +173,7 @@ impl CollisionChecker {
         for leaf in self.bvh.intersect_aabb(&query) {
             let o = &self.obstacles[leaf as usize];
             let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
-            best2 = best2.min(segment_box_dist2(p, p, o.centre - h, o.centre + h));
+            best2 = best2.min(point_box_dist2(p, o.centre - h, o.centre + h));
         }
         best2.sqrt()
     }
@@ -263,16 +263,20 @@ pub fn segment_box_dist2(a: Vec2, b: Vec2, lo: Vec2, hi: Vec2) -> f64 {
         return 0.0;
     }
     // Disjoint: the closest pair involves an endpoint of the segment or a box corner.
-    let point_box = |p: Vec2| {
-        let dx = (lo.x - p.x).max(0.0).max(p.x - hi.x);
-        let dy = (lo.y - p.y).max(0.0).max(p.y - hi.y);
-        dx * dx + dy * dy
-    };
-    let mut best = point_box(a).min(point_box(b));
+    let mut best = point_box_dist2(a, lo, hi).min(point_box_dist2(b, lo, hi));
     for c in [lo, v2(hi.x, lo.y), hi, v2(lo.x, hi.y)] {
         best = best.min(point_segment_dist2(c, a, b));
     }
     best
+}
+
+/// Exact squared distance between point `p` and the closed box `[lo, hi]` (0 inside):
+/// [`segment_box_dist2`] of the segment from `p` to `p`, bit for bit.
+#[inline]
+pub fn point_box_dist2(p: Vec2, lo: Vec2, hi: Vec2) -> f64 {
+    let dx = (lo.x - p.x).max(0.0).max(p.x - hi.x);
+    let dy = (lo.y - p.y).max(0.0).max(p.y - hi.y);
+    dx * dx + dy * dy
 }
 
 /// Liang–Barsky clip: whether segment `ab` meets the closed box.
@@ -346,5 +350,26 @@ mod tests {
         assert_eq!(segment_box_dist2(v2(-1.0, 2.0), v2(2.0, 2.0), lo, hi), 1.0);
         assert!((segment_box_dist2(v2(2.0, 1.0), v2(1.0, 2.0), lo, hi) - 0.5).abs() < 1e-12);
         assert_eq!(segment_box_dist2(v2(0.5, 0.5), v2(0.5, 0.5), lo, hi), 0.0);
+    }
+
+    #[test]
+    fn the_point_box_distance_is_the_degenerate_segments_bit_for_bit() {
+        let (lo, hi) = (v2(10.3, -4.1), v2(37.9, 20.6));
+        let mut outside = 0;
+        for i in 0..=120 {
+            for j in 0..=110 {
+                let p = v2(-5.0 + i as f64 * 0.4331, -20.0 + j as f64 * 0.5173);
+                let want = segment_box_dist2(p, p, lo, hi);
+                assert_eq!(
+                    point_box_dist2(p, lo, hi).to_bits(),
+                    want.to_bits(),
+                    "{p:?}"
+                );
+                outside += usize::from(want > 0.0);
+            }
+        }
+        // Corners' and edges' regions and the inside all sampled.
+        assert!(outside > 5000 && outside < 121 * 111 - 1000, "{outside}");
+        assert_eq!(point_box_dist2(v2(0.3, 20.6 + 2.0), lo, hi), 100.0 + 4.0);
     }
 }
