@@ -1,7 +1,9 @@
 //! Exact collision queries against an occupancy grid (SPEC §3).
 //!
 //! Occupied cells are merged into rectangles held as parry2d [`Cuboid`]s in a parry
-//! [`Bvh`]. Point, segment and capsule (segment + body radius) queries are exact with
+//! [`Bvh`]; small queries (a body point's clearance, a short capsule) find their
+//! candidate rectangles in a uniform grid of buckets instead, which gives the same
+//! rectangles for less work. Point, segment and capsule (segment + body radius) queries are exact with
 //! respect to the grid geometry: a shape collides when its closed region touches a closed
 //! obstacle cell or leaves the map rectangle. The narrow phase (segment vs. box) is a
 //! closed-form test written here, exact up to floating-point rounding.
@@ -10,6 +12,7 @@
 //! query alone was faster (see BENCHMARKS.md). The distance transform remains for the map
 //! generator's solvability check.
 
+mod buckets;
 mod distance_grid;
 mod edt;
 mod rects;
@@ -27,6 +30,7 @@ use parry2d_f64::shape::Cuboid;
 
 use crate::geom::{Vec2, point_segment_dist2, v2};
 use crate::map::GridMap;
+use buckets::Buckets;
 
 /// One obstacle rectangle: a parry cuboid and its centre.
 #[derive(Debug, Clone)]
@@ -42,6 +46,8 @@ pub struct CollisionChecker {
     hi: Vec2,
     obstacles: Vec<Obstacle>,
     bvh: Bvh,
+    /// The broad phase of small queries (the BVH's of the rest).
+    buckets: Buckets,
     /// The map's cells: width, height, resolution (mm).
     cells: (usize, usize, f64),
     /// The sampled clearance, built on first use.
@@ -76,11 +82,17 @@ impl CollisionChecker {
             })
             .collect();
         let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &aabbs);
+        let boxes: Vec<(Vec2, Vec2)> = aabbs
+            .iter()
+            .map(|b| (v2(b.mins.x, b.mins.y), v2(b.maxs.x, b.maxs.y)))
+            .collect();
+        let buckets = Buckets::new(lo, hi, map.resolution(), &boxes);
         CollisionChecker {
             lo,
             hi,
             obstacles,
             bvh,
+            buckets,
             cells: (map.width(), map.height(), map.resolution()),
             grid: OnceLock::new(),
         }
@@ -123,10 +135,7 @@ impl CollisionChecker {
 
     /// The obstacle rectangles as `(min, max)` world corners.
     pub fn rectangles(&self) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
-        self.obstacles.iter().map(|o| {
-            let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
-            (o.centre - h, o.centre + h)
-        })
+        (0..self.obstacles.len()).map(|i| self.bounds(i))
     }
 
     /// Whether the capsule of radius `r` around `p` (a disc) is free and inside the map.
@@ -150,32 +159,56 @@ impl CollisionChecker {
     fn bvh_clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
         let min = Vector::new(a.x.min(b.x) - r, a.y.min(b.y) - r);
         let max = Vector::new(a.x.max(b.x) + r, a.y.max(b.y) + r);
-        let query = Aabb::new(min, max);
         let r2 = r * r;
-        for leaf in self.bvh.intersect_aabb(&query) {
-            let o = &self.obstacles[leaf as usize];
-            let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
-            if segment_box_dist2(a, b, o.centre - h, o.centre + h) <= r2 {
-                return false;
+        let (qmin, qmax) = (v2(min.x, min.y), v2(max.x, max.y));
+        let clear = |i: usize| {
+            let (lo, hi) = self.bounds(i);
+            !meets(lo, hi, qmin, qmax) || segment_box_dist2(a, b, lo, hi) > r2
+        };
+        if let Some(free) = self.buckets.visit(qmin, qmax, clear) {
+            return free;
+        }
+        self.bvh
+            .intersect_aabb(&Aabb::new(min, max))
+            .all(|leaf| clear(leaf as usize))
+    }
+
+    /// Obstacle `i`'s corners.
+    #[inline]
+    fn bounds(&self, i: usize) -> (Vec2, Vec2) {
+        let o = &self.obstacles[i];
+        let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
+        (o.centre - h, o.centre + h)
+    }
+
+    /// The smallest `dist2(i)` over the obstacles that meet the closed box
+    /// `[min, max]`, and `start`: the broad phase of the distance queries (the buckets
+    /// for a small box, else the BVH; the same obstacles either way).
+    #[inline]
+    fn least(&self, min: Vec2, max: Vec2, start: f64, dist2: impl Fn(Vec2, Vec2) -> f64) -> f64 {
+        let mut best2 = start;
+        let mut take = |i: usize| {
+            let (lo, hi) = self.bounds(i);
+            if meets(lo, hi, min, max) {
+                best2 = best2.min(dist2(lo, hi));
+            }
+            true
+        };
+        if self.buckets.visit(min, max, &mut take).is_none() {
+            let query = Aabb::new(Vector::new(min.x, min.y), Vector::new(max.x, max.y));
+            for leaf in self.bvh.intersect_aabb(&query) {
+                take(leaf as usize);
             }
         }
-        true
+        best2
     }
 
     /// Exact distance from `p` to the nearest obstacle rectangle, searching up to `max`
     /// (returns `max` if nothing is closer). Ignores the map border.
     pub fn obstacle_distance(&self, p: Vec2, max: f64) -> f64 {
-        let query = Aabb::new(
-            Vector::new(p.x - max, p.y - max),
-            Vector::new(p.x + max, p.y + max),
-        );
-        let mut best2 = max * max;
-        for leaf in self.bvh.intersect_aabb(&query) {
-            let o = &self.obstacles[leaf as usize];
-            let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
-            best2 = best2.min(point_box_dist2(p, o.centre - h, o.centre + h));
-        }
-        best2.sqrt()
+        let (min, max2) = (v2(p.x - max, p.y - max), v2(p.x + max, p.y + max));
+        self.least(min, max2, max * max, |lo, hi| point_box_dist2(p, lo, hi))
+            .sqrt()
     }
 
     /// Signed clearance of segment `ab`: the exact distance from the segment to the
@@ -210,17 +243,12 @@ impl CollisionChecker {
         if max <= 0.0 || max.is_nan() {
             return if max.is_nan() { f64::NEG_INFINITY } else { max };
         }
-        let query = Aabb::new(
-            Vector::new(a.x.min(b.x) - max, a.y.min(b.y) - max),
-            Vector::new(a.x.max(b.x) + max, a.y.max(b.y) + max),
-        );
-        let mut best2 = max * max;
-        for leaf in self.bvh.intersect_aabb(&query) {
-            let o = &self.obstacles[leaf as usize];
-            let h = v2(o.shape.half_extents.x, o.shape.half_extents.y);
-            best2 = best2.min(segment_box_dist2(a, b, o.centre - h, o.centre + h));
-        }
-        best2.sqrt()
+        let min = v2(a.x.min(b.x) - max, a.y.min(b.y) - max);
+        let top = v2(a.x.max(b.x) + max, a.y.max(b.y) + max);
+        self.least(min, top, max * max, |lo, hi| {
+            segment_box_dist2(a, b, lo, hi)
+        })
+        .sqrt()
     }
 
     /// Exact distance from `p` to the nearest obstacle rectangle or the map border,
@@ -268,6 +296,13 @@ pub fn segment_box_dist2(a: Vec2, b: Vec2, lo: Vec2, hi: Vec2) -> f64 {
         best = best.min(point_segment_dist2(c, a, b));
     }
     best
+}
+
+/// Whether the closed boxes `[lo, hi]` and `[min, max]` meet: the BVH's own test of a
+/// leaf, so the buckets' candidates it passes are the BVH's.
+#[inline(always)]
+fn meets(lo: Vec2, hi: Vec2, min: Vec2, max: Vec2) -> bool {
+    lo.x <= max.x && min.x <= hi.x && lo.y <= max.y && min.y <= hi.y
 }
 
 /// Exact squared distance between point `p` and the closed box `[lo, hi]` (0 inside):
@@ -371,5 +406,80 @@ mod tests {
         // Corners' and edges' regions and the inside all sampled.
         assert!(outside > 5000 && outside < 121 * 111 - 1000, "{outside}");
         assert_eq!(point_box_dist2(v2(0.3, 20.6 + 2.0), lo, hi), 100.0 + 4.0);
+    }
+
+    /// A 400 × 300 mm map of 1 mm cells: discs, a diagonal staircase and blocks, many
+    /// rectangles of every size once merged.
+    fn cluttered() -> GridMap {
+        let (w, h) = (400, 300);
+        let mut map = GridMap::new(w, h, 1.0, [-20.0, 35.0], vec![false; w * h]).unwrap();
+        for r in 0..h {
+            for c in 0..w {
+                let (x, y) = (c as f64 + 0.5, (h - 1 - r) as f64 + 0.5);
+                let disc = |cx: f64, cy: f64, rad: f64| (x - cx).hypot(y - cy) < rad;
+                let stair = (x - y - 40.0).abs() < 6.0 && x > 150.0 && x < 260.0;
+                let block = (300.0..340.0).contains(&x) && (20.0..230.0).contains(&y);
+                if disc(80.0, 90.0, 37.0) || disc(220.0, 240.0, 21.5) || stair || block {
+                    map.set_occupied(c, r, true);
+                }
+            }
+        }
+        map
+    }
+
+    #[test]
+    fn small_and_wide_queries_find_what_every_rectangle_gives() {
+        let checker = CollisionChecker::new(&cluttered());
+        let rects: Vec<(Vec2, Vec2)> = checker.rectangles().collect();
+        assert!(rects.len() > 100, "{} rectangles", rects.len());
+        // Brute force over every rectangle meeting the query box (the BVH's own test).
+        let brute = |a: Vec2, b: Vec2, max: f64| -> f64 {
+            let (min, top) = (
+                v2(a.x.min(b.x) - max, a.y.min(b.y) - max),
+                v2(a.x.max(b.x) + max, a.y.max(b.y) + max),
+            );
+            rects
+                .iter()
+                .filter(|(lo, hi)| meets(*lo, *hi, min, top))
+                .map(|(lo, hi)| segment_box_dist2(a, b, *lo, *hi))
+                .fold(max * max, f64::min)
+                .sqrt()
+        };
+        let (mut near, mut wide) = (0, 0);
+        for i in 0..70 {
+            for j in 0..50 {
+                let p = v2(-25.0 + i as f64 * 5.93, 30.0 + j as f64 * 6.17);
+                let q = p + v2((i as f64).sin() * 9.0, (j as f64).cos() * 7.0);
+                for max in [0.7, 11.0, 60.0] {
+                    let want = brute(p, p, max);
+                    assert_eq!(
+                        checker.obstacle_distance(p, max).to_bits(),
+                        want.to_bits(),
+                        "{p:?}, {max}"
+                    );
+                    // The border (x from -20 to 380, y from 35 to 335) caps the search.
+                    let border = |u: Vec2| {
+                        (u.x + 20.0)
+                            .min(380.0 - u.x)
+                            .min(u.y - 35.0)
+                            .min(335.0 - u.y)
+                    };
+                    let capped = max.min(border(p)).min(border(q));
+                    if capped > 0.0 {
+                        let seg = checker.segment_clearance(p, q, max);
+                        let want = brute(p, q, capped);
+                        assert_eq!(seg.to_bits(), want.to_bits(), "{p:?}-{q:?}, {max}");
+                    }
+                    near += usize::from(want < max);
+                    wide += usize::from(max == 60.0);
+                }
+                for r in [0.0, 3.0, 10.0, 45.0] {
+                    let free = checker.segment_free(p, q, r);
+                    let inside = checker.disc_inside(p, r) && checker.disc_inside(q, r);
+                    assert_eq!(free, inside && brute(p, q, r + 1.0) > r, "{p:?}-{q:?}, {r}");
+                }
+            }
+        }
+        assert!(near > 1000 && wide > 0, "{near} near");
     }
 }
