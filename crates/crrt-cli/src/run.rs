@@ -132,27 +132,33 @@ fn write_outputs(
     })?;
     let dir = |f: &str| c.out_dir.join(f);
     let timings = !c.no_timings;
-    // Everything is rendered first, checked, then written together.
+    // Everything is rendered first, checked, then written together. The three
+    // pictures are independent: they are drawn and encoded side by side.
+    let tracked = run.smooth.as_ref().zip(run.track.as_ref());
+    let checker = pipeline.checker();
+    let (plan_png, pictures) = std::thread::scope(|s| {
+        let pictures = tracked.map(|(smoothed, tracked)| {
+            let smooth =
+                s.spawn(move || smooth::smooth_picture(map, &run.plan.path, smoothed).png_bytes());
+            let track =
+                s.spawn(move || track::track_picture(map, checker, smoothed, tracked).png_bytes());
+            (smooth, track)
+        });
+        let plan = plan_picture_of(map, &run.plan, run.pushed_mm > 0.0).png_bytes();
+        let joined = |h: std::thread::ScopedJoinHandle<'_, Result<Vec<u8>, Failure>>| {
+            h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+        };
+        (plan, pictures.map(|(a, b)| (joined(a), joined(b))))
+    });
     let mut files: Vec<(&str, Vec<u8>)> = vec![
         ("plan.json", run.plan.to_json(timings, false).into_bytes()),
-        (
-            "plan.png",
-            plan_picture_of(map, &run.plan, run.pushed_mm > 0.0).png_bytes()?,
-        ),
+        ("plan.png", plan_png?),
     ];
-    let tracked = run.smooth.as_ref().zip(run.track.as_ref());
-    if let Some((smoothed, tracked)) = tracked {
-        let checker = pipeline.checker();
+    if let (Some((smoothed, tracked)), Some((smooth_png, track_png))) = (tracked, pictures) {
         files.push(("smooth.json", smoothed.to_json().into_bytes()));
-        files.push((
-            "smooth.png",
-            smooth::smooth_picture(map, &run.plan.path, smoothed).png_bytes()?,
-        ));
+        files.push(("smooth.png", smooth_png?));
         files.push(("track.json", tracked.to_json().into_bytes()));
-        files.push((
-            "track.png",
-            track::track_picture(map, checker, smoothed, tracked).png_bytes()?,
-        ));
+        files.push(("track.png", track_png?));
         if c.gif {
             files.push((
                 "track.gif",
