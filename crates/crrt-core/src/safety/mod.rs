@@ -98,11 +98,13 @@
 //!     within the bound (map seeds 415, 601, 915, 1017, 1409; 190 of the ten sets'
 //!     200 maps, 112 of the six fresh sets' 119 that admit a path). Its objective's
 //!     screens run on a lighter budget (shorter descents, no obstacle-aware swarm),
-//!     which made the same five maps safe: a whole run on those 22 maps takes
-//!     2.4–17.5 s (mean 8.5 s), against 5.3–46.5 s (mean 17.0 s, the twelfth
-//!     session's runs) with the screen's own budget and 0.5–4.4 s without the step
-//!     (BENCHMARKS.md, "Shaping the curve with the tracker in the loop", "A cheaper
-//!     objective for the curve shaping").
+//!     which made the same five maps safe: a whole run on those 22 maps took
+//!     2.4–17.5 s (mean 8.5 s, the thirteenth session's runs), against 5.3–46.5 s
+//!     (mean 17.0 s, the twelfth session's) with the screen's own budget and 0.5–4.4 s
+//!     without the step; the tracker's faster descents then cut a hard map's run to
+//!     about 0.72–0.74 of that (BENCHMARKS.md, "Shaping the curve with the tracker in
+//!     the loop", "A cheaper objective for the curve shaping", "The same tracks in
+//!     less time").
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
