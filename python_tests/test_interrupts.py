@@ -122,3 +122,25 @@ def test_ctrl_c_stops_run_while_it_plans(maps_dir):
     proc = _sigint_during(f"crrt.run(m, seed=3, {LONG})", maps_dir)
     assert proc.returncode == 3, (proc.stdout, proc.stderr)
     assert proc.stdout.strip() == "interrupted"
+
+
+def test_run_names_its_stages_and_reraises_the_stage_callbacks_error(corridor):
+    m, _ = corridor
+    names = []
+    res = _run(m, stage=names.append)
+    # A free corridor: safe on the first round, so no reshaping.
+    assert res.success and res.safe
+    assert names[0] == "plan" and names[-1] == "track" and "smooth" in names
+    assert set(names) <= {"plan", "smooth", "track"}, names
+    assert names.index("plan") < names.index("smooth") < names.index("track")
+    raised = RuntimeError("the stage callback's own error")
+
+    def boom(name):
+        if name == "smooth":
+            raise raised
+
+    seen = []
+    with pytest.raises(RuntimeError) as e:
+        _run(m, stage=boom, progress=lambda d, t: seen.append(d))
+    # Raised as smoothing began: the run stopped before tracking reported a step.
+    assert e.value is raised and seen == []

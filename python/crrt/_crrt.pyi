@@ -544,12 +544,14 @@ def run(
     effort: Optional[str] = None,
     timings: bool = True,
     progress: Optional[Callable[[int, int], Any]] = None,
+    stage: Optional[Callable[[str], Any]] = None,
     allow_contact: bool = False,
     **options: Any,
 ) -> RunResult:
     """Plans, smooths and tracks in one go, exactly as ``crrt run`` does (every option of
     plan, smooth, track and the robot, and ``preset``, as keywords); ``effort`` is
-    ``"full"`` (default) or ``"quick"``."""
+    ``"full"`` (default) or ``"quick"``; ``stage(name)`` is called as each stage starts
+    (``"plan"``, ``"smooth"``, ``"track"``, ``"shape"``)."""
 
 # Flat kernels behind crrt.kinematics (equal-length 1-D arrays in, rows out).
 def _kin_section_transform(theta: ArrayLike, phi: ArrayLike, arc_length: ArrayLike) -> _FloatArray: ...

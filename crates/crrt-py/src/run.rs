@@ -2,13 +2,15 @@
 //! `crrt run` runs it.
 
 use crrt_core::pipeline::{
-    Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, SmoothOptions, TrackOptions,
+    Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, SmoothOptions, Stage, TrackOptions,
 };
 use crrt_core::safety::Effort;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::convert::{opt_point, preset_arg};
 use crate::error::{no_solution, param_err, py_err, warn_if_unsafe};
@@ -185,7 +187,11 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// keywords are not given (with the paper's robot unless ``robot`` is given; the margin
 /// is then 0 unless ``margin`` is given); another name raises :class:`InputError`. ``progress(done, total)`` reports
 /// tracking steps; returning ``False`` stops the run (``KeyboardInterrupt``), as does
-/// Ctrl-C (while tracking); an exception raised by the callback is re-raised. ``timings=False`` writes 0 for every time field.
+/// Ctrl-C (while tracking); an exception raised by the callback is re-raised.
+/// ``stage(name)`` is called as each stage starts: ``"plan"``, ``"smooth"``,
+/// ``"track"``, and ``"shape"`` while the safety policy's last step reshapes the curve
+/// (a search of up to several seconds that reports no steps; the track of its curve
+/// follows as ``"track"`` again); an exception it raises stops the run and is re-raised. ``timings=False`` writes 0 for every time field.
 /// An unsafe track (``RunResult.safe`` False, where ``crrt run`` exits 1) is returned
 /// with an :class:`UnsafeTrackWarning` naming how many steps touch, where and how deep;
 /// ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it without the warning.
@@ -196,7 +202,7 @@ const ALIASES: [(&str, &str, bool); 4] = [
 #[pyfunction]
 #[pyo3(signature = (
     map, start=None, goal=None, *, robot=None, seed=0, margin=None, effort=None,
-    timings=true, progress=None, allow_contact=false, **options
+    timings=true, progress=None, stage=None, allow_contact=false, **options
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn run(
@@ -210,6 +216,7 @@ pub fn run(
     effort: Option<&str>,
     timings: bool,
     progress: Option<Py<PyAny>>,
+    stage: Option<Py<PyAny>>,
     allow_contact: bool,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRunResult> {
@@ -292,14 +299,34 @@ pub fn run(
     let grid = map.get();
     let checker = grid.checker(py);
     let core_map = grid.map().clone();
+    // An error raised by the stage callback: stops the run, re-raised after it.
+    let stage_failure: Mutex<Option<PyErr>> = Mutex::new(None);
+    let stage_failed = AtomicBool::new(false);
     let outcome = with_progress(py, progress, |on_step, cancel| {
         let pipeline = Pipeline::with_checker(&core_map, &checker, &run_options)?;
+        let on_stage = |s: Stage| {
+            let Some(cb) = &stage else { return };
+            if stage_failed.load(Ordering::Relaxed) {
+                return;
+            }
+            if let Err(e) = Python::attach(|py| cb.call1(py, (s.name(),)).map(drop)) {
+                if let Ok(mut f) = stage_failure.lock() {
+                    *f = Some(e);
+                }
+                stage_failed.store(true, Ordering::Relaxed);
+            }
+        };
+        let stopped = || stage_failed.load(Ordering::Relaxed);
         pipeline.run(&Hooks {
-            track_progress: on_step,
-            cancel,
-            ..Hooks::default()
+            on_stage: &on_stage,
+            track_progress: &|d, t| !stopped() && on_step(d, t),
+            cancel: &|| stopped() || cancel(),
         })
-    })?;
+    });
+    if let Some(e) = stage_failure.lock().ok().and_then(|mut f| f.take()) {
+        return Err(e);
+    }
+    let outcome = outcome?;
     if let Some(t) = &outcome.track {
         warn_if_unsafe(py, t, allow_contact)?;
     }

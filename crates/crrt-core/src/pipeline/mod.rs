@@ -87,6 +87,18 @@ pub enum Stage {
     Shape,
 }
 
+impl Stage {
+    /// The stage's name: `"plan"`, `"smooth"`, `"track"` or `"shape"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Plan => "plan",
+            Stage::Smooth => "smooth",
+            Stage::Track => "track",
+            Stage::Shape => "shape",
+        }
+    }
+}
+
 /// Progress and cancellation hooks.
 pub struct Hooks<'a> {
     /// Called when a stage starts.
