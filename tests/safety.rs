@@ -1004,6 +1004,9 @@ fn a_run_left_touching_by_every_pass_reshapes_its_curve_and_keeps_a_safe_track()
     let stages = stages.into_inner().unwrap();
     assert_eq!(stages.iter().filter(|&&s| s == Stage::Shape).count(), 1);
     assert_eq!(stages.last(), Some(&Stage::Track));
+    // The names Python's `stage` callback receives.
+    let names: std::collections::BTreeSet<&str> = stages.iter().map(|s| s.name()).collect();
+    assert_eq!(names, ["plan", "shape", "smooth", "track"].into());
     let t = run.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(t.summary.safe, "{:?}", t.safety_message());
