@@ -71,8 +71,9 @@ pub struct RunOptions {
     pub record_tree: bool,
 }
 
-/// A stage of the pipeline.
+/// A stage of the pipeline (more may come: match with a wildcard arm).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Stage {
     /// Planning.
     Plan,
