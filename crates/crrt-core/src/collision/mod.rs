@@ -157,20 +157,10 @@ impl CollisionChecker {
     }
 
     fn bvh_clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
-        let min = Vector::new(a.x.min(b.x) - r, a.y.min(b.y) - r);
-        let max = Vector::new(a.x.max(b.x) + r, a.y.max(b.y) + r);
+        let min = v2(a.x.min(b.x) - r, a.y.min(b.y) - r);
+        let max = v2(a.x.max(b.x) + r, a.y.max(b.y) + r);
         let r2 = r * r;
-        let (qmin, qmax) = (v2(min.x, min.y), v2(max.x, max.y));
-        let clear = |i: usize| {
-            let (lo, hi) = self.bounds(i);
-            !meets(lo, hi, qmin, qmax) || segment_box_dist2(a, b, lo, hi) > r2
-        };
-        if let Some(free) = self.buckets.visit(qmin, qmax, clear) {
-            return free;
-        }
-        self.bvh
-            .intersect_aabb(&Aabb::new(min, max))
-            .all(|leaf| clear(leaf as usize))
+        self.near(min, max, |lo, hi| segment_box_dist2(a, b, lo, hi) > r2)
     }
 
     /// Obstacle `i`'s corners.
@@ -181,25 +171,34 @@ impl CollisionChecker {
         (o.centre - h, o.centre + h)
     }
 
-    /// The smallest `dist2(i)` over the obstacles that meet the closed box
-    /// `[min, max]`, and `start`: the broad phase of the distance queries (the buckets
-    /// for a small box, else the BVH; the same obstacles either way).
+    /// The broad phase of every query: calls `f(lo, hi)` with the corners of each
+    /// obstacle that meets the closed box `[min, max]` (the buckets' candidates for a
+    /// small box, else the BVH's; the same obstacles either way) until it returns
+    /// false; returns false if it did.
+    #[inline]
+    fn near(&self, min: Vec2, max: Vec2, mut f: impl FnMut(Vec2, Vec2) -> bool) -> bool {
+        let mut each = |i: usize| {
+            let (lo, hi) = self.bounds(i);
+            !meets(lo, hi, min, max) || f(lo, hi)
+        };
+        if let Some(all) = self.buckets.visit(min, max, &mut each) {
+            return all;
+        }
+        let query = Aabb::new(Vector::new(min.x, min.y), Vector::new(max.x, max.y));
+        self.bvh
+            .intersect_aabb(&query)
+            .all(|leaf| each(leaf as usize))
+    }
+
+    /// The smallest `dist2` over the obstacles that meet the closed box `[min, max]`,
+    /// and `start`.
     #[inline]
     fn least(&self, min: Vec2, max: Vec2, start: f64, dist2: impl Fn(Vec2, Vec2) -> f64) -> f64 {
         let mut best2 = start;
-        let mut take = |i: usize| {
-            let (lo, hi) = self.bounds(i);
-            if meets(lo, hi, min, max) {
-                best2 = best2.min(dist2(lo, hi));
-            }
+        self.near(min, max, |lo, hi| {
+            best2 = best2.min(dist2(lo, hi));
             true
-        };
-        if self.buckets.visit(min, max, &mut take).is_none() {
-            let query = Aabb::new(Vector::new(min.x, min.y), Vector::new(max.x, max.y));
-            for leaf in self.bvh.intersect_aabb(&query) {
-                take(leaf as usize);
-            }
-        }
+        });
         best2
     }
 

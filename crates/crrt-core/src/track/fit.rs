@@ -39,7 +39,6 @@ pub(crate) fn descend(
         jac: vec![vec![Vec2::zeros(); m]; n],
         probe: x.to_vec(),
         starts: vec![SectionStart::default(); n],
-        from: vec![0; n],
         tried: vec![Vec2::zeros(); m],
         tried_starts: vec![SectionStart::default(); n],
         current: false,
@@ -56,8 +55,6 @@ struct Descent<'a, 'p> {
     probe: Vec<f64>,
     /// Where each section starts at the current bends.
     starts: Vec<SectionStart>,
-    /// `starts`' first point indices, for [`body_model`].
-    from: Vec<usize>,
     /// Residuals and section starts of the last [`Model::value`].
     tried: Vec<Vec2>,
     tried_starts: Vec<SectionStart>,
@@ -84,7 +81,6 @@ impl Model for Descent<'_, '_> {
             self.probe[j] += step;
             // Points before section j do not move: their entries stay zero.
             let start = self.starts[j];
-            self.from[j] = start.k;
             self.problem
                 .residuals_from(j, start, &self.probe, &mut self.jac[j]);
             for (dj, rk) in self.jac[j][start.k..].iter_mut().zip(&self.r[start.k..]) {
@@ -93,7 +89,7 @@ impl Model for Descent<'_, '_> {
         }
         body_model(
             &self.jac,
-            &self.from,
+            &self.starts,
             &self.r,
             self.lambda,
             WEIGHT_FLOOR,

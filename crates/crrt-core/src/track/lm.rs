@@ -8,6 +8,7 @@ use std::ops::Range;
 use nalgebra::{DMatrix, DVector};
 
 use crate::geom::Vec2;
+use crate::kinematics::SectionStart;
 
 /// Forward-difference step (rad).
 pub(crate) const FD_STEP: f64 = 1e-7;
@@ -104,16 +105,15 @@ pub(crate) fn fd_step(x: &[f64], j: usize, bounds: &[(f64, f64)]) -> f64 {
 /// Sets `H = Σ_k w_k J_kᵀJ_k` and `g = Σ_k w_k J_kᵀr_k` over the body residuals `r`
 /// (base to tip) with the majorising weights of `F = √A + λ·√B`:
 /// `w = 1/(2√A·N)` for every point, plus `λ/(2√B)` at the tip, with √A and √B floored
-/// at `floor` (mm). `jac[j][k]` is ∂r_k/∂β_j, zero (and not read) for `k < from[j]`:
-/// a bend moves only the points after its section's start, so `from` (one index per
-/// bend) never decreases.
+/// at `floor` (mm). `jac[j][k]` is ∂r_k/∂β_j, zero (and not read) for
+/// `k < starts[j].k`: a bend moves only the points from its section's start on.
 ///
 /// Each entry is one sum over k in order, as a plain sum would give it; the entries'
 /// sums run side by side in one pass over the points (independent additions the
 /// processor overlaps, where one sum at a time waits on each addition).
 pub(crate) fn body_model(
     jac: &[Vec<Vec2>],
-    from: &[usize],
+    starts: &[SectionStart],
     r: &[Vec2],
     lambda: f64,
     floor: f64,
@@ -121,7 +121,7 @@ pub(crate) fn body_model(
     g: &mut DVector<f64>,
 ) {
     let (n, m) = (jac.len(), r.len());
-    debug_assert!(from.len() == n && from.windows(2).all(|w| w[0] <= w[1]));
+    debug_assert!(starts.len() == n && starts.windows(2).all(|w| w[0].k <= w[1].k));
     let a = r.iter().map(|v| v.norm_squared()).sum::<f64>() / m as f64;
     let b = r[m - 1].norm_squared();
     let wp = 1.0 / (2.0 * a.sqrt().max(floor) * m as f64);
@@ -132,8 +132,8 @@ pub(crate) fn body_model(
     let mut acc = vec![-0.0; tri + n];
     let terms = Terms { jac, r, wp, wt };
     for rows in 1..=n {
-        let end = from.get(rows).map_or(m, |&f| f.min(m));
-        let points = from[rows - 1].min(end)..end;
+        let end = starts.get(rows).map_or(m, |s| s.k.min(m));
+        let points = starts[rows - 1].k.min(end)..end;
         match rows {
             1 => terms.add::<1>(points, &mut acc),
             2 => terms.add::<2>(points, &mut acc),
@@ -299,6 +299,13 @@ mod tests {
             let m = 8 * n + 3;
             // Bend j moves points 1 + 8j.. (a body whose sections have 8 points each).
             let from: Vec<usize> = (0..n).map(|j| 1 + 8 * j).collect();
+            let starts: Vec<SectionStart> = from
+                .iter()
+                .map(|&k| SectionStart {
+                    k,
+                    ..SectionStart::default()
+                })
+                .collect();
             let wobble = |x: f64| v2((1.3 * x).sin() * 40.0, (0.7 * x).cos() * 25.0);
             let jac: Vec<Vec<Vec2>> = (0..n)
                 .map(|j| {
@@ -315,7 +322,7 @@ mod tests {
                 .collect();
             let r: Vec<Vec2> = (0..m).map(|k| wobble(k as f64 + 0.5) * 0.1).collect();
             let (mut h, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n));
-            body_model(&jac, &from, &r, 1.0, 1e-9, &mut h, &mut g);
+            body_model(&jac, &starts, &r, 1.0, 1e-9, &mut h, &mut g);
             let (want_h, want_g) = plain(&jac, &r, 1.0);
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(h.as_slice()), bits(want_h.as_slice()), "H, {n} bends");

@@ -89,13 +89,8 @@ impl<'a> Clearance<'a> {
         }
     }
 
-    /// Penetrations of the body points `pts[first..]` into `out`; returns `C`.
-    fn penetrations(&self, pts: &[Vec2], out: &mut [f64]) -> f64 {
-        self.penetrations_from(pts, out, 0)
-    }
-
     /// Penetrations of the body points `pts[first.max(k)..]` into the matching part of
-    /// `out` (the rest untouched); returns their part of `C`.
+    /// `out` (the rest untouched); returns their part of `C` (all of it for `k = 0`).
     fn penetrations_from(&self, pts: &[Vec2], out: &mut [f64], k: usize) -> f64 {
         let mut sum = 0.0;
         let skip = k.saturating_sub(self.first);
@@ -147,10 +142,7 @@ impl State {
         if !problem.residuals(x, &mut self.r, &mut self.starts) {
             return None;
         }
-        for ((p, r), q) in self.pts.iter_mut().zip(&self.r).zip(problem.targets()) {
-            *p = r + q;
-        }
-        let c = clear.penetrations(&self.pts, &mut self.pen);
+        let c = self.points_from(problem, clear, 0);
         Some(problem.cost_of_residuals(&self.r) + PENALTY * c)
     }
 
@@ -169,7 +161,13 @@ impl State {
         if !problem.residuals_from(from, start, x, &mut self.r) {
             return None;
         }
-        let k = start.k;
+        self.points_from(problem, clear, start.k);
+        Some(())
+    }
+
+    /// The body points and penetrations of points `k..` from their residuals; returns
+    /// their part of `C`.
+    fn points_from(&mut self, problem: &StepProblem<'_>, clear: &Clearance<'_>, k: usize) -> f64 {
         for ((p, r), q) in self.pts[k..]
             .iter_mut()
             .zip(&self.r[k..])
@@ -177,8 +175,7 @@ impl State {
         {
             *p = r + q;
         }
-        clear.penetrations_from(&self.pts, &mut self.pen, k);
-        Some(())
+        clear.penetrations_from(&self.pts, &mut self.pen, k)
     }
 }
 
@@ -210,7 +207,6 @@ pub(crate) fn repair(
         probe: State::new(m, clear.first, n),
         cur,
         point: x.clone(),
-        from: vec![0; n],
     };
     let evaluations = 1 + minimize(&mut model, bounds, &mut x, &mut gx, MAX_ITERATIONS);
     (clear.clear_enough(&model.cur.pen).then_some(x), evaluations)
@@ -226,8 +222,6 @@ struct Repair<'a, 'p> {
     cur: State,
     probe: State,
     point: Vec<f64>,
-    /// First point each bend moves (for [`body_model`]).
-    from: Vec<usize>,
 }
 
 impl Model for Repair<'_, '_> {
@@ -245,7 +239,6 @@ impl Model for Repair<'_, '_> {
             // Points before section j do not move: their entries stay zero.
             let start = self.cur.starts[j];
             let (k, kp) = (start.k, start.k.saturating_sub(self.clear.first));
-            self.from[j] = k;
             self.probe
                 .eval_from(self.problem, self.clear, j, start, &self.point)?;
             let (p, c) = (&self.probe, &self.cur);
@@ -257,8 +250,8 @@ impl Model for Repair<'_, '_> {
                 *d = (a - b) / step;
             }
         }
-        let (jac, from) = (&self.jac_r, &self.from);
-        body_model(jac, from, &self.cur.r, self.lambda, WEIGHT_FLOOR, h, g);
+        let (jac, starts) = (&self.jac_r, &self.cur.starts);
+        body_model(jac, starts, &self.cur.r, self.lambda, WEIGHT_FLOOR, h, g);
         let dot = |u: &[f64], v: &[f64]| -> f64 { u.iter().zip(v).map(|(p, q)| p * q).sum() };
         for i in 0..x.len() {
             for l in 0..=i {
@@ -313,7 +306,7 @@ mod tests {
         // Points on their targets: the one with room is clear; the one 10 mm from the
         // border is short of its least safety only, the one within the radius is not.
         let mut pen = vec![0.0; 4];
-        clear.penetrations(&targets, &mut pen);
+        clear.penetrations_from(&targets, &mut pen, 0);
         assert!((pen[0] - LEAST_SAFETY).abs() < 1e-9, "{}", pen[0]);
         assert_eq!(pen[1], 0.0);
         assert!(pen[2] > 0.0);
@@ -323,7 +316,7 @@ mod tests {
         // (0.5 mm short: it must keep 10.01 mm).
         let mut moved = targets;
         moved[4] = v2(50.5, 60.8);
-        clear.penetrations(&moved, &mut pen);
+        clear.penetrations_from(&moved, &mut pen, 0);
         assert!((pen[3] - 0.5).abs() < 1e-9, "{}", pen[3]);
         assert!(!clear.clear_enough(&[0.0, 0.0, 0.0, pen[3]]));
         assert!(clear.clear_enough(&[0.0, 0.5, 0.0, 0.28]));
