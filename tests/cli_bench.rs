@@ -1020,6 +1020,67 @@ fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
 }
 
 #[test]
+fn bench_safety_with_the_paper_preset_runs_the_papers_pipeline_as_crrt_run_does() {
+    // `--preset paper` sets every stage (the angle test, the m = 17 B-spline, the
+    // paper's robot) and no margin, as in `crrt run --preset paper`: on map seed 4 (the
+    // start 10 mm from two walls) both stop at the same smoothing failure.
+    let dir = tempfile::tempdir().unwrap();
+    let (out_json, maps, run_dir) = (
+        dir.path().join("bench.json"),
+        dir.path().join("maps"),
+        dir.path().join("run"),
+    );
+    let (o, m, r) = (s(&out_json), s(&maps), s(&run_dir));
+    let args = [
+        "bench",
+        "safety",
+        "--maps",
+        "1",
+        "--seed",
+        "4",
+        "--no-timings",
+        "--preset",
+        "paper",
+        "--save-maps",
+        &m,
+        "--out",
+        &o,
+    ];
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("preset paper, strategy Ramped, margin 0 mm"),
+        "{out}"
+    );
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    assert_eq!(report["preset"], "paper");
+    assert_eq!(report["safety"]["margin"], 0.0);
+    let paper_length = report["robot"]["sections"].as_f64().unwrap()
+        * (report["robot"]["arc_length"].as_f64().unwrap()
+            + report["robot"]["connector_length"].as_f64().unwrap());
+    assert!((paper_length - 1333.0).abs() < 1e-9, "{}", report["robot"]);
+    let bench = &report["runs"][0];
+    assert_eq!(bench["completed"], false, "{bench}");
+    let failure = bench["failure"].as_str().unwrap();
+    assert!(failure.contains("no collision-free B-spline"), "{failure}");
+    let map = s(&maps.join("map-4.pgm"));
+    let (code, _, err) = cli(&[
+        "run",
+        "--map",
+        &map,
+        "--seed",
+        "4",
+        "--preset",
+        "paper",
+        "--no-timings",
+        "--out-dir",
+        &r,
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains(failure), "{err}\nbench: {failure}");
+}
+
+#[test]
 fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
     // Map seed 4 with a 3-section robot of 200 mm arcs (R_min = 200 / (2π/3) = 95.5
     // mm): the report records the robot, and the bench's run is `crrt run` with the
@@ -1046,6 +1107,25 @@ fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
         smooth["curvature_limit"]
     );
     assert_eq!(track["robot"]["sections"], 3);
+    // The rest of the robot options reach the bench's robot as they reach `crrt run`'s:
+    // a stiffer robot (θmax 1.6 rad, so R_min = 300 / 1.6 = 187.5 mm) with 10 mm
+    // connectors, step for step the same run.
+    let robot = ["--max-bend", "1.6", "--connector-length", "10"];
+    let mut run = vec!["--seed", "4"];
+    run.extend(robot);
+    let [report, smooth, track] = bench_then_run("4", &robot, &run);
+    assert!(
+        report["stdout"]
+            .as_str()
+            .unwrap()
+            .contains("robot 4 sections of 300 mm (R_min 187.5 mm), strategy"),
+        "{report}"
+    );
+    assert_eq!(report["preset"], "defaults");
+    assert_eq!(report["robot"]["max_bend"], 1.6);
+    assert_eq!(report["robot"]["connector_length"], 10.0);
+    assert!((smooth["curvature_limit"].as_f64().unwrap() - 1.6 / 300.0).abs() < 1e-12);
+    assert_eq!(track["robot"]["max_bend"], 1.6);
     // A robot that cannot be built is refused before any map runs, naming the option.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bad.json");
@@ -1054,6 +1134,8 @@ fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
         ("--sections", "0", "sections"),
         ("--arc-length", "-5", "arc_length"),
         ("--arc-length", "nan", "arc_length"),
+        ("--max-bend", "4", "max_bend"),
+        ("--connector-length", "-1", "connector_length"),
     ] {
         let args = ["bench", "safety", "--maps", "1", flag, value, "--out", &o];
         assert_bad_input(&args, needle, &out);

@@ -22,8 +22,9 @@ use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::Robot;
 use crrt_core::map::{MapGenParams, generate_map};
-use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions};
+use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions, TrackOptions};
 use crrt_core::planner::PlannerParams;
+use crrt_core::preset::Preset;
 use crrt_core::rng::Rng64;
 use crrt_core::safety::{Effort, Job, SafetyParams, Strategy, plan_smooth_track};
 use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackParams};
@@ -56,13 +57,13 @@ pub struct SafetyCmd {
         allow_hyphen_values = true
     )]
     pub radius: f64,
-    /// Number of sections of the robot (default 4); the turning radius R_min = L/θmax
-    /// and the curvature limit follow the robot, as in `crrt run`.
-    #[arg(long, allow_hyphen_values = true)]
-    pub sections: Option<usize>,
-    /// Arc length L of one section in mm (default 300).
-    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
-    pub arc_length: Option<f64>,
+    /// The robot, as `crrt run` takes it (`--sections`, `--arc-length`,
+    /// `--connector-length`, `--max-bend`, `--tendon-radius`, `--spacing`, `--preset`):
+    /// the turning radius R_min = L/θmax and the curvature limit follow the robot, and
+    /// `--preset` sets every stage's unset parameters (and, for `paper`, no margin), as
+    /// in `crrt run`.
+    #[command(flatten)]
+    pub robot: RobotOptions,
     /// Clearance policy: `ramped` (the main job's default) or `uniform` (one margin,
     /// else the bare radius: the policy before whole-body safety).
     #[arg(long, default_value = "ramped")]
@@ -185,6 +186,9 @@ pub struct SafetyReport {
     pub run_seed_offset: u64,
     /// Body radius (mm).
     pub radius: f64,
+    /// The preset every stage's unset parameters came from (`defaults` unless
+    /// `--preset`).
+    pub preset: Preset,
     /// The robot (with the body radius).
     pub robot: Robot,
     /// Clearance policy.
@@ -255,6 +259,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         super::create_save_dir(dir)?;
     }
     let d = SafetyParams::default();
+    let preset = c.robot.preset;
     let safety = SafetyParams {
         strategy: match c.strategy.as_str() {
             "ramped" => Strategy::Ramped,
@@ -265,7 +270,10 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
                 )));
             }
         },
-        margin: c.margin.unwrap_or(d.margin),
+        margin: c.margin.unwrap_or(match preset.unwrap_or_default() {
+            Preset::Defaults => d.margin,
+            Preset::Paper => 0.0,
+        }),
         rounds: c.rounds.unwrap_or(d.rounds),
         room: c.room.unwrap_or(d.room),
         turn_radii: c.turn_radii.clone().unwrap_or(d.turn_radii.clone()),
@@ -284,27 +292,27 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
     let safety = c.effort.unwrap_or_default().apply(safety);
     safety.validate()?;
     let (start, goal) = endpoints(c.radius);
-    let robot = RobotOptions {
-        sections: c.sections,
-        arc_length: c.arc_length,
-        ..RobotOptions::default()
-    }
-    .resolve(c.radius)?;
+    let robot = c.robot.resolve(c.radius)?;
     let timings = !c.no_timings;
-    let track_params = TrackParams {
-        include_body: false,
-        repair: !c.no_repair,
-        timings,
-        ..TrackParams::default()
-    };
+    let track_params = TrackOptions {
+        no_repair: c.no_repair,
+        no_timings: c.no_timings,
+        ..TrackOptions::default()
+    }
+    .or_preset(preset)
+    .resolve()?;
     // The planner's and the smoother's parameters as `crrt run` resolves them for this
     // robot (R_min = L/θmax, the curvature limit, the largest turn).
     let planner = PlanOptions {
         radius: Some(c.radius),
         ..PlanOptions::default()
     }
+    .or_preset(preset)
     .params(&robot, None)?;
-    let smooth = SmoothOptions::default().resolve(&robot, Some(&planner), None)?;
+    let smooth =
+        SmoothOptions::default()
+            .or_preset(preset)
+            .resolve(&robot, Some(&planner), None)?;
     crate::interrupt::install();
     let pb = super::progress(c.maps, "safety maps");
     let mut runs = Vec::with_capacity(c.maps);
@@ -409,6 +417,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         seed: c.seed,
         run_seed_offset: c.run_seed_offset,
         radius: c.radius,
+        preset: preset.unwrap_or_default(),
         robot,
         track_params,
         completed: done.len(),
@@ -436,7 +445,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     let _ = writeln!(
         out,
         "whole-body safety, {} maps from seed {}{}, body radius {} mm, robot {} sections of \
-         {} mm (R_min {:.1} mm), strategy {:?}, margin {} mm, rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
+         {} mm (R_min {:.1} mm){}, strategy {:?}, margin {} mm, rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
          headings {}, around contacts {}, long ramp {}, low tip weight {}, curve shaping {}",
         r.maps,
         r.seed,
@@ -448,6 +457,10 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
         r.robot.sections,
         r.robot.arc_length,
         r.robot.min_turn_radius(),
+        match r.preset {
+            Preset::Defaults => String::new(),
+            p => format!(", preset {p}"),
+        },
         r.safety.strategy,
         r.safety.margin,
         r.safety.rounds,
