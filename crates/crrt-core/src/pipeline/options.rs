@@ -100,7 +100,10 @@ pub struct PlanOptions {
     )]
     pub min_turn_radius: Option<f64>,
     /// Heading at the start in rad (counter-clockwise from +x) that the first edge must
-    /// respect.
+    /// respect: the turn from it to the first edge passes the turn test (for
+    /// `curvature`, a fillet of R_min between them fits on the first edge). The curve,
+    /// and with it the tracked robot's feeder line, starts along the first edge, not
+    /// along this heading.
     #[cfg_attr(
         feature = "clap",
         arg(long, value_name = "RAD", allow_hyphen_values = true)

@@ -49,9 +49,10 @@
 //!    curve's ([`SafetyParams::start_headings`]: ±0.3, then ±0.1 rad; the first edge
 //!    respects it), two at a time as in 6, keeps the best of those rounds as in 7,
 //!    and keeps it in place of the first only where its full track ranks above — the
-//!    start heading sets the feeder line and where the first turns fall along the
-//!    body (not where 1.5 × R_min, tried with the heading free, planned no round: a
-//!    start heading only narrows the paths);
+//!    start heading limits the first edge's direction (along which the curve, and so
+//!    the feeder line, starts) and so where the first turns fall along the body (not
+//!    where 1.5 × R_min, tried with the heading free, planned no round: a start
+//!    heading only narrows the paths);
 //! 9. where the kept track is still not safe within the bound, blocks the map with a
 //!    disc of [`AROUND_DISC`] body radii at each of its touching body points (none
 //!    near the start or the goal) and does 1–8 again on that map, once: every round so
@@ -350,8 +351,9 @@ pub const TURN_RADIUS_FACTORS: [f64; 6] = [1.0, 2.0, 1.5, 3.0, 2.25, 2.5];
 
 /// Default [`SafetyParams::start_headings`]: turns (rad) of the start heading of the
 /// first round's curve, in the order tried, each a start heading the rounds' plans
-/// must respect. The start heading sets the feeder line and where the first turns
-/// fall along the body. On the three bench sets of BENCHMARKS.md, "Whole-body
+/// must respect. The start heading limits the first edge's direction, along which
+/// the curve and its feeder line start, and so where the first turns fall along the
+/// body. On the three bench sets of BENCHMARKS.md, "Whole-body
 /// safety", these four at 1.5 × R_min made two more maps safe (map seeds 12 and 107,
 /// both by the turn of 0.3 rad); at 1 × R_min they made none, nor did any one turn of
 /// ±0.1, ±0.2 or −0.3 rad alone at 1.5 × R_min. On two further sets (`--seed 301`,
