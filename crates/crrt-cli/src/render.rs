@@ -79,22 +79,7 @@ impl Canvas {
             (wmm * px_per_mm).round().max(1.0) as u32,
             (hmm * px_per_mm).round().max(1.0) as u32,
         );
-        let mut img = RgbImage::from_pixel(w, h, colour::FREE);
-        for py in 0..h {
-            for px in 0..w {
-                let p = v2(
-                    lo.x + (px as f64 + 0.5) / px_per_mm,
-                    hi.y - (py as f64 + 0.5) / px_per_mm,
-                );
-                let c = match map.cell_of(p) {
-                    None => colour::UNKNOWN,
-                    Some((col, row)) if map.is_unknown(col, row) => colour::UNKNOWN,
-                    Some((col, row)) if map.is_occupied(col, row) => colour::OBSTACLE,
-                    Some(_) => continue,
-                };
-                img.put_pixel(px, py, c);
-            }
-        }
+        let img = background(map, lo, hi, px_per_mm, w, h);
         Canvas {
             img,
             lo,
@@ -210,6 +195,44 @@ fn known_view(map: &GridMap) -> (Vec2, Vec2) {
     )
 }
 
+/// The map drawn over `w` × `h` pixels from the top-left corner (`lo.x`, `hi.y`) at
+/// `px_per_mm`: each pixel takes the colour of the cell holding its centre (unknown
+/// outside the map). A cell's column depends only on a point's x and its row only on
+/// its y ([`GridMap::cell_of`] maps each coordinate on its own), so each pixel column's
+/// and row's cell are found once.
+fn background(map: &GridMap, lo: Vec2, hi: Vec2, px_per_mm: f64, w: u32, h: u32) -> RgbImage {
+    let mut img = RgbImage::from_pixel(w, h, colour::FREE);
+    // A point inside the map's first column and last row (the bottom one) pairs with
+    // each coordinate in turn.
+    let (inside, _) = map.cell_rect(0, map.height() - 1);
+    let half = 0.5 * map.resolution();
+    let cols: Vec<Option<usize>> = (0..w)
+        .map(|px| {
+            let x = lo.x + (px as f64 + 0.5) / px_per_mm;
+            map.cell_of(v2(x, inside.y + half)).map(|(col, _)| col)
+        })
+        .collect();
+    for py in 0..h {
+        let y = hi.y - (py as f64 + 0.5) / px_per_mm;
+        let Some((_, row)) = map.cell_of(v2(inside.x + half, y)) else {
+            for px in 0..w {
+                img.put_pixel(px, py, colour::UNKNOWN);
+            }
+            continue;
+        };
+        for (px, col) in (0..w).zip(&cols) {
+            let c = match *col {
+                None => colour::UNKNOWN,
+                Some(col) if map.is_unknown(col, row) => colour::UNKNOWN,
+                Some(col) if map.is_occupied(col, row) => colour::OBSTACLE,
+                Some(_) => continue,
+            };
+            img.put_pixel(px, py, c);
+        }
+    }
+    img
+}
+
 fn disc(img: &mut RgbImage, x: f64, y: f64, r: f64, c: Rgb<u8>) {
     let (w, h) = (img.width() as i64, img.height() as i64);
     let r = r.max(0.5);
@@ -225,21 +248,88 @@ fn disc(img: &mut RgbImage, x: f64, y: f64, r: f64, c: Rgb<u8>) {
     }
 }
 
+/// Smallest disc radius (px) from which [`line_px`] finds a line's pixels row by row
+/// rather than by stamping each of its discs (the same pixels either way; a test checks
+/// it): a thick line's discs overlap many times over (each pixel tested by up to
+/// 4·radius discs), a thin line's hardly.
+const SCAN_RADIUS_PX: f64 = 3.0;
+
+/// A line of `width_px` pixels from `a` to `b` (pixel coordinates): the union of the
+/// discs of radius `width_px / 2` (at least half a pixel) centred every half pixel or
+/// less along it, `n + 1` of them for a line of `n / 2` pixels.
 pub(crate) fn line_px(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width_px: f64, c: Rgb<u8>) {
     let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
     if !len.is_finite() || len > 1e6 {
         return;
     }
     let n = (len * 2.0).ceil().max(1.0) as usize;
-    for k in 0..=n {
+    let centre = |k: usize| {
         let t = k as f64 / n as f64;
-        disc(
-            img,
-            a.0 + (b.0 - a.0) * t,
-            a.1 + (b.1 - a.1) * t,
-            width_px * 0.5,
-            c,
-        );
+        (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)
+    };
+    let r = (width_px * 0.5).max(0.5);
+    if r >= SCAN_RADIUS_PX && n >= 8 {
+        scan_discs(img, a, b, n, &centre, r, c);
+    } else {
+        for k in 0..=n {
+            let (x, y) = centre(k);
+            disc(img, x, y, r, c);
+        }
+    }
+}
+
+/// The pixels of `img` that [`disc`] of radius `r` at any of `centre(0..=n)` would
+/// colour, found row by row: the centres lie in order along the segment `a`–`b` (at
+/// least a quarter pixel apart, as `n >= 2` gives), so a pixel is covered if and only
+/// if one of the few centres nearest its projection covers it (any other lies at
+/// least 0.1 px² further in squared distance, far beyond rounding), each tested with
+/// `disc`'s own arithmetic.
+fn scan_discs(
+    img: &mut RgbImage,
+    a: (f64, f64),
+    b: (f64, f64),
+    n: usize,
+    centre: &dyn Fn(usize) -> (f64, f64),
+    r: f64,
+    c: Rgb<u8>,
+) {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let (d0, d1) = (b.0 - a.0, b.1 - a.1);
+    let len2 = d0 * d0 + d1 * d1;
+    let (first, last) = (centre(0), centre(n));
+    // The centres' coordinates are monotone in k (a + d·t rounds monotonically).
+    let (y_lo, y_hi) = (first.1.min(last.1), first.1.max(last.1));
+    let row0 = ((y_lo - r).floor() as i64).max(0);
+    let row1 = ((y_hi + r).ceil() as i64).min(h - 1);
+    let covers = |k: usize, px: i64, py: i64| {
+        let (x, y) = centre(k);
+        let (dx, dy) = (px as f64 + 0.5 - x, py as f64 + 0.5 - y);
+        dx * dx + dy * dy <= r * r
+    };
+    let k_of = |t: f64| (t * n as f64).clamp(0.0, n as f64);
+    for py in row0..=row1 {
+        let yc = py as f64 + 0.5;
+        // The centres within r of this row's centre line, and one more on each side.
+        let (k_lo, k_hi) = if d1 == 0.0 {
+            (0, n)
+        } else {
+            let (t0, t1) = ((yc - r - a.1) / d1, (yc + r - a.1) / d1);
+            let (lo, hi) = (k_of(t0.min(t1)), k_of(t0.max(t1)));
+            (
+                (lo.floor() as usize).saturating_sub(1),
+                (hi.ceil() as usize + 1).min(n),
+            )
+        };
+        let (xa, xb) = (centre(k_lo).0, centre(k_hi).0);
+        let col0 = ((xa.min(xb) - r).floor() as i64).max(0);
+        let col1 = ((xa.max(xb) + r).ceil() as i64).min(w - 1);
+        for px in col0..=col1 {
+            let t = ((px as f64 + 0.5 - a.0) * d0 + (yc - a.1) * d1) / len2;
+            let k = k_of(t).round() as usize;
+            if (k.saturating_sub(2)..=(k + 2).min(n)).any(|k| covers(k, px, py)) {
+                img.put_pixel(px as u32, py as u32, c);
+            }
+        }
     }
 }
 
@@ -558,5 +648,114 @@ mod tests {
         assert_eq!(t[1].1, "0.5");
         assert_eq!(trim_num(2.5), "2.5");
         assert_eq!(trim_num(200.0), "200");
+    }
+
+    /// Each pixel coloured by the cell of its centre, looked up on its own.
+    fn background_pixel_by_pixel(map: &GridMap, lo: Vec2, hi: Vec2, side_px: f64) -> RgbImage {
+        let (wmm, hmm) = ((hi.x - lo.x).max(1e-9), (hi.y - lo.y).max(1e-9));
+        let px_per_mm = side_px / wmm.max(hmm);
+        let (w, h) = (
+            (wmm * px_per_mm).round().max(1.0) as u32,
+            (hmm * px_per_mm).round().max(1.0) as u32,
+        );
+        RgbImage::from_fn(w, h, |px, py| {
+            let p = v2(
+                lo.x + (px as f64 + 0.5) / px_per_mm,
+                hi.y - (py as f64 + 0.5) / px_per_mm,
+            );
+            match map.cell_of(p) {
+                None => colour::UNKNOWN,
+                Some((col, row)) if map.is_unknown(col, row) => colour::UNKNOWN,
+                Some((col, row)) if map.is_occupied(col, row) => colour::OBSTACLE,
+                Some(_) => colour::FREE,
+            }
+        })
+    }
+
+    /// Every disc of a line stamped in turn (what [`line_px`] draws).
+    fn stamped(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width: f64, c: Rgb<u8>) {
+        let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+        if !len.is_finite() || len > 1e6 {
+            return;
+        }
+        let n = (len * 2.0).ceil().max(1.0) as usize;
+        for k in 0..=n {
+            let t = k as f64 / n as f64;
+            disc(
+                img,
+                a.0 + (b.0 - a.0) * t,
+                a.1 + (b.1 - a.1) * t,
+                width * 0.5,
+                c,
+            );
+        }
+    }
+
+    #[test]
+    fn lines_cover_the_pixels_of_every_one_of_their_discs() {
+        // Random lines on a 70 x 45 image (ends inside, on and beyond its edges, of
+        // every length from none to a few hundred pixels, widths from 0 to 40 px; NaN
+        // and infinite ones too) against stamping each disc.
+        let mut rng = crrt_core::rng::Rng64::new(7);
+        let background = RgbImage::from_fn(70, 45, |x, y| Rgb([(x * 3) as u8, (y * 5) as u8, 9]));
+        let red = Rgb([255, 0, 0]);
+        let mut cases = Vec::new();
+        for case in 0..3000 {
+            let a = (rng.range(-30.0, 100.0), rng.range(-30.0, 75.0));
+            let b = match case % 5 {
+                0 => a,
+                1 => (a.0 + rng.range(-2.0, 2.0), a.1 + rng.range(-2.0, 2.0)),
+                2 => (a.0 + rng.range(-300.0, 300.0), a.1),
+                3 => (a.0, a.1 + rng.range(-300.0, 300.0)),
+                _ => (rng.range(-30.0, 100.0), rng.range(-30.0, 75.0)),
+            };
+            let width = match case % 7 {
+                0 => rng.range(0.0, 2.0),
+                1 => rng.range(5.9, 6.1),
+                _ => rng.range(0.0, 40.0),
+            };
+            cases.push((a, b, width));
+        }
+        cases.extend([
+            ((0.0, 0.0), (f64::NAN, 3.0), 8.0),
+            ((0.0, 0.0), (f64::INFINITY, 3.0), 8.0),
+            ((5.0, 5.0), (40.0, 30.0), f64::NAN),
+            ((5.0, 5.0), (40.0, 30.0), f64::INFINITY),
+        ]);
+        for (a, b, width) in cases {
+            let (mut got, mut want) = (background.clone(), background.clone());
+            line_px(&mut got, a, b, width, red);
+            stamped(&mut want, a, b, width, red);
+            assert!(got == want, "line {a:?} -> {b:?}, width {width}");
+        }
+    }
+
+    #[test]
+    fn the_background_equals_a_pixel_by_pixel_lookup() {
+        // A 7 x 5 map of 2.5 mm cells at an odd origin, with obstacles and unknown cells
+        // on its edges, drawn at scales above and below one pixel per cell and through
+        // views that reach beyond the map on every side.
+        let (w, h) = (7, 5);
+        let occupied: Vec<bool> = (0..w * h).map(|i| i % 3 == 0 || i == w * h - 1).collect();
+        let mut map = GridMap::new(w, h, 2.5, [-3.3, 11.7], occupied).unwrap();
+        map.set_unknown((0..w * h).map(|i| i % 5 == 1 || i == 0).collect())
+            .unwrap();
+        let (mlo, mhi) = map.bounds();
+        let views = [
+            (mlo, mhi),
+            (mlo - v2(4.0, 1.5), mhi + v2(2.0, 6.0)),
+            (mlo + v2(3.1, 2.2), mhi - v2(1.7, 0.4)),
+            (mhi + v2(1.0, 1.0), mhi + v2(9.0, 3.0)),
+        ];
+        for (lo, hi) in views {
+            for side in [3.0, 17.0, 64.0, 331.0] {
+                let canvas = Canvas::view(&map, lo, hi, side);
+                let want = background_pixel_by_pixel(&map, lo, hi, side);
+                assert!(
+                    canvas.img == want,
+                    "view {lo:?}..{hi:?} at {side} px differs"
+                );
+            }
+        }
     }
 }
