@@ -948,18 +948,12 @@ fn bench_safety_puts_a_wider_body_as_close_to_the_corners_as_it_fits() {
     assert_eq!(sidecar["radius"], 15.0);
 }
 
-/// `crrt bench safety --maps 1 --seed SEED` with `bench_args`, saving its map, then
-/// `crrt run` on the saved map with `run_args`: the bench's report (stdout and JSON)
-/// and the run's smooth.json and track.json, after checking that the bench's run has
-/// the run's summary, step for step.
-fn bench_then_run(seed: &str, bench_args: &[&str], run_args: &[&str]) -> [Value; 3] {
-    let dir = tempfile::tempdir().unwrap();
-    let (out_json, maps, run_dir) = (
-        dir.path().join("bench.json"),
-        dir.path().join("maps"),
-        dir.path().join("run"),
-    );
-    let (o, m, r) = (s(&out_json), s(&maps), s(&run_dir));
+/// `crrt bench safety --maps 1 --seed SEED --no-timings` with `bench_args`, saving its
+/// map in `dir`: the bench's report (its JSON, with its stdout under `stdout`) and the
+/// saved map's path.
+fn bench_one(dir: &Path, seed: &str, bench_args: &[&str]) -> (Value, String) {
+    let (out_json, maps) = (dir.join("bench.json"), dir.join("maps"));
+    let (o, m) = (s(&out_json), s(&maps));
     let mut args = vec![
         "bench",
         "safety",
@@ -973,13 +967,25 @@ fn bench_then_run(seed: &str, bench_args: &[&str], run_args: &[&str]) -> [Value;
     args.extend(["--save-maps", &m, "--out", &o]);
     let (code, out, err) = cli(&args);
     assert_eq!(code, 0, "{err}");
-    let read =
-        |p: &Path| -> Value { serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap() };
     let mut report = read(&out_json);
     report["stdout"] = Value::String(out);
+    (report, s(&maps.join(format!("map-{seed}.pgm"))))
+}
+
+fn read(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// [`bench_one`], then `crrt run` on the saved map with `run_args`: the bench's report
+/// and the run's smooth.json and track.json, after checking that the bench's run has
+/// the run's summary, step for step.
+fn bench_then_run(seed: &str, bench_args: &[&str], run_args: &[&str]) -> [Value; 3] {
+    let dir = tempfile::tempdir().unwrap();
+    let (report, map) = bench_one(dir.path(), seed, bench_args);
     let bench = &report["runs"][0];
     assert_eq!(bench["completed"], true, "{bench}");
-    let map = s(&maps.join(format!("map-{seed}.pgm")));
+    let run_dir = dir.path().join("run");
+    let r = s(&run_dir);
     let mut args = vec!["run", "--map", &map, "--no-timings"];
     args.extend(run_args);
     args.extend(["--allow-contact", "--out-dir", &r]);
@@ -1025,34 +1031,12 @@ fn bench_safety_with_the_paper_preset_runs_the_papers_pipeline_as_crrt_run_does(
     // paper's robot) and no margin, as in `crrt run --preset paper`: on map seed 4 (the
     // start 10 mm from two walls) both stop at the same smoothing failure.
     let dir = tempfile::tempdir().unwrap();
-    let (out_json, maps, run_dir) = (
-        dir.path().join("bench.json"),
-        dir.path().join("maps"),
-        dir.path().join("run"),
-    );
-    let (o, m, r) = (s(&out_json), s(&maps), s(&run_dir));
-    let args = [
-        "bench",
-        "safety",
-        "--maps",
-        "1",
-        "--seed",
-        "4",
-        "--no-timings",
-        "--preset",
-        "paper",
-        "--save-maps",
-        &m,
-        "--out",
-        &o,
-    ];
-    let (code, out, err) = cli(&args);
-    assert_eq!(code, 0, "{err}");
+    let (report, map) = bench_one(dir.path(), "4", &["--preset", "paper"]);
+    let out = report["stdout"].as_str().unwrap();
     assert!(
         out.contains("preset paper, strategy Ramped, margin 0 mm"),
         "{out}"
     );
-    let report: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
     assert_eq!(report["preset"], "paper");
     assert_eq!(report["safety"]["margin"], 0.0);
     let paper_length = report["robot"]["sections"].as_f64().unwrap()
@@ -1063,7 +1047,7 @@ fn bench_safety_with_the_paper_preset_runs_the_papers_pipeline_as_crrt_run_does(
     assert_eq!(bench["completed"], false, "{bench}");
     let failure = bench["failure"].as_str().unwrap();
     assert!(failure.contains("no collision-free B-spline"), "{failure}");
-    let map = s(&maps.join("map-4.pgm"));
+    let r = s(&dir.path().join("run"));
     let (code, _, err) = cli(&[
         "run",
         "--map",
@@ -1080,22 +1064,26 @@ fn bench_safety_with_the_paper_preset_runs_the_papers_pipeline_as_crrt_run_does(
     assert!(err.contains(failure), "{err}\nbench: {failure}");
 }
 
+/// [`bench_then_run`] on map seed 4 with the robot options `robot` for both, the
+/// bench's printed header holding `header`.
+fn robot_on_map_4(robot: &[&str], header: &str) -> [Value; 3] {
+    let mut run = vec!["--seed", "4"];
+    run.extend(robot);
+    let out = bench_then_run("4", robot, &run);
+    let stdout = out[0]["stdout"].as_str().unwrap();
+    assert!(stdout.contains(header), "{stdout}");
+    out
+}
+
 #[test]
 fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
     // Map seed 4 with a 3-section robot of 200 mm arcs (R_min = 200 / (2π/3) = 95.5
     // mm): the report records the robot, and the bench's run is `crrt run` with the
     // same robot options on the saved map, its curve bent up to the robot's curvature
     // limit (not the default robot's), step for step.
-    let robot = ["--sections", "3", "--arc-length", "200"];
-    let mut run = vec!["--seed", "4"];
-    run.extend(robot);
-    let [report, smooth, track] = bench_then_run("4", &robot, &run);
-    assert!(
-        report["stdout"]
-            .as_str()
-            .unwrap()
-            .contains("robot 3 sections of 200 mm (R_min 95.5 mm)"),
-        "{report}"
+    let [report, smooth, track] = robot_on_map_4(
+        &["--sections", "3", "--arc-length", "200"],
+        "robot 3 sections of 200 mm (R_min 95.5 mm)",
     );
     assert_eq!(report["robot"]["sections"], 3);
     assert_eq!(report["robot"]["arc_length"], 200.0);
@@ -1110,16 +1098,9 @@ fn bench_safety_runs_another_robot_as_crrt_run_does_with_its_turning_radius() {
     // The rest of the robot options reach the bench's robot as they reach `crrt run`'s:
     // a stiffer robot (θmax 1.6 rad, so R_min = 300 / 1.6 = 187.5 mm) with 10 mm
     // connectors, step for step the same run.
-    let robot = ["--max-bend", "1.6", "--connector-length", "10"];
-    let mut run = vec!["--seed", "4"];
-    run.extend(robot);
-    let [report, smooth, track] = bench_then_run("4", &robot, &run);
-    assert!(
-        report["stdout"]
-            .as_str()
-            .unwrap()
-            .contains("robot 4 sections of 300 mm (R_min 187.5 mm), strategy"),
-        "{report}"
+    let [report, smooth, track] = robot_on_map_4(
+        &["--max-bend", "1.6", "--connector-length", "10"],
+        "robot 4 sections of 300 mm (R_min 187.5 mm), strategy",
     );
     assert_eq!(report["preset"], "defaults");
     assert_eq!(report["robot"]["max_bend"], 1.6);
