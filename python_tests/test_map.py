@@ -107,6 +107,21 @@ def test_generate_is_seeded():
     assert crrt.plan(a, seed=0).success
 
 
+def test_generate_with_a_turning_radius_draws_a_map_with_such_a_path():
+    # Seed 5's 300 x 300 map of 15 obstacles admits no path with turns of R_min for a
+    # 10 mm body; with min_turn_radius it is redrawn until one exists (crrt gen-map
+    # --min-turn-radius gives the same map).
+    plain = crrt.GridMap.generate(5, 300, 300, obstacles=15, radius=10.0)
+    assert not crrt.plan(plain, seed=0).success
+    turning = crrt.GridMap.generate(
+        5, 300, 300, obstacles=15, radius=10.0, min_turn_radius=143.24
+    )
+    assert turning != plain and turning.start == plain.start
+    assert crrt.plan(turning, seed=0).success
+    with pytest.raises(crrt.InputError, match="`min_turn_radius`"):
+        crrt.GridMap.generate(5, 300, 300, min_turn_radius=float("nan"))
+
+
 def test_gridmap_pickles_with_its_defaults(lab):
     import pickle
 

@@ -484,6 +484,9 @@ fn gen_map_corpus() {
         (vec!["--goal", "1,2,3"], "X,Y"),
         (vec!["--obstacles", "-1"], "-1"),
         (vec!["--seed", "x"], "seed"),
+        (vec!["--min-turn-radius", "0"], "min_turn_radius"),
+        (vec!["--min-turn-radius", "nan"], "min_turn_radius"),
+        (vec!["--min-turn-radius", "-5"], "min_turn_radius"),
     ] {
         let mut args = strings(&["gen-map", "--out", &o]);
         args.extend(strings(&extra));

@@ -295,6 +295,51 @@ fn gen_map_writes_a_solvable_map_and_sidecar() {
 }
 
 #[test]
+fn gen_map_with_a_turning_radius_writes_a_map_the_default_robot_can_turn_through() {
+    // Seed 5's 300 x 300 map of 15 obstacles for a 10 mm body: drawn for the radius
+    // alone, `crrt plan` finds no path with turns of R_min (143.2 mm) and says so;
+    // drawn with `--min-turn-radius 143.24` it plans.
+    let dir = tempfile::tempdir().unwrap();
+    let plan_on = |extra: &[&str]| {
+        let out = dir.path().join("g.png");
+        let mut args = vec![
+            "gen-map",
+            "--seed",
+            "5",
+            "--width",
+            "300",
+            "--height",
+            "300",
+            "--obstacles",
+            "15",
+            "--radius",
+            "10",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let (code, err) = cli(&args);
+        assert_eq!(code, 0, "{err}");
+        let plan_out = dir.path().join("p.json");
+        cli(&[
+            "plan",
+            "--map",
+            out.to_str().unwrap(),
+            "--out",
+            plan_out.to_str().unwrap(),
+        ])
+    };
+    let (code, err) = plan_on(&[]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("not with turns of radius >= 143.24 mm"),
+        "{err}"
+    );
+    let (code, err) = plan_on(&["--min-turn-radius", "143.24"]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
 fn run_plans_on_the_built_in_map() {
     let dir = tempfile::tempdir().unwrap();
     let (code, err) = cli(&["run", "--out-dir", dir.path().to_str().unwrap()]);

@@ -889,3 +889,50 @@ fn one_distance_transform_serves_every_plan_and_lattice_on_a_map() {
         assert_eq!(alone.to_json(false, false), with.to_json(false, false));
     }
 }
+
+#[test]
+fn generated_maps_with_a_turning_radius_admit_a_path_with_such_turns() {
+    // 300 x 300 mm maps of 15 obstacles for a 10 mm body: seeds 5, 7 and 17 drawn for
+    // the radius alone admit no path with turns of R_min (the planner says so), drawn
+    // with `min_turn_radius` R_min they do, and the planner's path passes every check.
+    let base = MapGenParams {
+        width: 300,
+        height: 300,
+        obstacles: Some(15),
+        radius: R,
+        ..MapGenParams::default()
+    };
+    for seed in [5, 7, 17] {
+        let radius_only = generate_map(&MapGenParams {
+            seed,
+            ..base.clone()
+        })
+        .unwrap();
+        let map = &radius_only.map;
+        let (s, g) = (map.start.unwrap(), map.goal.unwrap());
+        let res = plan(map, s, g, &params(0)).unwrap();
+        assert_eq!(res.stats.ended_by, "turn-infeasible", "seed {seed}");
+        let turning = generate_map(&MapGenParams {
+            seed,
+            min_turn_radius: Some(DEFAULT_MIN_TURN_RADIUS),
+            ..base.clone()
+        })
+        .unwrap();
+        assert!(turning.attempts > radius_only.attempts, "seed {seed}");
+        let map = &turning.map;
+        assert_eq!((map.start, map.goal), (Some(s), Some(g)));
+        for run in 0..2 {
+            let res = plan(map, s, g, &params(run)).unwrap();
+            assert_valid(map, &res, s, g, &format!("seed {seed}, planner seed {run}"));
+        }
+    }
+    // A turning radius must be a positive number of mm.
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let err = generate_map(&MapGenParams {
+            min_turn_radius: Some(bad),
+            ..base.clone()
+        })
+        .unwrap_err();
+        assert!(err.to_string().contains("min_turn_radius"), "{err}");
+    }
+}

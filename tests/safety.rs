@@ -441,6 +441,7 @@ fn bench_job_map(seed: u64, obstacles: usize) -> GridMap {
         start: Some(v2(20.0, 20.0)),
         goal: Some(v2(990.0, 990.0)),
         radius: 10.0,
+        min_turn_radius: None,
         seed,
     })
     .unwrap()
@@ -919,6 +920,7 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
         start: None,
         goal: None,
         radius: 10.0,
+        min_turn_radius: None,
         seed: 5,
     })
     .unwrap()

@@ -105,8 +105,10 @@ class GridMap:
         radius: float = 15.0,
         start: Optional[_Point] = None,
         goal: Optional[_Point] = None,
+        min_turn_radius: Optional[float] = None,
     ) -> GridMap:
-        """A seeded random confined multi-obstacle map, solvable for ``radius``."""
+        """A seeded random confined multi-obstacle map, solvable for ``radius`` (and,
+        with ``min_turn_radius``, with turns of at least that radius)."""
     @property
     def shape(self) -> Tuple[int, int]:
         """(height, width) in cells."""

@@ -38,6 +38,12 @@ pub struct GenMapCmd {
     /// Goal X,Y in mm (default 30 mm in from the upper-right corner).
     #[arg(long, value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
     pub goal: Option<[f64; 2]>,
+    /// Also require a path with turns of at least this radius (mm; e.g. the default
+    /// robot's L/θmax = 143.2): a layout is kept only where the planner's heading
+    /// lattice finds one, so a robot of that bending limit can get through (default:
+    /// the radius alone).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub min_turn_radius: Option<f64>,
     /// Output PNG; the sidecar is written beside it with the extension .json.
     #[arg(long, value_name = "FILE.png")]
     pub out: PathBuf,
@@ -57,6 +63,7 @@ pub fn exec(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
         start: c.start.map(|p| v2(p[0], p[1])),
         goal: c.goal.map(|p| v2(p[0], p[1])),
         radius: c.radius,
+        min_turn_radius: c.min_turn_radius,
         seed: c.seed,
     };
     let g = generate_map(&params)?;
@@ -83,11 +90,14 @@ pub fn exec(c: &GenMapCmd, out: &mut dyn Write) -> Result<(), Failure> {
     write_all_atomic(&[(&c.out, &png), (&side_path, text.as_bytes())])?;
     let _ = writeln!(
         out,
-        "gen-map: {}x{} cells, {} obstacle cells, solvable for radius {} mm after {} draw(s) -> {} (+ {})",
+        "gen-map: {}x{} cells, {} obstacle cells, solvable for radius {} mm{} after {} draw(s) -> {} (+ {})",
         map.width(),
         map.height(),
         map.occupied_count(),
         c.radius,
+        c.min_turn_radius.map_or(String::new(), |r| format!(
+            " with turns of radius >= {r} mm"
+        )),
         g.attempts,
         c.out.display(),
         side_path.display()

@@ -255,8 +255,9 @@ fn disc(img: &mut RgbImage, x: f64, y: f64, r: f64, c: Rgb<u8>) {
 const SCAN_RADIUS_PX: f64 = 3.0;
 
 /// A line of `width_px` pixels from `a` to `b` (pixel coordinates): the union of the
-/// discs of radius `width_px / 2` (at least half a pixel) centred every half pixel or
-/// less along it, `n + 1` of them for a line of `n / 2` pixels.
+/// discs of radius `width_px / 2` (at least half a pixel) centred at `n + 1` evenly
+/// spaced points from `a` to `b`, n = ⌈2 · length⌉ (at least 1): half a pixel apart or
+/// less.
 pub(crate) fn line_px(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), width_px: f64, c: Rgb<u8>) {
     let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
     if !len.is_finite() || len > 1e6 {

@@ -181,9 +181,11 @@ impl PyGridMap {
     }
 
     /// A seeded random confined multi-obstacle map with start and goal set, solvable for
-    /// body ``radius`` (the same maps as ``crrt gen-map``).
+    /// body ``radius`` (the same maps as ``crrt gen-map``); with ``min_turn_radius``
+    /// (mm) only layouts where the planner's heading lattice finds a path with turns of
+    /// at least that radius (``crrt gen-map --min-turn-radius``).
     #[staticmethod]
-    #[pyo3(signature = (seed=0, width=1000, height=1000, *, resolution=1.0, obstacles=None, radius=15.0, start=None, goal=None))]
+    #[pyo3(signature = (seed=0, width=1000, height=1000, *, resolution=1.0, obstacles=None, radius=15.0, start=None, goal=None, min_turn_radius=None))]
     #[allow(clippy::too_many_arguments)]
     fn generate(
         py: Python<'_>,
@@ -195,6 +197,7 @@ impl PyGridMap {
         radius: f64,
         start: Option<&Bound<'_, PyAny>>,
         goal: Option<&Bound<'_, PyAny>>,
+        min_turn_radius: Option<f64>,
     ) -> PyResult<Self> {
         let params = MapGenParams {
             width,
@@ -204,6 +207,7 @@ impl PyGridMap {
             start: opt_point(start, "start")?,
             goal: opt_point(goal, "goal")?,
             radius,
+            min_turn_radius,
             seed,
         };
         let generated = detached(py, move || generate_map(&params))?;

@@ -146,6 +146,7 @@ pub(crate) fn paper_like_map(seed: u64, radius: f64) -> Result<GeneratedMap, Fai
         start: Some(v2(START[0], START[1])),
         goal: Some(v2(GOAL[0], GOAL[1])),
         radius,
+        min_turn_radius: None,
         seed,
     };
     generate_map(&params).map_err(|e| {

@@ -329,6 +329,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             start: Some(start),
             goal: Some(goal),
             radius: c.radius,
+            min_turn_radius: None,
             seed: map_seed,
         })
         .map_err(|e| Failure::input(format!("map seed {map_seed}: {e}")))?;

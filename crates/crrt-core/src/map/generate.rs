@@ -6,6 +6,7 @@ use super::GridMap;
 use crate::collision::{CollisionChecker, distance_transform};
 use crate::error::{CrrtError, Result, check_non_negative, check_positive};
 use crate::geom::{Vec2, v2};
+use crate::planner::{Distances, Lattice, LatticeOutcome, TurnConstraint, TurnTest};
 use crate::rng::Rng64;
 
 /// Most obstacles a generated map may have.
@@ -34,6 +35,12 @@ pub struct MapGenParams {
     pub goal: Option<Vec2>,
     /// Body radius the map must be solvable for (mm).
     pub radius: f64,
+    /// Smallest turning radius (mm) the map must admit a path with, if any: a layout is
+    /// kept only where the planner's heading lattice (its curvature fallback: arcs of
+    /// this radius over 10 mm × 10° bins, the body radius clear) finds a path from the
+    /// start to the goal, so the map admits a path a robot of that bending limit can
+    /// follow (for the default robot, L/θmax = 143.2 mm). `None`: the radius alone.
+    pub min_turn_radius: Option<f64>,
     /// Random seed.
     pub seed: u64,
 }
@@ -48,6 +55,7 @@ impl Default for MapGenParams {
             start: None,
             goal: None,
             radius: 15.0,
+            min_turn_radius: None,
             seed: 0,
         }
     }
@@ -105,6 +113,9 @@ impl Shape {
 pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
     check_positive("resolution", p.resolution)?;
     check_non_negative("radius", p.radius)?;
+    if let Some(r) = p.min_turn_radius {
+        check_positive("min_turn_radius", r)?;
+    }
     if p.width < 10 || p.height < 10 {
         return Err(CrrtError::param(
             "width",
@@ -220,7 +231,11 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
             }
         }
         let mut map = GridMap::new(p.width, p.height, res, [0.0, 0.0], occ)?;
-        if solvable(&map, start, goal, p.radius) {
+        let turns = |map: &GridMap| {
+            p.min_turn_radius
+                .is_none_or(|r| turnable(map, start, goal, p.radius, r))
+        };
+        if solvable(&map, start, goal, p.radius) && turns(&map) {
             map.start = Some(start);
             map.radius = Some(p.radius);
             map.goal = Some(goal);
@@ -230,10 +245,31 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
             });
         }
     }
-    Err(CrrtError::Infeasible(
-        "could not draw a solvable map in 200 attempts; use fewer obstacles or a smaller radius"
+    Err(CrrtError::Infeasible(match p.min_turn_radius {
+        None => "could not draw a solvable map in 200 attempts; use fewer obstacles or a \
+                 smaller radius"
             .into(),
-    ))
+        Some(r) => format!(
+            "could not draw a map solvable with turns of radius >= {r} mm in 200 attempts; \
+             use fewer obstacles, a smaller radius or a smaller turning radius"
+        ),
+    }))
+}
+
+/// Whether the planner's heading lattice finds a path from `start` to `goal` on `map`
+/// for body radius `radius` with turns of radius at least `min_turn_radius` (the
+/// lattice's path is such a path, so `true` proves one exists).
+fn turnable(map: &GridMap, start: Vec2, goal: Vec2, radius: f64, min_turn_radius: f64) -> bool {
+    let checker = CollisionChecker::new(map);
+    let distances = Distances::new();
+    let field = distances.field(map);
+    let turn = TurnTest {
+        kind: TurnConstraint::Curvature,
+        max_turn: std::f64::consts::PI,
+        min_radius: min_turn_radius,
+    };
+    let lattice = Lattice::new(map, &field, &checker, turn, radius, None);
+    matches!(lattice.search(start, goal, false), LatticeOutcome::Path(_))
 }
 
 /// Whether a 4-connected chain of cells with clearance provably above `radius` joins the

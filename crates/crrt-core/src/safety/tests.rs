@@ -27,6 +27,7 @@ fn bench_map_with(
         start: Some(v2(20.0, 20.0)),
         goal: Some(v2(990.0, 990.0)),
         radius: 10.0,
+        min_turn_radius: None,
         seed,
     })
     .unwrap()
