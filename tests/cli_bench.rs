@@ -847,6 +847,12 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         assert_eq!(r["time_s"], 0.0);
     }
     assert_eq!(report["safe"], safe);
+    assert_eq!(report["turn_infeasible"], 0);
+    let within = report["safe_within_bound"].as_f64().unwrap();
+    assert_eq!(
+        report["safe_within_bound_pct"].as_f64(),
+        Some(within * 50.0)
+    );
     assert_eq!(report["safety"]["open_lattice"], true);
     assert_eq!(
         report["safety"]["turn_radii"],
@@ -1023,6 +1029,26 @@ fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
     );
     assert_eq!(report["run_seed_offset"], 5);
     assert_eq!(report["runs"][0]["map_seed"], 3);
+}
+
+#[test]
+fn bench_safety_counts_maps_without_a_path_the_robot_can_turn_along_apart() {
+    // Map seed 1216 admits a path for the 10 mm body but the planner finds none with
+    // turns of R_min: the run fails, is marked turn-infeasible, and the share of safe
+    // runs is taken over the other maps (none here), as `crrt run` on it says.
+    let dir = tempfile::tempdir().unwrap();
+    let (report, map) = bench_one(dir.path(), "1216", &[]);
+    let run = &report["runs"][0];
+    assert_eq!(run["completed"], false, "{run}");
+    assert_eq!(run["turn_infeasible"], true, "{run}");
+    assert_eq!(report["turn_infeasible"], 1);
+    assert!(report["safe_within_bound_pct"].is_null());
+    let failure = run["failure"].as_str().unwrap();
+    assert!(failure.contains("not with turns of radius"), "{failure}");
+    let r = s(&dir.path().join("run"));
+    let (code, _, err) = cli(&["run", "--map", &map, "--radius", "10", "--out-dir", &r]);
+    assert_ne!(code, 0);
+    assert!(err.contains(failure), "{err}");
 }
 
 #[test]

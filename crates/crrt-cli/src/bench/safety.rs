@@ -150,6 +150,10 @@ pub struct MapRun {
     pub completed: bool,
     /// Why not (`None` when completed).
     pub failure: Option<String>,
+    /// Whether the run failed because the planner's heading lattice found no path with
+    /// turns of the run's turning radius (the map admits a path for the body's width,
+    /// not one the robot can bend along; `crrt plan` ends with `turn-infeasible`).
+    pub turn_infeasible: bool,
     /// Whole-body safety of the track.
     pub safe: bool,
     /// Steps whose collision flag is set (the track summary's count, with the steps
@@ -201,6 +205,12 @@ pub struct SafetyReport {
     pub safe: usize,
     /// Safe runs with max path error within `safety.max_e_path_pct`.
     pub safe_within_bound: usize,
+    /// Maps on which the planner found no path with turns of R_min
+    /// ([`MapRun::turn_infeasible`]); the issue's target counts the others.
+    pub turn_infeasible: usize,
+    /// `safe_within_bound` as a percentage of the maps not turn-infeasible (`None` if
+    /// every map is).
+    pub safe_within_bound_pct: Option<f64>,
     /// Colliding steps (collision flags) over all runs.
     pub colliding_steps: usize,
     /// Steps touching beyond the contact tolerance over all runs.
@@ -361,6 +371,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             obstacles: count,
             completed: false,
             failure: None,
+            turn_infeasible: false,
             safe: false,
             colliding_steps: 0,
             touching_steps: 0,
@@ -395,7 +406,10 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
                     run.extra_clearance_mm = done.extra_clearance_mm;
                     run.message = track.safety_message();
                 }
-                _ => run.failure = done.failure.clone(),
+                _ => {
+                    run.failure = done.failure.clone();
+                    run.turn_infeasible = done.plan.stats.ended_by == "turn-infeasible";
+                }
             },
             Err(CrrtError::Interrupted) => {
                 return Err(Failure::no_solution("interrupted (Ctrl-C)"));
@@ -413,6 +427,12 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
     let done: Vec<&MapRun> = runs.iter().filter(|r| r.completed).collect();
     let safe: Vec<&&MapRun> = done.iter().filter(|r| r.safe).collect();
     let times = || runs.iter().map(|r| r.time_s);
+    let turn_infeasible = runs.iter().filter(|r| r.turn_infeasible).count();
+    let safe_within_bound = safe
+        .iter()
+        .filter(|r| r.max_e_path_pct <= safety.max_e_path_pct)
+        .count();
+    let turnable = runs.len() - turn_infeasible;
     Ok(SafetyReport {
         maps: c.maps,
         seed: c.seed,
@@ -423,10 +443,10 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         track_params,
         completed: done.len(),
         safe: safe.len(),
-        safe_within_bound: safe
-            .iter()
-            .filter(|r| r.max_e_path_pct <= safety.max_e_path_pct)
-            .count(),
+        safe_within_bound,
+        turn_infeasible,
+        safe_within_bound_pct: (turnable > 0)
+            .then(|| 100.0 * safe_within_bound as f64 / turnable as f64),
         safety,
         colliding_steps: done.iter().map(|r| r.colliding_steps).sum(),
         touching_steps: done.iter().map(|r| r.touching_steps).sum(),
@@ -503,8 +523,25 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     );
     let _ = writeln!(
         out,
-        "completed {}, safe {}, safe with max path error <= {} %: {}",
-        r.completed, r.safe, r.safety.max_e_path_pct, r.safe_within_bound
+        "completed {}, safe {}, safe with max path error <= {} %: {}{}",
+        r.completed,
+        r.safe,
+        r.safety.max_e_path_pct,
+        r.safe_within_bound,
+        match r.safe_within_bound_pct {
+            Some(p) => format!(
+                " ({p:.1} % of {}{})",
+                r.maps - r.turn_infeasible,
+                match r.turn_infeasible {
+                    0 => String::new(),
+                    n => format!(
+                        "; on {n} more the planner finds no path with turns of R_min, as \
+                         `crrt run` says"
+                    ),
+                }
+            ),
+            None => String::new(),
+        }
     );
     let _ = writeln!(
         out,
