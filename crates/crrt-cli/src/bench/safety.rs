@@ -23,7 +23,7 @@ use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::Robot;
 use crrt_core::map::{MapGenParams, generate_map};
 use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions, TrackOptions};
-use crrt_core::planner::PlannerParams;
+use crrt_core::planner::{PlannerParams, TURN_INFEASIBLE};
 use crrt_core::preset::Preset;
 use crrt_core::rng::Rng64;
 use crrt_core::safety::{Effort, Job, SafetyParams, Strategy, plan_smooth_track};
@@ -408,7 +408,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
                 }
                 _ => {
                     run.failure = done.failure.clone();
-                    run.turn_infeasible = done.plan.stats.ended_by == "turn-infeasible";
+                    run.turn_infeasible = done.plan.stats.ended_by == TURN_INFEASIBLE;
                 }
             },
             Err(CrrtError::Interrupted) => {

@@ -28,8 +28,8 @@ pub use open::{MAX_OPEN_EXPANSIONS, OpenCosts, open_lattice, open_lattice_with};
 pub use optimize::{NodeScan, optimize_path, optimize_path_with};
 pub use reach::{QUICK_REACH_BUDGET, radius_connected, radius_connected_with};
 pub use search::{
-    CANCEL_POLL_ITERATIONS, STALL_PATIENCE, plan, plan_with_checker, plan_with_distances,
-    plan_with_hooks,
+    CANCEL_POLL_ITERATIONS, STALL_PATIENCE, TURN_INFEASIBLE, plan, plan_with_checker,
+    plan_with_distances, plan_with_hooks,
 };
 pub use tree::Tree;
 pub use turn::{TurnConstraint, TurnTest};

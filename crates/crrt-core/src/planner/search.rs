@@ -16,6 +16,11 @@ use crate::nn::PointIndex;
 use crate::rng::Rng64;
 use crate::sampling::{BoundSampler, Sampler};
 
+/// [`PlanStats::ended_by`] of a plan that failed because the heading lattice found no
+/// path with turns of the curvature test's radius (the goal reachable for the body's
+/// width only).
+pub const TURN_INFEASIBLE: &str = "turn-infeasible";
+
 /// Plans from `start` to `goal` on `map` (indexes the map first).
 ///
 /// Errors on bad parameters or an unusable start/goal; an unreachable goal is not an
@@ -329,7 +334,7 @@ fn fallback(
                      tight to turn in",
                     turn.min_radius, res.cell, res.heading_deg, nearest.x, nearest.y, distance
                 ),
-                "turn-infeasible",
+                TURN_INFEASIBLE,
             )
         }
     }
