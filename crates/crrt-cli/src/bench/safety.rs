@@ -22,7 +22,7 @@ use crrt_core::collision::CollisionChecker;
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::Robot;
 use crrt_core::map::{MapGenParams, generate_map};
-use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions, TrackOptions};
+use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions, TrackOptions, default_margin};
 use crrt_core::planner::{PlannerParams, TURN_INFEASIBLE};
 use crrt_core::preset::Preset;
 use crrt_core::rng::Rng64;
@@ -280,10 +280,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
                 )));
             }
         },
-        margin: c.margin.unwrap_or(match preset.unwrap_or_default() {
-            Preset::Defaults => d.margin,
-            Preset::Paper => 0.0,
-        }),
+        margin: c.margin.unwrap_or(default_margin(preset)),
         rounds: c.rounds.unwrap_or(d.rounds),
         room: c.room.unwrap_or(d.room),
         turn_radii: c.turn_radii.clone().unwrap_or(d.turn_radii.clone()),

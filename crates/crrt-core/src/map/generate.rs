@@ -3,7 +3,7 @@
 use std::collections::VecDeque;
 
 use super::GridMap;
-use crate::collision::{CollisionChecker, distance_transform};
+use crate::collision::CollisionChecker;
 use crate::error::{CrrtError, Result, check_non_negative, check_positive};
 use crate::geom::{Vec2, v2};
 use crate::planner::{Distances, Lattice, LatticeOutcome, TurnConstraint, TurnTest};
@@ -231,11 +231,14 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
             }
         }
         let mut map = GridMap::new(p.width, p.height, res, [0.0, 0.0], occ)?;
-        let turns = |map: &GridMap| {
-            p.min_turn_radius
-                .is_none_or(|r| turnable(map, start, goal, p.radius, r))
-        };
-        if solvable(&map, start, goal, p.radius) && turns(&map) {
+        // One checker and one distance transform for both tests.
+        let checker = CollisionChecker::new(&map);
+        let distances = Distances::new();
+        let field = distances.transform(&map);
+        let ok = solvable_on(&map, &checker, field, start, goal, p.radius)
+            && p.min_turn_radius
+                .is_none_or(|r| turnable(&map, &checker, &distances, start, goal, p.radius, r));
+        if ok {
             map.start = Some(start);
             map.radius = Some(p.radius);
             map.goal = Some(goal);
@@ -259,25 +262,38 @@ pub fn generate_map(p: &MapGenParams) -> Result<GeneratedMap> {
 /// Whether the planner's heading lattice finds a path from `start` to `goal` on `map`
 /// for body radius `radius` with turns of radius at least `min_turn_radius` (the
 /// lattice's path is such a path, so `true` proves one exists).
-fn turnable(map: &GridMap, start: Vec2, goal: Vec2, radius: f64, min_turn_radius: f64) -> bool {
-    let checker = CollisionChecker::new(map);
-    let distances = Distances::new();
+fn turnable(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    distances: &Distances,
+    start: Vec2,
+    goal: Vec2,
+    radius: f64,
+    min_turn_radius: f64,
+) -> bool {
     let field = distances.field(map);
     let turn = TurnTest {
         kind: TurnConstraint::Curvature,
         max_turn: std::f64::consts::PI,
         min_radius: min_turn_radius,
     };
-    let lattice = Lattice::new(map, &field, &checker, turn, radius, None);
+    let lattice = Lattice::new(map, &field, checker, turn, radius, None);
     matches!(lattice.search(start, goal, false), LatticeOutcome::Path(_))
 }
 
 /// Whether a 4-connected chain of cells with clearance provably above `radius` joins the
-/// cells of `start` and `goal` (a sufficient test for solvability).
-pub fn solvable(map: &GridMap, start: Vec2, goal: Vec2, radius: f64) -> bool {
+/// cells of `start` and `goal` (a sufficient test for solvability), with `map`'s
+/// checker and distance transform (cells) given.
+fn solvable_on(
+    map: &GridMap,
+    checker: &CollisionChecker,
+    field: &[f32],
+    start: Vec2,
+    goal: Vec2,
+    radius: f64,
+) -> bool {
     let (w, h) = (map.width(), map.height());
     let res = map.resolution();
-    let field = distance_transform(w, h, map.occupancy());
     let (lo, hi) = map.bounds();
     let ok = |col: usize, row: usize| {
         let (min, max) = map.cell_rect(col, row);
@@ -288,7 +304,6 @@ pub fn solvable(map: &GridMap, start: Vec2, goal: Vec2, radius: f64) -> bool {
     };
     // The endpoints themselves may sit closer to the border than the conservative cell
     // test allows: join them to nearby cells by exact capsule checks instead.
-    let checker = CollisionChecker::new(map);
     let reach = (4.0 * res).max(radius + 2.0 * res);
     let centre = |col: usize, row: usize| {
         let (min, max) = map.cell_rect(col, row);
@@ -338,6 +353,21 @@ pub fn solvable(map: &GridMap, start: Vec2, goal: Vec2, radius: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use crate::collision::distance_transform;
+
+    /// [`solvable_on`] with the map's own checker and distance transform.
+    fn solvable(map: &GridMap, start: Vec2, goal: Vec2, radius: f64) -> bool {
+        let field = distance_transform(map.width(), map.height(), map.occupancy());
+        solvable_on(
+            map,
+            &CollisionChecker::new(map),
+            &field,
+            start,
+            goal,
+            radius,
+        )
+    }
 
     #[test]
     fn generated_maps_are_seeded_and_solvable() {

@@ -49,6 +49,15 @@ use crate::track::{TrackParams, TrackResult};
 /// Default clearance (mm) kept by the planner and the smoother beyond the body radius.
 pub const DEFAULT_MARGIN: f64 = 10.0;
 
+/// The tracking margin (mm) a run takes when none is given: [`DEFAULT_MARGIN`], or 0
+/// with the paper preset (the paper keeps no margin).
+pub fn default_margin(preset: Option<crate::preset::Preset>) -> f64 {
+    match preset.unwrap_or_default() {
+        crate::preset::Preset::Defaults => DEFAULT_MARGIN,
+        crate::preset::Preset::Paper => 0.0,
+    }
+}
+
 /// Everything a user may set for the main job.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RunOptions {
@@ -188,10 +197,7 @@ impl<'m> Pipeline<'m> {
         let mut setup = options.plan.resolve(map, &robot_default)?;
         setup.params.record_tree = options.record_tree;
         let robot = options.robot.resolve(setup.params.radius)?;
-        let margin = options.margin.unwrap_or(match preset.unwrap_or_default() {
-            crate::preset::Preset::Defaults => DEFAULT_MARGIN,
-            crate::preset::Preset::Paper => 0.0,
-        });
+        let margin = options.margin.unwrap_or(default_margin(preset));
         if !(margin.is_finite() && margin >= 0.0) {
             return Err(CrrtError::param(
                 "margin",

@@ -35,17 +35,22 @@ impl Distances {
     /// The clearance field of `map` (the map these distances belong to), computing
     /// the distance transform on the first call.
     pub fn field<'a>(&self, map: &'a GridMap) -> ClearanceField<'a> {
-        let field = self.cell.get_or_init(|| {
+        ClearanceField {
+            map,
+            field: Arc::clone(self.transform(map)),
+        }
+    }
+
+    /// The distance transform of `map` (cells, from each cell's centre to the nearest
+    /// occupied cell's centre, row-major), computed on the first call.
+    pub(crate) fn transform(&self, map: &GridMap) -> &Arc<Vec<f32>> {
+        self.cell.get_or_init(|| {
             Arc::new(distance_transform(
                 map.width(),
                 map.height(),
                 map.occupancy(),
             ))
-        });
-        ClearanceField {
-            map,
-            field: Arc::clone(field),
-        }
+        })
     }
 }
 
