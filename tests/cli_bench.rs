@@ -874,6 +874,11 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert_eq!(report["safety"]["low_tip_weight"], 0.2);
     assert_eq!(report["safety"]["long_ramp"], 500.0);
     assert_eq!(report["safety"]["shape"], true);
+    assert_eq!(report["safety"]["later_passes_max_touching"], 0.5);
+    assert!(
+        out.contains("later passes where the best track touches at <= 50 % of its steps"),
+        "{out}"
+    );
     let mut args = base.to_vec();
     args.extend([
         "--no-open-lattice",
@@ -884,6 +889,8 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         "--no-low-tip-weight",
         "--no-long-ramp",
         "--no-shape",
+        "--later-passes-max-touching",
+        "1",
     ]);
     args.extend(["--out", &b_s]);
     let (code, out, err) = cli(&args);
@@ -910,6 +917,8 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert!(report["safety"]["low_tip_weight"].is_null());
     assert!(report["safety"]["long_ramp"].is_null());
     assert_eq!(report["safety"]["shape"], false);
+    assert_eq!(report["safety"]["later_passes_max_touching"], 1.0);
+    assert!(out.contains("touches at <= 100 % of its steps"), "{out}");
     let c = dir.path().join("c.json");
     let mut args = base.to_vec();
     let c_s = s(&c);
@@ -918,6 +927,9 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     let mut args = base.to_vec();
     args.extend(["--start-headings", "0.1,4", "--out", &c_s]);
     assert_bad_input(&args, "start_headings", &c);
+    let mut args = base.to_vec();
+    args.extend(["--later-passes-max-touching", "1.5", "--out", &c_s]);
+    assert_bad_input(&args, "later_passes_max_touching", &c);
 }
 
 #[test]

@@ -117,6 +117,11 @@ pub struct SafetyCmd {
     /// pass leaves the body touching (`ramped` only).
     #[arg(long)]
     pub no_shape: bool,
+    /// Largest share (0 to 1) of its steps at which the best track of the turning
+    /// radii's rounds may touch for the passes after them to be tried (default 0.5; 1:
+    /// on every map; `ramped` only).
+    #[arg(long, value_name = "SHARE")]
+    pub later_passes_max_touching: Option<f64>,
     /// `crrt run --effort`: `quick` turns off every pass after the turning radii's
     /// rounds (as --no-start-headings --no-around-contacts --no-long-ramp
     /// --no-low-tip-weight --no-shape together); `full` (default) leaves the flags as given
@@ -294,6 +299,9 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         low_tip_weight: d.low_tip_weight.filter(|_| !c.no_low_tip_weight),
         long_ramp: d.long_ramp.filter(|_| !c.no_long_ramp),
         shape: !c.no_shape,
+        later_passes_max_touching: c
+            .later_passes_max_touching
+            .unwrap_or(d.later_passes_max_touching),
         ..d
     };
     let safety = c.effort.unwrap_or_default().apply(safety);
@@ -464,7 +472,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
         out,
         "whole-body safety, {} maps from seed {}{}, body radius {} mm, robot {} sections of \
          {} mm (R_min {:.1} mm){}, strategy {:?}, margin {} mm, rounds {} per turning radius, turning radii {} x R_min, open lattice {}, other start \
-         headings {}, around contacts {}, long ramp {}, low tip weight {}, curve shaping {}",
+         headings {}, around contacts {}, long ramp {}, low tip weight {}, curve shaping {}, later passes where the best track touches at <= {} % of its steps",
         r.maps,
         r.seed,
         match r.run_seed_offset {
@@ -517,6 +525,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             None => "off".to_string(),
         },
         if r.safety.shape { "on" } else { "off" },
+        100.0 * r.safety.later_passes_max_touching,
     );
     let _ = writeln!(
         out,

@@ -108,7 +108,7 @@ pub(super) fn around_contacts(
     let safety_b = safety.rounds_only();
     // Screened only: the one track that decides is the real map's, below.
     let run = match ramped_on(&job_b, &safety_b, &hooks_b, helpers, Choice::Screened) {
-        Ok(run) => run,
+        Ok((run, _)) => run,
         Err(CrrtError::Interrupted) => return Err(CrrtError::Interrupted),
         // The blocked map is not the user's input: whatever it refuses (no room at an
         // endpoint, say) just means no other route.

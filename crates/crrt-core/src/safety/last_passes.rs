@@ -30,7 +30,7 @@ fn again(
     helpers: usize,
     choice: Choice,
 ) -> Result<Option<SafeRun>> {
-    let run = ramped_on(job, &safety.rounds_only(), hooks, helpers, choice)?;
+    let (run, _) = ramped_on(job, &safety.rounds_only(), hooks, helpers, choice)?;
     let good = run
         .track
         .as_ref()

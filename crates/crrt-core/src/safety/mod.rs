@@ -43,7 +43,9 @@
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
 //!    track` reproduces it) and kept unless its full track falls to a worse class than
-//!    its screen, then the next (at most [`FULL_TRACKS`] full tracks);
+//!    its screen, then the next (at most [`FULL_TRACKS`] full tracks). Where that full track touches at more than
+//!    [`SafetyParams::later_passes_max_touching`] of its steps (half, by default), the
+//!    run keeps it and says so: steps 8–12 made no such track safe on the bench's maps.
 //! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
 //!    R_min with the planner's start heading fixed to turns of the first round's
 //!    curve's ([`SafetyParams::start_headings`]: ±0.3, then ±0.1 rad; the first edge
@@ -360,6 +362,21 @@ pub const TURN_RADIUS_FACTORS: [f64; 6] = [1.0, 2.0, 1.5, 3.0, 2.25, 2.5];
 /// `--seed 401`) they made no map safe: a source of other routes, not a cure.
 pub const START_HEADING_OFFSETS: [f64; 4] = [0.3, -0.3, 0.1, -0.1];
 
+/// Default [`SafetyParams::later_passes_max_touching`]: on the 47 maps of 28 bench sets
+/// (`crrt bench safety --seed 1`, `101`, …, `2501`, and `--seed 1`, `101` with
+/// `--run-seed-offset 1000`) whose turning radii's rounds left no track safe within
+/// the bound, the passes after them made 25 safe within the bound, whose best track
+/// had touched at 0.7–33 % of its steps, and none of the 8 that touched at 53–70 %,
+/// which they took 1.8–6.0 s each on (BENCHMARKS.md, "Giving up sooner where the body
+/// touches along most of the curve").
+pub const LATER_PASSES_MAX_TOUCHING: f64 = 0.5;
+
+/// Whether the passes after the turning radii's rounds may be tried after a best
+/// track with summary `s`: it touches at no more than `max_touching` of its steps.
+fn later_passes_may_help(s: &TrackSummary, max_touching: f64) -> bool {
+    s.colliding_steps as f64 <= max_touching * s.steps as f64
+}
+
 /// `job` planning and smoothing with turns of `factor` × its radius (and the
 /// smoother's curvature limit divided by `factor`).
 fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
@@ -376,9 +393,10 @@ fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
 /// of [`SafetyParams::turn_radii`] in turn (the `curvature` turn test only; other tests
 /// plan with the job's radius alone).
 fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Result<SafeRun> {
-    let mut run = ramped_on(job, safety, hooks, HELPERS, Choice::Full)?;
+    let (mut run, gave_up) = ramped_on(job, safety, hooks, HELPERS, Choice::Full)?;
     let bound = safety.max_e_path_pct;
     if safety.shape
+        && !gave_up
         && let (Some(smooth), Some(t)) = (&run.smooth, &run.track)
         && !is_good(&t.summary, bound)
         && let Some(shaped) = shape_curve(job, safety, hooks, smooth, t)?
@@ -412,14 +430,16 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
 /// the main job: two at a time on the 2 cores the job is meant for.
 const HELPERS: usize = 1;
 
-/// [`ramped`] with `helpers` threads besides this one running radii (0: in turn here).
+/// [`ramped`] with `helpers` threads besides this one running radii (0: in turn here),
+/// but for the curve shaping; and whether it gave up after the turning radii's rounds
+/// ([`SafetyParams::later_passes_max_touching`]), which the shaping then skips too.
 fn ramped_on(
     job: &Job<'_>,
     safety: &SafetyParams,
     hooks: &RoundHooks<'_>,
     helpers: usize,
     choice: Choice,
-) -> Result<SafeRun> {
+) -> Result<(SafeRun, bool)> {
     let r = job.planner.radius;
     let curvature = plans_curvature(job);
     let factors = if curvature {
@@ -460,7 +480,7 @@ fn ramped_on(
             "no path keeps any margin around the {r} mm body; planning with the body radius \
              alone (the body may touch obstacles)"
         ));
-        return bare(job, safety, notes, hooks);
+        return Ok((bare(job, safety, notes, hooks)?, false));
     }
     let h0 = rounds[0].traj.pose(rounds[0].traj.start()).heading;
     let f = safety.start_heading_turn;
@@ -470,8 +490,22 @@ fn ramped_on(
     let none_at_f = factors.contains(&f) && !rounds.iter().any(|r| r.turn_factor == f);
     let bound = safety.max_e_path_pct;
     let first = choice.pick(job, hooks, rounds, bound)?;
+    let t = &first.track.summary;
+    let gave_up = !is_good(t, bound) && !later_passes_may_help(t, safety.later_passes_max_touching);
+    if gave_up {
+        notes.push(format!(
+            "whole-body safety: the best round's track touches at {} of its {} steps (more \
+             than {} % of them); the later passes (start headings, routes around the \
+             contacts, a longer margin ramp, a lower tip weight, the curve shaping) were \
+             not tried, as none made such a track safe on the bench's maps",
+            t.colliding_steps,
+            t.steps,
+            100.0 * safety.later_passes_max_touching
+        ));
+    }
     let free_start = curvature && job.planner.start_heading.is_none();
     let p = if good
+        || gave_up
         || !free_start
         || none_at_f
         || safety.start_headings.is_empty()
@@ -500,21 +534,23 @@ fn ramped_on(
         }
     };
     if safety.around_contacts
+        && !gave_up
         && !is_good(&p.track.summary, bound)
         && let Some(mut run) = around_contacts(job, safety, hooks, helpers, &p)?
     {
         notes.append(&mut run.notes);
         run.notes = notes;
-        return Ok(run);
+        return Ok((run, false));
     }
-    if !is_good(&p.track.summary, bound)
+    if !gave_up
+        && !is_good(&p.track.summary, bound)
         && let Some(mut run) = last_passes(job, safety, hooks, helpers, choice, p.rounds)?
     {
         notes.append(&mut run.notes);
         run.notes = notes;
-        return Ok(run);
+        return Ok((run, false));
     }
-    Ok(kept(job, p, notes))
+    Ok((kept(job, p, notes), gave_up))
 }
 
 /// Whether `job` plans with the `curvature` turn test (curves of bounded curvature,

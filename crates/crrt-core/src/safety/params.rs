@@ -137,6 +137,14 @@ pub struct SafetyParams {
     /// [module docs](super), [`SHAPE_CONTROL_POINTS`](super::SHAPE_CONTROL_POINTS)):
     /// kept only if its track is safe within the bound. Default on.
     pub shape: bool,
+    /// Largest share (0 to 1) of its steps at which the best track of the turning
+    /// radii's rounds (step 7 of the [module docs](super)) may touch for the passes
+    /// after them (steps 8–12: start headings, routes around the contacts, longer
+    /// ramp, lower tip weight, curve shaping) to be tried; where it touches at more,
+    /// the run keeps that track (not safe) and says so. 1 tries them on every map.
+    /// Default [`LATER_PASSES_MAX_TOUCHING`](super::LATER_PASSES_MAX_TOUCHING). The
+    /// passes that steps 9–11 run again never stop early.
+    pub later_passes_max_touching: f64,
 }
 
 impl Default for SafetyParams {
@@ -157,6 +165,7 @@ impl Default for SafetyParams {
             low_tip_weight: Some(super::LOW_TIP_WEIGHT),
             long_ramp: Some(super::LONG_RAMP_MM),
             shape: true,
+            later_passes_max_touching: super::LATER_PASSES_MAX_TOUCHING,
         }
     }
 }
@@ -164,12 +173,13 @@ impl Default for SafetyParams {
 impl SafetyParams {
     /// These parameters with every pass after step 8 of the [module docs](super) off
     /// (the routes around the contacts, the longer ramp, the lower tip weight): what a
-    /// pass that runs steps 1–8 again runs with.
+    /// pass that runs steps 1–8 again runs with (its step 8 whatever its rounds touch).
     pub(super) fn rounds_only(&self) -> SafetyParams {
         SafetyParams {
             around_contacts: false,
             long_ramp: None,
             low_tip_weight: None,
+            later_passes_max_touching: 1.0,
             ..self.clone()
         }
     }
@@ -228,6 +238,15 @@ impl SafetyParams {
         }
         if let Some(l) = self.long_ramp {
             check_non_negative("long_ramp", l)?;
+        }
+        if !(0.0..=1.0).contains(&self.later_passes_max_touching) {
+            return Err(CrrtError::param(
+                "later_passes_max_touching",
+                format!(
+                    "{} is not a share of the steps from 0 to 1",
+                    self.later_passes_max_touching
+                ),
+            ));
         }
         if self.rounds > 20 {
             return Err(CrrtError::param(

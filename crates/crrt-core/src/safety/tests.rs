@@ -65,7 +65,9 @@ fn bench_map_with(
         cancel: &|| false,
         room: Some((&room, safety.room)),
     };
-    ramped_on(&job, safety, &hooks, helpers, Choice::Full).unwrap()
+    ramped_on(&job, safety, &hooks, helpers, Choice::Full)
+        .unwrap()
+        .0
 }
 
 #[test]
@@ -112,18 +114,76 @@ fn no_start_heading_is_tried_at_a_radius_that_planned_no_round_with_the_heading_
         });
         (run, n.get())
     };
-    let none = SafetyParams {
-        start_headings: vec![],
+    // (Every later pass is tried here whatever the track touches: map 408's best
+    // track touches along most of the curve, see the next test.)
+    let all = SafetyParams {
+        later_passes_max_touching: 1.0,
         ..SafetyParams::default()
     };
-    let (with, n_with) = plans(408, 28, &SafetyParams::default());
+    let none = SafetyParams {
+        start_headings: vec![],
+        ..all.clone()
+    };
+    let (with, n_with) = plans(408, 28, &all);
     let (without, n_without) = plans(408, 28, &none);
     assert_eq!(n_with, n_without);
     assert_eq!((with.rounds, with.chosen), (without.rounds, without.chosen));
     assert!(!with.track.as_ref().unwrap().summary.safe);
+    // The default gives up after the turning radii's rounds there: it plans as the
+    // quick effort does, fewer times than trying every pass, and keeps the same track.
+    let (cut, n_cut) = plans(408, 28, &SafetyParams::default());
+    let (quick, n_quick) = plans(408, 28, &Effort::Quick.apply(SafetyParams::default()));
+    let t = &cut.track.as_ref().unwrap().summary;
+    assert!(
+        2 * t.colliding_steps > t.steps,
+        "{} of {}",
+        t.colliding_steps,
+        t.steps
+    );
+    assert!(
+        n_cut == n_quick && n_cut < n_with,
+        "{n_cut} {n_quick} {n_with}"
+    );
+    let tracked = |r: &SafeRun| r.track.as_ref().unwrap().to_json();
+    assert_eq!(tracked(&cut), tracked(&quick));
+    let note = format!(
+        "touches at {} of its {} steps (more than 50 % of them); the later passes",
+        t.colliding_steps, t.steps
+    );
+    assert!(
+        cut.notes.iter().any(|n| n.contains(&note)),
+        "{:?}",
+        cut.notes
+    );
+    assert!(!quick.notes.iter().any(|n| n.contains("later passes")));
+    // A share of exactly its touching steps' would try them.
+    let share = t.colliding_steps as f64 / t.steps as f64;
+    assert!(later_passes_may_help(t, share) && !later_passes_may_help(t, share - 1e-9));
     let (_, n_with) = plans(14, 39, &SafetyParams::default());
     let (_, n_without) = plans(14, 39, &none);
     assert!(n_with > n_without, "{n_with} {n_without}");
+}
+
+#[test]
+fn shares_of_touching_steps_outside_0_to_1_are_refused() {
+    for bad in [-0.1, 1.5, f64::NAN] {
+        let e = SafetyParams {
+            later_passes_max_touching: bad,
+            ..SafetyParams::default()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("`later_passes_max_touching`"), "{bad}: {e}");
+    }
+    for ok in [0.0, 0.5, 1.0] {
+        SafetyParams {
+            later_passes_max_touching: ok,
+            ..SafetyParams::default()
+        }
+        .validate()
+        .unwrap();
+    }
 }
 
 #[test]
@@ -140,6 +200,7 @@ fn the_quick_effort_turns_off_every_pass_after_the_turning_radii_and_full_none()
         long_ramp: d.long_ramp,
         low_tip_weight: d.low_tip_weight,
         shape: true,
+        later_passes_max_touching: d.later_passes_max_touching,
         ..quick.clone()
     };
     assert_eq!(rounds, d);
