@@ -1044,6 +1044,55 @@ fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
 }
 
 #[test]
+fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1() {
+    // Map seed 2515: the best track of the rounds at the turning radii touches at more
+    // than half its steps, so `crrt run` keeps it (as the quick effort does), says so
+    // and exits 1; the bench's run is the same.
+    let dir = tempfile::tempdir().unwrap();
+    let (report, map) = bench_one(dir.path(), "2515", &[]);
+    let bench = &report["runs"][0];
+    let (touching, steps) = (
+        bench["colliding_steps"].as_u64().unwrap(),
+        bench["steps"].as_u64().unwrap(),
+    );
+    assert!(2 * touching > steps, "{bench}");
+    let mut tracks = Vec::new();
+    for effort in ["full", "quick"] {
+        let out = dir.path().join(effort);
+        let o = s(&out);
+        let args = [
+            "run",
+            "--map",
+            &map,
+            "--seed",
+            "2515",
+            "--no-timings",
+            "--effort",
+            effort,
+            "--out-dir",
+            &o,
+        ];
+        let (code, out_text, err) = cli(&args);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains("error: unsafe"), "{err}");
+        let said = format!("{out_text}{err}");
+        let note = format!(
+            "touches at {touching} of its {steps} steps (more than 50 % of them); the later \
+             passes"
+        );
+        assert_eq!(said.contains(&note), effort == "full", "{said}");
+        let track = read(&out.join("track.json"));
+        assert_eq!(track["summary"]["safe"], false);
+        assert_eq!(
+            track["summary"]["colliding_steps"],
+            bench["colliding_steps"]
+        );
+        tracks.push(track);
+    }
+    assert_eq!(tracks[0], tracks[1]);
+}
+
+#[test]
 fn bench_safety_counts_maps_without_a_path_the_robot_can_turn_along_apart() {
     // Map seed 1216 admits a path for the 10 mm body but the planner finds none with
     // turns of R_min: the run fails, is marked turn-infeasible, and the share of safe

@@ -42,7 +42,9 @@ pub struct RunCmd {
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub margin: Option<f64>,
     /// How far the whole-body safety policy goes where the first rounds leave the body
-    /// touching: `full` (every pass, up to about 20 s on a hard map) or `quick`
+    /// touching: `full` (every pass, up to about 20 s on a hard map; none after the
+    /// rounds at the turning radii where their best track touches at more than half its
+    /// steps, as no pass made such a track safe on the bench's maps) or `quick`
     /// (the rounds at the turning radii only: about a second on the bench's hard maps,
     /// fewer maps made safe; a note says when the full effort might help). [default:
     /// full]

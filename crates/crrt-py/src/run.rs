@@ -196,7 +196,8 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// with an :class:`UnsafeTrackWarning` naming how many steps touch, where and how deep;
 /// ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it without the warning.
 /// ``effort`` (the CLI's ``--effort``) is ``"full"`` (the default: every pass of the
-/// safety policy) or ``"quick"`` (the rounds at the turning radii only: about a second
+/// safety policy, unless the best track of the rounds at the turning radii touches at
+/// more than half its steps, where none made a track safe on the bench's maps) or ``"quick"`` (the rounds at the turning radii only: about a second
 /// rather than up to about 20 s on a hard map, fewer maps made safe, with a note when the
 /// full effort might help); another name raises :class:`InputError`.
 #[pyfunction]

@@ -21,7 +21,8 @@ pub enum Strategy {
 #[serde(rename_all = "kebab-case")]
 pub enum Effort {
     /// Every step of the [module docs](super) (the default: the one that keeps the
-    /// body clear on the most maps).
+    /// body clear on the most maps), steps 8–12 where
+    /// [`SafetyParams::later_passes_max_touching`] lets them run.
     #[default]
     Full,
     /// Steps 1–7 only: the rounds at every turning radius, without the start
