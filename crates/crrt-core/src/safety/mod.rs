@@ -43,9 +43,10 @@
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
 //!    track` reproduces it) and kept unless its full track falls to a worse class than
-//!    its screen, then the next (at most [`FULL_TRACKS`] full tracks). Where that full track touches at more than
-//!    [`SafetyParams::later_passes_max_touching`] of its steps (half, by default), the
-//!    run keeps it and says so: steps 8–12 made no such track safe on the bench's maps.
+//!    its screen, then the next (at most [`FULL_TRACKS`] full tracks). Where that full
+//!    track touches at more than [`SafetyParams::later_passes_max_touching`] of its
+//!    steps (half, by default), the run keeps it and says so: steps 8–12 made no such
+//!    track safe on the bench's maps.
 //! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
 //!    R_min with the planner's start heading fixed to turns of the first round's
 //!    curve's ([`SafetyParams::start_headings`]: ±0.3, then ±0.1 rad; the first edge
@@ -491,7 +492,9 @@ fn ramped_on(
     let bound = safety.max_e_path_pct;
     let first = choice.pick(job, hooks, rounds, bound)?;
     let t = &first.track.summary;
-    let gave_up = !is_good(t, bound) && !later_passes_may_help(t, safety.later_passes_max_touching);
+    let gave_up = safety.later_passes_on()
+        && !is_good(t, bound)
+        && !later_passes_may_help(t, safety.later_passes_max_touching);
     if gave_up {
         notes.push(format!(
             "whole-body safety: the best round's track touches at {} of its {} steps (more \

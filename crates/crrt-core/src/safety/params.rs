@@ -49,6 +49,8 @@ impl Effort {
             Effort::Quick => SafetyParams {
                 start_headings: Vec::new(),
                 shape: false,
+                // (Moot without the passes it gates; kept as given for the report.)
+                later_passes_max_touching: params.later_passes_max_touching,
                 ..params.rounds_only()
             },
         }
@@ -183,6 +185,16 @@ impl SafetyParams {
             later_passes_max_touching: 1.0,
             ..self.clone()
         }
+    }
+
+    /// Whether any pass after the turning radii's rounds (steps 8–12 of the [module
+    /// docs](super)) is on.
+    pub(super) fn later_passes_on(&self) -> bool {
+        !self.start_headings.is_empty()
+            || self.around_contacts
+            || self.long_ramp.is_some()
+            || self.low_tip_weight.is_some()
+            || self.shape
     }
 
     /// Checks every field (finite, non-negative, bounded rounds, 1 to 8 turning radii

@@ -200,7 +200,6 @@ fn the_quick_effort_turns_off_every_pass_after_the_turning_radii_and_full_none()
         long_ramp: d.long_ramp,
         low_tip_weight: d.low_tip_weight,
         shape: true,
-        later_passes_max_touching: d.later_passes_max_touching,
         ..quick.clone()
     };
     assert_eq!(rounds, d);
