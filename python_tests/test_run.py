@@ -84,9 +84,10 @@ def test_the_quick_effort_is_the_clis_and_the_full_efforts_where_a_first_round_i
     m = crrt.GridMap.from_file(lab)
     quick = crrt.run(m, seed=3, timings=False, effort="quick", **FAST)
     full = crrt.run(m, seed=3, timings=False, **FAST)
+    exhaustive = crrt.run(m, seed=3, timings=False, effort="exhaustive", **FAST)
     assert quick.safe and quick.track.to_json().encode() == (out / "track.json").read_bytes()
-    assert quick.track.to_json() == full.track.to_json()
-    assert quick.notes == full.notes
+    assert quick.track.to_json() == full.track.to_json() == exhaustive.track.to_json()
+    assert quick.notes == full.notes == exhaustive.notes
     bad = subprocess.run([str(cli), "run", "--effort", "fast", "--out-dir", str(tmp_path / "bad")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "effort" in bad.stderr and "fast" in bad.stderr

@@ -1047,7 +1047,8 @@ fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
 fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1() {
     // Map seed 2515: the best track of the rounds at the turning radii touches at more
     // than half its steps, so `crrt run` keeps it (as the quick effort does), says so
-    // and exits 1; the bench's run is the same.
+    // and exits 1; the bench's run is the same. `--effort exhaustive` does not give up
+    // (and finds no safe track either).
     let dir = tempfile::tempdir().unwrap();
     let (report, map) = bench_one(dir.path(), "2515", &[]);
     let bench = &report["runs"][0];
@@ -1057,7 +1058,7 @@ fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1(
     );
     assert!(2 * touching > steps, "{bench}");
     let mut tracks = Vec::new();
-    for effort in ["full", "quick"] {
+    for effort in ["full", "quick", "exhaustive"] {
         let out = dir.path().join(effort);
         let o = s(&out);
         let args = [
@@ -1083,13 +1084,16 @@ fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1(
         assert_eq!(said.contains(&note), effort == "full", "{said}");
         let track = read(&out.join("track.json"));
         assert_eq!(track["summary"]["safe"], false);
-        assert_eq!(
-            track["summary"]["colliding_steps"],
-            bench["colliding_steps"]
-        );
+        if effort != "exhaustive" {
+            assert_eq!(
+                track["summary"]["colliding_steps"],
+                bench["colliding_steps"]
+            );
+        }
         tracks.push(track);
     }
     assert_eq!(tracks[0], tracks[1]);
+    // (The exhaustive effort tried the later passes, which found no safe track either.)
 }
 
 #[test]

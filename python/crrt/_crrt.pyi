@@ -552,7 +552,7 @@ def run(
 ) -> RunResult:
     """Plans, smooths and tracks in one go, exactly as ``crrt run`` does (every option of
     plan, smooth, track and the robot, and ``preset``, as keywords); ``effort`` is
-    ``"full"`` (default) or ``"quick"``; ``stage(name)`` is called as each stage starts
+    ``"full"`` (default), ``"quick"`` or ``"exhaustive"``; ``stage(name)`` is called as each stage starts
     (``"plan"``, ``"smooth"``, ``"track"``, ``"shape"``)."""
 
 # Flat kernels behind crrt.kinematics (equal-length 1-D arrays in, rows out).

@@ -44,10 +44,10 @@ pub struct RunCmd {
     /// How far the whole-body safety policy goes where the first rounds leave the body
     /// touching: `full` (every pass, up to about 20 s on a hard map; none after the
     /// rounds at the turning radii where their best track touches at more than half its
-    /// steps, as no pass made such a track safe on the bench's maps) or `quick`
-    /// (the rounds at the turning radii only: about a second on the bench's hard maps,
-    /// fewer maps made safe; a note says when the full effort might help). [default:
-    /// full]
+    /// steps, as no pass made such a track safe on the bench's maps), `quick` (the
+    /// rounds at the turning radii only: about a second on the bench's hard maps, fewer
+    /// maps made safe; a note says when the full effort might help) or `exhaustive`
+    /// (`full` without giving up). [default: full]
     #[arg(long, value_name = "LEVEL")]
     pub effort: Option<Effort>,
     /// Also write out-dir/track.gif, an animation of the robot feeding along the path.

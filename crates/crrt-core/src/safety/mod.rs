@@ -500,7 +500,8 @@ fn ramped_on(
             "whole-body safety: the best round's track touches at {} of its {} steps (more \
              than {} % of them); the later passes (start headings, routes around the \
              contacts, a longer margin ramp, a lower tip weight, the curve shaping) were \
-             not tried, as none made such a track safe on the bench's maps",
+             not tried, as none made such a track safe on the bench's maps (the \
+             exhaustive effort tries them)",
             t.colliding_steps,
             t.steps,
             100.0 * safety.later_passes_max_touching

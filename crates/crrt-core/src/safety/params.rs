@@ -31,6 +31,12 @@ pub enum Effort {
     /// the bound (most maps) the result is the same as `Full`'s; where they do not, the
     /// run ends sooner with fewer maps made safe (BENCHMARKS.md, "A quick effort").
     Quick,
+    /// `Full` without giving up: steps 8–12 on every map whose rounds leave no good
+    /// track, whatever that track touches ([`SafetyParams::later_passes_max_touching`]
+    /// set to 1). On the bench's maps it made no more maps safe than `Full` and took
+    /// 1.9–6.2 s where `Full` gives up in 0.4–2.0 s (BENCHMARKS.md, "Giving up sooner
+    /// where the body touches along most of the curve").
+    Exhaustive,
 }
 
 impl Effort {
@@ -39,6 +45,7 @@ impl Effort {
         match self {
             Effort::Full => "full",
             Effort::Quick => "quick",
+            Effort::Exhaustive => "exhaustive",
         }
     }
 
@@ -53,6 +60,10 @@ impl Effort {
                 later_passes_max_touching: params.later_passes_max_touching,
                 ..params.rounds_only()
             },
+            Effort::Exhaustive => SafetyParams {
+                later_passes_max_touching: 1.0,
+                ..params
+            },
         }
     }
 }
@@ -60,11 +71,14 @@ impl Effort {
 impl std::str::FromStr for Effort {
     type Err = CrrtError;
     fn from_str(s: &str) -> Result<Self> {
-        [Effort::Full, Effort::Quick]
+        [Effort::Full, Effort::Quick, Effort::Exhaustive]
             .into_iter()
             .find(|e| e.name() == s)
             .ok_or_else(|| {
-                CrrtError::param("effort", format!("unknown `{s}` (expected full or quick)"))
+                CrrtError::param(
+                    "effort",
+                    format!("unknown `{s}` (expected full, quick or exhaustive)"),
+                )
             })
     }
 }

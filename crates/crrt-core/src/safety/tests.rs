@@ -203,9 +203,22 @@ fn the_quick_effort_turns_off_every_pass_after_the_turning_radii_and_full_none()
         ..quick.clone()
     };
     assert_eq!(rounds, d);
-    for e in [Effort::Full, Effort::Quick] {
+    // The exhaustive effort is the full one without giving up.
+    let all = Effort::Exhaustive.apply(d.clone());
+    assert_eq!(all.later_passes_max_touching, 1.0);
+    assert_eq!(
+        SafetyParams {
+            later_passes_max_touching: d.later_passes_max_touching,
+            ..all
+        },
+        d
+    );
+    for e in [Effort::Full, Effort::Quick, Effort::Exhaustive] {
         assert_eq!(e.name().parse::<Effort>().unwrap(), e);
     }
     let err = "fast".parse::<Effort>().unwrap_err().to_string();
-    assert!(err.contains("effort") && err.contains("fast"), "{err}");
+    assert!(
+        err.contains("effort") && err.contains("fast") && err.contains("exhaustive"),
+        "{err}"
+    );
 }
