@@ -42,7 +42,7 @@ use crate::error::{CrrtError, Result};
 use crate::kinematics::Robot;
 use crate::map::GridMap;
 use crate::planner::{PlanResult, PlannerParams};
-use crate::safety::{Effort, Job, SafetyParams, is_good, plan_smooth_track};
+use crate::safety::{Effort, Job, LATER_PASSES, SafetyParams, is_good, plan_smooth_track};
 use crate::smooth::{SmoothParams, SmoothResult};
 use crate::track::{TrackParams, TrackResult};
 
@@ -280,8 +280,7 @@ impl<'m> Pipeline<'m> {
         {
             done.notes.push(format!(
                 "effort quick: no round at the turning radii kept the body clear within \
-                 {} % path error, and the later passes (start headings, routes around the \
-                 contacts, longer ramp, lower tip weight, curve shaping) were not tried; \
+                 {} % path error, and the later passes ({LATER_PASSES}) were not tried; \
                  the full effort (the default) may find a safe track",
                 safety.max_e_path_pct
             ));

@@ -372,6 +372,10 @@ pub const START_HEADING_OFFSETS: [f64; 4] = [0.3, -0.3, 0.1, -0.1];
 /// touches along most of the curve").
 pub const LATER_PASSES_MAX_TOUCHING: f64 = 0.5;
 
+/// The passes after the turning radii's rounds (steps 8–12), as the notes name them.
+pub(crate) const LATER_PASSES: &str =
+    "start headings, routes around the contacts, longer ramp, lower tip weight, curve shaping";
+
 /// Whether the passes after the turning radii's rounds may be tried after a best
 /// track with summary `s`: it touches at no more than `max_touching` of its steps.
 fn later_passes_may_help(s: &TrackSummary, max_touching: f64) -> bool {
@@ -498,10 +502,9 @@ fn ramped_on(
     if gave_up {
         notes.push(format!(
             "whole-body safety: the best round's track touches at {} of its {} steps (more \
-             than {} % of them); the later passes (start headings, routes around the \
-             contacts, a longer margin ramp, a lower tip weight, the curve shaping) were \
-             not tried, as none made such a track safe on the bench's maps (the \
-             exhaustive effort tries them)",
+             than {} % of them); the later passes ({LATER_PASSES}) were not tried, as \
+             none made such a track safe on the bench's maps (the exhaustive effort \
+             tries them)",
             t.colliding_steps,
             t.steps,
             100.0 * safety.later_passes_max_touching
