@@ -193,6 +193,47 @@ pub fn minimize_watched<F>(
 where
     F: Fn(&[f64]) -> f64 + Sync,
 {
+    minimize_capped(config, bounds, initial, |x, _| cost(x), watch)
+}
+
+/// [`minimize_watched`] for a cost that can stop early: `cost(x, cap)` is given the
+/// particle's own best cost so far as `cap` (`+∞` at the first evaluation) and may
+/// return any value `≥ cap` instead of its cost once it knows the cost is at least
+/// `cap` (a lower bound reached part way). A position whose cost is not below its
+/// particle's best changes nothing (bests are replaced only by strictly lower costs),
+/// so the result is bit-identical to [`minimize_watched`] with the full cost, for any
+/// thread count; only the time differs.
+///
+/// ```
+/// use crrt_core::pso::{minimize_capped, minimize_watched, PsoConfig};
+/// let config = PsoConfig { parallel: false, ..PsoConfig::default() };
+/// // The sphere summed term by term, stopping once the sum reaches the cap.
+/// let capped = |x: &[f64], cap: f64| {
+///     let mut sum = 0.0;
+///     for v in x {
+///         sum += v * v;
+///         if sum >= cap {
+///             break;
+///         }
+///     }
+///     sum
+/// };
+/// let full = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>();
+/// let bounds = [(-5.0, 5.0); 3];
+/// let a = minimize_capped(&config, &bounds, &[], capped, &mut |_, _| true).unwrap();
+/// let b = minimize_watched(&config, &bounds, &[], full, &mut |_, _| true).unwrap();
+/// assert_eq!(a, b);
+/// ```
+pub fn minimize_capped<F>(
+    config: &PsoConfig,
+    bounds: &[(f64, f64)],
+    initial: &[&[f64]],
+    cost: F,
+    watch: &mut dyn FnMut(usize, f64) -> bool,
+) -> Result<PsoResult>
+where
+    F: Fn(&[f64], f64) -> f64 + Sync,
+{
     config.validate()?;
     check_bounds(bounds)?;
     let dim = bounds.len();
@@ -222,9 +263,10 @@ where
     }
 
     let mut costs = vec![f64::INFINITY; n];
-    evaluate(config.parallel, dim, &x, &mut costs, &cost);
+    let mut pcost = vec![f64::INFINITY; n];
+    evaluate(config.parallel, dim, &x, &pcost, &mut costs, &cost);
     let mut pbest = x.clone();
-    let mut pcost = costs.clone();
+    pcost.copy_from_slice(&costs);
     let mut g = argmin(&pcost);
     let mut gbest = pbest[g * dim..(g + 1) * dim].to_vec();
     let mut gcost = pcost[g];
@@ -255,7 +297,7 @@ where
                 }
             }
         }
-        evaluate(config.parallel, dim, &x, &mut costs, &cost);
+        evaluate(config.parallel, dim, &x, &pcost, &mut costs, &cost);
         iterations += 1;
 
         for i in 0..n {
@@ -288,20 +330,28 @@ where
     })
 }
 
-/// Evaluates every particle's cost into `costs` (NaN → +∞), in parallel or serially.
-/// `dim ≥ 1` (checked by [`check_bounds`]).
-fn evaluate<F>(parallel: bool, dim: usize, x: &[f64], costs: &mut [f64], cost: &F)
+/// Evaluates every particle's cost into `costs` (NaN → +∞), each capped at its best
+/// `caps`, in parallel or serially. `dim ≥ 1` (checked by [`check_bounds`]).
+fn evaluate<F>(parallel: bool, dim: usize, x: &[f64], caps: &[f64], costs: &mut [f64], cost: &F)
 where
-    F: Fn(&[f64]) -> f64 + Sync,
+    F: Fn(&[f64], f64) -> f64 + Sync,
 {
-    let eval = |(c, p): (&mut f64, &[f64])| {
-        let value = cost(p);
+    let eval = |((c, p), &cap): ((&mut f64, &[f64]), &f64)| {
+        let value = cost(p, cap);
         *c = if value.is_nan() { f64::INFINITY } else { value };
     };
     if parallel {
-        costs.par_iter_mut().zip(x.par_chunks(dim)).for_each(eval);
+        costs
+            .par_iter_mut()
+            .zip(x.par_chunks(dim))
+            .zip(caps.par_iter())
+            .for_each(eval);
     } else {
-        costs.iter_mut().zip(x.chunks(dim)).for_each(eval);
+        costs
+            .iter_mut()
+            .zip(x.chunks(dim))
+            .zip(caps.iter())
+            .for_each(eval);
     }
 }
 
@@ -408,6 +458,32 @@ mod tests {
         for v in &r.best_position {
             assert!((v - 1.0).abs() < 1e-2, "{:?}", r.best_position);
         }
+    }
+
+    #[test]
+    fn a_capped_cost_gives_the_full_costs_result_and_sees_each_particles_best() {
+        let config = PsoConfig {
+            particles: 12,
+            iterations: 50,
+            seed: 9,
+            ..PsoConfig::default()
+        };
+        let bounds = [(-2.0, 2.0); 4];
+        let full = minimize(&config, &bounds, &[], rosenbrock).unwrap();
+        let firsts = AtomicUsize::new(0);
+        // Whatever the cost is at or above its cap, return something else above it.
+        let capped = |x: &[f64], cap: f64| {
+            if cap == f64::INFINITY {
+                firsts.fetch_add(1, Ordering::Relaxed);
+            }
+            let c = rosenbrock(x);
+            if c >= cap { cap + 1e6 } else { c }
+        };
+        let out = minimize_capped(&config, &bounds, &[], capped, &mut |_, _| true).unwrap();
+        assert_eq!(out, full);
+        // The cap is +inf only at each particle's first evaluation (rosenbrock is
+        // finite), so the later ones were capped by a best.
+        assert_eq!(firsts.load(Ordering::Relaxed), config.particles);
     }
 
     #[test]

@@ -28,7 +28,11 @@
 //! iteration and stops when the objective falls below 0.05, after [`SHAPE_PATIENCE`]
 //! iterations without improving it, at iteration [`SHAPE_CHECK_AT`] if it is still above
 //! [`SHAPE_KEEP_FRACTION`] of its value after the first, or after [`SHAPE_ITERATIONS`]:
-//! a deterministic budget of evaluations, the same for any thread count.
+//! a deterministic budget of evaluations, the same for any thread count. Each
+//! evaluation is told its particle's best so far ([`pso::minimize_capped`]) and its
+//! screen stops repairing touching steps once their penetrations alone make the
+//! objective no better ([`Budget::depth_cap`](crate::track::Budget)): the search and
+//! its result are those of the full objective, in less time.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -88,7 +92,12 @@ const SHAPE_FEED_FACTOR: f64 = 2.0;
 const SHAPE_BUDGET: Budget = Budget {
     descent_iterations: 5,
     aware: false,
+    depth_cap: None,
 };
+
+/// Relative (and absolute, mm) slack of the objective's cap on the screen's summed
+/// penetration ([`Objective::cost`]).
+const CAP_SLACK: f64 = 1e-9;
 
 /// Points of the kept curve, evenly spaced by arc length, the spline is fitted to.
 const FIT_SAMPLES: usize = 200;
@@ -206,8 +215,11 @@ impl Objective<'_> {
         Some((curve, points.iter().map(|p| p.pos).collect(), traj))
     }
 
-    /// The objective of the module docs for `offsets`.
-    fn cost(&self, offsets: &[f64]) -> f64 {
+    /// The objective of the module docs for `offsets`, or a value of at least `cap`
+    /// once it is known to be at least `cap` ([`pso::minimize_capped`]): the curve's
+    /// terms come first, then the screen stops repairing once its penetrations alone
+    /// make up the rest.
+    fn cost(&self, offsets: &[f64], cap: f64) -> f64 {
         let Some((curve, points, traj)) = self.curve(moved(&self.fitted, offsets)) else {
             return f64::INFINITY;
         };
@@ -227,13 +239,19 @@ impl Objective<'_> {
             };
             short += (ask - self.job.checker.clearance(q, ask)).max(0.0);
         }
-        let Ok(t) = screen_with(
-            &traj,
-            self.job.checker,
-            &self.robot,
-            &self.params,
-            SHAPE_BUDGET,
-        ) else {
+        let curve_terms = CURVE_WEIGHT * short + bend;
+        // What the penetrations may sum to before the cost is known to reach `cap`,
+        // with a relative slack far above the sums' rounding: below it the screen is
+        // the uncapped one, so a particle's best is replaced exactly as without a cap.
+        let depth_cap = (cap - curve_terms) * (1.0 + CAP_SLACK) + CAP_SLACK;
+        if depth_cap <= 0.0 {
+            return curve_terms;
+        }
+        let budget = Budget {
+            depth_cap: depth_cap.is_finite().then_some(depth_cap),
+            ..SHAPE_BUDGET
+        };
+        let Ok(t) = screen_with(&traj, self.job.checker, &self.robot, &self.params, budget) else {
             return f64::INFINITY;
         };
         let depth: f64 = t.steps.iter().map(|s| s.penetration_mm.max(0.0)).sum();
@@ -295,11 +313,11 @@ pub(super) fn shape_curve(
     };
     let (mut cancelled, mut first) = (false, f64::INFINITY);
     (hooks.on_stage)(Stage::Shape);
-    let out = pso::minimize_watched(
+    let out = pso::minimize_capped(
         &config,
         &bounds,
         &[&zero],
-        |x| objective.cost(x),
+        |x, cap| objective.cost(x, cap),
         &mut |i, best| {
             if i == 1 {
                 first = best;

@@ -745,6 +745,53 @@ fn a_screen_budget_bounds_the_descents_and_can_leave_out_the_aware_swarm() {
 }
 
 #[test]
+fn a_depth_cap_stops_the_repair_only_once_the_penetrations_reach_it() {
+    use super::{Budget, screen_with};
+    // The block of the test above: the repair leaves 9 steps touching.
+    let (robot, _) = reachable();
+    let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1400.0, 200.0)]).unwrap();
+    let checker = CollisionChecker::new(&map_with(2000, 400, &[[1000, 150, 1010, 250]]));
+    let params = TrackParams {
+        include_body: false,
+        parallel: false,
+        ..fast(50.0)
+    };
+    let capped = |cap: Option<f64>| {
+        let budget = Budget {
+            aware: false,
+            depth_cap: cap,
+            ..Budget::SCREEN
+        };
+        screen_with(&traj, &checker, &robot, &params, budget).unwrap()
+    };
+    let depth =
+        |t: &TrackResult| -> f64 { t.steps.iter().map(|s| s.penetration_mm.max(0.0)).sum() };
+    let uncapped = capped(None);
+    let total = depth(&uncapped);
+    assert_eq!(uncapped.summary.colliding_steps, 9);
+    // A cap above the summed penetration changes nothing, bit for bit.
+    assert_eq!(capped(Some(total + 1e-6)), uncapped);
+    // A cap the deepest step alone reaches: one repair, the rest left as they were
+    // before the repair, so the sum still reaches the cap. (Here the repair clears
+    // none of them, so the steps are the uncapped screen's, for fewer evaluations.)
+    let deepest = uncapped.summary.max_penetration_mm;
+    let early = capped(Some(0.5 * deepest));
+    assert!(early.summary.evaluations < uncapped.summary.evaluations);
+    assert!(depth(&early) >= 0.5 * deepest);
+    assert_eq!(early.steps, uncapped.steps);
+    // With the aware swarm in the budget the cap is not used (the swarm may still
+    // clear a step the cap would count).
+    let aware = |cap| Budget {
+        depth_cap: cap,
+        ..Budget::SCREEN
+    };
+    assert_eq!(
+        screen_with(&traj, &checker, &robot, &params, aware(Some(0.0))).unwrap(),
+        screen_with(&traj, &checker, &robot, &params, aware(None)).unwrap()
+    );
+}
+
+#[test]
 fn errors_of_written_residuals_equal_the_errors_of_the_bends_bit_for_bit() {
     let (robot, traj) = reachable();
     let layout = robot.body_layout().unwrap();

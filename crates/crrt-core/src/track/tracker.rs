@@ -131,14 +131,23 @@ pub fn screen(
 }
 
 /// How much a [`screen`] spends on each step: the iterations of its local descents of
-/// F (the repair's descent keeps its own), and whether the obstacle-aware swarm runs at
-/// all. The shaping's objective screens with a lighter one than [`Budget::SCREEN`].
+/// F (the repair's descent keeps its own), whether the obstacle-aware swarm runs at
+/// all, and when the repair may stop. The shaping's objective screens with a lighter
+/// one than [`Budget::SCREEN`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Budget {
     /// Most iterations of each local descent of F.
     pub descent_iterations: usize,
     /// Run the obstacle-aware swarm (up to [`SCREEN_AWARE_MAX_STEPS`] steps).
     pub aware: bool,
+    /// Without the obstacle-aware swarm: repair the touching steps one at a time,
+    /// deepest first, and stop once the penetrations of the steps repaired so far
+    /// (`penetration_mm`, each final) sum to at least this. The steps left unrepaired
+    /// keep their penetration, so the result's summed penetration is then at least
+    /// the cap (and nothing else about it is the uncapped screen's); below the cap the
+    /// result is the uncapped screen's, bit for bit. For an objective that only needs
+    /// to know it is no better than a bound ([`crate::pso::minimize_capped`]).
+    pub depth_cap: Option<f64>,
 }
 
 impl Budget {
@@ -146,6 +155,7 @@ impl Budget {
     pub const SCREEN: Budget = Budget {
         descent_iterations: super::fit::MAX_ITERATIONS,
         aware: true,
+        depth_cap: None,
     };
 }
 
@@ -259,19 +269,44 @@ fn run(
     // error grows by more than the body radius, or each stays within the bound).
     let touching = |steps: &[TrackStep]| steps.iter().filter(|s| s.collision).count();
     if params.repair && !(screening && touching(&steps) > SCREEN_REPAIR_MAX_STEPS) {
-        let colliding: Vec<usize> = (0..total).filter(|&i| steps[i].collision).collect();
-        let repaired = ctx.map_steps(0..colliding.len(), |c| {
-            let i = colliding[c];
-            let (bend, evals) = ctx.repair(&ctx.problem(stations[i]), &steps[i].bend);
-            let step = bend.map(|b| finish(i, b)).transpose();
-            (i, step, evals)
-        });
-        for (i, step, evals) in repaired {
-            evaluations += evals;
+        let mut colliding: Vec<usize> = (0..total).filter(|&i| steps[i].collision).collect();
+        let repair_one = |i: usize, bend: &[f64]| {
+            let (bend, evals) = ctx.repair(&ctx.problem(stations[i]), bend);
+            (bend.map(|b| finish(i, b)).transpose(), evals)
+        };
+        // Keeps a repaired step where it is better; returns the step's penetration.
+        let apply = |steps: &mut [TrackStep], evaluations: &mut usize, i: usize, out| {
+            let (step, evals): (Result<Option<TrackStep>>, usize) = out;
+            *evaluations += evals;
             if let Some(step) = step? {
-                evaluations += 1;
+                *evaluations += 1;
                 if ctx.keeps(&step, &steps[i]) {
                     steps[i] = step;
+                }
+            }
+            Ok::<_, CrrtError>(steps[i].penetration_mm.max(0.0))
+        };
+        match budget.and_then(|b| b.depth_cap.filter(|_| !b.aware)) {
+            Some(cap) => {
+                // Deepest first: those most likely to stay touching reach the cap soonest.
+                colliding
+                    .sort_by(|&a, &b| steps[b].penetration_mm.total_cmp(&steps[a].penetration_mm));
+                let mut depth = 0.0;
+                for i in colliding {
+                    let out = repair_one(i, &steps[i].bend);
+                    depth += apply(&mut steps, &mut evaluations, i, out)?;
+                    if depth >= cap {
+                        break;
+                    }
+                }
+            }
+            None => {
+                let repaired = ctx.map_steps(0..colliding.len(), |c| {
+                    let i = colliding[c];
+                    repair_one(i, &steps[i].bend)
+                });
+                for (c, out) in repaired.into_iter().enumerate() {
+                    apply(&mut steps, &mut evaluations, colliding[c], out)?;
                 }
             }
         }
