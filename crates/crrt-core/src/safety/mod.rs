@@ -106,9 +106,11 @@
 //!     2.4–17.5 s (mean 8.5 s, the thirteenth session's runs), against 5.3–46.5 s
 //!     (mean 17.0 s, the twelfth session's) with the screen's own budget and 0.5–4.4 s
 //!     without the step; the tracker's faster descents then cut a hard map's run to
-//!     about 0.72–0.74 of that (BENCHMARKS.md, "Shaping the curve with the tracker in
-//!     the loop", "A cheaper objective for the curve shaping", "The same tracks in
-//!     less time").
+//!     about 0.72–0.74 of that, and evaluations that stop once they cannot beat their
+//!     particle's best (the same search and curve) to about 0.7 of that again
+//!     (BENCHMARKS.md, "Shaping the curve with the tracker in the loop", "A cheaper
+//!     objective for the curve shaping", "The same tracks in less time", "Stopping the
+//!     shaping's evaluations once they cannot win").
 //!
 //! Where no path keeps the field, a raise is undone (and the next round tries another
 //! planner seed), else the margin is halved down to the bare radius (with a note; once
