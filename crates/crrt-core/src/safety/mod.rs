@@ -36,9 +36,9 @@
 //!    smoothing with turns of a larger radius ([`SafetyParams::turn_radii`]: 2, 1.5,
 //!    3, then 2.25 and 2.5 × R_min; a larger radius is always trackable and the body deviates less
 //!    from a gentler curve, but no one radius suits every map) — two radii at a time,
-//!    on this thread and one other, each taking the next radius when its last one
-//!    ends, appended in order up to the first radius with a good round, so the result
-//!    is that of trying them in turn;
+//!    on this thread and one other (in turn here when this thread is a rayon worker),
+//!    each taking the next radius when its last one ends, appended in order up to the
+//!    first radius with a good round, so the result is that of trying them in turn;
 //! 7. keeps the best round: the rounds ranked by their screens (safe with the path
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt

@@ -42,7 +42,8 @@ impl Radii<'_, '_> {
     /// no earlier job has a good round; a job after one with a good round is cancelled
     /// (its flag in `stops`). Each job's rounds depend on nothing the others do, and
     /// they are appended in the order of `jobs`: the result is the sequential one,
-    /// whatever the timing or the number of threads. Errors: the first in that order
+    /// whatever the timing or the number of threads. Called on a rayon worker, all run
+    /// here in turn (see the comment at the helpers). Errors: the first in that order
     /// ([`CrrtError::Interrupted`] when the caller cancelled).
     pub(super) fn run(
         &self,
@@ -92,8 +93,17 @@ impl Radii<'_, '_> {
             ramped_at(&at, safety, hooks, initial, shared, &mut rounds, &mut notes)
                 .map(|good| (good, rounds, notes))
         };
+        // On a rayon worker (a caller running jobs on the pool, as `crrt bench
+        // tracking` does), no helper: this thread would block until the helper ends,
+        // and the helper's tracks wait for pool threads that may all be blocked so
+        // (a deadlock). The jobs then run in turn here, which gives the same result.
+        let helpers = if rayon::current_thread_index().is_some() {
+            0
+        } else {
+            self.helpers
+        };
         std::thread::scope(|scope| {
-            for _ in 0..self.helpers.min(n.saturating_sub(1)) {
+            for _ in 0..helpers.min(n.saturating_sub(1)) {
                 let (take, put, run, stops) = (&take, &put, &run, &stops);
                 let room = hooks.room;
                 scope.spawn(move || {

@@ -71,13 +71,36 @@ fn bench_map_with(
 }
 
 #[test]
-fn radii_taken_by_two_threads_give_the_result_of_trying_them_in_turn() {
+fn radii_taken_by_two_threads_or_on_a_pool_worker_give_the_result_of_trying_them_in_turn() {
     // Map seed 14 (39 obstacles): no round at any turning radius is good, so every
     // radius runs and then every start heading (two calls of `Radii::run`). With a
     // helper the jobs are spread over two threads as each frees up (which thread runs
     // which depends on the timing); the rounds must be appended in the order of the
     // jobs all the same.
-    let (alone, two) = (bench_map(14, 39, 0), bench_map(14, 39, 1));
+    //
+    // On a rayon worker (as `crrt bench tracking` runs whole runs, several at once) no
+    // helper is spawned: the worker would block until its helper ends, while the
+    // helper's tracks wait for the pool's workers (it hung so with both workers
+    // blocked). Every job then runs on the caller's thread, whose stages the caller's
+    // hook sees: as many as with no helper, more than with one off the pool.
+    use std::sync::atomic::AtomicUsize;
+    let run = |helpers: usize| {
+        let stages = AtomicUsize::new(0);
+        let count = |_: Stage| {
+            stages.fetch_add(1, Ordering::Relaxed);
+        };
+        let run = bench_map_with(14, 39, helpers, &SafetyParams::default(), &count);
+        (run, stages.into_inner())
+    };
+    let ((alone, stages_alone), (two, stages_two)) = (run(0), run(1));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let (pooled, stages_pooled) = pool.install(|| run(1));
+    assert_eq!(stages_pooled, stages_alone);
+    assert!(stages_two < stages_alone, "{stages_two} of {stages_alone}");
+    assert_eq!(pooled.notes, alone.notes);
     // The kept round is a start heading's, after the four radii's rounds.
     assert!(
         alone
@@ -95,6 +118,7 @@ fn radii_taken_by_two_threads_give_the_result_of_trying_them_in_turn() {
     );
     let tracked = |r: &SafeRun| r.track.as_ref().unwrap().to_json();
     assert_eq!(tracked(&alone), tracked(&two));
+    assert_eq!(tracked(&alone), tracked(&pooled));
 }
 
 #[test]
