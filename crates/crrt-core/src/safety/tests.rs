@@ -5,13 +5,8 @@ use crate::smooth::{SmoothMethod, SmoothParams};
 use crate::track::TrackParams;
 
 /// `crrt bench safety --seed 1`'s map of seed `seed` (with `obstacles` obstacles), run
-/// as the bench runs it, with `helpers` threads besides this one running the jobs.
-fn bench_map(seed: u64, obstacles: usize, helpers: usize) -> SafeRun {
-    bench_map_with(seed, obstacles, helpers, &SafetyParams::default(), &|_| {})
-}
-
-/// [`bench_map`] with `safety`, calling `on_stage` as the caller's thread's rounds'
-/// stages start.
+/// as the bench runs it with `safety`, with `helpers` threads besides this one running
+/// the jobs, calling `on_stage` as the caller's thread's rounds' stages start.
 fn bench_map_with(
     seed: u64,
     obstacles: usize,
