@@ -54,11 +54,9 @@ impl Effort {
         match self {
             Effort::Full => params,
             Effort::Quick => SafetyParams {
-                start_headings: Vec::new(),
-                shape: false,
                 // (Moot without the passes it gates; kept as given for the report.)
                 later_passes_max_touching: params.later_passes_max_touching,
-                ..params.rounds_only()
+                ..params.without_later_passes()
             },
             Effort::Exhaustive => SafetyParams {
                 later_passes_max_touching: 1.0,
@@ -198,6 +196,16 @@ impl SafetyParams {
             low_tip_weight: None,
             later_passes_max_touching: 1.0,
             ..self.clone()
+        }
+    }
+
+    /// `self` with every pass after the turning radii's rounds (steps 8–12 of the
+    /// [module docs](super)) off: those [`SafetyParams::later_passes_on`] looks at.
+    pub(super) fn without_later_passes(&self) -> SafetyParams {
+        SafetyParams {
+            start_headings: Vec::new(),
+            shape: false,
+            ..self.rounds_only()
         }
     }
 

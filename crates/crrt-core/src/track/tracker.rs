@@ -275,8 +275,10 @@ fn run(
             (bend.map(|b| finish(i, b)).transpose(), evals)
         };
         // Keeps a repaired step where it is better; returns the step's penetration.
-        let apply = |steps: &mut [TrackStep], evaluations: &mut usize, i: usize, out| {
-            let (step, evals): (Result<Option<TrackStep>>, usize) = out;
+        let apply = |steps: &mut [TrackStep],
+                     evaluations: &mut usize,
+                     i: usize,
+                     (step, evals): (Result<Option<TrackStep>>, usize)| {
             *evaluations += evals;
             if let Some(step) = step? {
                 *evaluations += 1;
