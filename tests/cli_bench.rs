@@ -866,12 +866,12 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert!(
         out.contains(
             "other start headings turned by 0.3, -0.3, 0.1, -0.1 rad at 1.5 x R_min, around \
-             contacts on, long ramp 500 mm, low tip weight lambda = 0.2, curve shaping on"
+             contacts off, long ramp 500 mm, low tip weight off, curve shaping on"
         ),
         "{out}"
     );
-    assert_eq!(report["safety"]["around_contacts"], true);
-    assert_eq!(report["safety"]["low_tip_weight"], 0.2);
+    assert_eq!(report["safety"]["around_contacts"], false);
+    assert!(report["safety"]["low_tip_weight"].is_null());
     assert_eq!(report["safety"]["long_ramp"], 500.0);
     assert_eq!(report["safety"]["shape"], true);
     assert_eq!(report["safety"]["later_passes_max_touching"], 0.5);
@@ -885,8 +885,8 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
         "--turn-radii",
         "1,2",
         "--no-start-headings",
-        "--no-around-contacts",
-        "--no-low-tip-weight",
+        "--around-contacts",
+        "--low-tip-weight",
         "--no-long-ramp",
         "--no-shape",
         "--later-passes-max-touching",
@@ -908,13 +908,13 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert_eq!(report["safety"]["start_headings"], serde_json::json!([]));
     assert!(
         out.contains(
-            "other start headings off, around contacts off, long ramp off, low tip weight off, \
-             curve shaping off"
+            "other start headings off, around contacts on, long ramp off, low tip weight \
+             lambda = 0.2, curve shaping off"
         ),
         "{out}"
     );
-    assert_eq!(report["safety"]["around_contacts"], false);
-    assert!(report["safety"]["low_tip_weight"].is_null());
+    assert_eq!(report["safety"]["around_contacts"], true);
+    assert_eq!(report["safety"]["low_tip_weight"], 0.2);
     assert!(report["safety"]["long_ramp"].is_null());
     assert_eq!(report["safety"]["shape"], false);
     assert_eq!(report["safety"]["later_passes_max_touching"], 1.0);

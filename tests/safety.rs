@@ -780,7 +780,12 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     check_verdict(&map, t0);
     assert!(!t0.summary.safe, "{:?}", without.notes);
 
-    let run = run_with(&SafetyParams::default());
+    // (Off by default; with the default passes the longer ramp saves this map too.)
+    let run = run_with(&SafetyParams {
+        around_contacts: true,
+        low_tip_weight: Some(crrt_core::safety::LOW_TIP_WEIGHT),
+        ..SafetyParams::default()
+    });
     let t = run.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(t.summary.safe, "{:?}", t.safety_message());
@@ -829,6 +834,7 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
     let run_with = |safety: &SafetyParams| run_safe(&job, safety);
     let off = SafetyParams {
         shape: false,
+        around_contacts: true,
         low_tip_weight: None,
         long_ramp: None,
         ..SafetyParams::default()
@@ -841,8 +847,11 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
 
     // (The pass with a longer margin ramp, before this one, is off: it makes this map
     // safe too, with lambda = 1.)
+    // (Off by default; with the default passes the longer ramp saves this map too.)
     let run = run_with(&SafetyParams {
         long_ramp: None,
+        around_contacts: true,
+        low_tip_weight: Some(LOW_TIP_WEIGHT),
         ..SafetyParams::default()
     });
     let t = run.track.as_ref().unwrap();

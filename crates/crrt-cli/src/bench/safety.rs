@@ -102,13 +102,20 @@ pub struct SafetyCmd {
     /// No rounds at other start headings (`ramped` only).
     #[arg(long, conflicts_with = "start_headings")]
     pub no_start_headings: bool,
-    /// No rounds around the contacts where every round touches (`ramped` only).
+    /// Also plan around the contacts where every round touches (`ramped` only; off by
+    /// default, as in `crrt run`: it made no more maps safe on the bench's sets).
     #[arg(long)]
-    pub no_around_contacts: bool,
-    /// No last pass with the tracker's tip weight lowered to 0.2 where every round
-    /// touches (`ramped` only).
-    #[arg(long)]
-    pub no_low_tip_weight: bool,
+    pub around_contacts: bool,
+    /// Also a last pass with the tracker's tip weight lowered to LAMBDA (0.2 if not
+    /// given) where every round touches (`ramped` only; off by default, as in `crrt
+    /// run`: it made no more maps safe on the bench's sets).
+    #[arg(
+        long,
+        value_name = "LAMBDA",
+        num_args = 0..=1,
+        default_missing_value = "0.2"
+    )]
+    pub low_tip_weight: Option<f64>,
     /// No pass with the margin ramped up over 500 mm from the endpoints where every
     /// round touches (`ramped` only).
     #[arg(long)]
@@ -123,8 +130,8 @@ pub struct SafetyCmd {
     #[arg(long, value_name = "SHARE")]
     pub later_passes_max_touching: Option<f64>,
     /// `crrt run --effort`: `quick` turns off every pass after the turning radii's
-    /// rounds (as --no-start-headings --no-around-contacts --no-long-ramp
-    /// --no-low-tip-weight --no-shape together); `full` (default) leaves the flags as given
+    /// rounds (as --no-start-headings --no-long-ramp --no-shape together, without
+    /// --around-contacts and --low-tip-weight); `full` (default) leaves the flags as given
     #[arg(long, value_name = "LEVEL")]
     pub effort: Option<Effort>,
     /// Turn the tracker's collision repair off.
@@ -295,8 +302,8 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         } else {
             c.start_headings.clone().unwrap_or(d.start_headings.clone())
         },
-        around_contacts: !c.no_around_contacts,
-        low_tip_weight: d.low_tip_weight.filter(|_| !c.no_low_tip_weight),
+        around_contacts: c.around_contacts,
+        low_tip_weight: c.low_tip_weight,
         long_ramp: d.long_ramp.filter(|_| !c.no_long_ramp),
         shape: !c.no_shape,
         later_passes_max_touching: c

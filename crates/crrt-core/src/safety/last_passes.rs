@@ -5,7 +5,8 @@
 
 use super::*;
 
-/// Default [`SafetyParams::low_tip_weight`]: on the 20 maps of the ten bench sets
+/// The weight of the pass of [`SafetyParams::low_tip_weight`] (off by default; `crrt
+/// bench safety --low-tip-weight` turns it on with this): on the 20 maps of the ten bench sets
 /// (`crrt bench safety --seed 1`, `101`, …, `901`) left unsafe by the passes before
 /// it, the whole policy with λ = 0.1 or 0.2 made two safe and 0.5 one
 /// (BENCHMARKS.md, "Whole-body safety"); re-tracking their kept curves with a lower λ

@@ -56,7 +56,11 @@
 //!    the feeder line, starts) and so where the first turns fall along the body (not
 //!    where 1.5 × R_min, tried with the heading free, planned no round: a start
 //!    heading only narrows the paths);
-//! 9. where the kept track is still not safe within the bound, blocks the map with a
+//! 9. (off by default, as 11: on the 28 bench sets of BENCHMARKS.md, "Fewer passes,
+//!    the same maps safe", the same runs were safe within the bound without 9 and 11,
+//!    in about four fifths of the time on the maps that reach them; both remain
+//!    [`SafetyParams`] options) where the kept track is still not safe within the
+//!    bound, blocks the map with a
 //!    disc of [`AROUND_DISC`] body radii at each of its touching body points (none
 //!    near the start or the goal) and does 1–8 again on that map, once: every round so
 //!    far may have taken a route the body cannot follow (a gap, an S-bend between
@@ -78,8 +82,8 @@
 //!     the 27 maps the policy without it left unsafe, map seeds 804, 818, 906, 1103,
 //!     1217, each touching near the goal before; about 1.1 s more on a map that stays
 //!     unsafe);
-//! 11. where even that leaves the kept track unsafe or beyond the bound, does 1–8 once
-//!     more with the tracker's tip weight λ lowered to
+//! 11. (off by default, as 9) where even that leaves the kept track unsafe or beyond
+//!     the bound, does 1–8 once more with the tracker's tip weight λ lowered to
 //!     [`SafetyParams::low_tip_weight`] (0.2; the job's λ is 1): the body may then
 //!     trade tip error for clearance within the path-error bound, which changes which
 //!     rounds screen safe; kept only if its track is safe within the bound (on the ten

@@ -129,7 +129,11 @@ pub struct SafetyParams {
     /// plans once more around the kept track's contacts (step 9 of the [module
     /// docs](super)): its rounds again on the map with a disc of
     /// [`AROUND_DISC`](super::AROUND_DISC) body radii blocked at each touching body
-    /// point, a source of other routes. Default on.
+    /// point, a source of other routes. Default off: on the 28 bench sets of
+    /// BENCHMARKS.md, "Fewer passes, the same maps safe" (560 runs), turning it and
+    /// `low_tip_weight` off left the same 535 runs safe within the bound and cut the
+    /// time of the runs that reach them by about a fifth (the curve shaping and the
+    /// later turning radii now save the maps they once did).
     pub around_contacts: bool,
     /// Tip weight λ of a last pass: where the kept track is still not safe within the
     /// bound (after the routes around the contacts and the pass with a longer margin
@@ -137,7 +141,8 @@ pub struct SafetyParams {
     /// [module docs](super) again with the tracker's λ lowered to this (when below the
     /// job's), so the body may trade tip error for clearance within the path-error
     /// bound; kept only if its track is safe within the bound. `None` turns it off.
-    /// Default [`LOW_TIP_WEIGHT`](super::LOW_TIP_WEIGHT).
+    /// Default `None` (off, as `around_contacts`); [`LOW_TIP_WEIGHT`](super::LOW_TIP_WEIGHT)
+    /// is the weight it was measured with.
     pub low_tip_weight: Option<f64>,
     /// Ramp length (mm) of a pass before the low-tip-weight one: where the kept track
     /// is still not safe within the bound (after the routes around the contacts), the
@@ -176,8 +181,8 @@ impl Default for SafetyParams {
             open_lattice: true,
             start_headings: START_HEADING_OFFSETS.to_vec(),
             start_heading_turn: 1.5,
-            around_contacts: true,
-            low_tip_weight: Some(super::LOW_TIP_WEIGHT),
+            around_contacts: false,
+            low_tip_weight: None,
             long_ramp: Some(super::LONG_RAMP_MM),
             shape: true,
             later_passes_max_touching: super::LATER_PASSES_MAX_TOUCHING,

@@ -215,7 +215,7 @@ fn the_quick_effort_turns_off_every_pass_after_the_turning_radii_and_full_none()
     // The rounds themselves are the full effort's.
     let rounds = SafetyParams {
         start_headings: d.start_headings.clone(),
-        around_contacts: true,
+        around_contacts: d.around_contacts,
         long_ramp: d.long_ramp,
         low_tip_weight: d.low_tip_weight,
         shape: true,
