@@ -42,7 +42,7 @@ pub struct RunCmd {
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub margin: Option<f64>,
     /// How far the whole-body safety policy goes where the first rounds leave the body
-    /// touching: `full` (every pass, up to about 20 s on a hard map; none after the
+    /// touching: `full` (every default pass, up to about 10 s on a hard map; none after the
     /// rounds at the turning radii where their best track touches at more than half its
     /// steps, as no pass made such a track safe on the bench's maps), `quick` (the
     /// rounds at the turning radii only: about a second on the bench's hard maps, fewer

@@ -195,11 +195,11 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// An unsafe track (``RunResult.safe`` False, where ``crrt run`` exits 1) is returned
 /// with an :class:`UnsafeTrackWarning` naming how many steps touch, where and how deep;
 /// ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it without the warning.
-/// ``effort`` (the CLI's ``--effort``) is ``"full"`` (the default: every pass of the
-/// safety policy, unless the best track of the rounds at the turning radii touches at
+/// ``effort`` (the CLI's ``--effort``) is ``"full"`` (the default: every default pass of
+/// the safety policy, unless the best track of the rounds at the turning radii touches at
 /// more than half its steps, where none made a track safe on the bench's maps),
 /// ``"quick"`` (the rounds at the turning radii only: about a second rather than up to
-/// about 20 s on a hard map, fewer maps made safe, with a note when the full effort might
+/// about 10 s on a hard map, fewer maps made safe, with a note when the full effort might
 /// help) or ``"exhaustive"`` (``"full"`` without giving up); another name raises
 /// :class:`InputError`.
 #[pyfunction]

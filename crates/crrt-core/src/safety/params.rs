@@ -26,8 +26,8 @@ pub enum Effort {
     #[default]
     Full,
     /// Steps 1–7 only: the rounds at every turning radius, without the start
-    /// headings, the routes around the contacts, the longer ramp, the lower tip
-    /// weight and the curve shaping. Where the first rounds find a track safe within
+    /// headings, the longer ramp and the curve shaping (and the routes around the
+    /// contacts and the lower tip weight, which are off by default). Where the first rounds find a track safe within
     /// the bound (most maps) the result is the same as `Full`'s; where they do not, the
     /// run ends sooner with fewer maps made safe (BENCHMARKS.md, "A quick effort").
     Quick,
