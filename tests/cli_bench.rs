@@ -860,12 +860,12 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     );
     assert_eq!(
         report["safety"]["start_headings"],
-        serde_json::json!([0.3, -0.3, 0.1, -0.1])
+        serde_json::json!([0.3, -0.3])
     );
     assert_eq!(report["safety"]["start_heading_turn"], 1.5);
     assert!(
         out.contains(
-            "other start headings turned by 0.3, -0.3, 0.1, -0.1 rad at 1.5 x R_min, around \
+            "other start headings turned by 0.3, -0.3 rad at 1.5 x R_min, around \
              contacts off, long ramp 500 mm, low tip weight off, curve shaping on"
         ),
         "{out}"

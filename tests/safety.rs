@@ -916,9 +916,11 @@ fn a_run_left_touching_near_the_goal_plans_again_with_a_longer_margin_ramp() {
 #[test]
 fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
     // `crrt gen-map --seed 5 --obstacles 30 --radius 10` then `crrt run --radius 10
-    // --seed 5` without the longer margin ramp's pass: no round keeps the body clear
-    // within 2.51 % of the robot length; the kept track is safe at 2.70 %, and the run
-    // says so. (With that pass, the default, a round is safe within the bound.)
+    // --seed 5` without the longer margin ramp's pass and with start headings turned
+    // by ±0.1 rad too (the default before the eighteenth session): no round keeps the
+    // body clear within 2.51 % of the robot length; the kept track is safe beyond it,
+    // and the run says so (without the ±0.1 rad turns the kept track is not that one).
+    // (With the longer ramp, the default, a round is safe within the bound.)
     use crrt_core::collision::CollisionChecker;
     use crrt_core::safety::SafetyParams;
     let map = generate_map(&MapGenParams {
@@ -950,6 +952,7 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
     let off = SafetyParams {
         shape: false,
         long_ramp: None,
+        start_headings: vec![0.3, -0.3, 0.1, -0.1],
         ..SafetyParams::default()
     };
     let run = run_safe(&job, &off);

@@ -49,7 +49,7 @@
 //!    track safe on the bench's maps.
 //! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
 //!    R_min with the planner's start heading fixed to turns of the first round's
-//!    curve's ([`SafetyParams::start_headings`]: ±0.3, then ±0.1 rad; the first edge
+//!    curve's ([`SafetyParams::start_headings`]: ±0.3 rad; the first edge
 //!    respects it), two at a time as in 6, keeps the best of those rounds as in 7,
 //!    and keeps it in place of the first only where its full track ranks above — the
 //!    start heading limits the first edge's direction (along which the curve, and so
@@ -366,8 +366,11 @@ pub const TURN_RADIUS_FACTORS: [f64; 6] = [1.0, 2.0, 1.5, 3.0, 2.25, 2.5];
 /// safety", these four at 1.5 × R_min made two more maps safe (map seeds 12 and 107,
 /// both by the turn of 0.3 rad); at 1 × R_min they made none, nor did any one turn of
 /// ±0.1, ±0.2 or −0.3 rad alone at 1.5 × R_min. On two further sets (`--seed 301`,
-/// `--seed 401`) they made no map safe: a source of other routes, not a cure.
-pub const START_HEADING_OFFSETS: [f64; 4] = [0.3, -0.3, 0.1, -0.1];
+/// `--seed 401`) they made no map safe: a source of other routes, not a cure. The turns
+/// of ±0.1 rad, tried last until the eighteenth session, changed no track on the 560
+/// runs of 28 bench sets (BENCHMARKS.md, "Fewer passes, the same maps safe"), and
+/// are no longer tried.
+pub const START_HEADING_OFFSETS: [f64; 2] = [0.3, -0.3];
 
 /// Default [`SafetyParams::later_passes_max_touching`]: on the 47 maps of 28 bench sets
 /// (`crrt bench safety --seed 1`, `101`, …, `2501`, and `--seed 1`, `101` with
