@@ -1007,8 +1007,15 @@ fn bench_then_run(seed: &str, bench_args: &[&str], run_args: &[&str]) -> [Value;
     let mut args = vec!["run", "--map", &map, "--no-timings"];
     args.extend(run_args);
     args.extend(["--allow-contact", "--out-dir", &r]);
-    let (code, _, err) = cli(&args);
+    let (code, out, err) = cli(&args);
     assert_eq!(code, 0, "{err}");
+    // The bench records the run's notes, those `crrt run` prints.
+    let printed: Vec<&str> = out
+        .lines()
+        .filter_map(|l| l.strip_prefix("note: "))
+        .collect();
+    assert!(!printed.is_empty(), "{out}");
+    assert_eq!(bench["notes"], serde_json::json!(printed), "{out}");
     let (smooth, track) = (
         read(&run_dir.join("smooth.json")),
         read(&run_dir.join("track.json")),

@@ -187,6 +187,9 @@ pub struct MapRun {
     pub extra_clearance_mm: f64,
     /// The track's safety message (`None` when safe).
     pub message: Option<String>,
+    /// The run's notes, as `crrt run` prints them (which pass, turning radius and start
+    /// heading kept the track, how far the path was pushed, …).
+    pub notes: Vec<String>,
     /// Time of the whole run (s).
     pub time_s: f64,
 }
@@ -394,6 +397,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             rounds: 0,
             extra_clearance_mm: 0.0,
             message: None,
+            notes: Vec::new(),
             time_s: 0.0,
         };
         match plan_smooth_track(
@@ -403,26 +407,29 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             &|_, _| !crate::interrupt::interrupted(),
             &crate::interrupt::interrupted,
         ) {
-            Ok(done) => match (&done.track, &done.failure) {
-                (Some(track), None) => {
-                    let s = &track.summary;
-                    run.completed = true;
-                    run.safe = s.safe;
-                    run.colliding_steps = s.colliding_steps;
-                    run.touching_steps = track.touching_steps();
-                    run.steps = s.steps;
-                    run.max_penetration_mm = s.max_penetration_mm;
-                    run.max_e_path_pct = s.max_e_path_pct;
-                    run.max_e_tip_pct = s.max_e_tip_pct;
-                    run.rounds = done.rounds;
-                    run.extra_clearance_mm = done.extra_clearance_mm;
-                    run.message = track.safety_message();
+            Ok(done) => {
+                run.notes = done.notes.clone();
+                match (&done.track, &done.failure) {
+                    (Some(track), None) => {
+                        let s = &track.summary;
+                        run.completed = true;
+                        run.safe = s.safe;
+                        run.colliding_steps = s.colliding_steps;
+                        run.touching_steps = track.touching_steps();
+                        run.steps = s.steps;
+                        run.max_penetration_mm = s.max_penetration_mm;
+                        run.max_e_path_pct = s.max_e_path_pct;
+                        run.max_e_tip_pct = s.max_e_tip_pct;
+                        run.rounds = done.rounds;
+                        run.extra_clearance_mm = done.extra_clearance_mm;
+                        run.message = track.safety_message();
+                    }
+                    _ => {
+                        run.failure = done.failure.clone();
+                        run.turn_infeasible = done.plan.stats.ended_by == TURN_INFEASIBLE;
+                    }
                 }
-                _ => {
-                    run.failure = done.failure.clone();
-                    run.turn_infeasible = done.plan.stats.ended_by == TURN_INFEASIBLE;
-                }
-            },
+            }
             Err(CrrtError::Interrupted) => {
                 return Err(Failure::no_solution("interrupted (Ctrl-C)"));
             }
