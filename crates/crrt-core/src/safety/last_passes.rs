@@ -1,7 +1,8 @@
 //! The last passes of the ramped policy (steps 10 and 11 of the [module docs](super)):
 //! the rounds of steps 1–8 once more with one setting changed — the margin ramped up
-//! over a longer distance from the endpoints, then a lower tip weight λ — where every
-//! round so far touches or strays beyond the path-error bound.
+//! over a longer distance from the endpoints (and no start headings), then a lower tip
+//! weight λ (off by default) — where every round so far touches or strays beyond the
+//! path-error bound.
 
 use super::*;
 
@@ -65,8 +66,12 @@ pub(super) fn last_passes(
     if let Some(ramp) = safety.long_ramp.filter(|&l| l > safety.ramp) {
         passes.push(Pass {
             job: job.clone(),
+            // Without the start headings' rounds: none of the maps this pass saved on
+            // the 28 bench sets kept one (BENCHMARKS.md, "Fewer passes, the same maps
+            // safe").
             safety: SafetyParams {
                 ramp,
+                start_headings: Vec::new(),
                 ..safety.clone()
             },
             was: format!(

@@ -73,8 +73,10 @@
 //!    and 91 against 89 with the runs' seeds offset by 1000, at the cost of a second
 //!    pass on the maps that still touch, 0.05–0.45 s, whose rounds are chosen by their
 //!    screens alone: the real map's full track decides);
-//! 10. where even that leaves the kept track unsafe or beyond the bound, does 1–8 once
-//!     more with the margin ramped up over [`SafetyParams::long_ramp`] (500 mm) from the
+//! 10. where even that leaves the kept track unsafe or beyond the bound, does 1–7 once
+//!     more (without step 8's start headings, which none of the maps this step saved on
+//!     28 bench sets needed) with the margin ramped up over
+//!     [`SafetyParams::long_ramp`] (500 mm) from the
 //!     start and the goal instead of `ramp` (40 mm): paths may then pass closer to
 //!     obstacles within that distance of the endpoints, which gives other routes and
 //!     other approaches to the goal; kept only if its track is safe within the bound

@@ -146,7 +146,7 @@ pub struct SafetyParams {
     pub low_tip_weight: Option<f64>,
     /// Ramp length (mm) of a pass before the low-tip-weight one: where the kept track
     /// is still not safe within the bound (after the routes around the contacts), the
-    /// rounds of steps 1–8 of the [module docs](super) again with the margin ramped up
+    /// rounds of steps 1–7 of the [module docs](super) again with the margin ramped up
     /// from the start and the goal over this length instead of `ramp` (when longer),
     /// so paths may pass closer to obstacles within that distance of the endpoints
     /// (other routes and approaches); kept only if its track is safe within the bound.
