@@ -7,9 +7,9 @@
 use super::*;
 
 /// The weight of the pass of [`SafetyParams::low_tip_weight`] (off by default; `crrt
-/// bench safety --low-tip-weight` turns it on with this): on the 20 maps of the ten bench sets
-/// (`crrt bench safety --seed 1`, `101`, …, `901`) left unsafe by the passes before
-/// it, the whole policy with λ = 0.1 or 0.2 made two safe and 0.5 one
+/// bench safety --low-tip-weight` turns it on with this): on the 20 maps of the ten
+/// bench sets (`crrt bench safety --seed 1`, `101`, …, `901`) left unsafe by the
+/// passes before it, the whole policy with λ = 0.1 or 0.2 made two safe and 0.5 one
 /// (BENCHMARKS.md, "Whole-body safety"); re-tracking their kept curves with a lower λ
 /// made none (the lower weight changes which rounds screen safe). On three fresh sets
 /// (`--seed 1001`, `1101`, `1201`) it saved none of the six unsafe maps.

@@ -60,14 +60,13 @@
 //!    the same maps safe", the same runs were safe within the bound without 9 and 11,
 //!    in about four fifths of the time on the maps that reach them; both remain
 //!    [`SafetyParams`] options) where the kept track is still not safe within the
-//!    bound, blocks the map with a
-//!    disc of [`AROUND_DISC`] body radii at each of its touching body points (none
-//!    near the start or the goal) and does 1–8 again on that map, once: every round so
-//!    far may have taken a route the body cannot follow (a gap, an S-bend between
-//!    obstacles), and the blocked map makes the planner look for another. The blocked
-//!    map only adds obstacles, so its curves are clear on the real map; its best
-//!    track, if safe within the bound there, is tracked in full on the real map and
-//!    kept where that track is safe within the bound too
+//!    bound, blocks the map with a disc of [`AROUND_DISC`] body radii at each of its
+//!    touching body points (none near the start or the goal) and does 1–8 again on
+//!    that map, once: every round so far may have taken a route the body cannot follow
+//!    (a gap, an S-bend between obstacles), and the blocked map makes the planner look
+//!    for another. The blocked map only adds obstacles, so its curves are clear on the
+//!    real map; its best track, if safe within the bound there, is tracked in full on
+//!    the real map and kept where that track is safe within the bound too
 //!    ([`SafetyParams::around_contacts`]; on the five bench sets of `crrt bench
 //!    safety --seed 1`, `101`, …, `401`: 93 safe runs of 100 against 92 without it,
 //!    and 91 against 89 with the runs' seeds offset by 1000, at the cost of a second
@@ -75,12 +74,12 @@
 //!    screens alone: the real map's full track decides);
 //! 10. where even that leaves the kept track unsafe or beyond the bound, does 1–7 once
 //!     more (without step 8's start headings, which none of the maps this step saved on
-//!     28 bench sets needed) with the margin ramped up over
-//!     [`SafetyParams::long_ramp`] (500 mm) from the
-//!     start and the goal instead of `ramp` (40 mm): paths may then pass closer to
-//!     obstacles within that distance of the endpoints, which gives other routes and
-//!     other approaches to the goal; kept only if its track is safe within the bound
-//!     (on the ten bench sets and six fresh ones, `--seed 1`, `101`, …, `1501`: 5 of
+//!     28 bench sets needed) with the margin ramped up over [`SafetyParams::long_ramp`]
+//!     (500 mm) from the start and the goal instead of `ramp` (40 mm): paths may then
+//!     pass closer to obstacles within that distance of the endpoints, which gives
+//!     other routes and other approaches to the goal; kept only if its track is safe
+//!     within the bound (on the ten bench sets and six fresh ones, `--seed 1`, `101`,
+//!     …, `1501`: 5 of
 //!     the 27 maps the policy without it left unsafe, map seeds 804, 818, 906, 1103,
 //!     1217, each touching near the goal before; about 1.1 s more on a map that stays
 //!     unsafe);

@@ -27,9 +27,10 @@ pub enum Effort {
     Full,
     /// Steps 1–7 only: the rounds at every turning radius, without the start
     /// headings, the longer ramp and the curve shaping (and the routes around the
-    /// contacts and the lower tip weight, which are off by default). Where the first rounds find a track safe within
-    /// the bound (most maps) the result is the same as `Full`'s; where they do not, the
-    /// run ends sooner with fewer maps made safe (BENCHMARKS.md, "A quick effort").
+    /// contacts and the lower tip weight, which are off by default). Where the first
+    /// rounds find a track safe within the bound (most maps) the result is the same as
+    /// `Full`'s; where they do not, the run ends sooner with fewer maps made safe
+    /// (BENCHMARKS.md, "A quick effort").
     Quick,
     /// `Full` without giving up: steps 8–12 on every map whose rounds leave no good
     /// track, whatever that track touches ([`SafetyParams::later_passes_max_touching`]
