@@ -26,7 +26,7 @@ use crrt_core::pipeline::{PlanOptions, RobotOptions, SmoothOptions, TrackOptions
 use crrt_core::planner::{PlannerParams, TURN_INFEASIBLE};
 use crrt_core::preset::Preset;
 use crrt_core::rng::Rng64;
-use crrt_core::safety::{Effort, Job, SafetyParams, Strategy, plan_smooth_track};
+use crrt_core::safety::{Effort, Job, LOW_TIP_WEIGHT, SafetyParams, Strategy, plan_smooth_track};
 use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackParams};
 use serde::Serialize;
 
@@ -109,13 +109,8 @@ pub struct SafetyCmd {
     /// Also a last pass with the tracker's tip weight lowered to LAMBDA (0.2 if not
     /// given) where every round touches (`ramped` only; off by default, as in `crrt
     /// run`: it made no more maps safe on the bench's sets).
-    #[arg(
-        long,
-        value_name = "LAMBDA",
-        num_args = 0..=1,
-        default_missing_value = "0.2"
-    )]
-    pub low_tip_weight: Option<f64>,
+    #[arg(long, value_name = "LAMBDA", num_args = 0..=1)]
+    pub low_tip_weight: Option<Option<f64>>,
     /// No pass with the margin ramped up over 500 mm from the endpoints where every
     /// round touches (`ramped` only).
     #[arg(long)]
@@ -306,7 +301,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             c.start_headings.clone().unwrap_or(d.start_headings.clone())
         },
         around_contacts: c.around_contacts,
-        low_tip_weight: c.low_tip_weight,
+        low_tip_weight: c.low_tip_weight.map(|l| l.unwrap_or(LOW_TIP_WEIGHT)),
         long_ramp: d.long_ramp.filter(|_| !c.no_long_ramp),
         shape: !c.no_shape,
         later_passes_max_touching: c

@@ -133,8 +133,8 @@ pub struct SafetyParams {
     /// point, a source of other routes. Default off: on the 28 bench sets of
     /// BENCHMARKS.md, "Fewer passes, the same maps safe" (560 runs), turning it and
     /// `low_tip_weight` off left the same 535 runs safe within the bound and cut the
-    /// time of the runs that reach them by about a fifth (the curve shaping and the
-    /// later turning radii now save the maps they once did).
+    /// time of the runs that reach them by about a fifth (the later turning radii, the
+    /// longer ramp and the curve shaping now save the maps they once did).
     pub around_contacts: bool,
     /// Tip weight λ of a last pass: where the kept track is still not safe within the
     /// bound (after the routes around the contacts and the pass with a longer margin
@@ -142,8 +142,8 @@ pub struct SafetyParams {
     /// [module docs](super) again with the tracker's λ lowered to this (when below the
     /// job's), so the body may trade tip error for clearance within the path-error
     /// bound; kept only if its track is safe within the bound. `None` turns it off.
-    /// Default `None` (off, as `around_contacts`); [`LOW_TIP_WEIGHT`](super::LOW_TIP_WEIGHT)
-    /// is the weight it was measured with.
+    /// Default `None` (off, as `around_contacts`);
+    /// [`LOW_TIP_WEIGHT`](super::LOW_TIP_WEIGHT) is the weight it was measured with.
     pub low_tip_weight: Option<f64>,
     /// Ramp length (mm) of a pass before the low-tip-weight one: where the kept track
     /// is still not safe within the bound (after the routes around the contacts), the
