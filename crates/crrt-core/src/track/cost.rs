@@ -1,6 +1,7 @@
 //! One feed step's optimisation problem: the targets Q_k and the cost of Eqs. 16–18.
 
 use super::trajectory::Trajectory;
+use crate::error::Result;
 use crate::geom::Vec2;
 use crate::kinematics::{BodyLayout, Pose2, Robot, SectionStart};
 
@@ -84,6 +85,26 @@ impl<'a> StepProblem<'a> {
                 cost: f64::INFINITY,
             },
         }
+    }
+
+    /// [`StepProblem::errors`] of `betas` and the body points they give, in one body
+    /// pass: `out` is cleared and filled with the points (see
+    /// [`BodyLayout::planar_into`]), the errors are bit-identical to
+    /// [`StepProblem::errors`], and the tip is `out`'s last point.
+    /// Errors: `betas.len() != sections`.
+    pub fn errors_into(&self, betas: &[f64], out: &mut Vec<Vec2>) -> Result<(Errors, Vec2)> {
+        let targets = &self.targets;
+        out.clear();
+        out.reserve(targets.len());
+        let mut sum = [0.0; 2];
+        let tip = self
+            .layout
+            .planar_visit(self.base, betas, |k, p| {
+                sum[k & 1] += (p - targets[k]).norm_squared();
+                out.push(p);
+            })?
+            .position();
+        Ok((self.errors_of(sum, tip - targets[targets.len() - 1]), tip))
     }
 
     /// The errors of residuals `r` written by [`StepProblem::residuals`]: equal, bit

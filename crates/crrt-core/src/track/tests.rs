@@ -821,3 +821,32 @@ fn errors_of_written_residuals_equal_the_errors_of_the_bends_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn errors_into_gives_the_errors_and_the_body_of_the_bends_bit_for_bit() {
+    let (robot, traj) = reachable();
+    let layout = robot.body_layout().unwrap();
+    let mut body = vec![v2(1.0, 2.0); 3];
+    for s in [300.0, 900.0, traj.length()] {
+        let problem = super::cost::StepProblem::new(&layout, &traj, s, robot.length(), 0.7);
+        let guess = problem.heading_guess(&traj, &robot);
+        for t in 0..4 {
+            let betas: Vec<f64> = guess
+                .iter()
+                .enumerate()
+                .map(|(j, b)| b + 0.07 * ((j * 5 + t) as f64).cos())
+                .collect();
+            let (got, tip) = problem.errors_into(&betas, &mut body).unwrap();
+            let want = problem.errors(&betas);
+            assert_eq!(
+                [got.e_path, got.e_tip, got.cost].map(f64::to_bits),
+                [want.e_path, want.e_tip, want.cost].map(f64::to_bits),
+                "s = {s}, trial {t}"
+            );
+            let points = layout.planar(problem.base(), &betas).unwrap();
+            assert_eq!(body, points);
+            assert_eq!(tip, *points.last().unwrap());
+        }
+        assert!(problem.errors_into(&[0.1], &mut body).is_err());
+    }
+}

@@ -1,5 +1,6 @@
 //! The follow-the-leader loop: one swarm per feed step.
 
+use std::borrow::Cow;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
@@ -201,13 +202,15 @@ fn run(
         descent_iterations,
     };
 
+    let problems = Problems::new(&ctx, &stations);
+
     // Pass 1: one independent swarm per step, in parallel across steps.
     let solved = if params.parallel {
-        solve_parallel(&ctx, &stations, progress)?
+        solve_parallel(&ctx, &stations, &problems, progress)?
     } else {
         let mut solved = Vec::with_capacity(total);
         for (i, &s_t) in stations.iter().enumerate() {
-            solved.push(ctx.swarm(i, &ctx.problem(s_t))?);
+            solved.push(ctx.swarm(i, &problems.get(&ctx, i, s_t))?);
             if !progress(i + 1, total) {
                 return Err(CrrtError::Interrupted);
             }
@@ -225,7 +228,7 @@ fn run(
     // candidate needs one from that candidate, computed in order.
     let mut bends: Vec<Vec<f64>> = Vec::with_capacity(total);
     if params.warm_start && total > 1 && !screening {
-        let carry = |i: usize, from: &[f64]| ctx.carry(&ctx.problem(stations[i]), from);
+        let carry = |i: usize, from: &[f64]| ctx.carry(&problems.get(&ctx, i, stations[i]), from);
         let ahead: Vec<Solved> = ctx.map_steps(1..total, |i| carry(i, &solved[i - 1].bend));
         evaluations += ahead.iter().map(|c| c.evaluations).sum::<usize>();
         // Step i's candidate from the swarm's posture at i − 1 is the (i − 1)-th.
@@ -257,7 +260,12 @@ fn run(
     // The outputs (body points, collision flags, tendon lengths), in parallel.
     let finish = |i: usize, bend: Vec<f64>| {
         let mut body = Vec::with_capacity(ctx.layout.len());
-        ctx.finish(&ctx.problem(stations[i]), stations[i], bend, &mut body)
+        ctx.finish(
+            &problems.get(&ctx, i, stations[i]),
+            stations[i],
+            bend,
+            &mut body,
+        )
     };
     let mut steps: Vec<TrackStep> = ctx
         .map_steps(0..total, |i| finish(i, bends[i].clone()))
@@ -271,7 +279,7 @@ fn run(
     if params.repair && !(screening && touching(&steps) > SCREEN_REPAIR_MAX_STEPS) {
         let mut colliding: Vec<usize> = (0..total).filter(|&i| steps[i].collision).collect();
         let repair_one = |i: usize, bend: &[f64]| {
-            let (bend, evals) = ctx.repair(&ctx.problem(stations[i]), bend);
+            let (bend, evals) = ctx.repair(&problems.get(&ctx, i, stations[i]), bend);
             (bend.map(|b| finish(i, b)).transpose(), evals)
         };
         // Keeps a repaired step where it is better; returns the step's penetration.
@@ -339,7 +347,7 @@ fn run(
             let grid = checker.distance_grid();
             let tried = ctx.map_steps(0..colliding.len(), |c| {
                 let i = colliding[c];
-                let problem = ctx.problem(stations[i]);
+                let problem = problems.get(&ctx, i, stations[i]);
                 let starts = neighbour_starts(&steps, i);
                 let stream = (AWARE_STREAM + round as u64) * total as u64 + i as u64;
                 let (bend, evals) = ctx.aware(grid, stream, &problem, &starts, &steps[i]);
@@ -432,10 +440,11 @@ const CARRY_GAIN: f64 = 1e-6 * 1e-3;
 fn solve_parallel(
     ctx: &Context<'_>,
     stations: &[f64],
+    problems: &Problems<'_>,
     progress: &dyn Fn(usize, usize) -> bool,
 ) -> Result<Vec<Solved>> {
     let total = stations.len();
-    let solve = |i: usize| ctx.swarm(i, &ctx.problem(stations[i]));
+    let solve = |i: usize| ctx.swarm(i, &problems.get(ctx, i, stations[i]));
     if rayon::current_thread_index().is_some() {
         let solved = (0..total)
             .into_par_iter()
@@ -481,6 +490,34 @@ fn solve_parallel(
             solved
         }
     })
+}
+
+/// Most body points whose targets [`Problems`] keeps for a whole run (32 MB): longer
+/// runs compute each step's problem where it is needed.
+const CACHED_TARGETS: usize = 2_000_000;
+
+/// Every step's problem (its targets), computed once for a run that is not too long
+/// ([`CACHED_TARGETS`]) and shared by the passes, which would each compute it again
+/// (pass 1, pass 2, the outputs, the repair): the same problem either way.
+struct Problems<'a>(Vec<StepProblem<'a>>);
+
+impl<'a> Problems<'a> {
+    fn new(ctx: &'a Context<'_>, stations: &[f64]) -> Self {
+        let points = stations.len().saturating_mul(ctx.layout.len());
+        Problems(if points <= CACHED_TARGETS {
+            ctx.map_steps(0..stations.len(), |i| ctx.problem(stations[i]))
+        } else {
+            Vec::new()
+        })
+    }
+
+    /// Step `i`'s problem (its tip at `s_t`): the kept one, else computed here.
+    fn get<'c>(&'c self, ctx: &'a Context<'_>, i: usize, s_t: f64) -> Cow<'c, StepProblem<'a>> {
+        match self.0.get(i) {
+            Some(p) => Cow::Borrowed(p),
+            None => Cow::Owned(ctx.problem(s_t)),
+        }
+    }
 }
 
 /// A step's swarm (or carried-forward) outcome.
@@ -716,9 +753,8 @@ impl Context<'_> {
         body: &mut Vec<Vec2>,
     ) -> Result<TrackStep> {
         let (robot, params) = (self.robot, self.params);
-        let errors = problem.errors(&bend);
         let base = problem.base();
-        let tip = self.layout.planar_into(base, &bend, body)?.position();
+        let (errors, tip) = problem.errors_into(&bend, body)?;
         let start = self.traj.start() - 1e-9;
         let checked = |k: usize| params.check_feeder || problem.target_s(k + 1) >= start;
         let r = robot.body_radius;
@@ -847,5 +883,42 @@ fn summarise(
         evaluations,
         swarm_improved_steps: None,
         time_s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::v2;
+    use crate::map::GridMap;
+
+    #[test]
+    fn kept_problems_equal_those_computed_where_needed() {
+        let map = GridMap::new(300, 100, 5.0, [0.0, 0.0], vec![false; 30_000]).unwrap();
+        let checker = CollisionChecker::new(&map);
+        let traj = Trajectory::from_polyline(&[v2(50.0, 250.0), v2(1450.0, 250.0)]).unwrap();
+        let robot = Robot::default();
+        let params = TrackParams::default();
+        let ctx = Context {
+            traj: &traj,
+            checker: &checker,
+            robot: &robot,
+            params: &params,
+            bounds: vec![(-robot.max_bend, robot.max_bend); robot.sections],
+            layout: robot.body_layout().unwrap(),
+            swarm: true,
+            descent_iterations: 1,
+        };
+        let stations = stations(&traj, 100.0).unwrap();
+        let kept = Problems::new(&ctx, &stations);
+        assert_eq!(kept.0.len(), stations.len());
+        let none = Problems(Vec::new());
+        for (i, &s_t) in stations.iter().enumerate() {
+            let (a, b) = (kept.get(&ctx, i, s_t), none.get(&ctx, i, s_t));
+            assert!(matches!((&a, &b), (Cow::Borrowed(_), Cow::Owned(_))));
+            assert_eq!(a.targets(), b.targets());
+            assert_eq!(a.base(), b.base());
+            assert_eq!(a.targets(), ctx.problem(s_t).targets());
+        }
     }
 }
