@@ -1089,6 +1089,14 @@ fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1(
              passes"
         );
         assert_eq!(said.contains(&note), effort == "full", "{said}");
+        // Each effort says what it did with the later passes, by name.
+        let passes = "the later passes (start headings, longer ramp, curve shaping)";
+        let said_of_them = match effort {
+            "full" => format!("{passes} were not tried, as none made such a track safe"),
+            "quick" => format!("{passes} were not tried; the full effort"),
+            _ => format!("{passes} made no track safe within the path-error bound either"),
+        };
+        assert!(said.contains(&said_of_them), "{effort}: {said}");
         let track = read(&out.join("track.json"));
         assert_eq!(track["summary"]["safe"], false);
         if effort != "exhaustive" {
@@ -1100,7 +1108,6 @@ fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1(
         tracks.push(track);
     }
     assert_eq!(tracks[0], tracks[1]);
-    // (The exhaustive effort tried the later passes, which found no safe track either.)
 }
 
 #[test]

@@ -42,7 +42,7 @@ use crate::error::{CrrtError, Result};
 use crate::kinematics::Robot;
 use crate::map::GridMap;
 use crate::planner::{PlanResult, PlannerParams};
-use crate::safety::{Effort, Job, LATER_PASSES, SafetyParams, is_good, plan_smooth_track};
+use crate::safety::{Effort, Job, SafetyParams, is_good, plan_smooth_track};
 use crate::smooth::{SmoothParams, SmoothResult};
 use crate::track::{TrackParams, TrackResult};
 
@@ -263,10 +263,11 @@ impl<'m> Pipeline<'m> {
             robot: self.robot.clone(),
             track: self.track.clone(),
         };
-        let safety = self.effort.apply(SafetyParams {
+        let full = SafetyParams {
             margin: self.margin,
             ..SafetyParams::default()
-        });
+        };
+        let safety = self.effort.apply(full.clone());
         let mut done = plan_smooth_track(
             &job,
             &safety,
@@ -280,9 +281,10 @@ impl<'m> Pipeline<'m> {
         {
             done.notes.push(format!(
                 "effort quick: no round at the turning radii kept the body clear within \
-                 {} % path error, and the later passes ({LATER_PASSES}) were not tried; \
-                 the full effort (the default) may find a safe track",
-                safety.max_e_path_pct
+                 {} % path error, and the later passes ({}) were not tried; the full \
+                 effort (the default) may find a safe track",
+                safety.max_e_path_pct,
+                full.later_passes_named()
             ));
         }
         // Every document records the user's map (the rounds plan on grown copies), and

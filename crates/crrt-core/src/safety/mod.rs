@@ -155,7 +155,7 @@ use rounds::*;
 use shape::shape_curve;
 pub use shape::{
     SHAPE_CHECK_AT, SHAPE_CONTROL_POINTS, SHAPE_ITERATIONS, SHAPE_KEEP_FRACTION, SHAPE_PARTICLES,
-    SHAPE_PATIENCE, SHAPE_SPREAD_MM,
+    SHAPE_PATIENCE, SHAPE_SECOND_CHECK_AT, SHAPE_SECOND_KEEP_FRACTION, SHAPE_SPREAD_MM,
 };
 use turning::*;
 
@@ -382,10 +382,6 @@ pub const START_HEADING_OFFSETS: [f64; 2] = [0.3, -0.3];
 /// touches along most of the curve").
 pub const LATER_PASSES_MAX_TOUCHING: f64 = 0.5;
 
-/// The passes after the turning radii's rounds (steps 8–12), as the notes name them.
-pub(crate) const LATER_PASSES: &str =
-    "start headings, routes around the contacts, longer ramp, lower tip weight, curve shaping";
-
 /// Whether the passes after the turning radii's rounds may be tried after a best
 /// track with summary `s`: it touches at no more than `max_touching` of its steps.
 fn later_passes_may_help(s: &TrackSummary, max_touching: f64) -> bool {
@@ -426,6 +422,19 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
         ));
         run.smooth = Some(shaped.smooth);
         run.track = Some(shaped.track);
+    }
+    if safety.later_passes_on()
+        && !gave_up
+        && run
+            .track
+            .as_ref()
+            .is_some_and(|t| !is_good(&t.summary, bound))
+    {
+        run.notes.push(format!(
+            "whole-body safety: the later passes ({}) made no track safe within the \
+             path-error bound either; the kept track is the best round's",
+            safety.later_passes_named()
+        ));
     }
     if let Some(s) = run.track.as_ref().map(|t| &t.summary)
         && s.safe
@@ -512,12 +521,12 @@ fn ramped_on(
     if gave_up {
         notes.push(format!(
             "whole-body safety: the best round's track touches at {} of its {} steps (more \
-             than {} % of them); the later passes ({LATER_PASSES}) were not tried, as \
-             none made such a track safe on the bench's maps (the exhaustive effort \
-             tries them)",
+             than {} % of them); the later passes ({}) were not tried, as none made such \
+             a track safe on the bench's maps (the exhaustive effort tries them)",
             t.colliding_steps,
             t.steps,
-            100.0 * safety.later_passes_max_touching
+            100.0 * safety.later_passes_max_touching,
+            safety.later_passes_named()
         ));
     }
     let free_start = curvature && job.planner.start_heading.is_none();

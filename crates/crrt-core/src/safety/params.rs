@@ -225,6 +225,23 @@ impl SafetyParams {
             || self.shape
     }
 
+    /// The passes after the turning radii's rounds (steps 8–12 of the [module
+    /// docs](super)) that are on, as the notes name them, in the order they run
+    /// (`start headings, longer ramp, curve shaping` by default).
+    pub(crate) fn later_passes_named(&self) -> String {
+        [
+            (!self.start_headings.is_empty(), "start headings"),
+            (self.around_contacts, "routes around the contacts"),
+            (self.long_ramp.is_some(), "longer ramp"),
+            (self.low_tip_weight.is_some(), "lower tip weight"),
+            (self.shape, "curve shaping"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect::<Vec<_>>()
+        .join(", ")
+    }
+
     /// Checks every field (finite, non-negative, bounded rounds, 1 to 8 turning radii
     /// of at least 1 × and at most 100 × the job's).
     pub fn validate(&self) -> Result<()> {

@@ -27,7 +27,9 @@
 //! predicts that. Here the tracker measures it for each candidate curve. The swarm polls the run's cancel hook after each
 //! iteration and stops when the objective falls below 0.05, after [`SHAPE_PATIENCE`]
 //! iterations without improving it, at iteration [`SHAPE_CHECK_AT`] if it is still above
-//! [`SHAPE_KEEP_FRACTION`] of its value after the first, or after [`SHAPE_ITERATIONS`]:
+//! [`SHAPE_KEEP_FRACTION`] of its value after the first, at iteration
+//! [`SHAPE_SECOND_CHECK_AT`] if it is still above [`SHAPE_SECOND_KEEP_FRACTION`] of its
+//! value at [`SHAPE_CHECK_AT`], or after [`SHAPE_ITERATIONS`]:
 //! a deterministic budget of evaluations, the same for any thread count. Each
 //! evaluation is told its particle's best so far ([`pso::minimize_capped`]) and its
 //! screen stops repairing touching steps once their penetrations alone make the
@@ -68,6 +70,18 @@ pub const SHAPE_CHECK_AT: usize = 20;
 /// their first value (the first reached 0 only at iteration 45); of the rest, those at
 /// 40–70 % (map seeds 14, 118, 408) stayed far from 0 through 60 iterations.
 pub const SHAPE_KEEP_FRACTION: f64 = 0.3;
+
+/// Iteration at which a search that has not brought the objective below
+/// [`SHAPE_SECOND_KEEP_FRACTION`] of its value at [`SHAPE_CHECK_AT`] gives up.
+pub const SHAPE_SECOND_CHECK_AT: usize = 40;
+
+/// See [`SHAPE_SECOND_CHECK_AT`]. On the 48 bench sets of BENCHMARKS.md ("Twenty fresh
+/// sets, and the shaping's second check", nineteenth session), every search that made
+/// its map safe had reached 0.05 by iteration 33 but one (map seed 1801: 39.2 at
+/// iteration 20, 9.84 at 40, 0 at 46, 0.25 of it); of the 13 that ran all 60
+/// iterations and made nothing safe, 10 were at 0.46–0.96 of their value at 20
+/// (ending at 3.3–184) and 3 at 0.11–0.27.
+pub const SHAPE_SECOND_KEEP_FRACTION: f64 = 0.4;
 
 /// Objective below which the search stops: the screened track touches by less than the
 /// tracker's contact tolerance over a few steps and the curve keeps nearly all its room.
@@ -131,6 +145,31 @@ const CURVATURE_AIM: f64 = 0.99;
 
 /// Seed offset of the shaping swarm from the tracker's seed.
 const SHAPE_SEED: u64 = 0x5ea9e;
+
+/// The shaping swarm's best objective at the iterations its checks compare.
+#[derive(Debug, Default)]
+struct Progress {
+    first: Option<f64>,
+    at_check: Option<f64>,
+}
+
+impl Progress {
+    /// Records `best` after iteration `i` (from 1, in order); true where the search
+    /// gives up there: at [`SHAPE_CHECK_AT`] above [`SHAPE_KEEP_FRACTION`] of its first
+    /// value, at [`SHAPE_SECOND_CHECK_AT`] above [`SHAPE_SECOND_KEEP_FRACTION`] of its
+    /// value at [`SHAPE_CHECK_AT`].
+    fn stalled(&mut self, i: usize, best: f64) -> bool {
+        let above = |fraction: f64, of: Option<f64>| of.is_some_and(|v| best > fraction * v);
+        if i == 1 {
+            self.first = Some(best);
+        }
+        if i == SHAPE_CHECK_AT {
+            self.at_check = Some(best);
+            return above(SHAPE_KEEP_FRACTION, self.first);
+        }
+        i == SHAPE_SECOND_CHECK_AT && above(SHAPE_SECOND_KEEP_FRACTION, self.at_check)
+    }
+}
 
 /// A reshaped curve whose full track is safe within the bound.
 pub(super) struct Shaped {
@@ -311,7 +350,7 @@ pub(super) fn shape_curve(
         patience: Some(SHAPE_PATIENCE),
         ..PsoConfig::default()
     };
-    let (mut cancelled, mut first) = (false, f64::INFINITY);
+    let (mut cancelled, mut progress) = (false, Progress::default());
     (hooks.on_stage)(Stage::Shape);
     let out = pso::minimize_capped(
         &config,
@@ -319,11 +358,8 @@ pub(super) fn shape_curve(
         &[&zero],
         |x, cap| objective.cost(x, cap),
         &mut |i, best| {
-            if i == 1 {
-                first = best;
-            }
             cancelled = (hooks.cancel)();
-            let stalled = i == SHAPE_CHECK_AT && best > SHAPE_KEEP_FRACTION * first;
+            let stalled = progress.stalled(i, best);
             !cancelled && !stalled && best >= GOOD_ENOUGH
         },
     )?;
@@ -418,6 +454,39 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(worst < 1.0, "refitted curve strays {worst} mm");
         assert!((back.length() - traj.length()).abs() < 1.0);
+    }
+
+    /// Whether a search with best objectives `trace` (iterations 1, 2, …) gives up,
+    /// and after which iteration.
+    fn gives_up(trace: &[f64]) -> Option<usize> {
+        let mut progress = Progress::default();
+        (1..=trace.len()).find(|&i| progress.stalled(i, trace[i - 1]))
+    }
+
+    /// A trace through `points` (iteration, best), constant between them.
+    fn trace(points: &[(usize, f64)]) -> Vec<f64> {
+        (1..=SHAPE_ITERATIONS)
+            .map(|i| points.iter().rev().find(|p| p.0 <= i).unwrap().1)
+            .collect()
+    }
+
+    #[test]
+    fn a_search_gives_up_where_it_stalls_at_either_check() {
+        // Map seed 1801's search (which made it safe): 175 after the first iteration,
+        // 39.2 at the first check, 9.84 at the second, 0 at 46.
+        let saved = trace(&[(1, 175.2), (10, 70.0), (20, 39.2), (40, 9.84), (46, 0.0)]);
+        assert_eq!(gives_up(&saved), None);
+        // Map seed 2120's (which did not): 73.5 at the first check, 70.4 at the second.
+        let stalled = trace(&[(1, 388.5), (10, 94.0), (20, 73.5), (40, 70.4), (60, 69.7)]);
+        assert_eq!(gives_up(&stalled), Some(SHAPE_SECOND_CHECK_AT));
+        // Above 0.3 of the first value at the first check.
+        let slow = trace(&[(1, 100.0), (20, 31.0)]);
+        assert_eq!(gives_up(&slow), Some(SHAPE_CHECK_AT));
+        let fast = trace(&[(1, 100.0), (20, 29.0), (40, 11.0)]);
+        assert_eq!(gives_up(&fast), None);
+        // Exactly at the fraction goes on.
+        let at = trace(&[(1, 100.0), (20, 30.0), (40, 12.0)]);
+        assert_eq!(gives_up(&at), None);
     }
 
     #[test]

@@ -241,3 +241,23 @@ fn the_quick_effort_turns_off_every_pass_after_the_turning_radii_and_full_none()
         "{err}"
     );
 }
+
+#[test]
+fn the_notes_name_the_later_passes_that_are_on() {
+    let d = SafetyParams::default();
+    assert_eq!(
+        d.later_passes_named(),
+        "start headings, longer ramp, curve shaping"
+    );
+    let all = SafetyParams {
+        around_contacts: true,
+        low_tip_weight: Some(LOW_TIP_WEIGHT),
+        ..d.clone()
+    };
+    assert_eq!(
+        all.later_passes_named(),
+        "start headings, routes around the contacts, longer ramp, lower tip weight, \
+         curve shaping"
+    );
+    assert_eq!(Effort::Quick.apply(d).later_passes_named(), "");
+}
