@@ -59,6 +59,11 @@ impl<'a> StepProblem<'a> {
         self.base
     }
 
+    /// The body's length (mm) from the base to the tip.
+    pub fn layout_length(&self) -> f64 {
+        self.layout.d().last().copied().unwrap_or(0.0)
+    }
+
     /// Arc length along the trajectory of body point k's target.
     pub fn target_s(&self, k: usize) -> f64 {
         self.base_s + self.layout.d()[k]

@@ -13,7 +13,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
-use super::lm::{Model, body_model, fd_step, minimize};
+use super::lm::{FD_STEP, Model, body_model, fd_step, minimize};
 use crate::collision::{CollisionChecker, DistanceGrid};
 use crate::geom::Vec2;
 use crate::kinematics::SectionStart;
@@ -91,14 +91,37 @@ impl<'a> Clearance<'a> {
 
     /// Penetrations of the body points `pts[first.max(k)..]` into the matching part of
     /// `out` (the rest untouched); returns their part of `C` (all of it for `k = 0`).
-    fn penetrations_from(&self, pts: &[Vec2], out: &mut [f64], k: usize) -> f64 {
+    /// A point flagged in `far` (by [`Clearance::penetrations_marking`] for a posture
+    /// this one differs from by less than `slack` at every point) is not queried: its
+    /// penetration is 0, as the query would give.
+    fn penetrations_from(&self, pts: &[Vec2], out: &mut [f64], k: usize, far: &[bool]) -> f64 {
         let mut sum = 0.0;
         let skip = k.saturating_sub(self.first);
         let pts = &pts[self.first..];
-        for ((o, &p), &c) in out.iter_mut().zip(pts).zip(&self.demand).skip(skip) {
-            // Shown clear by the grid's lower bound: the exact query would give `c`
-            // (its distances above `c` are capped at `c`), so no penetration.
-            *o = if self.grid.is_some_and(|g| g.lower_bound(p) > c) {
+        let points = out.iter_mut().zip(pts).zip(&self.demand).zip(far);
+        for (((o, &p), &c), &far) in points.skip(skip) {
+            *o = if far { 0.0 } else { self.penetration(p, c) };
+            sum += *o * *o;
+        }
+        sum
+    }
+
+    /// [`Clearance::penetrations_from`] of every point, flagging in `far` those the
+    /// grid's lower bound shows clear of their demand by more than `slack`: no point
+    /// closer than `slack` to them can penetrate (clearance is 1-Lipschitz).
+    fn penetrations_marking(
+        &self,
+        pts: &[Vec2],
+        out: &mut [f64],
+        far: &mut [bool],
+        slack: f64,
+    ) -> f64 {
+        let mut sum = 0.0;
+        let pts = &pts[self.first..];
+        for (((o, &p), &c), f) in out.iter_mut().zip(pts).zip(&self.demand).zip(far) {
+            let lower = self.grid.map_or(f64::NEG_INFINITY, |g| g.lower_bound(p));
+            *f = lower > c + slack;
+            *o = if lower > c {
                 0.0
             } else {
                 (c - self.checker.clearance(p, c)).max(0.0)
@@ -106,6 +129,18 @@ impl<'a> Clearance<'a> {
             sum += *o * *o;
         }
         sum
+    }
+
+    /// The penetration of `p` into clearance `c`.
+    #[inline]
+    fn penetration(&self, p: Vec2, c: f64) -> f64 {
+        // Shown clear by the grid's lower bound: the exact query would give `c` (its
+        // distances above `c` are capped at `c`), so no penetration.
+        if self.grid.is_some_and(|g| g.lower_bound(p) > c) {
+            0.0
+        } else {
+            (c - self.checker.clearance(p, c)).max(0.0)
+        }
     }
 
     /// Whether every point keeps half the safety beyond the radius, or — one asked
@@ -118,56 +153,64 @@ impl<'a> Clearance<'a> {
     }
 }
 
-/// Residuals, body points and penetrations of one posture, and where its sections
-/// start.
+/// Residuals, body points and penetrations of one posture, where its sections start,
+/// and which checked points are far enough from every obstacle that a finite-difference
+/// probe from this posture cannot make them penetrate.
 struct State {
     r: Vec<Vec2>,
     pts: Vec<Vec2>,
     pen: Vec<f64>,
     starts: Vec<SectionStart>,
+    far: Vec<bool>,
 }
 
 impl State {
     fn new(m: usize, first: usize, sections: usize) -> Self {
+        let checked = m - first.min(m);
         State {
             r: vec![Vec2::zeros(); m],
             pts: vec![Vec2::zeros(); m],
-            pen: vec![0.0; m - first.min(m)],
+            pen: vec![0.0; checked],
             starts: vec![SectionStart::default(); sections],
+            far: vec![false; checked],
         }
     }
 
-    /// Fills the state for `x`; returns `G`, or `None` for a wrong bend count.
+    /// Fills the state for `x`, flagging the points no probe of [`probe_slack`] from it
+    /// can make penetrate; returns `G`, or `None` for a wrong bend count.
     fn eval(&mut self, problem: &StepProblem<'_>, clear: &Clearance<'_>, x: &[f64]) -> Option<f64> {
         if !problem.residuals(x, &mut self.r, &mut self.starts) {
             return None;
         }
-        let c = self.points_from(problem, clear, 0);
+        self.points_from_residuals(problem, 0);
+        let slack = probe_slack(problem);
+        let c = clear.penetrations_marking(&self.pts, &mut self.pen, &mut self.far, slack);
         Some(problem.cost_of_residuals(&self.r) + PENALTY * c)
     }
 
     /// Fills the residuals, points and penetrations from section `from` on (its first
     /// point `start.k`, `start` recorded for bends equal to `x` before `from`), each
-    /// equal to what [`State::eval`] would give; the rest is left as it was. `None`
-    /// for a wrong bend count.
+    /// equal to what [`State::eval`] would give; the rest is left as it was. The points
+    /// `far` flags (of a posture within [`probe_slack`] of this one at every point) are
+    /// not queried. `None` for a wrong bend count.
     fn eval_from(
         &mut self,
         problem: &StepProblem<'_>,
         clear: &Clearance<'_>,
-        from: usize,
-        start: SectionStart,
+        (from, start): (usize, SectionStart),
         x: &[f64],
+        far: &[bool],
     ) -> Option<()> {
         if !problem.residuals_from(from, start, x, &mut self.r) {
             return None;
         }
-        self.points_from(problem, clear, start.k);
+        self.points_from_residuals(problem, start.k);
+        clear.penetrations_from(&self.pts, &mut self.pen, start.k, far);
         Some(())
     }
 
-    /// The body points and penetrations of points `k..` from their residuals; returns
-    /// their part of `C`.
-    fn points_from(&mut self, problem: &StepProblem<'_>, clear: &Clearance<'_>, k: usize) -> f64 {
+    /// The body points `k..` from their residuals.
+    fn points_from_residuals(&mut self, problem: &StepProblem<'_>, k: usize) {
         for ((p, r), q) in self.pts[k..]
             .iter_mut()
             .zip(&self.r[k..])
@@ -175,8 +218,15 @@ impl State {
         {
             *p = r + q;
         }
-        clear.penetrations_from(&self.pts, &mut self.pen, k)
     }
+}
+
+/// How far (mm) a body point can move in one finite-difference probe ([`fd_step`] on
+/// one bend), with a margin: a bend's change moves each point by at most the change
+/// times the body's length from the base.
+fn probe_slack(problem: &StepProblem<'_>) -> f64 {
+    let length = problem.layout_length();
+    2.0 * FD_STEP * length + 1e-9
 }
 
 /// Descends `G` from `x0`; returns the posture reached once no checked point
@@ -239,8 +289,13 @@ impl Model for Repair<'_, '_> {
             // Points before section j do not move: their entries stay zero.
             let start = self.cur.starts[j];
             let (k, kp) = (start.k, start.k.saturating_sub(self.clear.first));
-            self.probe
-                .eval_from(self.problem, self.clear, j, start, &self.point)?;
+            self.probe.eval_from(
+                self.problem,
+                self.clear,
+                (j, start),
+                &self.point,
+                &self.cur.far,
+            )?;
             let (p, c) = (&self.probe, &self.cur);
             for ((d, a), b) in self.jac_r[j][k..].iter_mut().zip(&p.r[k..]).zip(&c.r[k..]) {
                 *d = (a - b) / step;
@@ -306,7 +361,7 @@ mod tests {
         // Points on their targets: the one with room is clear; the one 10 mm from the
         // border is short of its least safety only, the one within the radius is not.
         let mut pen = vec![0.0; 4];
-        clear.penetrations_from(&targets, &mut pen, 0);
+        clear.penetrations_from(&targets, &mut pen, 0, &[false; 4]);
         assert!((pen[0] - LEAST_SAFETY).abs() < 1e-9, "{}", pen[0]);
         assert_eq!(pen[1], 0.0);
         assert!(pen[2] > 0.0);
@@ -316,11 +371,52 @@ mod tests {
         // (0.5 mm short: it must keep 10.01 mm).
         let mut moved = targets;
         moved[4] = v2(50.5, 60.8);
-        clear.penetrations_from(&moved, &mut pen, 0);
+        clear.penetrations_from(&moved, &mut pen, 0, &[false; 4]);
         assert!((pen[3] - 0.5).abs() < 1e-9, "{}", pen[3]);
         assert!(!clear.clear_enough(&[0.0, 0.0, 0.0, pen[3]]));
         assert!(clear.clear_enough(&[0.0, 0.5, 0.0, 0.28]));
         assert!(!clear.clear_enough(&[0.0, 0.5, 0.0, 0.3]));
         assert!(!clear.clear_enough(&[0.0, 0.51, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn points_marked_far_are_skipped_with_the_penetrations_they_would_have() {
+        // 200 × 200 mm, an occupied 10 × 10 mm block at x, y ∈ [100, 110).
+        let mut cells = vec![false; 200 * 200];
+        for y in 100..110 {
+            for x in 100..110 {
+                cells[(199 - y) * 200 + x] = true;
+            }
+        }
+        let checker =
+            CollisionChecker::new(&GridMap::new(200, 200, 1.0, [0.0, 0.0], cells).unwrap());
+        checker.distance_grid();
+        let r = 10.0;
+        // Far from everything, beside the block (inside the clearance), just clear of
+        // it by the safety, and near the border.
+        let pts = [
+            v2(40.0, 40.0),
+            v2(105.0, 118.0),
+            v2(105.0, 121.2),
+            v2(150.0, 40.0),
+            v2(189.5, 150.0),
+        ];
+        let clear = Clearance::new(&checker, r, 0, &pts);
+        let (mut pen, mut far) = (vec![0.0; 5], vec![false; 5]);
+        let sum = clear.penetrations_marking(&pts, &mut pen, &mut far, 1e-4);
+        assert_eq!(far, [true, false, false, true, false]);
+        let mut plain = vec![0.0; 5];
+        let want = clear.penetrations_from(&pts, &mut plain, 0, &[false; 5]);
+        assert_eq!(pen, plain);
+        assert_eq!(sum.to_bits(), want.to_bits());
+        assert!(pen[1] > 0.0 && pen[0] == 0.0 && pen[3] == 0.0);
+        // Every point moved by less than the slack: the far ones skipped, the same
+        // penetrations bit for bit as querying them all.
+        let moved: Vec<Vec2> = pts.iter().map(|p| p + v2(6e-5, -7e-5)).collect();
+        let (mut skipped, mut all) = (vec![9.0; 5], vec![9.0; 5]);
+        let a = clear.penetrations_from(&moved, &mut skipped, 0, &far);
+        let b = clear.penetrations_from(&moved, &mut all, 0, &[false; 5]);
+        assert_eq!(skipped, all);
+        assert_eq!(a.to_bits(), b.to_bits());
     }
 }
