@@ -1094,7 +1094,9 @@ fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1(
         let said_of_them = match effort {
             "full" => format!("{passes} were not tried, as none made such a track safe"),
             "quick" => format!("{passes} were not tried; the full effort"),
-            _ => format!("{passes} made no track safe within the path-error bound either"),
+            _ => "no later pass (start headings, longer ramp, curve shaping, where they \
+                  apply) made a track safe within the path-error bound"
+                .to_string(),
         };
         assert!(said.contains(&said_of_them), "{effort}: {said}");
         let track = read(&out.join("track.json"));

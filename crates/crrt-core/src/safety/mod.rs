@@ -431,8 +431,8 @@ fn ramped(job: &Job<'_>, safety: &SafetyParams, hooks: &RoundHooks<'_>) -> Resul
             .is_some_and(|t| !is_good(&t.summary, bound))
     {
         run.notes.push(format!(
-            "whole-body safety: the later passes ({}) made no track safe within the \
-             path-error bound either; the kept track is the best round's",
+            "whole-body safety: no later pass ({}, where they apply) made a track safe \
+             within the path-error bound; the kept track is the best round's",
             safety.later_passes_named()
         ));
     }

@@ -76,10 +76,10 @@ pub const SHAPE_KEEP_FRACTION: f64 = 0.3;
 pub const SHAPE_SECOND_CHECK_AT: usize = 40;
 
 /// See [`SHAPE_SECOND_CHECK_AT`]. On the 48 bench sets of BENCHMARKS.md ("Twenty fresh
-/// sets, and the shaping's second check", nineteenth session), every search that made
-/// its map safe had reached 0.05 by iteration 33 but one (map seed 1801: 39.2 at
-/// iteration 20, 9.84 at 40, 0 at 46, 0.25 of it); of the 13 that ran all 60
-/// iterations and made nothing safe, 10 were at 0.46–0.96 of their value at 20
+/// sets, and a second check in the curve shaping", nineteenth session), every search
+/// that made its map safe had reached 0.05 by iteration 33 but one (map seed 1801: 39.2
+/// at iteration 20, 9.84 at 40, which is 0.25 of it, and 0 at 46); of the 13 that ran
+/// all 60 iterations and made nothing safe, 10 were at 0.46–0.96 of their value at 20
 /// (ending at 3.3–184) and 3 at 0.11–0.27.
 pub const SHAPE_SECOND_KEEP_FRACTION: f64 = 0.4;
 
