@@ -42,12 +42,12 @@ pub struct RunCmd {
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub margin: Option<f64>,
     /// How far the whole-body safety policy goes where the first rounds leave the body
-    /// touching: `full` (every default pass, up to about 10 s on a hard map; none after the
-    /// rounds at the turning radii where their best track touches at more than half its
-    /// steps, as no pass made such a track safe on the bench's maps), `quick` (the
-    /// rounds at the turning radii only: about a second on the bench's hard maps, fewer
-    /// maps made safe; a note says when the full effort might help) or `exhaustive`
-    /// (`full` without giving up). [default: full]
+    /// touching: `full` (every default pass, up to about 6 s on the bench's hard maps on 2
+    /// cores; none after the rounds at the turning radii where their best track touches
+    /// at more than half its steps, as no pass made such a track safe on the bench's
+    /// maps), `quick` (the rounds at the turning radii only: up to about 2 s there, most
+    /// under 1 s, fewer maps made safe; a note says when the full effort might help) or
+    /// `exhaustive` (`full` without giving up). [default: full]
     #[arg(long, value_name = "LEVEL")]
     pub effort: Option<Effort>,
     /// Also write out-dir/track.gif, an animation of the robot feeding along the path.

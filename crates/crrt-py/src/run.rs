@@ -198,9 +198,10 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// ``effort`` (the CLI's ``--effort``) is ``"full"`` (the default: every default pass of
 /// the safety policy, unless the best track of the rounds at the turning radii touches at
 /// more than half its steps, where none made a track safe on the bench's maps),
-/// ``"quick"`` (the rounds at the turning radii only: about a second rather than up to
-/// about 10 s on a hard map, fewer maps made safe, with a note when the full effort might
-/// help) or ``"exhaustive"`` (``"full"`` without giving up); another name raises
+/// ``"quick"`` (the rounds at the turning radii only: up to about 2 s rather than up to
+/// about 6 s on the bench's hard maps on 2 cores, most under 1 s, fewer maps made safe,
+/// with a note when the full effort might help) or ``"exhaustive"`` (``"full"`` without
+/// giving up); another name raises
 /// :class:`InputError`.
 #[pyfunction]
 #[pyo3(signature = (
