@@ -100,7 +100,11 @@ impl<'a> Clearance<'a> {
         let pts = &pts[self.first..];
         let points = out.iter_mut().zip(pts).zip(&self.demand).zip(far);
         for (((o, &p), &c), &far) in points.skip(skip) {
-            *o = if far { 0.0 } else { self.penetration(p, c) };
+            *o = if far {
+                0.0
+            } else {
+                self.penetration(self.lower(p), p, c)
+            };
             sum += *o * *o;
         }
         sum
@@ -119,24 +123,27 @@ impl<'a> Clearance<'a> {
         let mut sum = 0.0;
         let pts = &pts[self.first..];
         for (((o, &p), &c), f) in out.iter_mut().zip(pts).zip(&self.demand).zip(far) {
-            let lower = self.grid.map_or(f64::NEG_INFINITY, |g| g.lower_bound(p));
+            let lower = self.lower(p);
             *f = lower > c + slack;
-            *o = if lower > c {
-                0.0
-            } else {
-                (c - self.checker.clearance(p, c)).max(0.0)
-            };
+            *o = self.penetration(lower, p, c);
             sum += *o * *o;
         }
         sum
     }
 
-    /// The penetration of `p` into clearance `c`.
+    /// The grid's lower bound on the clearance of `p` (−∞ without the grid).
     #[inline]
-    fn penetration(&self, p: Vec2, c: f64) -> f64 {
+    fn lower(&self, p: Vec2) -> f64 {
+        self.grid.map_or(f64::NEG_INFINITY, |g| g.lower_bound(p))
+    }
+
+    /// The penetration of `p` into clearance `c`, `lower` being [`Clearance::lower`]
+    /// of `p`.
+    #[inline]
+    fn penetration(&self, lower: f64, p: Vec2, c: f64) -> f64 {
         // Shown clear by the grid's lower bound: the exact query would give `c` (its
         // distances above `c` are capped at `c`), so no penetration.
-        if self.grid.is_some_and(|g| g.lower_bound(p) > c) {
+        if lower > c {
             0.0
         } else {
             (c - self.checker.clearance(p, c)).max(0.0)
@@ -162,10 +169,12 @@ struct State {
     pen: Vec<f64>,
     starts: Vec<SectionStart>,
     far: Vec<bool>,
+    /// How far a probe can move a point ([`probe_slack`]), for `far`.
+    slack: f64,
 }
 
 impl State {
-    fn new(m: usize, first: usize, sections: usize) -> Self {
+    fn new(m: usize, first: usize, sections: usize, slack: f64) -> Self {
         let checked = m - first.min(m);
         State {
             r: vec![Vec2::zeros(); m],
@@ -173,6 +182,7 @@ impl State {
             pen: vec![0.0; checked],
             starts: vec![SectionStart::default(); sections],
             far: vec![false; checked],
+            slack,
         }
     }
 
@@ -183,8 +193,7 @@ impl State {
             return None;
         }
         self.points_from_residuals(problem, 0);
-        let slack = probe_slack(problem);
-        let c = clear.penetrations_marking(&self.pts, &mut self.pen, &mut self.far, slack);
+        let c = clear.penetrations_marking(&self.pts, &mut self.pen, &mut self.far, self.slack);
         Some(problem.cost_of_residuals(&self.r) + PENALTY * c)
     }
 
@@ -241,7 +250,8 @@ pub(crate) fn repair(
 ) -> (Option<Vec<f64>>, usize) {
     let (n, m) = (x0.len(), problem.points());
     let mut x = x0.to_vec();
-    let mut cur = State::new(m, clear.first, n);
+    let slack = probe_slack(problem);
+    let mut cur = State::new(m, clear.first, n, slack);
     let Some(mut gx) = cur.eval(problem, clear, &x) else {
         return (None, 0);
     };
@@ -254,7 +264,7 @@ pub(crate) fn repair(
         clear,
         jac_r: vec![vec![Vec2::zeros(); m]; n],
         jac_p: vec![vec![0.0; cur.pen.len()]; n],
-        probe: State::new(m, clear.first, n),
+        probe: State::new(m, clear.first, n, slack),
         cur,
         point: x.clone(),
     };

@@ -209,8 +209,8 @@ fn run(
         solve_parallel(&ctx, &stations, &problems, progress)?
     } else {
         let mut solved = Vec::with_capacity(total);
-        for (i, &s_t) in stations.iter().enumerate() {
-            solved.push(ctx.swarm(i, &problems.get(&ctx, i, s_t))?);
+        for i in 0..total {
+            solved.push(ctx.swarm(i, &problems.get(i))?);
             if !progress(i + 1, total) {
                 return Err(CrrtError::Interrupted);
             }
@@ -228,7 +228,7 @@ fn run(
     // candidate needs one from that candidate, computed in order.
     let mut bends: Vec<Vec<f64>> = Vec::with_capacity(total);
     if params.warm_start && total > 1 && !screening {
-        let carry = |i: usize, from: &[f64]| ctx.carry(&problems.get(&ctx, i, stations[i]), from);
+        let carry = |i: usize, from: &[f64]| ctx.carry(&problems.get(i), from);
         let ahead: Vec<Solved> = ctx.map_steps(1..total, |i| carry(i, &solved[i - 1].bend));
         evaluations += ahead.iter().map(|c| c.evaluations).sum::<usize>();
         // Step i's candidate from the swarm's posture at i − 1 is the (i − 1)-th.
@@ -260,12 +260,7 @@ fn run(
     // The outputs (body points, collision flags, tendon lengths), in parallel.
     let finish = |i: usize, bend: Vec<f64>| {
         let mut body = Vec::with_capacity(ctx.layout.len());
-        ctx.finish(
-            &problems.get(&ctx, i, stations[i]),
-            stations[i],
-            bend,
-            &mut body,
-        )
+        ctx.finish(&problems.get(i), stations[i], bend, &mut body)
     };
     let mut steps: Vec<TrackStep> = ctx
         .map_steps(0..total, |i| finish(i, bends[i].clone()))
@@ -279,7 +274,7 @@ fn run(
     if params.repair && !(screening && touching(&steps) > SCREEN_REPAIR_MAX_STEPS) {
         let mut colliding: Vec<usize> = (0..total).filter(|&i| steps[i].collision).collect();
         let repair_one = |i: usize, bend: &[f64]| {
-            let (bend, evals) = ctx.repair(&problems.get(&ctx, i, stations[i]), bend);
+            let (bend, evals) = ctx.repair(&problems.get(i), bend);
             (bend.map(|b| finish(i, b)).transpose(), evals)
         };
         // Keeps a repaired step where it is better; returns the step's penetration.
@@ -347,7 +342,7 @@ fn run(
             let grid = checker.distance_grid();
             let tried = ctx.map_steps(0..colliding.len(), |c| {
                 let i = colliding[c];
-                let problem = problems.get(&ctx, i, stations[i]);
+                let problem = problems.get(i);
                 let starts = neighbour_starts(&steps, i);
                 let stream = (AWARE_STREAM + round as u64) * total as u64 + i as u64;
                 let (bend, evals) = ctx.aware(grid, stream, &problem, &starts, &steps[i]);
@@ -440,11 +435,11 @@ const CARRY_GAIN: f64 = 1e-6 * 1e-3;
 fn solve_parallel(
     ctx: &Context<'_>,
     stations: &[f64],
-    problems: &Problems<'_>,
+    problems: &Problems<'_, '_>,
     progress: &dyn Fn(usize, usize) -> bool,
 ) -> Result<Vec<Solved>> {
     let total = stations.len();
-    let solve = |i: usize| ctx.swarm(i, &problems.get(ctx, i, stations[i]));
+    let solve = |i: usize| ctx.swarm(i, &problems.get(i));
     if rayon::current_thread_index().is_some() {
         let solved = (0..total)
             .into_par_iter()
@@ -499,23 +494,32 @@ const CACHED_TARGETS: usize = 2_000_000;
 /// Every step's problem (its targets), computed once for a run that is not too long
 /// ([`CACHED_TARGETS`]) and shared by the passes, which would each compute it again
 /// (pass 1, pass 2, the outputs, the repair): the same problem either way.
-struct Problems<'a>(Vec<StepProblem<'a>>);
+struct Problems<'a, 'c> {
+    ctx: &'a Context<'c>,
+    stations: &'a [f64],
+    kept: Vec<StepProblem<'a>>,
+}
 
-impl<'a> Problems<'a> {
-    fn new(ctx: &'a Context<'_>, stations: &[f64]) -> Self {
+impl<'a, 'c> Problems<'a, 'c> {
+    fn new(ctx: &'a Context<'c>, stations: &'a [f64]) -> Self {
         let points = stations.len().saturating_mul(ctx.layout.len());
-        Problems(if points <= CACHED_TARGETS {
+        let kept = if points <= CACHED_TARGETS {
             ctx.map_steps(0..stations.len(), |i| ctx.problem(stations[i]))
         } else {
             Vec::new()
-        })
+        };
+        Problems {
+            ctx,
+            stations,
+            kept,
+        }
     }
 
-    /// Step `i`'s problem (its tip at `s_t`): the kept one, else computed here.
-    fn get<'c>(&'c self, ctx: &'a Context<'_>, i: usize, s_t: f64) -> Cow<'c, StepProblem<'a>> {
-        match self.0.get(i) {
+    /// Step `i`'s problem: the kept one, else computed here.
+    fn get(&self, i: usize) -> Cow<'_, StepProblem<'a>> {
+        match self.kept.get(i) {
             Some(p) => Cow::Borrowed(p),
-            None => Cow::Owned(ctx.problem(s_t)),
+            None => Cow::Owned(self.ctx.problem(self.stations[i])),
         }
     }
 }
@@ -911,10 +915,14 @@ mod tests {
         };
         let stations = stations(&traj, 100.0).unwrap();
         let kept = Problems::new(&ctx, &stations);
-        assert_eq!(kept.0.len(), stations.len());
-        let none = Problems(Vec::new());
+        assert_eq!(kept.kept.len(), stations.len());
+        let none = Problems {
+            ctx: &ctx,
+            stations: &stations,
+            kept: Vec::new(),
+        };
         for (i, &s_t) in stations.iter().enumerate() {
-            let (a, b) = (kept.get(&ctx, i, s_t), none.get(&ctx, i, s_t));
+            let (a, b) = (kept.get(i), none.get(i));
             assert!(matches!((&a, &b), (Cow::Borrowed(_), Cow::Owned(_))));
             assert_eq!(a.targets(), b.targets());
             assert_eq!(a.base(), b.base());
