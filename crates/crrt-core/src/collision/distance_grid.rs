@@ -35,9 +35,13 @@ impl DistanceGrid {
         lo: Vec2,
         occupied: &[bool],
     ) -> Self {
-        let outside = distance_transform(width, height, occupied);
-        let free: Vec<bool> = occupied.iter().map(|&o| !o).collect();
-        let inside = distance_transform(width, height, &free);
+        let (outside, inside) = rayon::join(
+            || distance_transform(width, height, occupied),
+            || {
+                let free: Vec<bool> = occupied.iter().map(|&o| !o).collect();
+                distance_transform(width, height, &free)
+            },
+        );
         let cap = (width as f64 * resolution).hypot(height as f64 * resolution);
         let values = occupied
             .iter()

@@ -267,7 +267,14 @@ pub fn plan_smooth_track(
 ) -> Result<SafeRun> {
     safety.validate()?;
     let ramped_room = safety.strategy == Strategy::Ramped && safety.room > 0.0;
-    let room = ramped_room.then(|| RoomMap::new(job.map));
+    // The room's distance transform, and beside it the checker's distance grid (which
+    // every repair reads and the first obstacle-aware swarm would build anyway: built
+    // now, off the path of the rounds, its repairs take the grid's bounds from the
+    // first round on, with the same answers).
+    let (room, _) = rayon::join(
+        || ramped_room.then(|| RoomMap::new(job.map)),
+        || job.checker.distance_grid(),
+    );
     let hooks = RoundHooks {
         on_stage,
         progress,

@@ -745,6 +745,34 @@ fn a_screen_budget_bounds_the_descents_and_can_leave_out_the_aware_swarm() {
 }
 
 #[test]
+fn a_distance_grid_built_beforehand_changes_no_track() {
+    use super::{Budget, screen_with};
+    // The block of the test above: the repair runs at every step near it. With the
+    // checker's distance grid built (as `plan_smooth_track` builds it up front) the
+    // repair reads the grid's bounds and skips far points; without it, every point is
+    // measured exactly. The answers are the same bit for bit.
+    let (robot, _) = reachable();
+    let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1400.0, 200.0)]).unwrap();
+    let map = map_with(2000, 400, &[[1000, 150, 1010, 250]]);
+    let params = TrackParams {
+        include_body: false,
+        ..fast(50.0)
+    };
+    let no_aware = Budget {
+        aware: false,
+        ..Budget::SCREEN
+    };
+    let (plain, built) = (CollisionChecker::new(&map), CollisionChecker::new(&map));
+    built.distance_grid();
+    let without = screen_with(&traj, &plain, &robot, &params, no_aware).unwrap();
+    let with = screen_with(&traj, &built, &robot, &params, no_aware).unwrap();
+    assert!(plain.built_distance_grid().is_none());
+    assert_eq!(without.summary.colliding_steps, 9);
+    assert_eq!(with.steps, without.steps);
+    assert_eq!(with.summary, without.summary);
+}
+
+#[test]
 fn a_depth_cap_stops_the_repair_only_once_the_penetrations_reach_it() {
     use super::{Budget, screen_with};
     // The block of the test above: the repair leaves 9 steps touching.
