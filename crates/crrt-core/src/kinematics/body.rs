@@ -10,10 +10,10 @@
 
 use nalgebra::{IsometryMatrix3, Point3, Translation3, Vector3};
 
-use super::planar::Pose2;
+use super::planar::{Pose2, rotate};
 use super::robot::Robot;
 use super::section::{Bend, arc_point, section_transform};
-use super::series::sinc;
+use super::series::sin_cos_sinc;
 use crate::error::{CrrtError, Result};
 use crate::geom::{Vec2, v2};
 
@@ -237,11 +237,13 @@ impl BodyLayout {
                 // Chord m (from point m to m + 1) has length h·sinc(δ/2) and direction
                 // ψ + (m + ½)·δ. Even and odd chords are advanced by 2δ in two
                 // independent chains, which halves the loop's dependency latency.
+                // One sin_cos, of δ/2, gives the first chord (the heading turned by
+                // δ/2) and, by double angles, the turns by δ and 2δ.
                 let delta = beta * (h / l);
-                let (sd, cd) = delta.sin_cos();
-                let (s2, c2) = (2.0 * delta).sin_cos();
-                let (sm, cm) = (psi + 0.5 * delta).sin_cos();
-                let mut even = v2(cm, sm) * (h * sinc(0.5 * delta));
+                let (sh, ch, chord) = sin_cos_sinc(0.5 * delta);
+                let (sd, cd) = (2.0 * sh * ch, 1.0 - 2.0 * sh * sh);
+                let (s2, c2) = (2.0 * sd * cd, 1.0 - 2.0 * sd * sd);
+                let mut even = rotate(dir, ch, sh) * (h * chord);
                 let mut odd = rotate(even, cd, sd);
                 let mut p = start;
                 for _ in 0..uniform / 2 {
@@ -260,8 +262,8 @@ impl BodyLayout {
                 }
             }
             // Same operations as `planar_section_end`, so section ends match it exactly.
-            let (sm, cm) = (psi + 0.5 * beta).sin_cos();
-            pos = start + v2(cm, sm) * (l * sinc(0.5 * beta));
+            let (sb, cb, chord) = sin_cos_sinc(0.5 * beta);
+            pos = start + rotate(dir, cb, sb) * (l * chord);
             psi += beta;
             visit(k, pos);
             k += 1;
@@ -324,12 +326,6 @@ impl BodyLayout {
             ))
         }
     }
-}
-
-/// `v` rotated by the angle whose cosine and sine are `c`, `s`.
-#[inline(always)]
-fn rotate(v: Vec2, c: f64, s: f64) -> Vec2 {
-    v2(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// Maps a vector of a planar robot's 3D base frame into the map plane of `base`

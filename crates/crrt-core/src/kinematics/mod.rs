@@ -25,7 +25,7 @@ pub use section::{
     Bend, PLANAR_TOLERANCE, arc_point, arc_tangent, bend_from_transform, section_rotation,
     section_transform, wrap_angle,
 };
-pub use series::{sinc, versinc, versine};
+pub use series::{sin_cos_sinc, sinc, versinc, versine};
 pub use tendons::{
     TENDON_SPACING, TENDONS_PER_SECTION, bend_from_tendons, tendon_deltas, tendon_lengths,
 };

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::series::sinc;
+use super::series::sin_cos_sinc;
 use crate::geom::{Vec2, v2};
 
 /// A pose in the map plane: position (mm) and heading ψ (rad, counter-clockwise from
@@ -65,8 +65,16 @@ pub fn planar_arc_point(pose: Pose2, arc_length: f64, beta: f64, s: f64) -> Vec2
     } else {
         beta * (s / arc_length)
     };
-    let (sm, cm) = (pose.heading + 0.5 * a).sin_cos();
-    pose.position() + v2(cm, sm) * (s * sinc(0.5 * a))
+    // The chord turned by a/2 from the heading: one sin_cos of a/2 gives its direction
+    // (the heading's rotated) and its length.
+    let (sh, ch, k) = sin_cos_sinc(0.5 * a);
+    pose.position() + rotate(pose.direction(), ch, sh) * (s * k)
+}
+
+/// `v` turned counter-clockwise by the angle whose cosine and sine are `c` and `s`.
+#[inline(always)]
+pub(crate) fn rotate(v: Vec2, c: f64, s: f64) -> Vec2 {
+    v2(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// End pose of a planar arc of length `arc_length` and signed bend `beta` from `pose`:

@@ -28,6 +28,28 @@ pub fn sinc(x: f64) -> f64 {
     }
 }
 
+/// `(sin x, cos x, sinc x)` from one `sin_cos` (for a chord of half-angle `x`: its
+/// direction turned by `x` and its length factor); `sinc x` exactly as [`sinc`] below
+/// [`SERIES_THRESHOLD`], `sin x / x` above it.
+///
+/// ```
+/// use crrt_core::kinematics::{sin_cos_sinc, sinc};
+/// let (s, c, k) = sin_cos_sinc(0.7);
+/// assert_eq!((s, c), 0.7f64.sin_cos());
+/// assert!((k - sinc(0.7)).abs() < 1e-16);
+/// assert_eq!(sin_cos_sinc(1e-4).2, sinc(1e-4));
+/// ```
+#[inline]
+pub fn sin_cos_sinc(x: f64) -> (f64, f64, f64) {
+    let (s, c) = x.sin_cos();
+    let k = if x.abs() < SERIES_THRESHOLD {
+        sinc(x)
+    } else {
+        s / x
+    };
+    (s, c, k)
+}
+
 /// `(1 − cos x)/x`, with value 0 at `x = 0`.
 ///
 /// Contract: finite for every finite `x`, odd in `x`. Evaluated as
