@@ -1,6 +1,7 @@
 //! Hot-path micro-benchmarks not covered by `benches/planning.rs`: sampling (uniform,
 //! truncated Gaussian), node optimisation, smoothing of a typical optimised path, one
-//! particle-swarm step on a cost of the tracking cost's size, and a whole track.
+//! particle-swarm step on a cost of the tracking cost's size, a whole track, and the
+//! distance transform of a map.
 //! Each group has a baseline measured in the same run; ratios go to BENCHMARKS.md.
 //! Run with `cargo bench --bench hotpaths`.
 //!
@@ -12,7 +13,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use crrt_core::collision::CollisionChecker;
+use crrt_core::collision::{CollisionChecker, distance_transform};
 use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::{Pose2, Robot};
 use crrt_core::map::{GridMap, MapGenParams, generate_map};
@@ -272,6 +273,19 @@ fn whole_track(c: &mut Criterion) {
     group.finish();
 }
 
+fn distance_transforms(c: &mut Criterion) {
+    let (map, ..) = scene();
+    let (w, h, occ) = (map.width(), map.height(), map.occupancy());
+    let mut group = c.benchmark_group("distance transform (1000 x 1000 cells)");
+    group.bench_function("one pass counting the occupied cells (baseline)", |b| {
+        b.iter(|| black_box(occ.iter().filter(|&&o| o).count()))
+    });
+    group.bench_function("distance_transform", |b| {
+        b.iter(|| black_box(distance_transform(w, h, occ)))
+    });
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     // Sized for a 2-core machine: short warm-up, 20 samples, 2 s per benchmark.
@@ -279,6 +293,6 @@ criterion_group! {
         .sample_size(20)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
-    targets = sampling, optimisation_and_smoothing, pso_step, whole_track
+    targets = sampling, optimisation_and_smoothing, pso_step, whole_track, distance_transforms
 }
 criterion_main!(benches);
