@@ -122,31 +122,23 @@ mod tests {
     fn reference(w: usize, h: usize, occupied: &[bool]) -> Vec<f32> {
         const NONE: u32 = u32::MAX;
         const INF: f64 = 1e20;
+        // Per column, the cells since the last occupied one, down and then up.
         let mut g = vec![NONE; w * h];
+        let step = |run: u32, i: usize| match (occupied[i], run) {
+            (true, _) => 0,
+            (false, NONE) => NONE,
+            (false, n) => n + 1,
+        };
         for c in 0..w {
             let mut run = NONE;
             for r in 0..h {
-                let i = r * w + c;
-                run = if occupied[i] {
-                    0
-                } else if run == NONE {
-                    NONE
-                } else {
-                    run + 1
-                };
-                g[i] = run;
+                run = step(run, r * w + c);
+                g[r * w + c] = run;
             }
             run = NONE;
             for r in (0..h).rev() {
-                let i = r * w + c;
-                run = if occupied[i] {
-                    0
-                } else if run == NONE {
-                    NONE
-                } else {
-                    run + 1
-                };
-                g[i] = g[i].min(run);
+                run = step(run, r * w + c);
+                g[r * w + c] = g[r * w + c].min(run);
             }
         }
         let mut out = vec![0f32; w * h];
