@@ -272,6 +272,60 @@ impl BodyLayout {
         Pose2::at(pos, psi)
     }
 
+    /// The derivatives `jac[j][k] = ∂P_k/∂β_j` of the planar body points of a pass with
+    /// `betas` (whose points are `point(k)` and whose section starts it recorded in
+    /// `starts`, see [`BodyLayout::planar_visit_recording`]), in closed form, for
+    /// `k ≥ starts[j].k`; the entries before (points section j does not move) are left
+    /// as they are.
+    ///
+    /// A bend moves the points of its own arc (at arc length σ into an arc of length L
+    /// and bend β, tangent u(σ), from the arc's start A: `(σ·u(σ) − (P − A))/β`, or its
+    /// series in θ = βσ/L, `(σ²/L)·(n·(1/2 − θ²/8) − t·(θ/3 − θ³/30))` with t, n the
+    /// start's tangent and normal, where |β| < 1e-3) and turns everything after the arc
+    /// about its end E: `∂E/∂β + perp(P − E)`. Trigonometric calls: three per section.
+    pub fn planar_jacobian(
+        &self,
+        betas: &[f64],
+        starts: &[SectionStart],
+        point: impl Fn(usize) -> Vec2,
+        jac: &mut [Vec<Vec2>],
+    ) {
+        let (c, l, h) = (self.connector_length, self.arc_length, self.spacing);
+        let perp = |v: Vec2| v2(-v.y, v.x);
+        let n_points = self.len();
+        for (j, (&beta, start)) in betas.iter().zip(starts).enumerate() {
+            let col = &mut jac[j];
+            let (sp, cp) = start.heading.sin_cos();
+            let t = v2(cp, sp);
+            let normal = perp(t);
+            let first_arc = start.k + self.connector_s.len();
+            col[start.k..first_arc].fill(Vec2::zeros());
+            let end = self.section_ends[j];
+            if beta.abs() < 1e-3 {
+                for (k, &sigma) in (first_arc..=end).zip(&self.arc_s) {
+                    let theta = beta * sigma / l;
+                    let along = theta / 3.0 - theta * theta * theta / 30.0;
+                    let across = 0.5 - theta * theta / 8.0;
+                    col[k] = (normal * across - t * along) * (sigma * sigma / l);
+                }
+            } else {
+                let a = start.pos + t * c;
+                let (sd, cd) = (beta * (h / l)).sin_cos();
+                let mut u = t;
+                for (k, &sigma) in (first_arc..end).zip(&self.arc_s) {
+                    u = rotate(u, cd, sd);
+                    col[k] = (u * sigma - (point(k) - a)) / beta;
+                }
+                let (sb, cb) = beta.sin_cos();
+                col[end] = (rotate(t, cb, sb) * l - (point(end) - a)) / beta;
+            }
+            let turn = col[end] - perp(point(end));
+            for (k, d) in col.iter_mut().enumerate().take(n_points).skip(end + 1) {
+                *d = perp(point(k)) + turn;
+            }
+        }
+    }
+
     /// Fills `out` with the planar body points (see [`BodyLayout::planar_visit`]) and
     /// returns the tip pose. `out` is cleared first; once its capacity is `len()` no
     /// allocation happens.
@@ -451,6 +505,62 @@ mod tests {
             total += chord;
         }
         assert!(total < robot.length() && total > robot.length() - 1.0);
+    }
+
+    #[test]
+    fn the_closed_form_jacobian_matches_central_differences() {
+        // The default robot and one with a connector, bends from straight (and below
+        // the series threshold) to the limit, either sign.
+        let robots = [
+            Robot::default(),
+            Robot {
+                connector_length: 12.0,
+                spacing: 4.0,
+                ..Robot::default()
+            },
+        ];
+        let bends: [[f64; 4]; 5] = [
+            [0.0, 0.0, 0.0, 0.0],
+            [1e-4, -5e-4, 9e-4, -1e-9],
+            [0.3, -0.7, 1.1, -2.0],
+            [2.094, -2.094, 0.002, -0.0011],
+            [-0.05, 0.6, -1.5, 0.25],
+        ];
+        let base = Pose2::new(40.0, -25.0, 0.7);
+        for robot in &robots {
+            let layout = robot.body_layout().unwrap();
+            let n = layout.len();
+            for betas in &bends {
+                let mut starts = vec![SectionStart::default(); 4];
+                let mut pts = Vec::new();
+                layout
+                    .planar_visit_recording(base, betas, &mut starts, |_, p| pts.push(p))
+                    .unwrap();
+                let mut jac = vec![vec![Vec2::zeros(); n]; 4];
+                layout.planar_jacobian(betas, &starts, |k| pts[k], &mut jac);
+                for j in 0..4 {
+                    let at = |e: f64| {
+                        let mut b = *betas;
+                        b[j] += e;
+                        layout.planar(base, &b).unwrap()
+                    };
+                    let e = 1e-6;
+                    let (up, down) = (at(e), at(-e));
+                    for k in 0..n {
+                        let fd = (up[k] - down[k]) / (2.0 * e);
+                        let err = (jac[j][k] - fd).norm();
+                        assert!(
+                            err <= 1e-5 * (1.0 + fd.norm()),
+                            "bends {betas:?}, section {j}, point {k}: {:?} vs {fd:?}",
+                            jac[j][k]
+                        );
+                        if k < starts[j].k {
+                            assert_eq!(fd, Vec2::zeros());
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -175,6 +175,22 @@ impl<'a> StepProblem<'a> {
             .is_ok()
     }
 
+    /// The Jacobian of the residuals `r` (written by [`StepProblem::residuals`] for
+    /// `betas`, with its `starts`) in closed form: `jac[j][k] = ∂r_k/∂β_j` for the
+    /// points section j moves ([`BodyLayout::planar_jacobian`]; the residuals are the
+    /// points less fixed targets).
+    pub fn jacobian(
+        &self,
+        betas: &[f64],
+        r: &[Vec2],
+        starts: &[SectionStart],
+        jac: &mut [Vec<Vec2>],
+    ) {
+        let targets = &self.targets;
+        self.layout
+            .planar_jacobian(betas, starts, |k| r[k] + targets[k], jac);
+    }
+
     /// The residuals of `betas` from section `from` on, into `out[start.k..]` (the
     /// rest untouched), `start` recorded by [`StepProblem::residuals`] for
     /// bends equal to `betas` before `from`: bit-identical to the whole pass's.

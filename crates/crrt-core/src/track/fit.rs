@@ -6,14 +6,15 @@
 //! `A/(2√A₀) + λ·B/(2√B₀)` (majorise–minimize), whose Gauss–Newton step with a
 //! Levenberg–Marquardt damping is taken when it lowers the true F ([`minimize`]).
 //! Bends held on a bound by the gradient are left out of the step; the others are
-//! projected onto the bounds. The Jacobian is by forward differences: n body
-//! evaluations per linearisation, each from the first section its bend moves on, plus
-//! the point's own (kept from the trial that was accepted there).
+//! projected onto the bounds. The Jacobian is in closed form
+//! ([`BodyLayout::planar_jacobian`](crate::kinematics::BodyLayout::planar_jacobian)) from
+//! the point's own body pass (kept from the trial that was accepted there): no body
+//! evaluation of its own.
 
 use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
-use super::lm::{Model, WEIGHT_FLOOR, body_model, fd_step, minimize};
+use super::lm::{Model, WEIGHT_FLOOR, body_model, minimize};
 use crate::geom::Vec2;
 use crate::kinematics::SectionStart;
 
@@ -37,7 +38,6 @@ pub(crate) fn descend(
         lambda,
         r: vec![Vec2::zeros(); m],
         jac: vec![vec![Vec2::zeros(); m]; n],
-        probe: x.to_vec(),
         starts: vec![SectionStart::default(); n],
         tried: vec![Vec2::zeros(); m],
         tried_starts: vec![SectionStart::default(); n],
@@ -52,7 +52,6 @@ struct Descent<'a, 'p> {
     lambda: f64,
     r: Vec<Vec2>,
     jac: Vec<Vec<Vec2>>,
-    probe: Vec<f64>,
     /// Where each section starts at the current bends.
     starts: Vec<SectionStart>,
     /// Residuals and section starts of the last [`Model::value`].
@@ -67,7 +66,7 @@ impl Model for Descent<'_, '_> {
     fn linearise(
         &mut self,
         x: &[f64],
-        bounds: &[(f64, f64)],
+        _bounds: &[(f64, f64)],
         h: &mut DMatrix<f64>,
         g: &mut DVector<f64>,
     ) -> Option<usize> {
@@ -75,18 +74,9 @@ impl Model for Descent<'_, '_> {
         if fresh && !self.problem.residuals(x, &mut self.r, &mut self.starts) {
             return None;
         }
-        for j in 0..x.len() {
-            self.probe.copy_from_slice(x);
-            let step = fd_step(x, j, bounds);
-            self.probe[j] += step;
-            // Points before section j do not move: their entries stay zero.
-            let start = self.starts[j];
-            self.problem
-                .residuals_from(j, start, &self.probe, &mut self.jac[j]);
-            for (dj, rk) in self.jac[j][start.k..].iter_mut().zip(&self.r[start.k..]) {
-                *dj = (*dj - rk) / step;
-            }
-        }
+        // Points before section j do not move: their entries stay zero.
+        self.problem
+            .jacobian(x, &self.r, &self.starts, &mut self.jac);
         body_model(
             &self.jac,
             &self.starts,
@@ -96,7 +86,7 @@ impl Model for Descent<'_, '_> {
             h,
             g,
         );
-        Some(x.len() + usize::from(fresh))
+        Some(usize::from(fresh))
     }
 
     fn value(&mut self, x: &[f64]) -> Option<f64> {
