@@ -276,13 +276,15 @@ impl BodyLayout {
     /// `betas` (whose points are `point(k)` and whose section starts it recorded in
     /// `starts`, see [`BodyLayout::planar_visit_recording`]), in closed form, for
     /// `k ≥ starts[j].k`; the entries before (points section j does not move) are left
-    /// as they are.
+    /// as they are. `jac` holds a column of [`BodyLayout::len`] entries per section
+    /// (fewer panic).
     ///
     /// A bend moves the points of its own arc (at arc length σ into an arc of length L
     /// and bend β, tangent u(σ), from the arc's start A: `(σ·u(σ) − (P − A))/β`, or its
     /// series in θ = βσ/L, `(σ²/L)·(n·(1/2 − θ²/8) − t·(θ/3 − θ³/30))` with t, n the
     /// start's tangent and normal, where |β| < 1e-3) and turns everything after the arc
-    /// about its end E: `∂E/∂β + perp(P − E)`. Trigonometric calls: three per section.
+    /// about its end E: `∂E/∂β + perp(P − E)`. Trigonometric calls: at most three per
+    /// section.
     pub fn planar_jacobian(
         &self,
         betas: &[f64],
@@ -509,8 +511,8 @@ mod tests {
 
     #[test]
     fn the_closed_form_jacobian_matches_central_differences() {
-        // The default robot and one with a connector, bends from straight (and below
-        // the series threshold) to the limit, either sign.
+        // The default robot and one with a longer connector and finer spacing, bends
+        // from straight (and below the series threshold) to the limit, either sign.
         let robots = [
             Robot::default(),
             Robot {
