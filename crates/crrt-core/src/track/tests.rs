@@ -100,6 +100,12 @@ fn run(traj: &Trajectory, map: &GridMap, robot: &Robot, params: &TrackParams) ->
 
 const BENDS: [f64; 4] = [0.9, -1.4, 0.5, 2.0];
 
+/// `bends` with bend j moved by `by(j)`: postures near a guess, for the tests that
+/// compare two ways of evaluating one.
+fn moved_bends(bends: &[f64], by: impl Fn(usize) -> f64) -> Vec<f64> {
+    bends.iter().enumerate().map(|(j, b)| b + by(j)).collect()
+}
+
 fn reachable() -> (Robot, Trajectory) {
     let robot = Robot::default();
     let samples = body_samples(&robot, Pose2::new(1500.0, 300.0, 0.4), &BENDS);
@@ -832,11 +838,7 @@ fn errors_of_written_residuals_equal_the_errors_of_the_bends_bit_for_bit() {
         let problem = super::cost::StepProblem::new(&layout, &traj, s, robot.length(), 0.7);
         let guess = problem.heading_guess(&traj, &robot);
         for t in 0..5 {
-            let betas: Vec<f64> = guess
-                .iter()
-                .enumerate()
-                .map(|(j, b)| b + 0.05 * ((i + j * 3 + t) as f64).sin())
-                .collect();
+            let betas = moved_bends(&guess, |j| 0.05 * ((i + j * 3 + t) as f64).sin());
             assert!(problem.residuals(&betas, &mut r, &mut starts));
             let (want, got) = (problem.errors(&betas), problem.errors_of_residuals(&r));
             assert_eq!(
@@ -859,11 +861,7 @@ fn errors_into_gives_the_errors_and_the_body_of_the_bends_bit_for_bit() {
         let problem = super::cost::StepProblem::new(&layout, &traj, s, robot.length(), 0.7);
         let guess = problem.heading_guess(&traj, &robot);
         for t in 0..4 {
-            let betas: Vec<f64> = guess
-                .iter()
-                .enumerate()
-                .map(|(j, b)| b + 0.07 * ((j * 5 + t) as f64).cos())
-                .collect();
+            let betas = moved_bends(&guess, |j| 0.07 * ((j * 5 + t) as f64).cos());
             let (got, tip) = problem.errors_into(&betas, &mut body).unwrap();
             let want = problem.errors(&betas);
             assert_eq!(
