@@ -11,7 +11,7 @@ use crate::collision::{CollisionChecker, distance_transform};
 use crate::geom::{Vec2, turn_angle, v2};
 use crate::map::GridMap;
 use crate::planner::{TurnConstraint, TurnTest};
-use crate::smooth::{FilletCurve, FilletPiece};
+use crate::smooth::FilletCurve;
 
 /// Spacing (mm) of the clearance samples along the curve in [`widen_path`]'s cost.
 pub const SAMPLE_MM: f64 = 4.0;
@@ -280,23 +280,9 @@ fn push(
         .filter(|t| t.kind == TurnConstraint::Curvature)
         .map(|t| t.min_radius);
     let body = body.filter(|_| rmin.is_some());
-    let costing = Costing {
-        room,
-        target,
-        turn_weight,
-        rmin,
-        body,
-    };
-    // The fillet curve's piece costs of the path in hand: a move recomputes only the
-    // pieces it changes.
-    let mut held = rmin.map(|r| PieceCosts::new(&FilletCurve::new(&p, r), &costing, None));
-    let start_cost = costing.cost(&p, held.as_ref());
+    let start_cost = cost(&p, room, target, turn_weight, rmin, body);
     let mut best = start_cost;
-    let deficit = held.as_ref().map_or_else(
-        || deficit_cost(&p, room, target, None, None),
-        PieceCosts::total,
-    );
-    if n < 3 || target <= 0.0 || deficit <= 0.0 {
+    if n < 3 || target <= 0.0 || deficit_cost(&p, room, target, rmin, body) <= 0.0 {
         return Widened {
             path: p,
             max_move_mm: 0.0,
@@ -320,13 +306,9 @@ fn push(
                     if !valid_at(&p, k, rmin, keep) {
                         continue;
                     }
-                    let trial = rmin.map(|r| {
-                        PieceCosts::new(&FilletCurve::new(&p, r), &costing, held.as_ref())
-                    });
-                    let c = costing.cost(&p, trial.as_ref());
+                    let c = cost(&p, room, target, turn_weight, rmin, body);
                     if c < best * (1.0 - 1e-9) {
                         best = c;
-                        held = trial;
                         took = true;
                         break;
                     }
@@ -378,55 +360,38 @@ fn valid_at(p: &[Vec2], k: usize, rmin: Option<f64>, keep: &Keep<'_>) -> bool {
     true
 }
 
-/// What [`push`]'s cost charges: the deficit below `target` (by `room`) along the
-/// curve through the path (fillets of `rmin`, else the polyline), the body term, and
-/// `turn_weight` times the squared turns.
-struct Costing<'a> {
-    room: &'a RoomMap,
+/// The integral along the curve through `p` (fillets of `rmin`, else the polyline) of
+/// the squared clearance deficit below `target`, by the midpoint rule at about
+/// [`SAMPLE_MM`] spacing, plus `turn_weight` times the sum of the squared turns.
+fn cost(
+    p: &[Vec2],
+    room: &RoomMap,
     target: f64,
     turn_weight: f64,
     rmin: Option<f64>,
-    body: Option<Body<'a>>,
+    body: Option<Body<'_>>,
+) -> f64 {
+    let turning: f64 = p
+        .windows(3)
+        .map(|w| turn_angle(w[1] - w[0], w[2] - w[1]).powi(2))
+        .sum::<f64>()
+        * turn_weight;
+    turning + deficit_cost(p, room, target, rmin, body)
 }
 
-impl Costing<'_> {
-    /// The cost of path `p`: the integral along its curve of the squared clearance
-    /// deficit below `target` (and the body term), by the midpoint rule at about
-    /// [`SAMPLE_MM`] spacing (piece by piece for the fillet curve, whose piece costs
-    /// `pieces` holds), plus `turn_weight` times the sum of the squared turns.
-    fn cost(&self, p: &[Vec2], pieces: Option<&PieceCosts>) -> f64 {
-        let turning: f64 = p
-            .windows(3)
-            .map(|w| turn_angle(w[1] - w[0], w[2] - w[1]).powi(2))
-            .sum::<f64>()
-            * self.turn_weight;
-        turning
-            + pieces.map_or_else(
-                || deficit_cost(p, self.room, self.target, self.rmin, self.body),
-                PieceCosts::total,
-            )
-    }
-
-    /// The deficit integral over one fillet piece starting at arc length `s0`.
-    fn piece(&self, piece: &FilletPiece, s0: f64) -> f64 {
-        let len = piece.length();
-        let m = (len / SAMPLE_MM).ceil().max(1.0);
-        let h = len / m;
-        (0..m as usize)
-            .map(|i| {
-                let x = (i as f64 + 0.5) * h;
-                let q = piece.pos(x);
-                sample_deficit(self.room, self.target, self.body, s0 + x, q)
-            })
-            .sum::<f64>()
-            * h
-    }
-}
-
-/// The squared deficit at curve point `q` (arc length `s`), with the body term.
-fn sample_deficit(room: &RoomMap, target: f64, body: Option<Body<'_>>, s: f64, q: Vec2) -> f64 {
-    let d = (target - room.clearance(q)).max(0.0);
-    let body = match body {
+/// The deficit part of [`cost`] (with the body term, for the fillet curve).
+fn deficit_cost(
+    p: &[Vec2],
+    room: &RoomMap,
+    target: f64,
+    rmin: Option<f64>,
+    body: Option<Body<'_>>,
+) -> f64 {
+    let deficit = |q: Vec2| {
+        let d = (target - room.clearance(q)).max(0.0);
+        d * d
+    };
+    let body_deficit = |s: f64, q: Vec2| match body {
         Some(b) => {
             let worst = b
                 .dev
@@ -438,82 +403,22 @@ fn sample_deficit(room: &RoomMap, target: f64, body: Option<Body<'_>>, s: f64, q
         }
         None => 0.0,
     };
-    d * d + body
-}
-
-/// The deficit integral of a fillet curve piece by piece ([`Costing::piece`]).
-struct PieceCosts {
-    pieces: Vec<FilletPiece>,
-    starts: Vec<f64>,
-    costs: Vec<f64>,
-}
-
-impl PieceCosts {
-    /// The piece costs of `curve`, taking from `held` (another curve's) those of the
-    /// pieces the two share at their beginnings and at their ends (the same piece, and
-    /// for the body term, which reads the arc length, at the same arc length): the same
-    /// costs as computing every piece, for fewer samples where a move changed a few
-    /// pieces in the middle.
-    fn new(curve: &FilletCurve, costing: &Costing<'_>, held: Option<&PieceCosts>) -> Self {
-        let pieces = curve.pieces().to_vec();
-        let mut starts = Vec::with_capacity(pieces.len());
-        let mut s = 0.0;
-        for p in &pieces {
-            starts.push(s);
-            s += p.length();
-        }
-        let n = pieces.len();
-        let (mut lo, mut hi) = (0, 0);
-        if let Some(h) = held {
-            let m = h.pieces.len();
-            let same = |i: usize, j: usize| {
-                pieces[i] == h.pieces[j] && (costing.body.is_none() || starts[i] == h.starts[j])
-            };
-            while lo < n.min(m) && same(lo, lo) {
-                lo += 1;
-            }
-            while hi < (n - lo).min(m - lo) && same(n - 1 - hi, m - 1 - hi) {
-                hi += 1;
-            }
-        }
-        let costs = (0..n)
-            .map(|i| match held {
-                Some(h) if i < lo => h.costs[i],
-                Some(h) if i >= n - hi => h.costs[h.costs.len() - (n - i)],
-                _ => costing.piece(&pieces[i], starts[i]),
-            })
-            .collect();
-        PieceCosts {
-            pieces,
-            starts,
-            costs,
-        }
-    }
-
-    /// The deficit integral: the pieces' costs summed in order.
-    fn total(&self) -> f64 {
-        self.costs.iter().sum()
-    }
-}
-
-/// The deficit part of the cost (with the body term, for the fillet curve, whose
-/// pieces [`Costing::piece`] integrates one by one).
-fn deficit_cost(
-    p: &[Vec2],
-    room: &RoomMap,
-    target: f64,
-    rmin: Option<f64>,
-    body: Option<Body<'_>>,
-) -> f64 {
-    let costing = Costing {
-        room,
-        target,
-        turn_weight: 0.0,
-        rmin,
-        body,
-    };
     match rmin {
-        Some(rmin) => PieceCosts::new(&FilletCurve::new(p, rmin), &costing, None).total(),
+        Some(rmin) => {
+            let fc = FilletCurve::new(p, rmin);
+            let len = fc.length();
+            let m = (len / SAMPLE_MM).ceil().max(1.0);
+            let h = len / m;
+            let mut walk = fc.walker();
+            (0..m as usize)
+                .map(|i| {
+                    let s = (i as f64 + 0.5) * h;
+                    let q = walk.pos(s);
+                    deficit(q) + body_deficit(s, q)
+                })
+                .sum::<f64>()
+                * h
+        }
         None => p
             .windows(2)
             .map(|w| {
@@ -521,10 +426,7 @@ fn deficit_cost(
                 let m = (len / SAMPLE_MM).ceil().max(1.0);
                 let h = len / m;
                 (0..m as usize)
-                    .map(|i| {
-                        let q = w[0] + (w[1] - w[0]) * ((i as f64 + 0.5) / m);
-                        sample_deficit(room, target, None, 0.0, q)
-                    })
+                    .map(|i| deficit(w[0] + (w[1] - w[0]) * ((i as f64 + 0.5) / m)))
                     .sum::<f64>()
                     * h
             })
@@ -567,82 +469,5 @@ mod tests {
         // No obstacles: the border alone.
         let empty = GridMap::new(10, 10, 1.0, [0.0, 0.0], vec![false; 100]).unwrap();
         assert_eq!(RoomMap::new(&empty).clearance(v2(3.0, 6.5)), 3.0);
-    }
-
-    #[test]
-    fn piece_costs_taken_from_a_held_curve_equal_computing_every_piece() {
-        // 400 × 300 cells of 1 mm, two blocks; a zigzag path whose fillets and lines
-        // sit at every clearance from touching to open.
-        let (w, h) = (400usize, 300usize);
-        let mut cells = vec![false; w * h];
-        for yb in 0..h {
-            for col in 0..w {
-                let block = (120..160).contains(&col) && (80..200).contains(&yb)
-                    || (260..300).contains(&col) && (150..300).contains(&yb);
-                cells[(h - 1 - yb) * w + col] = block;
-            }
-        }
-        let map = GridMap::new(w, h, 1.0, [0.0, 0.0], cells).unwrap();
-        let room = RoomMap::new(&map);
-        // Node 1 lies on the line of its neighbours (no arc there until it moves).
-        let path = [
-            v2(20.0, 20.0),
-            v2(60.0, 40.0),
-            v2(100.0, 60.0),
-            v2(180.0, 40.0),
-            v2(220.0, 140.0),
-            v2(240.0, 250.0),
-            v2(330.0, 120.0),
-            v2(380.0, 280.0),
-        ];
-        let dev = Deviations::new(
-            (0..120)
-                .map(|i| {
-                    let a = 0.37 * i as f64;
-                    (4.0 * i as f64, v2(12.0 * a.cos(), 12.0 * a.sin()), 1.0)
-                })
-                .collect(),
-        );
-        for body in [
-            None,
-            Some(Body {
-                dev: &dev,
-                target: 12.0,
-            }),
-        ] {
-            let costing = Costing {
-                room: &room,
-                target: 30.0,
-                turn_weight: TURN_WEIGHT,
-                rmin: Some(60.0),
-                body,
-            };
-            let held = PieceCosts::new(&FilletCurve::new(&path, 60.0), &costing, None);
-            assert!(held.total() > 0.0);
-            let (mut moves, mut shared) = (0, 0);
-            for k in 1..path.len() - 1 {
-                for (i, step) in [16.0, 3.0, 0.5].into_iter().enumerate() {
-                    for j in 0..8 {
-                        let a = (j as f64 + 0.1 * i as f64) * std::f64::consts::FRAC_PI_4;
-                        let mut p = path.to_vec();
-                        p[k] += v2(a.cos(), a.sin()) * step;
-                        let curve = FilletCurve::new(&p, 60.0);
-                        let taken = PieceCosts::new(&curve, &costing, Some(&held));
-                        let every = PieceCosts::new(&curve, &costing, None);
-                        assert_eq!(taken.costs, every.costs, "node {k}, move {step} mm");
-                        assert_eq!(taken.total(), every.total());
-                        moves += 1;
-                        shared += taken
-                            .pieces
-                            .iter()
-                            .zip(&held.pieces)
-                            .take_while(|(a, b)| a == b)
-                            .count();
-                    }
-                }
-            }
-            // The moves leave the pieces before them as they were.
-            assert!(shared >= moves, "{shared} shared pieces in {moves} moves");
-        }
     }
 }

@@ -63,7 +63,7 @@ impl FilletPiece {
     }
 
     /// Position at arc length `x` into the piece (that of [`FilletPiece::at`]).
-    pub(crate) fn pos(&self, x: f64) -> Vec2 {
+    fn pos(&self, x: f64) -> Vec2 {
         match *self {
             FilletPiece::Line { start, dir, .. } => start + dir * x,
             FilletPiece::Arc {
