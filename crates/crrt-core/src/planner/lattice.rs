@@ -3,7 +3,9 @@
 //! kept per (x, y, heading) bin. Used when continuum-RRT*'s tree stalls (an (x, y) tree
 //! keeps one heading per node, so a region first reached with a bad heading blocks every
 //! better arrival), and, when it runs out of states, to certify at its resolution that
-//! no curvature-bounded path exists.
+//! no curvature-bounded path exists. A bin keeps the first state to reach it, so the
+//! search's answer depends on the end it grows from: where the start's heading is free,
+//! the planner grows a second search from the goal before it says there is no path.
 //!
 //! Every motion becomes one polyline corner (the arc's tangent lines meet there), so the
 //! lattice path is a polyline whose fillets of radius R_min are (up to the radius slack)

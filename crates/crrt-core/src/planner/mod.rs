@@ -170,7 +170,8 @@ pub struct PlannerParams {
     /// whose last [`STALL_PATIENCE`] iterations added no node in new ground (a
     /// step-sized cell it had not reached) has stalled: a heading lattice ([`Lattice`])
     /// then finds a curvature-bounded path, or shows that none exists at its
-    /// resolution; sampling resumes only if it is not conclusive.
+    /// resolution (grown from the start, and where the start's heading is free from
+    /// the goal too); sampling resumes only if it is not conclusive.
     pub fallback_after: usize,
     /// Most neighbours ChooseParent and rewire consider (the nearest ones within the
     /// neighbour radius), so an iteration stays O(log n) however dense the tree grows;
@@ -179,6 +180,20 @@ pub struct PlannerParams {
     /// Record the tree's edges in the result (for pictures); not part of the JSON.
     #[serde(skip)]
     pub record_tree: bool,
+    /// Where the heading lattice after a stall runs out of states grown from the start
+    /// (the start's heading free), grow it from the goal too before saying that no path
+    /// exists: a bin keeps the first state to reach it, so the two searches can
+    /// disagree (on two of the 1360 maps of the 68 bench sets, 1717 and 4801, only the
+    /// one from the goal finds a path with turns of R_min). On by default; the
+    /// whole-body safety's ramped rounds turn it off (a plan there that finds no path
+    /// only makes them try a lower margin; the second search made no map safe there and
+    /// cost about 5 % of the bench's time). Not part of the JSON.
+    #[serde(skip, default = "default_lattice_from_goal")]
+    pub lattice_from_goal: bool,
+}
+
+fn default_lattice_from_goal() -> bool {
+    true
 }
 
 impl Default for PlannerParams {
@@ -208,6 +223,7 @@ impl Default for PlannerParams {
             fallback_after: DEFAULT_FALLBACK_AFTER,
             max_neighbours: DEFAULT_MAX_NEIGHBOURS,
             record_tree: false,
+            lattice_from_goal: true,
         }
     }
 }

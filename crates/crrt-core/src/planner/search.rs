@@ -324,19 +324,47 @@ fn fallback(
         LatticeOutcome::Path(p) => Fallback::Path(p),
         LatticeOutcome::Refused => Fallback::Resume,
         LatticeOutcome::Exhausted { nearest, distance } => {
+            // With the start's heading free, the search from the goal may still find one.
+            if heading.is_none()
+                && params.lattice_from_goal
+                && let Some(p) = from_goal(&lattice, start, goal)
+            {
+                return Fallback::Path(p);
+            }
+            let ends = if heading.is_none() && params.lattice_from_goal {
+                ", grown from the start and from the goal,"
+            } else {
+                ""
+            };
             let res = lattice.resolution();
             Fallback::Fail(
                 format!(
                     "the goal is reachable for body radius {r} mm, but not with turns of radius \
                      >= {:.2} mm (R_min = L/θmax): a heading lattice over {:.0} mm x {:.0}° bins \
-                     (arcs of R_min) finds no such path; the closest they come to the goal is \
-                     ({:.0}, {:.0}), {:.0} mm from it, so the passage or pocket there is too \
-                     tight to turn in",
+                     (arcs of R_min){ends} finds no such path; the closest they come to the \
+                     goal is ({:.0}, {:.0}), {:.0} mm from it, so the passage or pocket there is \
+                     too tight to turn in",
                     turn.min_radius, res.cell, res.heading_deg, nearest.x, nearest.y, distance
                 ),
                 TURN_INFEASIBLE,
             )
         }
+    }
+}
+
+/// The lattice's path grown back from `goal` to `start` (the start's heading free),
+/// reversed, if it finds one and it passes the exact tests. Where the search from the
+/// start exhausts, the one from the goal may not: a bin keeps the first state to reach
+/// it, so which states a search keeps depends on the end it grows from (in the plans
+/// of the 79 bench maps whose runs halve the margin, the two searches disagreed in 93
+/// of the 632 where both finished within 50,000 expansions, either way).
+fn from_goal(lattice: &Lattice<'_>, start: Vec2, goal: Vec2) -> Option<Vec<Vec2>> {
+    match lattice.search(goal, start, false) {
+        LatticeOutcome::Path(mut p) => {
+            p.reverse();
+            lattice.valid(&p, None).then_some(p)
+        }
+        _ => None,
     }
 }
 
@@ -815,5 +843,76 @@ impl<'a> Search<'a> {
                 self.tree.nodes[g].tan_at_parent = tg;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::{MapGenParams, generate_map};
+
+    #[test]
+    fn where_the_lattice_from_the_start_exhausts_the_one_from_the_goal_may_find_a_path() {
+        // A generated map (found by scanning seeds) on which the heading lattice grown
+        // from the start runs out of states for a 16 mm body while the one grown from
+        // the goal reaches the start.
+        let (s, g) = (v2(20.0, 20.0), v2(480.0, 480.0));
+        let made = generate_map(&MapGenParams {
+            width: 500,
+            height: 500,
+            obstacles: Some(12),
+            start: Some(s),
+            goal: Some(g),
+            radius: 10.0,
+            seed: 49,
+            ..MapGenParams::default()
+        })
+        .unwrap();
+        let (map, checker) = (&made.map, CollisionChecker::new(&made.map));
+        let params = PlannerParams {
+            radius: 16.0,
+            ..PlannerParams::default()
+        };
+        let distances = Distances::new();
+        let field = distances.field(map);
+        let lattice = Lattice::new(
+            map,
+            &field,
+            &checker,
+            params.turn_test().unwrap(),
+            16.0,
+            None,
+        );
+        assert!(matches!(
+            lattice.search(s, g, false),
+            LatticeOutcome::Exhausted { .. }
+        ));
+        let checks = Checks {
+            field: None,
+            radius_proved: true,
+            distances: &distances,
+        };
+        let Fallback::Path(p) = fallback(map, &checker, checks, s, g, &params, None) else {
+            panic!("the fallback found no path");
+        };
+        assert_eq!((p[0], *p.last().unwrap()), (s, g));
+        assert!(lattice.valid(&p, None));
+        assert!(params.turn_test().unwrap().path_ok(&p, None));
+        // Without the search from the goal: no such path, and the reason says so.
+        let from_start = PlannerParams {
+            lattice_from_goal: false,
+            ..params
+        };
+        let checks = Checks {
+            field: None,
+            radius_proved: true,
+            distances: &distances,
+        };
+        let Fallback::Fail(reason, TURN_INFEASIBLE) =
+            fallback(map, &checker, checks, s, g, &from_start, None)
+        else {
+            panic!("the search from the start alone found a path");
+        };
+        assert!(reason.contains("turns of radius"), "{reason}");
     }
 }

@@ -51,8 +51,11 @@ pub(super) fn ramped_at(
             None => Arc::new(grow(&field, job.map)?),
         };
         let planning = Planning::from(&*grown);
+        // A plan that finds no path here only lowers the margin: the lattice grows from
+        // the start alone (see `PlannerParams::lattice_from_goal`).
         let params = PlannerParams {
             seed: job.planner.seed.wrapping_add(k as u64),
+            lattice_from_goal: false,
             ..job.planner.clone()
         };
         // An endpoint without room on the grown map counts as no path.
