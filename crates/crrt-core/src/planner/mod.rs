@@ -186,8 +186,9 @@ pub struct PlannerParams {
     /// disagree (on two of the 1360 maps of the 68 bench sets, 1717 and 4801, only the
     /// one from the goal finds a path with turns of R_min). On by default; the
     /// whole-body safety's ramped rounds turn it off (a plan there that finds no path
-    /// only makes them try a lower margin; the second search made no map safe there and
-    /// cost about 5 % of the bench's time). Not part of the JSON.
+    /// only makes them try a lower margin; run there too, the second search left the
+    /// safe maps of the 68 sets at 1298, one gained and one lost, for a second lattice
+    /// search in every such plan). Not part of the JSON.
     #[serde(skip, default = "default_lattice_from_goal")]
     pub lattice_from_goal: bool,
 }

@@ -914,5 +914,6 @@ mod tests {
             panic!("the search from the start alone found a path");
         };
         assert!(reason.contains("turns of radius"), "{reason}");
+        assert!(!reason.contains("from the goal"), "{reason}");
     }
 }
