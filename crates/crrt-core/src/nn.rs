@@ -124,13 +124,8 @@ mod tests {
 
     #[test]
     fn against_brute_force() {
-        let mut s = 99u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 100.0
-        };
+        let mut rng = crate::rng::Rng64::new(99);
+        let mut rnd = || rng.range(0.0, 100.0);
         let mut idx = PointIndex::new();
         let mut pts = Vec::new();
         for i in 0..500 {

@@ -193,13 +193,7 @@ mod tests {
 
     #[test]
     fn equals_the_float_transform_bit_for_bit() {
-        let mut s = 11u64;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            s >> 33
-        };
+        let mut rng = crate::rng::Rng64::new(11);
         // Sparse and dense grids, thin and wide ones, grids with empty rows and
         // columns, one with no obstacle at all.
         for (w, h, per_mille) in [
@@ -213,7 +207,9 @@ mod tests {
             (300, 7, 5),
             (128, 128, 900),
         ] {
-            let occ: Vec<bool> = (0..w * h).map(|_| next() % 1000 < per_mille).collect();
+            let occ: Vec<bool> = (0..w * h)
+                .map(|_| rng.next_u64() % 1000 < per_mille)
+                .collect();
             let got = distance_transform(w, h, &occ);
             let want = reference(w, h, &occ);
             for (i, (a, b)) in got.iter().zip(&want).enumerate() {

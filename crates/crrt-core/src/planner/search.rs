@@ -325,13 +325,11 @@ fn fallback(
         LatticeOutcome::Refused => Fallback::Resume,
         LatticeOutcome::Exhausted { nearest, distance } => {
             // With the start's heading free, the search from the goal may still find one.
-            if heading.is_none()
-                && params.lattice_from_goal
-                && let Some(p) = from_goal(&lattice, start, goal)
-            {
+            let both = heading.is_none() && params.lattice_from_goal;
+            if both && let Some(p) = from_goal(&lattice, start, goal) {
                 return Fallback::Path(p);
             }
-            let ends = if heading.is_none() && params.lattice_from_goal {
+            let ends = if both {
                 ", grown from the start and from the goal,"
             } else {
                 ""
