@@ -420,6 +420,46 @@ fn maps_where_the_tree_stalls_are_solved() {
     }
 }
 
+#[test]
+fn the_lattice_first_skips_the_tree_only_where_no_path_exists() {
+    // `lattice_first` runs the checks after a stall before the tree. Where they prove
+    // no path (the L-pocket), the plan fails with the same reason without sampling;
+    // where the tree stalls (the stall maps) or finds its own path (a generated map
+    // with no stall), the plan is the one without it, iterations and all.
+    let first = |seed| PlannerParams {
+        lattice_first: true,
+        ..params(seed)
+    };
+    let (s, g) = (v2(100.0, 700.0), v2(650.0, 120.0));
+    let pocket = l_pocket();
+    let after = plan(&pocket, s, g, &params(0)).unwrap();
+    let before = plan(&pocket, s, g, &first(0)).unwrap();
+    assert_eq!(before.stats.ended_by, "turn-infeasible");
+    assert_eq!(before.stats.iterations, 0);
+    assert!(after.stats.iterations >= DEFAULT_FALLBACK_AFTER);
+    assert_eq!(before.reason, after.reason);
+    let mut cases: Vec<(GridMap, Vec2, Vec2)> = stall_maps()
+        .into_iter()
+        .map(|(_, m, s, g)| (m, s, g))
+        .collect();
+    let open = generated(400, 8, 3);
+    let ends = (open.start.unwrap(), open.goal.unwrap());
+    cases.push((open, ends.0, ends.1));
+    let mut solvers = Vec::new();
+    for (map, s, g) in &cases {
+        for seed in 0..2 {
+            let plain = plan(map, *s, *g, &params(seed)).unwrap();
+            let early = plan(map, *s, *g, &first(seed)).unwrap();
+            assert!(plain.success);
+            assert_eq!(plain.to_json(false, false), early.to_json(false, false));
+            solvers.push(plain.stats.solver);
+        }
+    }
+    // Both kinds of plan were compared: taken from a stalled tree's lattice and the
+    // tree's own.
+    assert!(solvers.iter().any(|s| s == "lattice") && solvers.iter().any(|s| s == "tree"));
+}
+
 /// A generated `size`² map, start (20, 20), goal `size − 10` mm along both axes (the
 /// issue's (990, 990) on 1000 × 1000 maps).
 fn generated(size: usize, obstacles: usize, seed: u64) -> GridMap {

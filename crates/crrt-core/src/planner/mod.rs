@@ -191,6 +191,16 @@ pub struct PlannerParams {
     /// search in every such plan). Not part of the JSON.
     #[serde(skip, default = "default_lattice_from_goal")]
     pub lattice_from_goal: bool,
+    /// Run the checks that follow a stalled search (the flood fill where the radius is
+    /// unproved, then the heading lattice) before the tree rather than after its stall:
+    /// where they prove that no path exists, the plan fails without sampling; where
+    /// the lattice finds a path, the tree still searches and that path is taken only if
+    /// it stalls, as without this. So the result differs only where the lattice finds
+    /// no path but the tree would have. Off by default; the whole-body safety's ramped
+    /// rounds turn it on at turning radii above the job's R_min, where most plans that
+    /// stall find no path. Needs `fallback_after > 0`. Not part of the JSON.
+    #[serde(skip)]
+    pub lattice_first: bool,
 }
 
 fn default_lattice_from_goal() -> bool {
@@ -225,6 +235,7 @@ impl Default for PlannerParams {
             max_neighbours: DEFAULT_MAX_NEIGHBOURS,
             record_tree: false,
             lattice_from_goal: true,
+            lattice_first: false,
         }
     }
 }

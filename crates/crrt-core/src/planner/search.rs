@@ -126,28 +126,38 @@ pub fn plan_with_distances(
     if params.fallback_after > 0 && (lattice_fallback || !radius_proved) {
         search.stall_at = params.fallback_after;
     }
-    let mut goal_node = search.run();
+    let checks = Checks {
+        field,
+        radius_proved,
+        distances,
+    };
+    let start_dir = search.start_dir;
+    let mut decide = Some(move || fallback(map, checker, checks, start, goal, params, start_dir));
+    // The checks after a stall, made before the search (`PlannerParams::lattice_first`).
+    let early = if params.lattice_first && search.stall_at != usize::MAX {
+        decide.take().map(|f| f())
+    } else {
+        None
+    };
+    let proved_early = matches!(early, Some(Fallback::Fail(..)));
+    let mut goal_node = if proved_early { None } else { search.run() };
     let mut lattice_path = None;
     let mut failure = None;
-    if goal_node.is_none() && search.stalled {
+    if goal_node.is_none() && (search.stalled || proved_early) {
         if cancel() {
             return Err(CrrtError::Interrupted);
         }
-        let checks = Checks {
-            field,
-            radius_proved,
-            distances,
-        };
-        match fallback(map, checker, checks, start, goal, params, search.start_dir) {
-            Fallback::Fail(reason, ended_by) => {
+        let decided = early.or_else(|| decide.take().map(|f| f()));
+        match decided {
+            Some(Fallback::Fail(reason, ended_by)) => {
                 search.ended_by = ended_by;
                 failure = Some(reason);
             }
-            Fallback::Path(p) => {
+            Some(Fallback::Path(p)) => {
                 search.ended_by = "lattice";
                 lattice_path = Some(p);
             }
-            Fallback::Resume => {
+            Some(Fallback::Resume) | None => {
                 search.stall_at = usize::MAX;
                 search.stalled = false;
                 goal_node = search.run();

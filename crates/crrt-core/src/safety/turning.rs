@@ -52,10 +52,13 @@ pub(super) fn ramped_at(
         };
         let planning = Planning::from(&*grown);
         // A plan that finds no path here only lowers the margin: the lattice grows from
-        // the start alone (see `PlannerParams::lattice_from_goal`).
+        // the start alone (see `PlannerParams::lattice_from_goal`). Above R_min, most
+        // plans whose tree stalls find no path: the lattice goes first
+        // (`PlannerParams::lattice_first`).
         let params = PlannerParams {
             seed: job.planner.seed.wrapping_add(k as u64),
             lattice_from_goal: false,
+            lattice_first: at.factor > 1.0,
             ..job.planner.clone()
         };
         // An endpoint without room on the grown map counts as no path.
