@@ -264,8 +264,10 @@ impl<'a> Lattice<'a> {
             if best.as_ref().is_some_and(|b| b.1 <= cost) {
                 continue;
             }
-            let ok = self.segment_free(p, c)
-                && self.segment_free(c, goal)
+            // The long leg to the goal first: it is the one that mostly crosses an
+            // obstacle (the order changes no answer, only how soon a refusal comes).
+            let ok = self.segment_free(c, goal)
+                && self.segment_free(p, c)
                 && corner_arc(c, u, out, self.turn.min_radius)
                     .is_none_or(|a| arc_free(self.checker, &a, self.radius, ARC_CHECK_STEP));
             if ok {
