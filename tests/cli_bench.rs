@@ -874,9 +874,9 @@ fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     assert!(report["safety"]["low_tip_weight"].is_null());
     assert_eq!(report["safety"]["long_ramp"], 500.0);
     assert_eq!(report["safety"]["shape"], true);
-    assert_eq!(report["safety"]["later_passes_max_touching"], 0.5);
+    assert_eq!(report["safety"]["later_passes_max_touching"], 0.4);
     assert!(
-        out.contains("later passes where the best track touches at <= 50 % of its steps"),
+        out.contains("later passes where the best track touches at <= 40 % of its steps"),
         "{out}"
     );
     let mut args = base.to_vec();
@@ -1053,7 +1053,7 @@ fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
 #[test]
 fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1() {
     // Map seed 2515: the best track of the rounds at the turning radii touches at more
-    // than half its steps, so `crrt run` keeps it (as the quick effort does), says so
+    // than 40 % of its steps (58 %), so `crrt run` keeps it (as the quick effort does), says so
     // and exits 1; the bench's run is the same. `--effort exhaustive` does not give up
     // (and finds no safe track either).
     let dir = tempfile::tempdir().unwrap();
@@ -1063,7 +1063,7 @@ fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1(
         bench["colliding_steps"].as_u64().unwrap(),
         bench["steps"].as_u64().unwrap(),
     );
-    assert!(2 * touching > steps, "{bench}");
+    assert!(10 * touching > 4 * steps, "{bench}");
     let mut tracks = Vec::new();
     for effort in ["full", "quick", "exhaustive"] {
         let out = dir.path().join(effort);
@@ -1085,7 +1085,7 @@ fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1(
         assert!(err.contains("error: unsafe"), "{err}");
         let said = format!("{out_text}{err}");
         let note = format!(
-            "touches at {touching} of its {steps} steps (more than 50 % of them); the later \
+            "touches at {touching} of its {steps} steps (more than 40 % of them); the later \
              passes"
         );
         assert_eq!(said.contains(&note), effort == "full", "{said}");

@@ -44,7 +44,7 @@ pub struct RunCmd {
     /// How far the whole-body safety policy goes where the first rounds leave the body
     /// touching: `full` (every default pass, up to about 6 s on the bench's hard maps on 2
     /// cores; none after the rounds at the turning radii where their best track touches
-    /// at more than half its steps, as no pass made such a track safe on the bench's
+    /// at more than 40 % of its steps, as no pass made such a track safe on the bench's
     /// maps), `quick` (the rounds at the turning radii only: up to about 2 s there, most
     /// under 1 s, fewer maps made safe; a note says when the full effort might help) or
     /// `exhaustive` (`full` without giving up). [default: full]

@@ -197,7 +197,7 @@ const ALIASES: [(&str, &str, bool); 4] = [
 /// ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it without the warning.
 /// ``effort`` (the CLI's ``--effort``) is ``"full"`` (the default: every default pass of
 /// the safety policy, unless the best track of the rounds at the turning radii touches at
-/// more than half its steps, where none made a track safe on the bench's maps),
+/// more than 40 % of its steps, where none made a track safe on the bench's maps),
 /// ``"quick"`` (the rounds at the turning radii only: up to about 2 s rather than up to
 /// about 6 s on the bench's hard maps on 2 cores, most under 1 s, fewer maps made safe,
 /// with a note when the full effort might help) or ``"exhaustive"`` (``"full"`` without

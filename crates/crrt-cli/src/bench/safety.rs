@@ -120,7 +120,7 @@ pub struct SafetyCmd {
     #[arg(long)]
     pub no_shape: bool,
     /// Largest share (0 to 1) of its steps at which the best track of the turning
-    /// radii's rounds may touch for the passes after them to be tried (default 0.5; 1:
+    /// radii's rounds may touch for the passes after them to be tried (default 0.4; 1:
     /// on every map; `ramped` only).
     #[arg(long, value_name = "SHARE")]
     pub later_passes_max_touching: Option<f64>,

@@ -45,7 +45,7 @@
 //!    track` reproduces it) and kept unless its full track falls to a worse class than
 //!    its screen, then the next (at most [`FULL_TRACKS`] full tracks). Where that full
 //!    track touches at more than [`SafetyParams::later_passes_max_touching`] of its
-//!    steps (half, by default), the run keeps it and says so: steps 8–12 made no such
+//!    steps (40 %, by default), the run keeps it and says so: steps 8–12 made no such
 //!    track safe on the bench's maps.
 //! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
 //!    R_min with the planner's start heading fixed to turns of the first round's
@@ -386,8 +386,10 @@ pub const START_HEADING_OFFSETS: [f64; 2] = [0.3, -0.3];
 /// the bound, the passes after them made 25 safe within the bound, whose best track
 /// had touched at 0.7–33 % of its steps, and none of the 8 that touched at 53–70 %,
 /// which they took 1.8–6.0 s each on (BENCHMARKS.md, "Giving up sooner where the body
-/// touches along most of the curve").
-pub const LATER_PASSES_MAX_TOUCHING: f64 = 0.5;
+/// touches along most of the curve"). On the 68 sets of the twenty-second session
+/// (1360 runs), the 46 maps they saved had touched at 0.6–33 % of their steps, and none
+/// of the 6 at 34–48 % (1.6–5.4 s each), three of which (44–48 %) 0.4 now stops at.
+pub const LATER_PASSES_MAX_TOUCHING: f64 = 0.4;
 
 /// Whether the passes after the turning radii's rounds may be tried after a best
 /// track with summary `s`: it touches at no more than `max_touching` of its steps.

@@ -154,7 +154,7 @@ fn no_start_heading_is_tried_at_a_radius_that_planned_no_round_with_the_heading_
     let (quick, n_quick) = plans(408, 28, &Effort::Quick.apply(SafetyParams::default()));
     let t = &cut.track.as_ref().unwrap().summary;
     assert!(
-        2 * t.colliding_steps > t.steps,
+        10 * t.colliding_steps > 4 * t.steps,
         "{} of {}",
         t.colliding_steps,
         t.steps
@@ -166,7 +166,7 @@ fn no_start_heading_is_tried_at_a_radius_that_planned_no_round_with_the_heading_
     let tracked = |r: &SafeRun| r.track.as_ref().unwrap().to_json();
     assert_eq!(tracked(&cut), tracked(&quick));
     let note = format!(
-        "touches at {} of its {} steps (more than 50 % of them); the later passes",
+        "touches at {} of its {} steps (more than 40 % of them); the later passes",
         t.colliding_steps, t.steps
     );
     assert!(
