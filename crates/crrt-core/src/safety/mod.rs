@@ -38,7 +38,9 @@
 //!    from a gentler curve, but no one radius suits every map) — two radii at a time,
 //!    on this thread and one other (in turn here when this thread is a rayon worker),
 //!    each taking the next radius when its last one ends, appended in order up to the
-//!    first radius with a good round, so the result is that of trying them in turn;
+//!    first radius with a good round, so the result is that of trying them in turn
+//!    (above R_min the planner runs its heading lattice before the tree,
+//!    [`PlannerParams::lattice_first`]: there most plans whose tree stalls find no path);
 //! 7. keeps the best round: the rounds ranked by their screens (safe with the path
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
