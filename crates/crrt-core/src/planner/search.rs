@@ -51,7 +51,8 @@ fn never_cancel() -> bool {
 }
 
 /// Like [`plan_with_checker`], polling `cancel` every [`CANCEL_POLL_ITERATIONS`]
-/// search iterations (and before and after the checks that follow a stalled search):
+/// search iterations (and before and after the checks that follow a stalled search, or
+/// precede the search with [`PlannerParams::lattice_first`]):
 /// when it returns true the planner stops and returns [`CrrtError::Interrupted`].
 /// A hook that never returns true gives exactly [`plan_with_checker`]'s result.
 pub fn plan_with_hooks(
@@ -135,6 +136,9 @@ pub fn plan_with_distances(
     let mut decide = Some(move || fallback(map, checker, checks, start, goal, params, start_dir));
     // The checks after a stall, made before the search (`PlannerParams::lattice_first`).
     let early = if params.lattice_first && search.stall_at != usize::MAX {
+        if cancel() {
+            return Err(CrrtError::Interrupted);
+        }
         decide.take().map(|f| f())
     } else {
         None
