@@ -807,6 +807,31 @@ fn tracking_reports_table3_errors_per_pipeline_identically_for_any_thread_count(
 }
 
 #[test]
+fn bench_safety_counts_the_runs_over_the_time_bound_from_the_runs_times() {
+    // With timings on (times vary, the count must agree with them): map seed 14 takes
+    // a few seconds (every pass runs and fails), map seed 15 well under one.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("t.json");
+    let fs = s(&f);
+    let args = [
+        "bench", "safety", "--maps", "2", "--seed", "14", "--out", &fs,
+    ];
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let report = read(&f);
+    let times: Vec<f64> = report["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["time_s"].as_f64().unwrap())
+        .collect();
+    assert!(times.iter().all(|&t| t > 0.0), "{times:?}");
+    let over = times.iter().filter(|&&t| t > 1.0).count();
+    assert_eq!(report["runs_over_time_bound"], over, "{times:?}");
+    assert!(out.contains(&format!(", {over} over 1 s")), "{out}");
+}
+
+#[test]
 fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     // Map seeds 2 and 3 (`crrt bench safety --seed 1`'s maps 1 and 2): each run's
     // verdict, message and counts agree with the summary; `--no-open-lattice` and

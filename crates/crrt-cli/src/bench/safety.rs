@@ -235,9 +235,17 @@ pub struct SafetyReport {
     pub mean_time_s: Option<f64>,
     /// See `mean_time_s`.
     pub max_time_s: Option<f64>,
+    /// Runs that took longer than [`RUN_TIME_BOUND_S`], the bound on a whole
+    /// run on 2 cores (wall-clock time: it moves between machines and batches; 0 with
+    /// `--no-timings`).
+    pub runs_over_time_bound: usize,
     /// Every map.
     pub runs: Vec<MapRun>,
 }
+
+/// The time (s) a whole run should stay within on 2 cores (the whole-body safety
+/// issue's bound), against which [`SafetyReport::runs_over_time_bound`] counts.
+pub const RUN_TIME_BOUND_S: f64 = 1.0;
 
 /// The bench's start and goal for a body of radius `radius`: (20, 20) and (990, 990)
 /// up to 10 mm; beyond, the start 2r and the goal r from both walls of their corners
@@ -472,6 +480,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         median_e_path_pct: median(done.iter().map(|r| r.max_e_path_pct)),
         mean_time_s: super::mean(times()),
         max_time_s: times().reduce(f64::max),
+        runs_over_time_bound: times().filter(|&t| t > RUN_TIME_BOUND_S).count(),
         runs,
     })
 }
@@ -560,7 +569,7 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
     );
     let _ = writeln!(
         out,
-        "touching steps {} ({} flagged, with grazes within the {} mm tolerance), deepest penetration {:.2} mm, max path error {} % (median {} %), time per run mean {} s, max {} s",
+        "touching steps {} ({} flagged, with grazes within the {} mm tolerance), deepest penetration {:.2} mm, max path error {} % (median {} %), time per run mean {} s, max {} s, {} over {} s",
         r.touching_steps,
         r.colliding_steps,
         CONTACT_TOLERANCE_MM,
@@ -569,6 +578,8 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
         fmt_opt(r.median_e_path_pct, 2),
         fmt_opt(r.mean_time_s, 3),
         fmt_opt(r.max_time_s, 3),
+        r.runs_over_time_bound,
+        RUN_TIME_BOUND_S,
     );
     for m in &r.runs {
         let _ = writeln!(
