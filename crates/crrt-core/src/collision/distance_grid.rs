@@ -37,15 +37,27 @@ impl DistanceGrid {
     ) -> Self {
         let (outside, inside) = rayon::join(
             || distance_transform(width, height, occupied),
-            || {
-                let free: Vec<bool> = occupied.iter().map(|&o| !o).collect();
-                distance_transform(width, height, &free)
-            },
+            || inside_transform(width, height, occupied),
         );
+        Self::from_transforms(width, height, resolution, lo, occupied, &outside, &inside)
+    }
+
+    /// [`DistanceGrid::new`] from the two distance transforms it takes: `outside` of
+    /// `occupied`, `inside` of its complement ([`inside_transform`]), both bottom row
+    /// first as `occupied`.
+    pub(crate) fn from_transforms(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        lo: Vec2,
+        occupied: &[bool],
+        outside: &[f32],
+        inside: &[f32],
+    ) -> Self {
         let cap = (width as f64 * resolution).hypot(height as f64 * resolution);
         let values = occupied
             .iter()
-            .zip(outside.iter().zip(&inside))
+            .zip(outside.iter().zip(inside))
             .map(|(&o, (&out, &inn))| {
                 // A map without obstacles (or without free cells) gives infinities:
                 // capped at the map's diagonal (the border caps them further).
@@ -101,6 +113,13 @@ impl DistanceGrid {
     }
 }
 
+/// The distance transform of the free cells of `occupied` (how deep each obstacle cell
+/// lies), for [`DistanceGrid::from_transforms`].
+pub(crate) fn inside_transform(width: usize, height: usize, occupied: &[bool]) -> Vec<f32> {
+    let free: Vec<bool> = occupied.iter().map(|&o| !o).collect();
+    distance_transform(width, height, &free)
+}
+
 #[cfg(test)]
 mod tests {
     use crate::collision::CollisionChecker;
@@ -143,6 +162,41 @@ mod tests {
         assert!(inside > 100);
         // Inside a block it is minus the way out: 22.5 mm to the block's side at x = 100.
         assert_eq!(grid.clearance(lo + v2(127.5, 87.5)), -22.5);
+    }
+
+    #[test]
+    fn the_grid_built_with_the_maps_transform_is_the_grid_built_alone() {
+        // Random blocks on maps of odd sizes and cells: `transform_with_grid` gives the
+        // map's own distance transform, and the grid it builds beside it has the values
+        // of the grid built alone, bit for bit; a grid already built is kept.
+        let mut rng = crate::rng::Rng64::new(11);
+        for (w, h, res) in [(57usize, 31usize, 2.0), (40, 73, 5.0), (64, 64, 1.0)] {
+            let mut map = GridMap::new(w, h, res, [3.0, -7.0], vec![false; w * h]).unwrap();
+            for _ in 0..6 {
+                let (c0, r0) = (
+                    (rng.next_u64() % w as u64) as usize,
+                    (rng.next_u64() % h as u64) as usize,
+                );
+                for c in c0..(c0 + 1 + (rng.next_u64() % 15) as usize).min(w) {
+                    for r in r0..(r0 + 1 + (rng.next_u64() % 15) as usize).min(h) {
+                        map.set_occupied(c, r, true);
+                    }
+                }
+            }
+            let shared = CollisionChecker::new(&map);
+            let edt = shared.transform_with_grid(&map);
+            assert_eq!(edt, super::distance_transform(w, h, map.occupancy()));
+            let alone = CollisionChecker::new(&map);
+            let (a, b) = (shared.built_distance_grid().unwrap(), alone.distance_grid());
+            assert_eq!(a.values, b.values);
+            assert_eq!(
+                (a.lo, a.hi, a.width, a.height),
+                (b.lo, b.hi, b.width, b.height)
+            );
+            // An obstacle cell's value is minus its depth: the inside transform counts.
+            assert!(a.values.iter().any(|&v| v < 0.0));
+            assert_eq!(alone.transform_with_grid(&map), edt);
+        }
     }
 
     #[test]

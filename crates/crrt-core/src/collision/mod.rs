@@ -111,21 +111,59 @@ impl CollisionChecker {
         self.grid.get()
     }
 
-    fn build_distance_grid(&self) -> DistanceGrid {
-        {
-            let (w, h, res) = self.cells;
-            let mut occupied = vec![false; w * h];
-            let cell =
-                |v: f64, lo: f64, n: usize| (((v - lo) / res).round().max(0.0) as usize).min(n);
-            for (min, max) in self.rectangles() {
-                let (c0, c1) = (cell(min.x, self.lo.x, w), cell(max.x, self.lo.x, w));
-                let (r0, r1) = (cell(min.y, self.lo.y, h), cell(max.y, self.lo.y, h));
-                for r in r0..r1 {
-                    occupied[r * w + c0..r * w + c1].fill(true);
-                }
-            }
-            DistanceGrid::new(w, h, res, self.lo, &occupied)
+    /// The distance transform of `map` ([`distance_transform`] of its occupancy, top
+    /// row first) and, if not built yet, the checker's [`DistanceGrid`], built at the
+    /// same time: where the checker's obstacles are `map`'s cells, the grid's outside
+    /// transform is that one with its rows in the grid's order (the transform of a
+    /// grid upside down is the transform upside down, exactly: integer distances), so
+    /// two transforms run instead of three, with the same values.
+    pub(crate) fn transform_with_grid(&self, map: &GridMap) -> Vec<f32> {
+        let (w, h) = (map.width(), map.height());
+        let occupied = self.grid_occupancy();
+        let upright = |rows: &[bool]| -> Vec<bool> {
+            rows.chunks(w.max(1)).rev().flatten().copied().collect()
+        };
+        let matches = self.grid.get().is_none()
+            && (w, h, map.resolution()) == self.cells
+            && map.bounds().0 == self.lo
+            && upright(map.occupancy()) == occupied;
+        if !matches {
+            let (edt, _) = rayon::join(
+                || distance_transform(w, h, map.occupancy()),
+                || self.distance_grid(),
+            );
+            return edt;
         }
+        let (edt, inside) = rayon::join(
+            || distance_transform(w, h, map.occupancy()),
+            || distance_grid::inside_transform(w, h, &occupied),
+        );
+        let outside: Vec<f32> = edt.chunks(w.max(1)).rev().flatten().copied().collect();
+        let (res, lo) = (self.cells.2, self.lo);
+        let grid = DistanceGrid::from_transforms(w, h, res, lo, &occupied, &outside, &inside);
+        // Another thread may have built it meanwhile: the same values either way.
+        let _ = self.grid.set(grid);
+        edt
+    }
+
+    /// The obstacle cells of the checker's rectangles, bottom row first.
+    fn grid_occupancy(&self) -> Vec<bool> {
+        let (w, h, res) = self.cells;
+        let mut occupied = vec![false; w * h];
+        let cell = |v: f64, lo: f64, n: usize| (((v - lo) / res).round().max(0.0) as usize).min(n);
+        for (min, max) in self.rectangles() {
+            let (c0, c1) = (cell(min.x, self.lo.x, w), cell(max.x, self.lo.x, w));
+            let (r0, r1) = (cell(min.y, self.lo.y, h), cell(max.y, self.lo.y, h));
+            for r in r0..r1 {
+                occupied[r * w + c0..r * w + c1].fill(true);
+            }
+        }
+        occupied
+    }
+
+    fn build_distance_grid(&self) -> DistanceGrid {
+        let (w, h, res) = self.cells;
+        DistanceGrid::new(w, h, res, self.lo, &self.grid_occupancy())
     }
 
     /// Number of obstacle rectangles.

@@ -269,14 +269,17 @@ pub fn plan_smooth_track(
 ) -> Result<SafeRun> {
     safety.validate()?;
     let ramped_room = safety.strategy == Strategy::Ramped && safety.room > 0.0;
-    // The room's distance transform, and beside it the checker's distance grid (which
+    // The room's distance transform, and with it the checker's distance grid (which
     // every repair reads and the first obstacle-aware swarm would build anyway: built
     // now, off the path of the rounds, its repairs take the grid's bounds from the
-    // first round on, with the same answers).
-    let (room, _) = rayon::join(
-        || ramped_room.then(|| RoomMap::new(job.map)),
-        || job.checker.distance_grid(),
-    );
+    // first round on, with the same answers), sharing the transform they have in common.
+    let room = if ramped_room {
+        let edt = job.checker.transform_with_grid(job.map);
+        Some(RoomMap::from_transform(job.map, edt))
+    } else {
+        job.checker.distance_grid();
+        None
+    };
     let hooks = RoundHooks {
         on_stage,
         progress,

@@ -127,9 +127,17 @@ pub struct RoomMap {
 impl RoomMap {
     /// The distance transform of `map` (about 10 ms for 1000 × 1000 cells).
     pub fn new(map: &GridMap) -> Self {
+        Self::from_transform(
+            map,
+            distance_transform(map.width(), map.height(), map.occupancy()),
+        )
+    }
+
+    /// [`RoomMap::new`] from `map`'s distance transform `edt` ([`distance_transform`] of
+    /// its occupancy).
+    pub(crate) fn from_transform(map: &GridMap, edt: Vec<f32>) -> Self {
         let (lo, hi) = map.bounds();
         let (w, res) = (map.width(), map.resolution());
-        let edt = distance_transform(w, map.height(), map.occupancy());
         let mm = edt
             .chunks(w.max(1))
             .rev()
