@@ -54,6 +54,17 @@ pub struct CollisionChecker {
     grid: OnceLock<DistanceGrid>,
 }
 
+/// `cells` (rows of `width`) with the order of its rows reversed: a map's cells (top row
+/// first) in a grid's order (bottom row first), or back.
+pub(crate) fn rows_turned<T: Copy>(cells: &[T], width: usize) -> Vec<T> {
+    cells
+        .chunks(width.max(1))
+        .rev()
+        .flatten()
+        .copied()
+        .collect()
+}
+
 impl CollisionChecker {
     /// Indexes `map`: merges cells into rectangles, builds the BVH.
     pub fn new(map: &GridMap) -> Self {
@@ -119,26 +130,22 @@ impl CollisionChecker {
     /// two transforms run instead of three, with the same values.
     pub(crate) fn transform_with_grid(&self, map: &GridMap) -> Vec<f32> {
         let (w, h) = (map.width(), map.height());
-        let occupied = self.grid_occupancy();
-        let upright = |rows: &[bool]| -> Vec<bool> {
-            rows.chunks(w.max(1)).rev().flatten().copied().collect()
-        };
-        let matches = self.grid.get().is_none()
+        let fits = self.grid.get().is_none()
             && (w, h, map.resolution()) == self.cells
-            && map.bounds().0 == self.lo
-            && upright(map.occupancy()) == occupied;
-        if !matches {
+            && map.bounds().0 == self.lo;
+        let occupied = fits.then(|| self.grid_occupancy());
+        let Some(occupied) = occupied.filter(|o| rows_turned(map.occupancy(), w) == *o) else {
             let (edt, _) = rayon::join(
                 || distance_transform(w, h, map.occupancy()),
                 || self.distance_grid(),
             );
             return edt;
-        }
+        };
         let (edt, inside) = rayon::join(
             || distance_transform(w, h, map.occupancy()),
             || distance_grid::inside_transform(w, h, &occupied),
         );
-        let outside: Vec<f32> = edt.chunks(w.max(1)).rev().flatten().copied().collect();
+        let outside = rows_turned(&edt, w);
         let (res, lo) = (self.cells.2, self.lo);
         let grid = DistanceGrid::from_transforms(w, h, res, lo, &occupied, &outside, &inside);
         // Another thread may have built it meanwhile: the same values either way.
@@ -146,7 +153,8 @@ impl CollisionChecker {
         edt
     }
 
-    /// The obstacle cells of the checker's rectangles, bottom row first.
+    /// The obstacle cells of the checker's rectangles, bottom row first (the grid's
+    /// order; a map's cells are top row first).
     fn grid_occupancy(&self) -> Vec<bool> {
         let (w, h, res) = self.cells;
         let mut occupied = vec![false; w * h];
