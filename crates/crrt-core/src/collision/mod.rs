@@ -324,6 +324,61 @@ impl CollisionChecker {
         self.obstacle_distance(p, max)
     }
 
+    /// [`CollisionChecker::clearance`] (the same value, bit for bit) and its gradient
+    /// in `p`: the unit vector from the nearest obstacle point, or the inward normal of
+    /// the nearest side of the map, to `p`; zero where the clearance is 0 (inside an
+    /// obstacle or outside the map) or `max` (nothing closer). Where two are nearest
+    /// the gradient is one of theirs (a one-sided derivative).
+    ///
+    /// ```
+    /// use crrt_core::collision::CollisionChecker;
+    /// use crrt_core::geom::v2;
+    /// use crrt_core::map::GridMap;
+    /// let mut cells = vec![false; 100];
+    /// cells[5 * 10 + 5] = true; // the cell x ∈ [5, 6), y ∈ [4, 5)
+    /// let c = CollisionChecker::new(&GridMap::new(10, 10, 1.0, [0.0, 0.0], cells).unwrap());
+    /// assert_eq!(c.clearance_gradient(v2(2.0, 4.5), 9.0), (2.0, v2(1.0, 0.0)));
+    /// assert_eq!(c.clearance_gradient(v2(4.0, 4.5), 9.0), (1.0, v2(-1.0, 0.0)));
+    /// assert_eq!(c.clearance_gradient(v2(5.5, 4.5), 9.0), (0.0, v2(0.0, 0.0)));
+    /// assert_eq!(c.clearance_gradient(v2(5.5, 7.5), 0.5), (0.5, v2(0.0, 0.0)));
+    /// ```
+    pub fn clearance_gradient(&self, p: Vec2, max: f64) -> (f64, Vec2) {
+        let sides = [
+            (p.x - self.lo.x, v2(1.0, 0.0)),
+            (self.hi.x - p.x, v2(-1.0, 0.0)),
+            (p.y - self.lo.y, v2(0.0, 1.0)),
+            (self.hi.y - p.y, v2(0.0, -1.0)),
+        ];
+        // The nearest side; the fold's minimum is `clearance`'s border distance.
+        let (border, normal) = sides[1..]
+            .iter()
+            .fold(sides[0], |a, &b| if b.0 < a.0 { b } else { a });
+        let border = border.max(0.0);
+        let limit = max.min(border);
+        if limit <= 0.0 {
+            return (0.0, Vec2::zeros());
+        }
+        let (min, top) = (v2(p.x - limit, p.y - limit), v2(p.x + limit, p.y + limit));
+        let mut best2 = limit * limit;
+        let mut nearest = None;
+        self.near(min, top, |lo, hi| {
+            let d2 = point_box_dist2(p, lo, hi);
+            if d2 < best2 {
+                best2 = d2;
+                nearest = Some((lo, hi));
+            }
+            true
+        });
+        let d = best2.sqrt();
+        let dir = match nearest {
+            Some(_) if d == 0.0 => Vec2::zeros(),
+            Some((lo, hi)) => (p - v2(p.x.clamp(lo.x, hi.x), p.y.clamp(lo.y, hi.y))) / d,
+            None if border < max => normal,
+            None => Vec2::zeros(),
+        };
+        (d, dir)
+    }
+
     fn disc_inside(&self, p: Vec2, r: f64) -> bool {
         p.x - r >= self.lo.x && p.x + r <= self.hi.x && p.y - r >= self.lo.y && p.y + r <= self.hi.y
     }
@@ -526,5 +581,47 @@ mod tests {
             }
         }
         assert!(near > 1000 && wide > 0, "{near} near");
+    }
+
+    #[test]
+    fn the_clearance_gradient_is_the_clearances_derivative_and_its_value_bit_for_bit() {
+        let checker = CollisionChecker::new(&cluttered());
+        let (mut smooth, mut border) = (0, 0);
+        for i in 0..90 {
+            for j in 0..70 {
+                let p = v2(-24.0 + i as f64 * 4.51, 31.0 + j as f64 * 4.49);
+                for max in [3.0, 25.0, 80.0] {
+                    let (d, dir) = checker.clearance_gradient(p, max);
+                    assert_eq!(d.to_bits(), checker.clearance(p, max).to_bits(), "{p:?}");
+                    if d == 0.0 || d == max {
+                        assert_eq!(dir, Vec2::zeros(), "{p:?}, {max}");
+                        continue;
+                    }
+                    assert!((dir.norm() - 1.0).abs() < 1e-12, "{p:?}: {dir:?}");
+                    // Central differences where the clearance is smooth (the same nearest
+                    // thing on both sides: the two one-sided slopes agree).
+                    let e = 1e-5;
+                    let at = |u: Vec2| checker.clearance(u, max);
+                    for axis in [v2(e, 0.0), v2(0.0, e)] {
+                        let (up, mid, down) = (at(p + axis), d, at(p - axis));
+                        if ((up - mid) - (mid - down)).abs() > 1e-9 {
+                            continue;
+                        }
+                        let fd = (up - down) / (2.0 * e);
+                        assert!((dir.dot(&axis) / e - fd).abs() < 1e-6, "{p:?}, {max}");
+                        smooth += 1;
+                    }
+                    let b = (p.x + 20.0)
+                        .min(380.0 - p.x)
+                        .min(p.y - 35.0)
+                        .min(335.0 - p.y);
+                    border += usize::from(d == b);
+                }
+            }
+        }
+        assert!(
+            smooth > 10_000 && border > 500,
+            "{smooth} smooth, {border} by the border"
+        );
     }
 }

@@ -23,8 +23,9 @@ pub const LOW_TIP_WEIGHT: f64 = 0.2;
 /// (BENCHMARKS.md, "Where it stands (ninth session)").
 pub const LONG_RAMP_MM: f64 = 500.0;
 
-/// The rounds of steps 1–8 for `job` with `safety` (no routes around the contacts, no
-/// further pass): the run if its track is safe within the bound, else `None`.
+/// The rounds of steps 1–8 for `job` with `safety` (1–7 where `safety` has no start
+/// headings, as the longer ramp's pass; no routes around the contacts, no further
+/// pass): the run if its track is safe within the bound, else `None`.
 fn again(
     job: &Job<'_>,
     safety: &SafetyParams,

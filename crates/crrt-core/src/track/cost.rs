@@ -59,11 +59,6 @@ impl<'a> StepProblem<'a> {
         self.base
     }
 
-    /// The body's length (mm) from the base to the tip.
-    pub fn layout_length(&self) -> f64 {
-        self.layout.d().last().copied().unwrap_or(0.0)
-    }
-
     /// Arc length along the trajectory of body point k's target.
     pub fn target_s(&self, k: usize) -> f64 {
         self.base_s + self.layout.d()[k]
@@ -189,22 +184,6 @@ impl<'a> StepProblem<'a> {
         let targets = &self.targets;
         self.layout
             .planar_jacobian(betas, starts, |k| r[k] + targets[k], jac);
-    }
-
-    /// The residuals of `betas` from section `from` on, into `out[start.k..]` (the
-    /// rest untouched), `start` recorded by [`StepProblem::residuals`] for
-    /// bends equal to `betas` before `from`: bit-identical to the whole pass's.
-    pub fn residuals_from(
-        &self,
-        from: usize,
-        start: SectionStart,
-        betas: &[f64],
-        out: &mut [Vec2],
-    ) -> bool {
-        let targets = &self.targets;
-        self.layout
-            .planar_visit_from(from, start, betas, |k, p| out[k] = p - targets[k])
-            .is_ok()
     }
 
     /// F from the residuals `P_k − Q_k` written by [`StepProblem::residuals`] (the same

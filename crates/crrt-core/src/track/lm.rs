@@ -10,9 +10,6 @@ use nalgebra::{DMatrix, DVector};
 use crate::geom::Vec2;
 use crate::kinematics::SectionStart;
 
-/// Forward-difference step (rad).
-pub(crate) const FD_STEP: f64 = 1e-7;
-
 /// Floor of √A and √B in the weights (mm) of the local descent, so an exact tip keeps
 /// a finite weight.
 pub(crate) const WEIGHT_FLOOR: f64 = 1e-9;
@@ -91,15 +88,6 @@ pub(crate) fn minimize(
         }
     }
     evaluations
-}
-
-/// The forward-difference step for bend `j` at `x`: inwards at the upper bound.
-pub(crate) fn fd_step(x: &[f64], j: usize, bounds: &[(f64, f64)]) -> f64 {
-    if x[j] + FD_STEP <= bounds[j].1 {
-        FD_STEP
-    } else {
-        -FD_STEP
-    }
 }
 
 /// Sets `H = Σ_k w_k J_kᵀJ_k` and `g = Σ_k w_k J_kᵀr_k` over the body residuals `r`

@@ -5,7 +5,9 @@
 //! (down to the radius plus half of it) where the point's target on the curve has
 //! less but still the body radius. Damped
 //! Gauss–Newton steps on the majorised F (as in [`descend`](super::fit::descend)) plus
-//! the penetration residuals, Jacobian by forward differences, until no point
+//! the penetration residuals, Jacobian in closed form (the body's,
+//! [`StepProblem::jacobian`], times each penetrating point's clearance gradient,
+//! [`CollisionChecker::clearance_gradient`]: no body pass of its own), until no point
 //! penetrates by more than half its safety (a penalty balances F at a small
 //! penetration rather than at none) or the descent stalls. The tracker keeps the result
 //! only if the exact capsule check then finds the body collision-free.
@@ -13,7 +15,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::cost::StepProblem;
-use super::lm::{FD_STEP, Model, body_model, fd_step, minimize};
+use super::lm::{Model, body_model, minimize};
 use crate::collision::{CollisionChecker, DistanceGrid};
 use crate::geom::Vec2;
 use crate::kinematics::SectionStart;
@@ -89,64 +91,38 @@ impl<'a> Clearance<'a> {
         }
     }
 
-    /// Penetrations of the body points `pts[first.max(k)..]` into the matching part of
-    /// `out` (the rest untouched); returns their part of `C` (all of it for `k = 0`).
-    /// A point flagged in `far` (by [`Clearance::penetrations_marking`] for a posture
-    /// this one differs from by less than `slack` at every point) is not queried: its
-    /// penetration is 0, as the query would give.
-    fn penetrations_from(&self, pts: &[Vec2], out: &mut [f64], k: usize, far: &[bool]) -> f64 {
+    /// Penetrations of the body points `pts[first..]` into `out` and their gradients
+    /// in the points into `grad` (zero where a point does not penetrate, or where its
+    /// centre is inside an obstacle or outside the map: the clearance is 0 there and
+    /// flat); returns `C`.
+    fn penetrations(&self, pts: &[Vec2], out: &mut [f64], grad: &mut [Vec2]) -> f64 {
         let mut sum = 0.0;
-        let skip = k.saturating_sub(self.first);
         let pts = &pts[self.first..];
-        let points = out.iter_mut().zip(pts).zip(&self.demand).zip(far);
-        for (((o, &p), &c), &far) in points.skip(skip) {
-            *o = if far {
-                0.0
-            } else {
-                self.penetration(self.lower(p), p, c)
-            };
+        for (((o, g), &p), &c) in out
+            .iter_mut()
+            .zip(grad.iter_mut())
+            .zip(pts)
+            .zip(&self.demand)
+        {
+            (*o, *g) = self.penetration(p, c);
             sum += *o * *o;
         }
         sum
     }
 
-    /// [`Clearance::penetrations_from`] of every point, flagging in `far` those the
-    /// grid's lower bound shows clear of their demand by more than `slack`: no point
-    /// closer than `slack` to them can penetrate (clearance is 1-Lipschitz).
-    fn penetrations_marking(
-        &self,
-        pts: &[Vec2],
-        out: &mut [f64],
-        far: &mut [bool],
-        slack: f64,
-    ) -> f64 {
-        let mut sum = 0.0;
-        let pts = &pts[self.first..];
-        for (((o, &p), &c), f) in out.iter_mut().zip(pts).zip(&self.demand).zip(far) {
-            let lower = self.lower(p);
-            *f = lower > c + slack;
-            *o = self.penetration(lower, p, c);
-            sum += *o * *o;
-        }
-        sum
-    }
-
-    /// The grid's lower bound on the clearance of `p` (−∞ without the grid).
+    /// The penetration of `p` into clearance `c` and its gradient in `p`.
     #[inline]
-    fn lower(&self, p: Vec2) -> f64 {
-        self.grid.map_or(f64::NEG_INFINITY, |g| g.lower_bound(p))
-    }
-
-    /// The penetration of `p` into clearance `c`, `lower` being [`Clearance::lower`]
-    /// of `p`.
-    #[inline]
-    fn penetration(&self, lower: f64, p: Vec2, c: f64) -> f64 {
+    fn penetration(&self, p: Vec2, c: f64) -> (f64, Vec2) {
         // Shown clear by the grid's lower bound: the exact query would give `c` (its
         // distances above `c` are capped at `c`), so no penetration.
-        if lower > c {
-            0.0
+        if self.grid.is_some_and(|g| g.lower_bound(p) > c) {
+            return (0.0, Vec2::zeros());
+        }
+        let (d, dir) = self.checker.clearance_gradient(p, c);
+        if d < c {
+            (c - d, -dir)
         } else {
-            (c - self.checker.clearance(p, c)).max(0.0)
+            (0.0, Vec2::zeros())
         }
     }
 
@@ -160,82 +136,41 @@ impl<'a> Clearance<'a> {
     }
 }
 
-/// Residuals, body points and penetrations of one posture, where its sections start,
-/// and which checked points are far enough from every obstacle that a finite-difference
-/// probe from this posture cannot make them penetrate.
+/// Residuals, body points, penetrations and their gradients of one posture, and where
+/// its sections start.
 struct State {
     r: Vec<Vec2>,
     pts: Vec<Vec2>,
     pen: Vec<f64>,
+    /// ∂ρ_k/∂P_k of the checked points.
+    grad: Vec<Vec2>,
     starts: Vec<SectionStart>,
-    far: Vec<bool>,
-    /// How far a probe can move a point ([`probe_slack`]), for `far`.
-    slack: f64,
 }
 
 impl State {
-    fn new(m: usize, first: usize, sections: usize, slack: f64) -> Self {
+    fn new(m: usize, first: usize, sections: usize) -> Self {
         let checked = m - first.min(m);
         State {
             r: vec![Vec2::zeros(); m],
             pts: vec![Vec2::zeros(); m],
             pen: vec![0.0; checked],
+            grad: vec![Vec2::zeros(); checked],
             starts: vec![SectionStart::default(); sections],
-            far: vec![false; checked],
-            slack,
         }
     }
 
-    /// Fills the state for `x`, flagging the points no probe of [`probe_slack`] from it
-    /// can make penetrate; returns `G`, or `None` for a wrong bend count.
+    /// Fills the state for `x`; returns `G`, or `None` for a wrong bend count.
     fn eval(&mut self, problem: &StepProblem<'_>, clear: &Clearance<'_>, x: &[f64]) -> Option<f64> {
         if !problem.residuals(x, &mut self.r, &mut self.starts) {
             return None;
         }
-        self.points_from_residuals(problem, 0);
-        let c = clear.penetrations_marking(&self.pts, &mut self.pen, &mut self.far, self.slack);
-        Some(problem.cost_of_residuals(&self.r) + PENALTY * c)
-    }
-
-    /// Fills the residuals, points and penetrations from section `from` on (its first
-    /// point `start.k`, `start` recorded for bends equal to `x` before `from`), each
-    /// equal to what [`State::eval`] would give; the rest is left as it was. The points
-    /// `far` flags (of a posture within [`probe_slack`] of this one at every point) are
-    /// not queried. `None` for a wrong bend count.
-    fn eval_from(
-        &mut self,
-        problem: &StepProblem<'_>,
-        clear: &Clearance<'_>,
-        (from, start): (usize, SectionStart),
-        x: &[f64],
-        far: &[bool],
-    ) -> Option<()> {
-        if !problem.residuals_from(from, start, x, &mut self.r) {
-            return None;
-        }
-        self.points_from_residuals(problem, start.k);
-        clear.penetrations_from(&self.pts, &mut self.pen, start.k, far);
-        Some(())
-    }
-
-    /// The body points `k..` from their residuals.
-    fn points_from_residuals(&mut self, problem: &StepProblem<'_>, k: usize) {
-        for ((p, r), q) in self.pts[k..]
-            .iter_mut()
-            .zip(&self.r[k..])
-            .zip(&problem.targets()[k..])
-        {
+        let targets = problem.targets();
+        for ((p, r), q) in self.pts.iter_mut().zip(&self.r).zip(targets) {
             *p = r + q;
         }
+        let c = clear.penetrations(&self.pts, &mut self.pen, &mut self.grad);
+        Some(problem.cost_of_residuals(&self.r) + PENALTY * c)
     }
-}
-
-/// How far (mm) a body point can move in one finite-difference probe ([`fd_step`] on
-/// one bend), with a margin: a bend's change moves each point by at most the change
-/// times the body's length from the base.
-fn probe_slack(problem: &StepProblem<'_>) -> f64 {
-    let length = problem.layout_length();
-    2.0 * FD_STEP * length + 1e-9
 }
 
 /// Descends `G` from `x0`; returns the posture reached once no checked point
@@ -250,8 +185,7 @@ pub(crate) fn repair(
 ) -> (Option<Vec<f64>>, usize) {
     let (n, m) = (x0.len(), problem.points());
     let mut x = x0.to_vec();
-    let slack = probe_slack(problem);
-    let mut cur = State::new(m, clear.first, n, slack);
+    let mut cur = State::new(m, clear.first, n);
     let Some(mut gx) = cur.eval(problem, clear, &x) else {
         return (None, 0);
     };
@@ -264,15 +198,14 @@ pub(crate) fn repair(
         clear,
         jac_r: vec![vec![Vec2::zeros(); m]; n],
         jac_p: vec![vec![0.0; cur.pen.len()]; n],
-        probe: State::new(m, clear.first, n, slack),
+        probe: State::new(m, clear.first, n),
         cur,
-        point: x.clone(),
     };
     let evaluations = 1 + minimize(&mut model, bounds, &mut x, &mut gx, MAX_ITERATIONS);
     (clear.clear_enough(&model.cur.pen).then_some(x), evaluations)
 }
 
-/// [`Model`] of G: the state at the current bends (`cur`) and at the last probe.
+/// [`Model`] of G: the state at the current bends (`cur`) and at the last trial.
 struct Repair<'a, 'p> {
     problem: &'a StepProblem<'p>,
     lambda: f64,
@@ -281,42 +214,40 @@ struct Repair<'a, 'p> {
     jac_p: Vec<Vec<f64>>,
     cur: State,
     probe: State,
-    point: Vec<f64>,
 }
 
 impl Model for Repair<'_, '_> {
+    /// The Jacobians in closed form at the current state (no body evaluation): the
+    /// residuals' ([`StepProblem::jacobian`]) and the penetrations',
+    /// `∂ρ_k/∂β_j = ∂ρ_k/∂P_k · ∂P_k/∂β_j`.
     fn linearise(
         &mut self,
         x: &[f64],
-        bounds: &[(f64, f64)],
+        _bounds: &[(f64, f64)],
         h: &mut DMatrix<f64>,
         g: &mut DVector<f64>,
     ) -> Option<usize> {
-        for j in 0..x.len() {
-            self.point.copy_from_slice(x);
-            let step = fd_step(x, j, bounds);
-            self.point[j] += step;
-            // Points before section j do not move: their entries stay zero.
-            let start = self.cur.starts[j];
-            let (k, kp) = (start.k, start.k.saturating_sub(self.clear.first));
-            self.probe.eval_from(
-                self.problem,
-                self.clear,
-                (j, start),
-                &self.point,
-                &self.cur.far,
-            )?;
-            let (p, c) = (&self.probe, &self.cur);
-            for ((d, a), b) in self.jac_r[j][k..].iter_mut().zip(&p.r[k..]).zip(&c.r[k..]) {
-                *d = (a - b) / step;
-            }
-            let jac_p = self.jac_p[j].iter_mut().skip(kp);
-            for ((d, a), b) in jac_p.zip(p.pen.iter().skip(kp)).zip(c.pen.iter().skip(kp)) {
-                *d = (a - b) / step;
+        let c = &self.cur;
+        self.problem.jacobian(x, &c.r, &c.starts, &mut self.jac_r);
+        let first = self.clear.first;
+        for ((jp, jr), start) in self.jac_p.iter_mut().zip(&self.jac_r).zip(&c.starts) {
+            // Points before section j do not move.
+            let moved = start.k.max(first) - first;
+            jp[..moved].fill(0.0);
+            let points = jp[moved..].iter_mut().zip(&c.grad[moved..]);
+            for ((d, gk), jk) in points.zip(&jr[first + moved..]) {
+                *d = gk.dot(jk);
             }
         }
-        let (jac, starts) = (&self.jac_r, &self.cur.starts);
-        body_model(jac, starts, &self.cur.r, self.lambda, WEIGHT_FLOOR, h, g);
+        body_model(
+            &self.jac_r,
+            &c.starts,
+            &c.r,
+            self.lambda,
+            WEIGHT_FLOOR,
+            h,
+            g,
+        );
         let dot = |u: &[f64], v: &[f64]| -> f64 { u.iter().zip(v).map(|(p, q)| p * q).sum() };
         for i in 0..x.len() {
             for l in 0..=i {
@@ -326,9 +257,9 @@ impl Model for Repair<'_, '_> {
                     h[(l, i)] += v;
                 }
             }
-            g[i] += PENALTY * dot(&self.jac_p[i], &self.cur.pen);
+            g[i] += PENALTY * dot(&self.jac_p[i], &c.pen);
         }
-        Some(x.len())
+        Some(0)
     }
 
     fn value(&mut self, x: &[f64]) -> Option<f64> {
@@ -370,8 +301,8 @@ mod tests {
         assert!((clear.demand[3] - 10.3).abs() < 1e-9, "{}", clear.demand[3]);
         // Points on their targets: the one with room is clear; the one 10 mm from the
         // border is short of its least safety only, the one within the radius is not.
-        let mut pen = vec![0.0; 4];
-        clear.penetrations_from(&targets, &mut pen, 0, &[false; 4]);
+        let (mut pen, mut grad) = (vec![0.0; 4], vec![Vec2::zeros(); 4]);
+        clear.penetrations(&targets, &mut pen, &mut grad);
         assert!((pen[0] - LEAST_SAFETY).abs() < 1e-9, "{}", pen[0]);
         assert_eq!(pen[1], 0.0);
         assert!(pen[2] > 0.0);
@@ -381,8 +312,14 @@ mod tests {
         // (0.5 mm short: it must keep 10.01 mm).
         let mut moved = targets;
         moved[4] = v2(50.5, 60.8);
-        clear.penetrations_from(&moved, &mut pen, 0, &[false; 4]);
+        clear.penetrations(&moved, &mut pen, &mut grad);
         assert!((pen[3] - 0.5).abs() < 1e-9, "{}", pen[3]);
+        // Above the cell: the penetrations grow downwards, toward it; the point with
+        // room has none.
+        for g in [grad[2], grad[3]] {
+            assert!((g - v2(0.0, -1.0)).norm() < 1e-12, "{g:?}");
+        }
+        assert_eq!(grad[1], Vec2::zeros());
         assert!(!clear.clear_enough(&[0.0, 0.0, 0.0, pen[3]]));
         assert!(clear.clear_enough(&[0.0, 0.5, 0.0, 0.28]));
         assert!(!clear.clear_enough(&[0.0, 0.5, 0.0, 0.3]));
@@ -390,43 +327,69 @@ mod tests {
     }
 
     #[test]
-    fn points_marked_far_are_skipped_with_the_penetrations_they_would_have() {
-        // 200 × 200 mm, an occupied 10 × 10 mm block at x, y ∈ [100, 110).
-        let mut cells = vec![false; 200 * 200];
-        for y in 100..110 {
-            for x in 100..110 {
-                cells[(199 - y) * 200 + x] = true;
+    fn the_penetrations_jacobian_in_closed_form_is_their_derivative() {
+        use crate::kinematics::Robot;
+        use crate::track::trajectory::Trajectory;
+        // A straight path at y = 200 past a 10 × 10 mm block at x ∈ [1000, 1010),
+        // y ∈ [205, 215): the body around the block penetrates its clearance, and a
+        // 2 × 2 mm block at (1250, 192) below the path too.
+        let (w, h) = (2000, 400);
+        let mut cells = vec![false; w * h];
+        let mut block = |x0: usize, y0: usize, x1: usize, y1: usize| {
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    cells[(h - 1 - y) * w + x] = true;
+                }
+            }
+        };
+        block(1000, 205, 1010, 215);
+        block(1250, 192, 1252, 194);
+        let checker = CollisionChecker::new(&GridMap::new(w, h, 1.0, [0.0, 0.0], cells).unwrap());
+        let robot = Robot::default();
+        let layout = robot.body_layout().unwrap();
+        let traj = Trajectory::from_polyline(&[v2(100.0, 200.0), v2(1900.0, 200.0)]).unwrap();
+        let problem = StepProblem::new(&layout, &traj, 1300.0, robot.length(), 1.0);
+        let first = problem.targets().iter().position(|q| q.x > 0.0).unwrap();
+        let clear = Clearance::new(&checker, 10.0, first, problem.targets());
+        let (n, m) = (robot.sections, problem.points());
+        for (t, x) in [[0.002, -0.003, 0.004, -0.002], [-0.004, 0.003, 0.0, 0.005]]
+            .iter()
+            .enumerate()
+        {
+            let mut model = Repair {
+                problem: &problem,
+                lambda: 1.0,
+                clear: &clear,
+                jac_r: vec![vec![Vec2::zeros(); m]; n],
+                jac_p: vec![vec![0.0; m - first]; n],
+                cur: State::new(m, first, n),
+                probe: State::new(m, first, n),
+            };
+            model.cur.eval(&problem, &clear, x).unwrap();
+            let touching = model.cur.pen.iter().filter(|&&p| p > 0.0).count();
+            assert!(touching >= 4, "trial {t}: {touching} points penetrate");
+            let (mut hm, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n));
+            assert_eq!(model.linearise(x, &[], &mut hm, &mut g), Some(0));
+            let e = 1e-6;
+            for j in 0..n {
+                let at = |d: f64| {
+                    let mut y = x.to_vec();
+                    y[j] += d;
+                    let mut s = State::new(m, first, n);
+                    s.eval(&problem, &clear, &y).unwrap();
+                    s.pen
+                };
+                let (up, down) = (at(e), at(-e));
+                for k in 0..m - first {
+                    let fd = (up[k] - down[k]) / (2.0 * e);
+                    let got = model.jac_p[j][k];
+                    assert!(
+                        (got - fd).abs() <= 1e-4 * (1.0 + fd.abs()),
+                        "trial {t}, bend {j}, point {k}: {got} vs {fd}"
+                    );
+                }
+                assert!(model.jac_p[j].iter().any(|&d| d.abs() > 1.0), "bend {j}");
             }
         }
-        let checker =
-            CollisionChecker::new(&GridMap::new(200, 200, 1.0, [0.0, 0.0], cells).unwrap());
-        checker.distance_grid();
-        let r = 10.0;
-        // Far from everything, beside the block (inside the clearance), just clear of
-        // it by the safety, and near the border.
-        let pts = [
-            v2(40.0, 40.0),
-            v2(105.0, 118.0),
-            v2(105.0, 121.2),
-            v2(150.0, 40.0),
-            v2(189.5, 150.0),
-        ];
-        let clear = Clearance::new(&checker, r, 0, &pts);
-        let (mut pen, mut far) = (vec![0.0; 5], vec![false; 5]);
-        let sum = clear.penetrations_marking(&pts, &mut pen, &mut far, 1e-4);
-        assert_eq!(far, [true, false, false, true, false]);
-        let mut plain = vec![0.0; 5];
-        let want = clear.penetrations_from(&pts, &mut plain, 0, &[false; 5]);
-        assert_eq!(pen, plain);
-        assert_eq!(sum.to_bits(), want.to_bits());
-        assert!(pen[1] > 0.0 && pen[0] == 0.0 && pen[3] == 0.0);
-        // Every point moved by less than the slack: the far ones skipped, the same
-        // penetrations bit for bit as querying them all.
-        let moved: Vec<Vec2> = pts.iter().map(|p| p + v2(6e-5, -7e-5)).collect();
-        let (mut skipped, mut all) = (vec![9.0; 5], vec![9.0; 5]);
-        let a = clear.penetrations_from(&moved, &mut skipped, 0, &far);
-        let b = clear.penetrations_from(&moved, &mut all, 0, &[false; 5]);
-        assert_eq!(skipped, all);
-        assert_eq!(a.to_bits(), b.to_bits());
     }
 }
