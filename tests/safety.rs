@@ -1098,3 +1098,58 @@ fn the_quick_effort_stops_after_the_turning_radii_and_says_so() {
     assert_eq!((&quick.smooth, &quick.track), (&full.smooth, &full.track));
     assert_eq!(quick.notes, full.notes);
 }
+
+#[test]
+fn a_touching_step_is_cleared_by_the_descent_from_its_clear_neighbours_posture() {
+    // `crrt bench safety --seed 6101`'s map 6 (map seed 6107, 28 obstacles): the kept
+    // round's curve (a fillet of 322.3 mm, 2.25 × R_min, through these nodes), tracked
+    // as the bench tracks it. At s = 1320 and 1330 mm the cheapest postures (E_path
+    // about 4 mm) reach 1.7 mm into the clearance by the wall at x = 0; the
+    // obstacle-aware swarm's best is elsewhere and far off the path. The repair descent
+    // from the posture of the clear step before (E_path about 20 mm) reaches a clear
+    // one within the bound, and the track is safe.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::smooth::{SmoothMethod, SmoothParams, smooth_path};
+    use crrt_core::track::{Trajectory, track};
+    let seed = 6107;
+    let map = bench_job_map(seed, 28);
+    let checker = CollisionChecker::new(&map);
+    let job = bench_job(&map, &checker, seed);
+    let nodes = [
+        [20.0, 20.0],
+        [15.098813269880747, 190.79601119707698],
+        [17.098813269880743, 222.85813014464915],
+        [24.901186730119285, 268.45015253880314],
+        [74.58266720031249, 406.47759202920133],
+        [142.3162637600316, 525.8661750108274],
+        [180.01559295343063, 570.5233054841719],
+        [283.17313776255344, 656.2863470934309],
+        [461.8165547401186, 769.274777649089],
+        [703.8061444961959, 839.9603205829744],
+        [928.4655785309186, 964.1521276732256],
+        [990.0, 990.0],
+    ]
+    .map(|[x, y]| v2(x, y));
+    let params = SmoothParams {
+        method: SmoothMethod::Fillet,
+        radius: 10.0,
+        min_turn_radius: 322.28875976108804,
+        ..SmoothParams::default()
+    };
+    let (_, smooth) = smooth_path(&nodes, &checker, &params).unwrap();
+    assert!(smooth.collision_free);
+    let traj = Trajectory::from_smooth_result(&smooth).unwrap();
+    let t = track(&traj, &checker, &job.robot, &job.track, &|_, _| true).unwrap();
+    check_verdict(&map, &t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(
+        t.summary.max_e_path_pct <= 2.51,
+        "{}",
+        t.summary.max_e_path_pct
+    );
+    // The steps that touched keep postures far from the cheapest ones.
+    for s in [1320.0, 1330.0] {
+        let step = t.steps.iter().find(|st| st.s == s).unwrap();
+        assert!(step.e_path > 10.0, "s = {s}: E_path {}", step.e_path);
+    }
+}

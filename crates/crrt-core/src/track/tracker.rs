@@ -603,10 +603,16 @@ impl Context<'_> {
     /// finds it clear and it still follows the path (neither error grows by more than
     /// the body radius, or each stays within `repair_bound_pct` of ℓ).
     fn keeps(&self, new: &TrackStep, was: &TrackStep) -> bool {
+        !new.collision && self.follows(new.e_path, new.e_tip, was)
+    }
+
+    /// Whether errors `e_path` and `e_tip` still follow the path as [`Context::keeps`]
+    /// asks of a posture replacing `was`.
+    fn follows(&self, e_path: f64, e_tip: f64, was: &TrackStep) -> bool {
         let slack = self.robot.body_radius;
         let bound = self.params.repair_bound_pct / 100.0 * self.robot.length();
         let within = |new: f64, was: f64| new <= was + slack || new <= bound;
-        !new.collision && within(new.e_path, was.e_path) && within(new.e_tip, was.e_tip)
+        within(e_path, was.e_path) && within(e_tip, was.e_tip)
     }
 
     /// Index of the first body point whose capsule is checked: capsule k (points k,
@@ -623,12 +629,15 @@ impl Context<'_> {
     }
 
     /// The obstacle-aware swarm of a touching step (the tracking swarm's settings,
-    /// seeded from the run's seed and seed stream `stream`), started from `starts` and the heading guess, its best
-    /// polished by the exact [`repair`] descent: the bends if they clear the body
-    /// radius plus [`SAFETY`] by that descent's test, and the evaluations made. The
-    /// descent is skipped (no bends) when the swarm's best penetrates the body radius
-    /// by more than [`SCREEN_SLACK`] plus a cell on the grid, or its errors leave
-    /// [`Context::keeps`]'s bounds against `was` by more than [`SCREEN_SLACK`].
+    /// seeded from the run's seed and seed stream `stream`), started from `starts`
+    /// (the step's posture, then its clear neighbours', [`neighbour_starts`]) and the
+    /// heading guess, its best polished by the exact [`repair`] descent; where that
+    /// gives nothing [`Context::keeps`] could keep, the same descent from each
+    /// neighbour's posture. Returns the first bends that clear the body radius plus
+    /// [`SAFETY`] by that descent's test with errors within `keeps`'s bounds against
+    /// `was`, and the evaluations made. The swarm's best is not descended when it
+    /// penetrates the body radius by more than [`SCREEN_SLACK`] plus a cell on the
+    /// grid, or its errors leave those bounds by more than [`SCREEN_SLACK`].
     fn aware(
         &self,
         grid: &DistanceGrid,
@@ -644,15 +653,15 @@ impl Context<'_> {
             radius: self.robot.body_radius,
             first: self.first_checked(problem),
         };
-        let mut starts: Vec<&[f64]> = starts.iter().map(Vec::as_slice).collect();
+        let mut from: Vec<&[f64]> = starts.iter().map(Vec::as_slice).collect();
         let guess = problem.heading_guess(self.traj, self.robot);
-        starts.push(&guess);
+        from.push(&guess);
         let config = PsoConfig {
             seed: Rng64::fork(self.params.seed, stream).next_u64(),
             parallel: false,
             ..self.params.pso.clone()
         };
-        let swarm = match aware.minimize(problem, &config, &self.bounds, &starts) {
+        let swarm = match aware.minimize(problem, &config, &self.bounds, &from) {
             Ok(swarm) => swarm,
             Err(e) => return (Err(e), 0),
         };
@@ -663,13 +672,27 @@ impl Context<'_> {
         let bound = self.params.repair_bound_pct / 100.0 * self.robot.length() + SCREEN_SLACK;
         let within = |new: f64, was: f64| new <= was + room || new <= bound;
         let depth = aware.depth(problem, &swarm.best_position);
-        if !(within(e.e_path, was.e_path) && within(e.e_tip, was.e_tip))
-            || depth > SCREEN_SLACK + grid.resolution()
-        {
-            return (Ok(None), swarm.evaluations + 1);
+        let mut evaluations = swarm.evaluations + 1;
+        let screened = within(e.e_path, was.e_path) && within(e.e_tip, was.e_tip);
+        let mut tries = Vec::with_capacity(starts.len());
+        if screened && depth <= SCREEN_SLACK + grid.resolution() {
+            tries.push(swarm.best_position.as_slice());
         }
-        let (bend, evals) = self.repair(problem, &swarm.best_position);
-        (Ok(bend), swarm.evaluations + 1 + evals)
+        // Then the descent from the neighbours' postures (the swarm started from them
+        // but its penalty, a cell beyond the descent's, may have led it elsewhere): a
+        // clear posture with larger errors may lie next to the one the step had.
+        tries.extend(starts.iter().skip(1).map(Vec::as_slice));
+        for x in tries {
+            let (bend, evals) = self.repair(problem, x);
+            evaluations += evals;
+            if let Some(bend) = bend {
+                let e = problem.errors(&bend);
+                if self.follows(e.e_path, e.e_tip, was) {
+                    return (Ok(Some(bend)), evaluations);
+                }
+            }
+        }
+        (Ok(None), evaluations)
     }
 
     fn problem(&self, s_t: f64) -> StepProblem<'_> {
