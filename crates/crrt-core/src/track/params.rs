@@ -72,10 +72,12 @@ pub struct TrackParams {
     /// E_path nor E_tip grows by more than the body radius, or each stays within
     /// `repair_bound_pct` of the robot length (a posture that clears an obstacle only
     /// by leaving the path is not a repair). A step still touching then goes to the
-    /// obstacle-aware swarm (up to three rounds): a swarm on F plus a penalty on the
-    /// penetration into the radius + 1 mm + one map cell, measured on the map's sampled
-    /// clearance, started from the step's posture, its nearest clear neighbours' and
-    /// the heading guess, its best descended as above and kept by the same rule. Off
+    /// obstacle-aware swarm (up to eight rounds, each one step further into the runs
+    /// of touching steps): a swarm on F plus a penalty on the penetration into the
+    /// radius + 1 mm + one map cell, measured on the map's sampled clearance, started
+    /// from the step's posture, its nearest clear neighbours' and the heading guess,
+    /// its best descended as above and kept by the same rule; where that keeps
+    /// nothing, the descent from each of those neighbours' postures in turn. Off
     /// reports the best-F posture whatever it touches. Default true.
     pub repair: bool,
     /// Error bound (% of the robot length ℓ) within which a repaired posture is kept

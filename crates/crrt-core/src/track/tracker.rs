@@ -48,8 +48,9 @@ const STEP_SLACK: f64 = 1e-6;
 /// - With `repair`, a step whose posture touches is descended locally on F plus a
 ///   penalty on its penetration; a step still touching is solved again by an
 ///   obstacle-aware swarm (seeded from `(seed, steps·(1 + round) + i)`) on that
-///   penalised objective, from its own and its nearest clear neighbours' postures. A
-///   new posture is kept only if the exact check finds it clear and each error stays
+///   penalised objective, from its own and its nearest clear neighbours' postures,
+///   and where its best gives nothing, descended locally again from each of those
+///   neighbours' postures. A new posture is kept only if the exact check finds it clear and each error stays
 ///   within one body radius of the touching posture's or within `repair_bound_pct`
 ///   of ℓ.
 /// - The collision flag is exact: a capsule of `body_radius` between each pair of
