@@ -198,14 +198,15 @@ pub(crate) fn repair(
         clear,
         jac_r: vec![vec![Vec2::zeros(); m]; n],
         jac_p: vec![vec![0.0; cur.pen.len()]; n],
-        probe: State::new(m, clear.first, n),
+        trial: State::new(m, clear.first, n),
         cur,
     };
     let evaluations = 1 + minimize(&mut model, bounds, &mut x, &mut gx, MAX_ITERATIONS);
     (clear.clear_enough(&model.cur.pen).then_some(x), evaluations)
 }
 
-/// [`Model`] of G: the state at the current bends (`cur`) and at the last trial.
+/// [`Model`] of G: the state at the current bends (`cur`) and at the last trial point
+/// (`trial`).
 struct Repair<'a, 'p> {
     problem: &'a StepProblem<'p>,
     lambda: f64,
@@ -213,7 +214,7 @@ struct Repair<'a, 'p> {
     jac_r: Vec<Vec<Vec2>>,
     jac_p: Vec<Vec<f64>>,
     cur: State,
-    probe: State,
+    trial: State,
 }
 
 impl Model for Repair<'_, '_> {
@@ -263,11 +264,11 @@ impl Model for Repair<'_, '_> {
     }
 
     fn value(&mut self, x: &[f64]) -> Option<f64> {
-        self.probe.eval(self.problem, self.clear, x)
+        self.trial.eval(self.problem, self.clear, x)
     }
 
     fn accepted(&mut self, _f: f64, _gain: f64) -> bool {
-        std::mem::swap(&mut self.cur, &mut self.probe);
+        std::mem::swap(&mut self.cur, &mut self.trial);
         self.clear.clear_enough(&self.cur.pen)
     }
 }
@@ -363,7 +364,7 @@ mod tests {
                 jac_r: vec![vec![Vec2::zeros(); m]; n],
                 jac_p: vec![vec![0.0; m - first]; n],
                 cur: State::new(m, first, n),
-                probe: State::new(m, first, n),
+                trial: State::new(m, first, n),
             };
             model.cur.eval(&problem, &clear, x).unwrap();
             let touching = model.cur.pen.iter().filter(|&&p| p > 0.0).count();

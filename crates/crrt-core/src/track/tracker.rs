@@ -50,9 +50,9 @@ const STEP_SLACK: f64 = 1e-6;
 ///   obstacle-aware swarm (seeded from `(seed, steps·(1 + round) + i)`) on that
 ///   penalised objective, from its own and its nearest clear neighbours' postures,
 ///   and where its best gives nothing, descended locally again from each of those
-///   neighbours' postures. A new posture is kept only if the exact check finds it clear and each error stays
-///   within one body radius of the touching posture's or within `repair_bound_pct`
-///   of ℓ.
+///   neighbours' postures. A new posture is kept only if the exact check finds it
+///   clear and each error stays within one body radius of the touching posture's or
+///   within `repair_bound_pct` of ℓ.
 /// - The collision flag is exact: a capsule of `body_radius` between each pair of
 ///   consecutive body points is tested with
 ///   [`CollisionChecker::segment_free`] (obstacles and the map border), except the
