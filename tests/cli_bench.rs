@@ -1078,9 +1078,9 @@ fn bench_safety_run_seed_offset_runs_the_maps_as_crrt_run_with_that_seed() {
 #[test]
 fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1() {
     // Map seed 2515: the best track of the rounds at the turning radii touches at more
-    // than 40 % of its steps (58 %), so `crrt run` keeps it (as the quick effort does),
-    // says so and exits 1; the bench's run is the same. `--effort exhaustive` does not
-    // give up (and finds no safe track either).
+    // than 40 % of its steps (58 %), and every round's screen too, so `crrt run` keeps
+    // it (as the quick effort does), says so and exits 1; the bench's run is the same.
+    // `--effort exhaustive` does not give up (and finds no safe track either).
     let dir = tempfile::tempdir().unwrap();
     let (report, map) = bench_one(dir.path(), "2515", &[]);
     let bench = &report["runs"][0];
@@ -1110,8 +1110,8 @@ fn a_run_whose_rounds_touch_along_most_of_the_curve_says_it_gave_up_and_exits_1(
         assert!(err.contains("error: unsafe"), "{err}");
         let said = format!("{out_text}{err}");
         let note = format!(
-            "touches at {touching} of its {steps} steps (more than 40 % of them); the later \
-             passes"
+            "touches at {touching} of its {steps} steps, and every round's at more than 40 % \
+             of them; the later passes"
         );
         assert_eq!(said.contains(&note), effort == "full", "{said}");
         // Each effort says what it did with the later passes, by name.

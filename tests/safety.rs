@@ -430,6 +430,40 @@ fn a_touching_round_is_pushed_again_where_the_body_touched_and_becomes_safe() {
     assert!(t.summary.max_e_path_pct <= 2.51);
 }
 
+#[test]
+fn the_later_passes_run_where_some_round_touches_at_few_steps_though_the_kept_one_touches_at_many()
+{
+    // `crrt bench safety --seed 5201`'s first map (30 obstacles): every round of the
+    // turning radii touches with the body's axis reaching an obstacle (the full 10 mm
+    // radius deep), and the kept one, the first of those equally deep, touches at 78 of
+    // its 147 steps, over the 40 % beyond which the later passes are not tried. Another
+    // round touches at fewer, so they are: the longer ramp's pass makes the map safe.
+    use crrt_core::safety::SafetyParams;
+    let radii_only = SafetyParams {
+        start_headings: vec![],
+        long_ramp: None,
+        shape: false,
+        ..SafetyParams::default()
+    };
+    let (map, first) = bench_run_with(5201, 30, &radii_only);
+    let t = first.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert_eq!(t.summary.max_penetration_mm, 10.0);
+    assert_eq!((t.summary.colliding_steps, t.summary.steps), (78, 147));
+    let (map, run) = bench_run(5201, 30);
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+    assert!(
+        run.notes
+            .iter()
+            .any(|n| n.contains("ramped up over 500 mm")),
+        "{:?}",
+        run.notes
+    );
+}
+
 /// The job `crrt bench safety` runs on its map of seed `seed` with `obstacles`
 /// obstacles (start (20, 20), goal (990, 990), 10 mm body, bodies kept).
 fn bench_job_map(seed: u64, obstacles: usize) -> GridMap {

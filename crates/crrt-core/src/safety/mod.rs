@@ -46,9 +46,12 @@
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
 //!    track` reproduces it) and kept unless its full track falls to a worse class than
 //!    its screen, then the next (at most [`FULL_TRACKS`] full tracks). Where that full
-//!    track touches at more than [`SafetyParams::later_passes_max_touching`] of its
-//!    steps (40 %, by default), the run keeps it and says so: steps 8–12 made no such
-//!    track safe on the bench's maps.
+//!    track, and every round's screen too, touch at more than
+//!    [`SafetyParams::later_passes_max_touching`] of their steps (40 %, by default),
+//!    the run keeps it and says so: steps 8–12 made no such track safe on the bench's
+//!    maps. (The kept round is the shallowest; where every round's body axis reaches
+//!    an obstacle, all equally deep, it may touch along most of the curve while
+//!    another touches at a few steps, and then the later passes run.)
 //! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
 //!    R_min with the planner's start heading fixed to turns of the first round's
 //!    curve's ([`SafetyParams::start_headings`]: ±0.3 rad; the first edge
@@ -527,16 +530,25 @@ fn ramped_on(
     // (no path keeps its field, or no clear curve along one), neither would they.
     let none_at_f = factors.contains(&f) && !rounds.iter().any(|r| r.turn_factor == f);
     let bound = safety.max_e_path_pct;
+    // Whether some round's screen touches at few enough steps for the later passes:
+    // the kept round is the shallowest, and where every round's body axis reaches an
+    // obstacle (the full radius deep) it may be one touching along most of the curve.
+    let max_touching = safety.later_passes_max_touching;
+    let some_may = rounds
+        .iter()
+        .any(|r| later_passes_may_help(&r.track.summary, max_touching));
     let first = choice.pick(job, hooks, rounds, bound)?;
     let t = &first.track.summary;
     let gave_up = safety.later_passes_on()
         && !is_good(t, bound)
-        && !later_passes_may_help(t, safety.later_passes_max_touching);
+        && !later_passes_may_help(t, max_touching)
+        && !some_may;
     if gave_up {
         notes.push(format!(
-            "whole-body safety: the best round's track touches at {} of its {} steps (more \
-             than {} % of them); the later passes ({}) were not tried, as none made such \
-             a track safe on the bench's maps (the exhaustive effort tries them)",
+            "whole-body safety: the best round's track touches at {} of its {} steps, and \
+             every round's at more than {} % of them; the later passes ({}) were not \
+             tried, as none made such a track safe on the bench's maps (the exhaustive \
+             effort tries them)",
             t.colliding_steps,
             t.steps,
             100.0 * safety.later_passes_max_touching,

@@ -159,10 +159,11 @@ pub struct SafetyParams {
     /// kept only if its track is safe within the bound. Default on.
     pub shape: bool,
     /// Largest share (0 to 1) of its steps at which the best track of the turning
-    /// radii's rounds (step 7 of the [module docs](super)) may touch for the passes
-    /// after them (steps 8–12: start headings, routes around the contacts, longer
-    /// ramp, lower tip weight, curve shaping) to be tried; where it touches at more,
-    /// the run keeps that track (not safe) and says so. 1 tries them on every map.
+    /// radii's rounds (step 7 of the [module docs](super)), or the screen of one of
+    /// those rounds, may touch for the passes after them (steps 8–12: start headings,
+    /// routes around the contacts, longer ramp, lower tip weight, curve shaping) to be
+    /// tried; where every one touches at more, the run keeps that track (not safe) and
+    /// says so. 1 tries them on every map.
     /// Default [`LATER_PASSES_MAX_TOUCHING`](super::LATER_PASSES_MAX_TOUCHING). The
     /// passes that steps 9–11 run again never stop early.
     pub later_passes_max_touching: f64,

@@ -166,7 +166,8 @@ fn no_start_heading_is_tried_at_a_radius_that_planned_no_round_with_the_heading_
     let tracked = |r: &SafeRun| r.track.as_ref().unwrap().to_json();
     assert_eq!(tracked(&cut), tracked(&quick));
     let note = format!(
-        "touches at {} of its {} steps (more than 40 % of them); the later passes",
+        "touches at {} of its {} steps, and every round's at more than 40 % of them; the \
+         later passes",
         t.colliding_steps, t.steps
     );
     assert!(
