@@ -67,6 +67,23 @@ fn check_verdict(map: &GridMap, t: &TrackResult) {
     check_contacts(map, t);
 }
 
+/// Asserts that `t` is safe within the 2.51 % path-error bound, with the verdict the
+/// oracle's ([`check_verdict`]).
+fn check_good(map: &GridMap, t: &TrackResult) {
+    check_verdict(map, t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+}
+
+/// Asserts that one of `run`'s notes contains `needle`.
+fn assert_note(run: &crrt_core::safety::SafeRun, needle: &str) {
+    assert!(
+        run.notes.iter().any(|n| n.contains(needle)),
+        "{needle:?} in none of {:?}",
+        run.notes
+    );
+}
+
 /// Each colliding step, and only those, names where it reaches deepest: one of its
 /// body points (at its own d_k) off the feeder part (an end of a checked capsule),
 /// with an obstacle or the border within the clearance left there plus half a
@@ -452,16 +469,8 @@ fn the_later_passes_run_where_some_round_touches_at_few_steps_though_the_kept_on
     assert_eq!((t.summary.colliding_steps, t.summary.steps), (78, 147));
     let (map, run) = bench_run(5201, 30);
     let t = run.track.as_ref().unwrap();
-    check_verdict(&map, t);
-    assert!(t.summary.safe, "{:?}", t.safety_message());
-    assert!(t.summary.max_e_path_pct <= 2.51);
-    assert!(
-        run.notes
-            .iter()
-            .any(|n| n.contains("ramped up over 500 mm")),
-        "{:?}",
-        run.notes
-    );
+    check_good(&map, t);
+    assert_note(&run, "ramped up over 500 mm");
 }
 
 /// The job `crrt bench safety` runs on its map of seed `seed` with `obstacles`
@@ -525,18 +534,12 @@ fn a_larger_turning_radius_is_kept_where_r_min_rounds_touch() {
         "turns of radius {} mm (2 x the {r_min} mm asked)",
         2.0 * r_min
     );
-    assert!(
-        run.notes.iter().any(|n| n.contains(&note)),
-        "{:?}",
-        run.notes
-    );
+    assert_note(&run, &note);
     let smooth = run.smooth.as_ref().unwrap();
     assert_eq!(smooth.curvature_limit, job.smooth.curvature_limit / 2.0);
     assert!(smooth.max_curvature <= smooth.curvature_limit * (1.0 + 1e-9));
     let t = run.track.as_ref().unwrap();
-    check_verdict(&map, t);
-    assert!(t.summary.safe, "{:?}", t.safety_message());
-    assert!(t.summary.max_e_path_pct <= 2.51);
+    check_good(&map, t);
 
     // The kept track is the full tracker's on the kept curve (the screen only chose
     // it), and the screen's verdict on that curve agreed.
@@ -664,9 +667,7 @@ fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe
 
     let (map, run) = bench_run(12, 19);
     let t = run.track.as_ref().unwrap();
-    check_verdict(&map, t);
-    assert!(t.summary.safe, "{:?}", t.safety_message());
-    assert!(t.summary.max_e_path_pct <= 2.51);
+    check_good(&map, t);
     assert!(run.rounds > without.rounds);
     assert!(run.chosen >= without.rounds, "{:?}", run.notes);
     // The kept round planned with a start heading of its own (its first edge respects
@@ -683,13 +684,7 @@ fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe
         .any(|d| (h - (h0 + d)).abs() < 1e-9);
     assert!(turned, "{h} is no turn of {h0}");
     assert_eq!(run.plan.params.min_turn_radius, 1.5 * 143.2394487827058f64);
-    assert!(
-        run.notes
-            .iter()
-            .any(|n| n.contains("plans with start heading")),
-        "{:?}",
-        run.notes
-    );
+    assert_note(&run, "plans with start heading");
 
     // A start heading the job fixes is kept: no rounds at other headings.
     use crrt_core::collision::CollisionChecker;
@@ -711,9 +706,7 @@ fn a_turning_radius_round_whose_full_track_is_good_is_kept_without_other_heading
     use crrt_core::safety::SafetyParams;
     let (map, run) = bench_run(111, 38);
     let t = run.track.as_ref().unwrap();
-    check_verdict(&map, t);
-    assert!(t.summary.safe, "{:?}", t.safety_message());
-    assert!(t.summary.max_e_path_pct <= 2.51);
+    check_good(&map, t);
     assert_eq!(run.plan.params.start_heading, None);
     let none = SafetyParams {
         start_headings: vec![],
@@ -754,11 +747,7 @@ fn every_halving_of_the_margin_is_tried_before_the_bare_radius() {
     // run fell back to the bare radius saying that no path keeps any margin.
     let (map, run) = bench_run(312, 34);
     assert_eq!(run.extra_clearance_mm, 2.5, "{:?}", run.notes);
-    assert!(
-        run.notes.iter().any(|n| n.contains("trying 2.5 mm")),
-        "{:?}",
-        run.notes
-    );
+    assert_note(&run, "trying 2.5 mm");
     assert!(
         !run.notes
             .iter()
@@ -821,17 +810,9 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
         ..SafetyParams::default()
     });
     let t = run.track.as_ref().unwrap();
-    check_verdict(&map, t);
-    assert!(t.summary.safe, "{:?}", t.safety_message());
-    assert!(t.summary.max_e_path_pct <= 2.51);
+    check_good(&map, t);
     assert!(run.rounds > without.rounds && run.chosen >= without.rounds);
-    assert!(
-        run.notes
-            .iter()
-            .any(|n| n.contains("on the map blocked at the contacts of the best track")),
-        "{:?}",
-        run.notes
-    );
+    assert_note(&run, "on the map blocked at the contacts of the best track");
     // The blocked map's rounds are screened only; the one full track is the real map's.
     assert!(
         !run.notes.iter().any(|n| n.contains("tracked in full),")),
@@ -889,18 +870,10 @@ fn a_run_left_touching_plans_again_with_a_lower_tip_weight_and_keeps_a_safe_trac
         ..SafetyParams::default()
     });
     let t = run.track.as_ref().unwrap();
-    check_verdict(&map, t);
-    assert!(t.summary.safe, "{:?}", t.safety_message());
-    assert!(t.summary.max_e_path_pct <= 2.51);
+    check_good(&map, t);
     assert_eq!(t.params.lambda, LOW_TIP_WEIGHT);
     assert!(run.rounds > without.rounds && run.chosen >= without.rounds);
-    assert!(
-        run.notes
-            .iter()
-            .any(|n| n.contains("more with lambda = 0.2")),
-        "{:?}",
-        run.notes
-    );
+    assert_note(&run, "more with lambda = 0.2");
     // The kept track is the tracker's own with that weight (`crrt track --lambda 0.2`
     // on the run's smooth.json gives it).
     let mut params = job.track.clone();
@@ -932,16 +905,10 @@ fn a_run_left_touching_near_the_goal_plans_again_with_a_longer_margin_ramp() {
 
     let run = run_with(&SafetyParams::default());
     let t = run.track.as_ref().unwrap();
-    check_verdict(&map, t);
-    assert!(t.summary.safe, "{:?}", t.safety_message());
-    assert!(t.summary.max_e_path_pct <= 2.51);
+    check_good(&map, t);
     assert_eq!(t.params.lambda, 1.0);
     let ramped = format!("more with it ramped up over {LONG_RAMP_MM} mm");
-    assert!(
-        run.notes.iter().any(|n| n.contains(&ramped)),
-        "{:?}",
-        run.notes
-    );
+    assert_note(&run, &ramped);
     // The kept track is the tracker's own (`crrt track` on the run's smooth.json gives
     // it).
     check_reproduced(&run, &checker, &job.track);
@@ -1001,11 +968,7 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
         "the kept track is safe with {:.2} %",
         t.summary.max_e_path_pct
     );
-    assert!(
-        run.notes.iter().any(|n| n.contains(&note)),
-        "{:?}",
-        run.notes
-    );
+    assert_note(&run, &note);
 }
 
 #[test]
@@ -1056,16 +1019,8 @@ fn a_run_left_touching_by_every_pass_reshapes_its_curve_and_keeps_a_safe_track()
     let names: std::collections::BTreeSet<&str> = stages.iter().map(|s| s.name()).collect();
     assert_eq!(names, ["plan", "shape", "smooth", "track"].into());
     let t = run.track.as_ref().unwrap();
-    check_verdict(&map, t);
-    assert!(t.summary.safe, "{:?}", t.safety_message());
-    assert!(t.summary.max_e_path_pct <= 2.51);
-    assert!(
-        run.notes
-            .iter()
-            .any(|n| n.contains("the kept curve reshaped with the tracker in the loop")),
-        "{:?}",
-        run.notes
-    );
+    check_good(&map, t);
+    assert_note(&run, "the kept curve reshaped with the tracker in the loop");
     // The plan and the rounds are those of the run without the step; the curve is a
     // clamped cubic spline from the start to the goal within the curvature limit,
     // clear of the map for the body radius (within 0.005 mm, at the start 10 mm from
