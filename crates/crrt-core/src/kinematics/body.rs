@@ -182,7 +182,59 @@ impl BodyLayout {
             pos,
             heading: base.heading,
         };
-        Ok(self.sections_from(0, start, betas, starts, &mut visit))
+        // `go` never stops the pass, so it always ends at the tip.
+        let mut go = |k, p| {
+            visit(k, p);
+            true
+        };
+        Ok(self
+            .sections_from(0, start, betas, starts, &mut go)
+            .unwrap_or(base))
+    }
+
+    /// The tip pose of [`BodyLayout::planar_visit`] for `betas` from `base`, bit for
+    /// bit, without the points between the section ends (the same operations per
+    /// section: two trigonometric calls).
+    /// Errors: `betas.len() != sections`.
+    #[inline]
+    pub fn planar_tip(&self, base: Pose2, betas: &[f64]) -> Result<Pose2> {
+        self.check_count(betas.len())?;
+        let (c, l) = (self.connector_length, self.arc_length);
+        let (mut pos, mut psi) = (base.position(), base.heading);
+        for &beta in betas {
+            let (sp, cp) = psi.sin_cos();
+            let dir = v2(cp, sp);
+            let start = pos + dir * c;
+            let (sb, cb, chord) = sin_cos_sinc(0.5 * beta);
+            pos = start + rotate(dir, cb, sb) * (l * chord);
+            psi += beta;
+        }
+        Ok(Pose2::at(pos, psi))
+    }
+
+    /// [`BodyLayout::planar_visit`] that stops once `visit` returns false: the points
+    /// visited until then are [`BodyLayout::planar_visit`]'s, bit for bit, and the
+    /// tip pose is `None` when it stopped (for a cost that can stop once it knows it
+    /// is no better than a bound).
+    /// Errors: `betas.len() != sections`.
+    #[inline]
+    pub fn planar_visit_while<F: FnMut(usize, Vec2) -> bool>(
+        &self,
+        base: Pose2,
+        betas: &[f64],
+        mut visit: F,
+    ) -> Result<Option<Pose2>> {
+        self.check_count(betas.len())?;
+        let pos = base.position();
+        if !visit(0, pos) {
+            return Ok(None);
+        }
+        let start = SectionStart {
+            k: 1,
+            pos,
+            heading: base.heading,
+        };
+        Ok(self.sections_from(0, start, betas, &mut [], &mut visit))
     }
 
     /// The pass of [`BodyLayout::planar_visit`] from section `from` on: `start` must be
@@ -199,20 +251,29 @@ impl BodyLayout {
         mut visit: F,
     ) -> Result<Pose2> {
         self.check_count(betas.len())?;
-        Ok(self.sections_from(from, start, betas, &mut [], &mut visit))
+        // `go` never stops the pass, so it always ends at the tip.
+        let mut go = |k, p| {
+            visit(k, p);
+            true
+        };
+        let base = Pose2::at(start.pos, start.heading);
+        Ok(self
+            .sections_from(from, start, betas, &mut [], &mut go)
+            .unwrap_or(base))
     }
 
     /// Sections `from..` of a body pass from `start`, recording the starts of those
-    /// `starts` holds.
+    /// `starts` holds; the tip pose, or `None` once `visit` returned false (then no
+    /// further point is visited).
     #[inline(always)]
-    fn sections_from<F: FnMut(usize, Vec2)>(
+    fn sections_from<F: FnMut(usize, Vec2) -> bool>(
         &self,
         from: usize,
         start: SectionStart,
         betas: &[f64],
         starts: &mut [SectionStart],
         visit: &mut F,
-    ) -> Pose2 {
+    ) -> Option<Pose2> {
         let (c, l, h) = (self.connector_length, self.arc_length, self.spacing);
         let uniform = self.arc_s.len() - 1;
         let mut pos = start.pos;
@@ -229,7 +290,9 @@ impl BodyLayout {
             let (sp, cp) = psi.sin_cos();
             let dir = v2(cp, sp);
             for &s in &self.connector_s {
-                visit(k, pos + dir * s);
+                if !visit(k, pos + dir * s) {
+                    return None;
+                }
                 k += 1;
             }
             let start = pos + dir * c;
@@ -248,16 +311,22 @@ impl BodyLayout {
                 let mut p = start;
                 for _ in 0..uniform / 2 {
                     p += even;
-                    visit(k, p);
+                    if !visit(k, p) {
+                        return None;
+                    }
                     p += odd;
-                    visit(k + 1, p);
+                    if !visit(k + 1, p) {
+                        return None;
+                    }
                     k += 2;
                     even = rotate(even, c2, s2);
                     odd = rotate(odd, c2, s2);
                 }
                 if uniform % 2 == 1 {
                     p += even;
-                    visit(k, p);
+                    if !visit(k, p) {
+                        return None;
+                    }
                     k += 1;
                 }
             }
@@ -265,11 +334,13 @@ impl BodyLayout {
             let (sb, cb, chord) = sin_cos_sinc(0.5 * beta);
             pos = start + rotate(dir, cb, sb) * (l * chord);
             psi += beta;
-            visit(k, pos);
+            if !visit(k, pos) {
+                return None;
+            }
             k += 1;
         }
         debug_assert_eq!(k, self.len());
-        Pose2::at(pos, psi)
+        Some(Pose2::at(pos, psi))
     }
 
     /// The derivatives `jac[j][k] = ∂P_k/∂β_j` of the planar body points of a pass with

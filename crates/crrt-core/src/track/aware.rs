@@ -11,6 +11,7 @@
 use super::cost::StepProblem;
 use crate::collision::DistanceGrid;
 use crate::error::Result;
+use crate::geom::Vec2;
 use crate::pso::{self, PsoConfig, PsoResult};
 
 /// Weight μ of the penetration term (1/mm), as in the repair: 1 mm of penetration
@@ -27,16 +28,21 @@ pub(crate) struct Aware<'a> {
 }
 
 impl Aware<'_> {
-    /// `G` of `betas` on `problem`.
+    /// Body point k's penalty at `p`.
     #[inline]
+    fn penalty(&self, k: usize, p: Vec2) -> f64 {
+        if k < self.first {
+            return 0.0;
+        }
+        let rho = (self.target - self.grid.clearance(p)).max(0.0);
+        PENALTY * rho * rho
+    }
+
+    /// `G` of `betas` on `problem`, in full (the swarm's evaluations stop early; the
+    /// tests compare its result with the swarm's on this).
+    #[cfg(test)]
     pub fn cost(&self, problem: &StepProblem<'_>, betas: &[f64]) -> f64 {
-        problem.cost_plus(betas, |k, p| {
-            if k < self.first {
-                return 0.0;
-            }
-            let rho = (self.target - self.grid.clearance(p)).max(0.0);
-            PENALTY * rho * rho
-        })
+        problem.cost_plus(betas, |k, p| self.penalty(k, p))
     }
 
     /// Deepest penetration (mm) of the checked body points of `betas` into the body
@@ -62,6 +68,10 @@ impl Aware<'_> {
         starts: &[&[f64]],
     ) -> Result<PsoResult> {
         let starts = &starts[..starts.len().min(config.particles)];
-        pso::minimize(config, bounds, starts, |b| self.cost(problem, b))
+        // Each evaluation stops once it cannot beat its particle's best: the result
+        // is `pso::minimize`'s with `cost`, bit for bit.
+        let capped =
+            |b: &[f64], cap: f64| problem.cost_plus_capped(b, cap, |k, p| self.penalty(k, p));
+        pso::minimize_capped(config, bounds, starts, capped, &mut |_, _| true)
     }
 }

@@ -5,6 +5,10 @@ use crate::error::Result;
 use crate::geom::Vec2;
 use crate::kinematics::{BodyLayout, Pose2, Robot, SectionStart};
 
+/// How often (in body points) [`StepProblem::cost_capped`] and
+/// [`StepProblem::cost_plus_capped`] compare what they know of the cost with its cap.
+const CAP_CHECK: usize = 8;
+
 /// The targets of one step, computed once and shared (read-only) by every particle.
 #[derive(Debug, Clone)]
 pub(crate) struct StepProblem<'a> {
@@ -149,6 +153,58 @@ impl<'a> StepProblem<'a> {
         }
     }
 
+    /// [`StepProblem::cost_plus`] for a swarm that tells each evaluation its
+    /// particle's best so far ([`crate::pso::minimize_capped`]): once a part of F
+    /// known so far exceeds `cap` — first the tip term `λ·E_tip` (from the section
+    /// ends alone), then that plus `sqrt(Σ_{i≤k} |P_i − Q_i|² / N)` and the penalties
+    /// so far, checked every [`CAP_CHECK`] points — the pass stops and returns that
+    /// part, which the full cost is at least (its sums only grow, and so do its
+    /// rounded additions). Below `cap` the value is `cost_plus`'s bit for bit, so a
+    /// swarm's result is the same.
+    #[inline]
+    pub fn cost_plus_capped(
+        &self,
+        betas: &[f64],
+        cap: f64,
+        mut penalty: impl FnMut(usize, Vec2) -> f64,
+    ) -> f64 {
+        let targets = &self.targets;
+        let n = targets.len() as f64;
+        let Some(tip_term) = self.tip_term(betas) else {
+            return f64::INFINITY;
+        };
+        if tip_term > cap {
+            return tip_term;
+        }
+        let (mut sum, mut extra, mut known) = (0.0, 0.0, 0.0);
+        let tip = self.layout.planar_visit_while(self.base, betas, |k, p| {
+            sum += (p - targets[k]).norm_squared();
+            extra += penalty(k, p);
+            if k % CAP_CHECK == CAP_CHECK - 1 {
+                known = (sum / n).sqrt() + tip_term + extra;
+                return known <= cap;
+            }
+            true
+        });
+        match tip {
+            Ok(Some(tip)) => {
+                let e_tip = (tip.position() - targets[targets.len() - 1]).norm();
+                (sum / n).sqrt() + self.lambda * e_tip + extra
+            }
+            Ok(None) => known,
+            Err(_) => f64::INFINITY,
+        }
+    }
+
+    /// F's tip term `λ·E_tip` of `betas`, bit for bit as the full pass gives it (from
+    /// [`BodyLayout::planar_tip`]; `None` for a wrong number of bends): a lower bound on
+    /// F known before any body point.
+    #[inline]
+    fn tip_term(&self, betas: &[f64]) -> Option<f64> {
+        let tip = self.layout.planar_tip(self.base, betas).ok()?;
+        Some(self.lambda * (tip.position() - self.targets[self.targets.len() - 1]).norm())
+    }
+
     /// The targets Q_k, base to tip.
     pub fn targets(&self) -> &[Vec2] {
         &self.targets
@@ -197,6 +253,39 @@ impl<'a> StepProblem<'a> {
     #[inline]
     pub fn cost(&self, betas: &[f64]) -> f64 {
         self.errors(betas).cost
+    }
+
+    /// [`StepProblem::cost`] that stops once it knows F exceeds `cap`, as
+    /// [`StepProblem::cost_plus_capped`] does (there the part known past the tip term
+    /// is E_path's over the points so far): below `cap` the value is `cost`'s bit for
+    /// bit.
+    #[inline]
+    pub fn cost_capped(&self, betas: &[f64], cap: f64) -> f64 {
+        let targets = &self.targets;
+        let n = targets.len() as f64;
+        let Some(tip_term) = self.tip_term(betas) else {
+            return f64::INFINITY;
+        };
+        if tip_term > cap {
+            return tip_term;
+        }
+        let (mut sum, mut known) = ([0.0; 2], 0.0);
+        let tip = self.layout.planar_visit_while(self.base, betas, |k, p| {
+            sum[k & 1] += (p - targets[k]).norm_squared();
+            if k % CAP_CHECK == CAP_CHECK - 1 {
+                known = ((sum[0] + sum[1]) / n).sqrt() + tip_term;
+                return known <= cap;
+            }
+            true
+        });
+        match tip {
+            Ok(Some(tip)) => {
+                self.errors_of(sum, tip.position() - targets[targets.len() - 1])
+                    .cost
+            }
+            Ok(None) => known,
+            Err(_) => f64::INFINITY,
+        }
     }
 
     /// The bends read off the trajectory: for each section, the trajectory's heading

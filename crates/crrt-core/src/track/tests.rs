@@ -4,7 +4,7 @@ use super::tracker::stations;
 use super::*;
 use crate::collision::CollisionChecker;
 use crate::error::CrrtError;
-use crate::geom::v2;
+use crate::geom::{Vec2, v2};
 use crate::kinematics::{Pose2, Robot, wrap_angle};
 use crate::map::GridMap;
 use crate::pso::PsoConfig;
@@ -875,4 +875,129 @@ fn errors_into_gives_the_errors_and_the_body_of_the_bends_bit_for_bit() {
         }
         assert!(problem.errors_into(&[0.1], &mut body).is_err());
     }
+}
+
+#[test]
+fn capped_costs_are_the_full_costs_up_to_their_cap_and_bound_them_beyond() {
+    let (robot, traj) = reachable();
+    let layout = robot.body_layout().unwrap();
+    // A penalty of the obstacle-aware swarm's kind: nonnegative, point by point.
+    let penalty = |k: usize, p: Vec2| if k > 20 { (0.01 * p.x).max(0.0) } else { 0.0 };
+    let (mut below, mut beyond) = (0, 0);
+    for s in [300.0, 900.0, traj.length()] {
+        let problem = super::cost::StepProblem::new(&layout, &traj, s, robot.length(), 0.7);
+        let guess = problem.heading_guess(&traj, &robot);
+        for t in 0..6 {
+            let betas = moved_bends(&guess, |j| 0.3 * t as f64 * ((j * 7 + t) as f64).sin());
+            let tip = layout.planar_tip(problem.base(), &betas).unwrap();
+            let mut last = v2(f64::NAN, f64::NAN);
+            let end = layout
+                .planar_visit(problem.base(), &betas, |_, p| last = p)
+                .unwrap();
+            assert_eq!(tip, end, "s = {s}, trial {t}: the tip pose bit for bit");
+            assert_eq!(tip.position(), last);
+            let full = [problem.cost(&betas), problem.cost_plus(&betas, penalty)];
+            for f in [0.0, 0.05, 0.3, 0.7, 0.99, 1.0, 1.5, f64::INFINITY] {
+                for (i, &want) in full.iter().enumerate() {
+                    let cap = if f.is_finite() { want * f } else { f };
+                    let got = if i == 0 {
+                        problem.cost_capped(&betas, cap)
+                    } else {
+                        problem.cost_plus_capped(&betas, cap, penalty)
+                    };
+                    if want <= cap {
+                        assert_eq!(got.to_bits(), want.to_bits(), "s = {s}, trial {t}, cap {f}");
+                        below += 1;
+                    } else {
+                        assert!(
+                            got > cap && got <= want,
+                            "s = {s}, trial {t}, cap {f}: {got}"
+                        );
+                        beyond += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(problem.cost_capped(&[0.1], 1.0), f64::INFINITY);
+        assert_eq!(
+            problem.cost_plus_capped(&[0.1], 1.0, penalty),
+            f64::INFINITY
+        );
+    }
+    assert!(below > 50 && beyond > 50, "{below} below, {beyond} beyond");
+}
+
+#[test]
+fn swarms_on_the_capped_costs_are_the_swarms_on_the_full_costs() {
+    let (robot, traj) = reachable();
+    let layout = robot.body_layout().unwrap();
+    let bounds = vec![(-robot.max_bend, robot.max_bend); robot.sections];
+    let penalty = |k: usize, p: Vec2| {
+        if k > 30 {
+            (0.02 * (p.y - 100.0)).max(0.0)
+        } else {
+            0.0
+        }
+    };
+    for (i, s) in [400.0, 1000.0, traj.length()].into_iter().enumerate() {
+        let problem = super::cost::StepProblem::new(&layout, &traj, s, robot.length(), 1.0);
+        let guess = problem.heading_guess(&traj, &robot);
+        let config = PsoConfig {
+            seed: 11 + i as u64,
+            iterations: 60,
+            parallel: false,
+            ..PsoConfig::default()
+        };
+        let plain = crate::pso::minimize(&config, &bounds, &[&guess], |b| problem.cost(b));
+        let capped = crate::pso::minimize_capped(
+            &config,
+            &bounds,
+            &[&guess],
+            |b, cap| problem.cost_capped(b, cap),
+            &mut |_, _| true,
+        );
+        assert_eq!(plain.unwrap(), capped.unwrap(), "s = {s}");
+        let plain = crate::pso::minimize(&config, &bounds, &[], |b| problem.cost_plus(b, penalty));
+        let capped = crate::pso::minimize_capped(
+            &config,
+            &bounds,
+            &[],
+            |b, cap| problem.cost_plus_capped(b, cap, penalty),
+            &mut |_, _| true,
+        );
+        assert_eq!(plain.unwrap(), capped.unwrap(), "s = {s}, with a penalty");
+    }
+}
+
+#[test]
+fn the_obstacle_aware_swarm_is_the_swarm_on_its_full_cost() {
+    let robot = Robot::default();
+    let (traj, _, map) = straight_past_a_block();
+    let checker = CollisionChecker::new(&map);
+    let grid = checker.distance_grid();
+    let layout = robot.body_layout().unwrap();
+    let bounds = vec![(-robot.max_bend, robot.max_bend); robot.sections];
+    let aware = super::aware::Aware {
+        grid,
+        target: robot.body_radius + 2.0,
+        radius: robot.body_radius,
+        first: 0,
+    };
+    let mut touched = 0;
+    for (i, s) in [1000.0, 1300.0, 1800.0].into_iter().enumerate() {
+        let problem = super::cost::StepProblem::new(&layout, &traj, s, robot.length(), 1.0);
+        let guess = problem.heading_guess(&traj, &robot);
+        touched += usize::from(aware.depth(&problem, &guess) > 0.0);
+        let config = PsoConfig {
+            seed: 5 + i as u64,
+            iterations: 50,
+            parallel: false,
+            ..PsoConfig::default()
+        };
+        let full = crate::pso::minimize(&config, &bounds, &[&guess], |b| aware.cost(&problem, b));
+        let swarm = aware.minimize(&problem, &config, &bounds, &[&guess]);
+        assert_eq!(swarm.unwrap(), full.unwrap(), "s = {s}");
+    }
+    // The straight body passes the block 5 mm from its axis: the penalty is in play.
+    assert!(touched >= 2, "{touched}");
 }

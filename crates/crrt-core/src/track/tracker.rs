@@ -740,7 +740,10 @@ impl Context<'_> {
             ..params.pso.clone()
         };
         let starts: Vec<&[f64]> = initial.iter().map(Vec::as_slice).collect();
-        let swarm = pso::minimize(&config, &self.bounds, &starts, |b| problem.cost(b))?;
+        // Each evaluation stops once it cannot beat its particle's best: the swarm's
+        // result is `pso::minimize`'s with `problem.cost`, bit for bit.
+        let capped = |b: &[f64], cap: f64| problem.cost_capped(b, cap);
+        let swarm = pso::minimize_capped(&config, &self.bounds, &starts, capped, &mut |_, _| true)?;
         evaluations += swarm.evaluations;
         // The swarm keeps its start unless a strictly lower cost turns up (ties go to
         // the start, particle 0), so an unchanged best means no improvement.
