@@ -170,12 +170,10 @@ impl<'a> StepProblem<'a> {
     ) -> f64 {
         let targets = &self.targets;
         let n = targets.len() as f64;
-        let Some(tip_term) = self.tip_term(betas) else {
-            return f64::INFINITY;
+        let tip_term = match self.tip_first(betas, cap) {
+            Ok(t) => t,
+            Err(value) => return value,
         };
-        if tip_term > cap {
-            return tip_term;
-        }
         let (mut sum, mut extra, mut known) = (0.0, 0.0, 0.0);
         let tip = self.layout.planar_visit_while(self.base, betas, |k, p| {
             sum += (p - targets[k]).norm_squared();
@@ -197,12 +195,17 @@ impl<'a> StepProblem<'a> {
     }
 
     /// F's tip term `λ·E_tip` of `betas`, bit for bit as the full pass gives it (from
-    /// [`BodyLayout::planar_tip`]; `None` for a wrong number of bends): a lower bound on
-    /// F known before any body point.
+    /// [`BodyLayout::planar_tip`]), a lower bound on F known before any body point; or
+    /// what a capped cost returns at once: that term where it exceeds `cap`, `+∞` for
+    /// a wrong number of bends.
     #[inline]
-    fn tip_term(&self, betas: &[f64]) -> Option<f64> {
-        let tip = self.layout.planar_tip(self.base, betas).ok()?;
-        Some(self.lambda * (tip.position() - self.targets[self.targets.len() - 1]).norm())
+    fn tip_first(&self, betas: &[f64], cap: f64) -> std::result::Result<f64, f64> {
+        let tip = self
+            .layout
+            .planar_tip(self.base, betas)
+            .map_err(|_| f64::INFINITY)?;
+        let term = self.lambda * (tip.position() - self.targets[self.targets.len() - 1]).norm();
+        if term > cap { Err(term) } else { Ok(term) }
     }
 
     /// The targets Q_k, base to tip.
@@ -263,12 +266,10 @@ impl<'a> StepProblem<'a> {
     pub fn cost_capped(&self, betas: &[f64], cap: f64) -> f64 {
         let targets = &self.targets;
         let n = targets.len() as f64;
-        let Some(tip_term) = self.tip_term(betas) else {
-            return f64::INFINITY;
+        let tip_term = match self.tip_first(betas, cap) {
+            Ok(t) => t,
+            Err(value) => return value,
         };
-        if tip_term > cap {
-            return tip_term;
-        }
         let (mut sum, mut known) = ([0.0; 2], 0.0);
         let tip = self.layout.planar_visit_while(self.base, betas, |k, p| {
             sum[k & 1] += (p - targets[k]).norm_squared();
