@@ -1,114 +1,137 @@
 //! Euclidean distance transform (Felzenszwalb & Huttenlocher), written by hand: it is a
 //! short, well-known algorithm and no maintained crate offers it on a plain bool grid.
 
+use rayon::prelude::*;
+
+/// Rows per task of the row pass (the rows are independent).
+const ROWS_PER_TASK: usize = 32;
+
 /// For every cell, the Euclidean distance in cells from its centre to the nearest
 /// occupied cell's centre (0 on obstacles, `f32::INFINITY` if there are none).
 ///
 /// Two passes, both over rows in memory order: the vertical distance to the nearest
 /// occupied cell of each column (a downward and an upward sweep, in integers), then per
 /// row the lower envelope of the parabolas `g(c)² + (x − c)²` (in integers too, so each
-/// distance is the square root of an exact integer).
+/// distance is the square root of an exact integer). The row pass runs on rayon's
+/// threads, blocks of rows at a time; the values do not depend on how many.
 pub fn distance_transform(width: usize, height: usize, occupied: &[bool]) -> Vec<f32> {
-    const NONE: u32 = u32::MAX;
     let (w, h) = (width, height);
-    let mut g = vec![NONE; w * h];
-    for r in 0..h {
-        for c in 0..w {
-            let i = r * w + c;
-            if occupied[i] {
-                g[i] = 0;
-            } else if r > 0 && g[i - w] != NONE {
-                g[i] = g[i - w] + 1;
-            }
-        }
+    if w == 0 || h == 0 {
+        return Vec::new();
     }
-    for r in (0..h.saturating_sub(1)).rev() {
-        for c in 0..w {
-            let i = r * w + c;
-            let below = g[i + w];
-            if below != NONE && below + 1 < g[i] {
-                g[i] = below + 1;
-            }
-        }
-    }
-    // Per row, the lower envelope of the parabolas of the columns with an occupied
-    // cell (`g` finite), in exact integers.
-    let mut env = Envelope::with_capacity(w);
+    let g = column_distances(w, h, occupied);
     let mut out = vec![0f32; w * h];
-    for r in 0..h {
-        let row = &g[r * w..(r + 1) * w];
-        let cells = &mut out[r * w..(r + 1) * w];
-        let finite = row.iter().enumerate().filter(|&(_, &gc)| gc != NONE);
-        env.build(finite.map(|(c, &gc)| (c as i64, gc as i64 * gc as i64)));
-        env.fill(cells);
-    }
+    let block = w * ROWS_PER_TASK;
+    out.par_chunks_mut(block)
+        .zip(g.par_chunks(block))
+        .for_each(|(out, g)| {
+            let mut envelope = Envelope::new(w);
+            for (row, cells) in g.chunks_exact(w).zip(out.chunks_exact_mut(w)) {
+                envelope.fill_row(row, cells);
+            }
+        });
     out
 }
 
-/// The lower envelope of parabolas `(x − c)² + f` (c increasing) of one row, as the
-/// 1D transform of Felzenszwalb & Huttenlocher with the breakpoints kept as exact
-/// fractions: every value is an integer (`dx² + g²`, below 2^62 for rows and columns of
-/// fewer than 2^20 cells), so the distances equal those of any exact transform.
+/// No occupied cell in the column (above or below).
+const NONE: u32 = u32::MAX;
+
+/// Per cell, the number of cells to the nearest occupied cell of its column
+/// ([`NONE`] if there is none): a downward sweep, then an upward one, each a row at a
+/// time (`NONE` saturates, so it stays `NONE`).
+fn column_distances(w: usize, h: usize, occupied: &[bool]) -> Vec<u32> {
+    let mut g = vec![NONE; w * h];
+    for (gc, &o) in g[..w].iter_mut().zip(&occupied[..w]) {
+        *gc = if o { 0 } else { NONE };
+    }
+    for r in 1..h {
+        let (above, rest) = g.split_at_mut(r * w);
+        let above = &above[(r - 1) * w..];
+        let occupied = &occupied[r * w..(r + 1) * w];
+        for ((gc, &a), &o) in rest[..w].iter_mut().zip(above).zip(occupied) {
+            *gc = if o { 0 } else { a.saturating_add(1) };
+        }
+    }
+    for r in (0..h - 1).rev() {
+        let (head, below) = g.split_at_mut((r + 1) * w);
+        for (gc, &b) in head[r * w..].iter_mut().zip(&below[..w]) {
+            *gc = (*gc).min(b.saturating_add(1));
+        }
+    }
+    g
+}
+
+/// The lower envelope of the parabolas `(x − c)² + f` of one row (the 1D transform of
+/// Felzenszwalb & Huttenlocher) with the breakpoints kept as exact fractions: every
+/// value is an integer (`dx² + g²`, below 2^62 for rows and columns of fewer than 2^20
+/// cells), so the distances equal those of any exact transform. Buffers for one row
+/// of `w` cells, reused row after row.
 struct Envelope {
-    /// The parabolas on the envelope: (c, f).
-    parabolas: Vec<(i64, i64)>,
-    /// Where parabola i + 1 takes over from parabola i, as (numerator, denominator > 0).
-    breaks: Vec<(i64, i64)>,
+    /// Column of each parabola on the envelope.
+    c: Vec<i64>,
+    /// `f + c²` of each: the intersection's numerator is a difference of two of them.
+    key: Vec<i64>,
+    /// Where parabola k takes over from parabola k − 1: at x > `num[k] / den[k]`
+    /// (den > 0; k = 0 unused).
+    num: Vec<i64>,
+    den: Vec<i64>,
+    /// Each cell's squared distance, before the square roots.
+    squared: Vec<f64>,
 }
 
 impl Envelope {
-    fn with_capacity(n: usize) -> Self {
+    fn new(w: usize) -> Self {
         Envelope {
-            parabolas: Vec::with_capacity(n),
-            breaks: Vec::with_capacity(n),
+            c: vec![0; w],
+            key: vec![0; w],
+            num: vec![0; w],
+            den: vec![1; w],
+            squared: vec![0.0; w],
         }
     }
 
-    /// The envelope of `parabolas` (in increasing c).
-    fn build(&mut self, parabolas: impl Iterator<Item = (i64, i64)>) {
-        self.parabolas.clear();
-        self.breaks.clear();
-        for (q, fq) in parabolas {
-            let mut cut = (i64::MIN, 1);
-            while let Some(&(p, fp)) = self.parabolas.last() {
-                // Where (x − q)² + fq meets (x − p)² + fp.
-                let s = ((fq + q * q) - (fp + p * p), 2 * (q - p));
-                match self.breaks.last() {
-                    // Parabola p is hidden if q takes over before p does.
-                    Some(&z) if s.0 * z.1 <= z.0 * s.1 => {
-                        self.parabolas.pop();
-                        self.breaks.pop();
-                    }
-                    _ => {
-                        cut = s;
-                        break;
-                    }
-                }
-            }
-            if !self.parabolas.is_empty() {
-                self.breaks.push(cut);
-            }
-            self.parabolas.push((q, fq));
-        }
-    }
-
-    /// The envelope's square root at each cell of `out` (∞ where it has no parabola).
-    fn fill(&self, out: &mut [f32]) {
-        if self.parabolas.is_empty() {
+    /// The distances of the row whose column distances are `g` into `out`.
+    fn fill_row(&mut self, g: &[u32], out: &mut [f32]) {
+        let w = g.len();
+        let (c, key) = (&mut self.c[..w], &mut self.key[..w]);
+        let (num, den) = (&mut self.num[..w], &mut self.den[..w]);
+        let mut finite = g.iter().enumerate().filter(|&(_, &gc)| gc != NONE);
+        let Some((q0, &g0)) = finite.next() else {
             out.fill(f32::INFINITY);
             return;
+        };
+        let q0 = q0 as i64;
+        (c[0], key[0]) = (q0, g0 as i64 * g0 as i64 + q0 * q0);
+        let mut n = 1;
+        for (q, &gq) in finite {
+            let q = q as i64;
+            let kq = gq as i64 * gq as i64 + q * q;
+            loop {
+                // Where (x − q)² + fq meets the last parabola; that one is hidden if
+                // q takes over before it does.
+                let k = n - 1;
+                let (sn, sd) = (kq - key[k], 2 * (q - c[k]));
+                if k > 0 && sn * den[k] <= num[k] * sd {
+                    n = k;
+                } else {
+                    (num[n], den[n]) = (sn, sd);
+                    break;
+                }
+            }
+            (c[n], key[n]) = (q, kq);
+            n += 1;
         }
         let mut k = 0;
-        for (x, o) in out.iter_mut().enumerate() {
+        for (x, d) in self.squared[..w].iter_mut().enumerate() {
             let x = x as i64;
             // Move on while the next parabola takes over before x.
-            while let Some(&(num, den)) = self.breaks.get(k)
-                && num < x * den
-            {
+            while k + 1 < n && num[k + 1] < x * den[k + 1] {
                 k += 1;
             }
-            let (c, f) = self.parabolas[k];
-            *o = (((x - c) * (x - c) + f) as f64).sqrt() as f32;
+            *d = ((x - c[k]) * (x - c[k]) + key[k] - c[k] * c[k]) as f64;
+        }
+        for (o, &d) in out.iter_mut().zip(&self.squared[..w]) {
+            *o = d.sqrt() as f32;
         }
     }
 }
