@@ -15,7 +15,9 @@ use crrt_suite::{capsule_clear_local, cli, rect_map};
 
 /// The oracle: whether every capsule of every step's body whose far end lies at or
 /// beyond the trajectory's start (body arc position `s − ℓ + d_k ≥ 0`) clears the
-/// cells and the border with radius `r`.
+/// cells and the border with radius `r`, a capsule straddling the start from the
+/// start on (the point at the start's fraction of its span; the feeder line before
+/// it is the insertion channel).
 fn oracle_clear(map: &GridMap, t: &TrackResult, r: f64) -> Result<(), String> {
     let layout = t.robot.body_layout().unwrap();
     let d = layout.d();
@@ -29,8 +31,17 @@ fn oracle_clear(map: &GridMap, t: &TrackResult, r: f64) -> Result<(), String> {
             .map(|p| v2(p[0], p[1]))
             .collect();
         for k in 0..body.len() - 1 {
-            let on_feeder = step.s - length + d[k + 1] < -1e-9;
-            if !on_feeder && !capsule_clear_local(map, body[k], body[k + 1], r) {
+            let (s0, s1) = (step.s - length + d[k], step.s - length + d[k + 1]);
+            if s1 < -1e-9 {
+                continue;
+            }
+            let (a, b) = (body[k], body[k + 1]);
+            let a = if s0 < -1e-9 {
+                a + (b - a) * (-s0 / (s1 - s0)).min(1.0)
+            } else {
+                a
+            };
+            if !capsule_clear_local(map, a, b, r) {
                 return Err(format!("step s = {}: capsule {k} touches", step.s));
             }
         }
@@ -85,7 +96,8 @@ fn assert_note(run: &crrt_core::safety::SafeRun, needle: &str) {
 }
 
 /// Each colliding step, and only those, names where it reaches deepest: one of its
-/// body points (at its own d_k) off the feeder part (an end of a checked capsule),
+/// body points (at its own d_k) off the feeder part (an end of a checked capsule
+/// at or beyond the start),
 /// with an obstacle or the border within the clearance left there plus half a
 /// body-point spacing (the deepest place lies on a capsule that ends there).
 fn check_contacts(map: &GridMap, t: &TrackResult) {
@@ -102,7 +114,7 @@ fn check_contacts(map: &GridMap, t: &TrackResult) {
             .unwrap_or_else(|| panic!("s = {}: {} mm is no body point's d_k", step.s, c.along_mm));
         assert_eq!(step.body.as_ref().expect("body points")[j], c.point);
         assert!(
-            step.s - length + c.along_mm >= -spacing - 1e-9,
+            step.s - length + c.along_mm >= -1e-9,
             "s = {}: the contact {} mm along the body lies on the feeder part",
             step.s,
             c.along_mm
@@ -635,10 +647,9 @@ fn the_turning_radii_run_two_at_a_time_with_the_sequential_result_for_any_thread
 
 #[test]
 fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe() {
-    // `crrt bench safety --seed 1`'s map 11 (map seed 12, 19 obstacles): every round at
-    // every turning radius touches (3 steps at best, 3.7 mm deep, path error 2.58 %);
-    // a round starting 0.3 rad further counter-clockwise than the first round, at
-    // 1.5 × R_min, is safe and kept.
+    // `crrt bench safety --seed 3101`'s map 1 (map seed 3102, 15 obstacles): every
+    // round at every turning radius touches (38 steps at best); a round starting 0.3 rad
+    // from the first round's heading, at 1.5 × R_min, is safe and kept.
     use crrt_core::safety::SafetyParams;
     // (The last passes, a longer margin ramp and a lower tip weight, and the curve
     // shaping are off: the second would make this map safe too.)
@@ -649,7 +660,7 @@ fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe
         long_ramp: None,
         ..SafetyParams::default()
     };
-    let (map, without) = bench_run_with(12, 19, &none);
+    let (map, without) = bench_run_with(3102, 15, &none);
     let t = without.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert!(!t.summary.safe, "{:?}", without.notes);
@@ -661,11 +672,11 @@ fn other_start_headings_are_tried_after_every_turning_radius_and_kept_where_safe
         open_lattice: false,
         ..none.clone()
     };
-    let (_, first) = bench_run_with(12, 19, &first_only);
+    let (_, first) = bench_run_with(3102, 15, &first_only);
     assert_eq!(first.rounds, 1, "{:?}", first.notes);
     let h0 = first.smooth.as_ref().unwrap().samples[0][3];
 
-    let (map, run) = bench_run(12, 19);
+    let (map, run) = bench_run(3102, 15);
     let t = run.track.as_ref().unwrap();
     check_good(&map, t);
     assert!(run.rounds > without.rounds);
@@ -780,9 +791,12 @@ fn a_graze_in_the_last_steps_is_repaired_with_the_tip_on_a_goal_that_only_just_k
 #[test]
 fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_safe_route() {
     // `crrt bench safety --seed 1 --run-seed-offset 1000`'s map 19 (map seed 20, 27
-    // obstacles, run seed 1020): every round takes the diagonal through the middle and
-    // touches (17 steps at best, 9.4 mm deep). With the map blocked at those contacts
-    // the rounds find the route along y ≈ 250 and up x ≈ 840, which is safe.
+    // obstacles, run seed 1020) with the rounds at R_min alone and no start headings:
+    // every round takes the diagonal through the middle and touches (23 steps at best,
+    // the body's axis reaching an obstacle). With the map blocked at those contacts the
+    // rounds find a route that is safe. (With the default turning radii a round at 2 ×
+    // R_min is safe already, since the body's part on the feeder line is left out up to
+    // the start itself.)
     use crrt_core::collision::CollisionChecker;
     use crrt_core::safety::SafetyParams;
     let map = bench_job_map(20, 27);
@@ -792,6 +806,8 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     // (The last passes, a longer margin ramp and a lower tip weight, are off: the
     // second would make this map safe too, in another way.)
     let off = SafetyParams {
+        turn_radii: vec![1.0],
+        start_headings: vec![],
         shape: false,
         around_contacts: false,
         low_tip_weight: None,
@@ -803,11 +819,11 @@ fn a_run_whose_every_round_touches_plans_again_around_the_contacts_and_keeps_a_s
     check_verdict(&map, t0);
     assert!(!t0.summary.safe, "{:?}", without.notes);
 
-    // (Off by default; with the default passes the longer ramp saves this map too.)
+    // (Off by default.)
     let run = run_with(&SafetyParams {
         around_contacts: true,
         low_tip_weight: Some(crrt_core::safety::LOW_TIP_WEIGHT),
-        ..SafetyParams::default()
+        ..off.clone()
     });
     let t = run.track.as_ref().unwrap();
     check_good(&map, t);

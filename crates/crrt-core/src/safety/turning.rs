@@ -2,6 +2,7 @@
 //! contacts.
 
 use super::*;
+use crate::track::checked_part;
 
 /// One turning radius of [`ramped`]: the job planning and smoothing with it, its
 /// factor, and whether it is the first tried.
@@ -179,8 +180,8 @@ pub(super) fn ramped_at(
 
 /// Calls `visit(s_k, a, b)` for every checked body segment `a`–`b` of `track`'s
 /// touching steps (in order, base to tip), `s_k` being the arc length of its end's
-/// target on `traj` (segments on the feeder line skipped unless the job checks the
-/// feeder).
+/// target on `traj` (the part on the feeder line left out unless the job checks the
+/// feeder, as the tracker's collision check does: [`checked_part`]).
 pub(super) fn touching_segments(
     job: &Job<'_>,
     track: &TrackResult,
@@ -190,7 +191,8 @@ pub(super) fn touching_segments(
     let robot = &track.robot;
     let layout = robot.body_layout()?;
     let length = robot.length();
-    let start_s = traj.start() - 1e-9;
+    let start = (!job.track.check_feeder).then(|| traj.start());
+    let d = layout.d();
     for step in track.steps.iter().filter(|s| s.collision) {
         let base = Pose2 {
             x: step.base[0],
@@ -199,11 +201,10 @@ pub(super) fn touching_segments(
         };
         let pts = layout.planar(base, &step.bend)?;
         for (k, w) in pts.windows(2).enumerate() {
-            let s_k = step.s - length + layout.d()[k + 1];
-            if !job.track.check_feeder && s_k < start_s {
-                continue;
+            let (s0, s_k) = (step.s - length + d[k], step.s - length + d[k + 1]);
+            if let Some((a, b, _)) = checked_part(w[0], w[1], s0, s_k, start) {
+                visit(s_k, a, b);
             }
-            visit(s_k, w[0], w[1]);
         }
     }
     Ok(())

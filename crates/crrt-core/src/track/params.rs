@@ -87,8 +87,8 @@ pub struct TrackParams {
     pub repair_bound_pct: f64,
     /// Also check the part of the body that is still on the feeder line (whose targets
     /// lie before the trajectory's start) against obstacles and the map border. It is
-    /// the insertion channel, usually outside the map, so it is not checked by default.
-    /// Default false.
+    /// the insertion channel, usually outside the map, so it is not checked by default
+    /// (a capsule reaching past the start is checked from the start on). Default false.
     pub check_feeder: bool,
     /// Measure the run time (`summary.time_s`); false writes 0 so that identical runs
     /// give byte-identical output. Default true.

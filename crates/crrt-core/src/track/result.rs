@@ -108,8 +108,9 @@ pub struct TrackStep {
     /// The minimized cost `F = E_path + λ·E_tip` (mm, Eq. 18).
     pub cost: f64,
     /// Whether the body (capsules of `body_radius` between consecutive body points)
-    /// touches an obstacle or leaves the map, the feeder part excepted unless
-    /// `check_feeder` is set.
+    /// touches an obstacle or leaves the map, the part on the feeder line (targeting
+    /// arc lengths before the trajectory's start) excepted unless `check_feeder` is
+    /// set: a capsule reaching past the start is checked from the start on.
     pub collision: bool,
     /// How deep the body reaches into its clearance at this step (mm): the largest
     /// `body_radius − d` over the checked capsules, `d` the exact distance of a capsule's
@@ -164,7 +165,8 @@ pub struct TrackSummary {
     /// Number of steps whose `collision` flag is set.
     pub colliding_steps: usize,
     /// Whole-body safety (SPEC §6): every checked body point keeps the body radius from
-    /// every obstacle and the map border (the feeder part outside the map excepted), up
+    /// every obstacle and the map border (the body still on the feeder line behind the
+    /// trajectory's start excepted, unless `check_feeder`), up
     /// to [`CONTACT_TOLERANCE_MM`]: `max_penetration_mm <= CONTACT_TOLERANCE_MM`. A step
     /// that touches within the tolerance still counts in `colliding_steps`. False when
     /// read from a file that lacks it.

@@ -1,6 +1,6 @@
 //! Tests of the tracking loop (trajectory tests live in `trajectory.rs`).
 
-use super::tracker::stations;
+use super::tracker::{checked_part, stations};
 use super::*;
 use crate::collision::CollisionChecker;
 use crate::error::CrrtError;
@@ -284,6 +284,76 @@ fn the_feeder_line_is_checked_only_on_request() {
     // Without the obstacle the feeder still leaves nothing to flag here (x ≥ 140).
     let r = run(&traj, &free_map(2000, 400), &robot, &checked);
     assert_eq!(r.summary.colliding_steps, 0);
+}
+
+#[test]
+fn a_start_by_a_wall_counts_only_the_body_past_the_start() {
+    // A straight trajectory from 12 mm off two walls toward the far corner: the body
+    // comes in along its feeder line, whose last 5 mm before the start pass within the
+    // 10 mm radius of the left wall (at x = 12 − 5·cos h). That part is in the
+    // insertion channel; the body from the start on keeps 2 mm.
+    let robot = Robot {
+        body_radius: 10.0,
+        ..Robot::default()
+    };
+    let (start, end) = (v2(12.0, 12.0), v2(1500.0, 1000.0));
+    let traj = Trajectory::from_polyline(&[start, end]).unwrap();
+    let map = GridMap::new(1600, 1100, 1.0, [0.0, 0.0], vec![false; 1600 * 1100]).unwrap();
+    let behind = start - (end - start).normalize() * 5.0;
+    assert!(behind.x < 10.0 && behind.y < 10.0 + 5.0, "{behind:?}");
+    for feed_step in [10.0, 7.0] {
+        // 10 mm: a body point targets the start exactly at every step while the
+        // start lies along the body; 7 mm: a capsule straddles the start.
+        let params = TrackParams {
+            repair: false,
+            ..fast(feed_step)
+        };
+        let r = run(&traj, &map, &robot, &params);
+        assert_eq!(
+            r.summary.colliding_steps, 0,
+            "feed {feed_step}: {:?}",
+            r.summary
+        );
+        assert!(r.summary.safe);
+        // Checking the feeder line too flags every step until the base is in the map.
+        let checked = TrackParams {
+            check_feeder: true,
+            ..params
+        };
+        let r = run(&traj, &map, &robot, &checked);
+        let inserting = r.steps.iter().filter(|s| s.s < robot.length()).count();
+        assert!(r.summary.colliding_steps >= inserting, "{:?}", r.summary);
+    }
+    // A wall just past the start is still found: 4 mm beyond it along the curve the
+    // body needs 10 mm, and the bottom wall is moved up to leave 8.
+    let mut cells = vec![false; 1600 * 1100];
+    let lift = 12.0 + 4.0 * (end - start).normalize().y - 8.0;
+    for row in 1100 - lift.ceil() as usize..1100 {
+        cells[row * 1600..(row + 1) * 1600].fill(true);
+    }
+    let walled = GridMap::new(1600, 1100, 1.0, [0.0, 0.0], cells).unwrap();
+    let r = run(&traj, &walled, &robot, &fast(10.0));
+    assert!(
+        r.steps[0].collision || r.steps[1].collision,
+        "{:?}",
+        r.summary
+    );
+}
+
+#[test]
+fn the_checked_part_of_a_capsule_starts_at_the_start() {
+    let (a, b) = (v2(0.0, 0.0), v2(4.0, 0.0));
+    assert_eq!(checked_part(a, b, -9.0, -5.0, Some(0.0)), None);
+    assert_eq!(
+        checked_part(a, b, -4.0, 0.0, Some(0.0)),
+        Some((b, b, false))
+    );
+    assert_eq!(
+        checked_part(a, b, -1.0, 3.0, Some(0.0)),
+        Some((v2(1.0, 0.0), b, false))
+    );
+    assert_eq!(checked_part(a, b, 0.0, 4.0, Some(0.0)), Some((a, b, true)));
+    assert_eq!(checked_part(a, b, -9.0, -5.0, None), Some((a, b, true)));
 }
 
 #[test]

@@ -56,7 +56,9 @@ const STEP_SLACK: f64 = 1e-6;
 /// - The collision flag is exact: a capsule of `body_radius` between each pair of
 ///   consecutive body points is tested with
 ///   [`CollisionChecker::segment_free`] (obstacles and the map border), except the
-///   capsules entirely on the feeder line unless `check_feeder` is set.
+///   body on the feeder line unless `check_feeder` is set: capsules whose far end
+///   targets the trajectory's start or a point before it are skipped, and one that
+///   straddles the start is tested from the start on ([`checked_part`]).
 /// - Deterministic: the same inputs give the same result, bit for bit, for any rayon
 ///   thread count and with `parallel` on or off (only `summary.time_s` varies; it is 0
 ///   with `timings` off). With `parallel`, the steps' swarms run concurrently on the
@@ -616,9 +618,12 @@ impl Context<'_> {
         within(e_path, was.e_path) && within(e_tip, was.e_tip)
     }
 
-    /// Index of the first body point whose capsule is checked: capsule k (points k,
-    /// k + 1) is checked when point k + 1 is off the feeder line, or always with
-    /// `check_feeder`.
+    /// Index of the first body point the repair and the obstacle-aware swarm keep
+    /// clear: the near end of the first capsule the collision check tests (capsule k,
+    /// points k and k + 1, when point k + 1 is off the feeder line), or 0 with
+    /// `check_feeder`. The near end may lie on the feeder line (the collision check
+    /// tests that capsule from the start on, [`checked_part`]): asking it too keeps
+    /// the repaired body clear of a little more than the check asks.
     fn first_checked(&self, problem: &StepProblem<'_>) -> usize {
         if self.params.check_feeder {
             return 0;
@@ -786,32 +791,35 @@ impl Context<'_> {
         let (robot, params) = (self.robot, self.params);
         let base = problem.base();
         let (errors, tip) = problem.errors_into(&bend, body)?;
-        let start = self.traj.start() - 1e-9;
-        let checked = |k: usize| params.check_feeder || problem.target_s(k + 1) >= start;
+        let start = (!params.check_feeder).then(|| self.traj.start());
+        // The checked part of capsule k, and whether it is the whole capsule.
+        let part = |k: usize| {
+            let (s0, s1) = (problem.target_s(k), problem.target_s(k + 1));
+            checked_part(body[k], body[k + 1], s0, s1, start)
+        };
         let r = robot.body_radius;
-        let collision = body
-            .windows(2)
-            .enumerate()
-            .any(|(k, w)| checked(k) && !self.checker.segment_free(w[0], w[1], r));
+        let collision = (0..body.len().saturating_sub(1))
+            .filter_map(part)
+            .any(|(a, b, _)| !self.checker.segment_free(a, b, r));
         // The depth (and where it is) is measured only where the exact test found
         // contact: the first checked capsule reaching deepest, and its end nearer an
-        // obstacle.
+        // obstacle (its far end where the capsule straddles the start).
         let (penetration_mm, contact) = if collision {
-            let mut deepest: Option<(f64, usize)> = None;
-            for (k, w) in body.windows(2).enumerate().filter(|&(k, _)| checked(k)) {
-                let depth = r - self.checker.segment_clearance(w[0], w[1], r);
-                if deepest.is_none_or(|(d, _)| depth > d) {
-                    deepest = Some((depth, k));
+            let mut deepest: Option<(f64, usize, bool)> = None;
+            for k in 0..body.len() - 1 {
+                let Some((a, b, whole)) = part(k) else {
+                    continue;
+                };
+                let depth = r - self.checker.segment_clearance(a, b, r);
+                if deepest.is_none_or(|(d, _, _)| depth > d) {
+                    deepest = Some((depth, k, whole));
                 }
             }
             match deepest {
-                Some((depth, k)) => {
+                Some((depth, k, whole)) => {
                     let (a, b) = (body[k], body[k + 1]);
-                    let j = if self.checker.clearance(b, r) < self.checker.clearance(a, r) {
-                        k + 1
-                    } else {
-                        k
-                    };
+                    let nearer_b = self.checker.clearance(b, r) < self.checker.clearance(a, r);
+                    let j = if nearer_b || !whole { k + 1 } else { k };
                     let p = body[j];
                     let contact = Contact {
                         point: [p.x, p.y],
@@ -844,6 +852,35 @@ impl Context<'_> {
                 .then(|| body.iter().map(|p| [p.x, p.y]).collect()),
         })
     }
+}
+
+/// The part of the body capsule `a`–`b` (its ends targeting arc lengths `s0` ≤ `s1`)
+/// that the collision check tests when the body before `start` (the feeder line) is
+/// not checked, with whether it is the whole capsule: none if `b` targets a point
+/// before `start` (by more than 1e-9 mm), the whole capsule if `a` targets `start` or
+/// a point after it, and otherwise the part from the point at the start's fraction of
+/// the targets' span to `b` (the disc at `b` where `b` targets the start). The feeder
+/// line is the insertion channel, assumed clear: a start within a body-point spacing
+/// plus the radius of a wall would otherwise "touch" while the body is still in the
+/// channel. `start` None checks every capsule.
+pub(crate) fn checked_part(
+    a: Vec2,
+    b: Vec2,
+    s0: f64,
+    s1: f64,
+    start: Option<f64>,
+) -> Option<(Vec2, Vec2, bool)> {
+    let Some(start) = start else {
+        return Some((a, b, true));
+    };
+    if s1 < start - 1e-9 {
+        return None;
+    }
+    if s0 >= start - 1e-9 {
+        return Some((a, b, true));
+    }
+    let t = ((start - s0) / (s1 - s0)).clamp(0.0, 1.0);
+    Some((a + (b - a) * t, b, false))
 }
 
 /// Most body points a result may store (steps × points per body, with `include_body`).
