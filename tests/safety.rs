@@ -158,6 +158,38 @@ fn run_job(map: &GridMap, options: &RunOptions) -> TrackResult {
 }
 
 #[test]
+fn a_start_two_mm_beyond_the_radius_from_two_walls_is_tracked_safely() {
+    // `crrt gen-map --seed 1031 --obstacles 15 --radius 10 --start 12,12 --goal
+    // 988,988`, then `crrt run --radius 10 --sections 3 --arc-length 300 --seed 31`:
+    // the robot comes in along its feeder line, whose last body piece before the start
+    // passes within the 10 mm radius of the left wall. That piece is in the insertion
+    // channel; from the start on the body keeps clear.
+    let map = generate_map(&MapGenParams {
+        width: 1000,
+        height: 1000,
+        resolution: 1.0,
+        obstacles: Some(15),
+        start: Some(v2(12.0, 12.0)),
+        goal: Some(v2(988.0, 988.0)),
+        radius: 10.0,
+        min_turn_radius: None,
+        seed: 1031,
+    })
+    .unwrap()
+    .map;
+    let mut opts = options([12.0, 12.0], [988.0, 988.0], 10.0, 31);
+    opts.robot = RobotOptions {
+        sections: Some(3),
+        arc_length: Some(300.0),
+        ..Default::default()
+    };
+    let t = run_job(&map, &opts);
+    check_verdict(&map, &t);
+    assert!(t.summary.safe, "{:?}", t.safety_message());
+    assert!(t.summary.max_e_path_pct <= 2.51);
+}
+
+#[test]
 fn cluttered_hand_made_map_is_tracked_safely() {
     // Start near the lower-left corner, goal 10 mm from the right border; three blocks
     // to pass between.
