@@ -11,7 +11,7 @@ use crrt_core::map::GridMap;
 use crrt_core::pipeline::{RobotOptions, TrackOptions};
 use crrt_core::smooth::SmoothResult;
 use crrt_core::track::{
-    CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackStep, Trajectory, track,
+    CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackStep, Trajectory, checked_part, track,
 };
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, Rgb};
@@ -231,6 +231,12 @@ pub fn body_points(robot: &Robot, step: &crrt_core::track::TrackStep) -> Vec<Vec
         .unwrap_or_default()
 }
 
+/// Where the collision check of `r`'s steps starts along the curve: the trajectory's
+/// start, or None where the feeder line is checked too (`check_feeder`).
+fn checked_from(smoothed: &SmoothResult, r: &TrackResult) -> Option<f64> {
+    (!r.params.check_feeder).then(|| smoothed.samples.first().map_or(0.0, |s| s[0]))
+}
+
 fn posture_colour(t: f64) -> Rgb<u8> {
     Rgb([
         (40.0 + 60.0 * t) as u8,
@@ -240,22 +246,36 @@ fn posture_colour(t: f64) -> Rgb<u8> {
 }
 
 /// Draws one posture as its body (width = body diameter) in colour `c`, with the
-/// pieces that touch an obstacle or leave the map in red.
+/// pieces that touch an obstacle or leave the map in red: those whose part the
+/// collision check tests touches ([`checked_part`]; `start` is the trajectory's start,
+/// None where the feeder line is checked too).
 fn draw_posture(
     canvas: &mut Canvas,
     checker: &CollisionChecker,
     step: &crrt_core::track::TrackStep,
     robot: &Robot,
+    start: Option<f64>,
     c: Rgb<u8>,
 ) {
     let radius = robot.body_radius;
     let pts = body_points(robot, step);
     let width = (2.0 * radius * canvas.scale()).max(2.0);
-    for w in pts.windows(2) {
+    let d = robot
+        .body_layout()
+        .map(|l| l.d().to_vec())
+        .unwrap_or_default();
+    let base_s = step.s - robot.length();
+    for (k, w) in pts.windows(2).enumerate() {
         // Red where the body reaches into its clearance beyond the contact tolerance
         // (a step touching only within it is safe and drawn as such).
-        let hit =
-            step.touches() && !checker.segment_free(w[0], w[1], radius - CONTACT_TOLERANCE_MM);
+        let part = match (d.get(k), d.get(k + 1)) {
+            (Some(&d0), Some(&d1)) => checked_part(w[0], w[1], base_s + d0, base_s + d1, start),
+            _ => Some((w[0], w[1], true)),
+        };
+        let hit = step.touches()
+            && part.is_some_and(|(a, b, _)| {
+                !checker.segment_free(a, b, radius - CONTACT_TOLERANCE_MM)
+            });
         canvas.line(w[0], w[1], width, if hit { COLLIDING } else { c });
     }
     canvas.polyline(&pts, 1.0, Rgb([255, 255, 255]));
@@ -277,6 +297,7 @@ pub fn track_picture(
 ) -> Picture {
     let mut canvas = Canvas::new(map);
     let curve: Vec<Vec2> = smoothed.samples.iter().map(|s| v2(s[1], s[2])).collect();
+    let start = checked_from(smoothed, r);
     let feeder = feeder_line(smoothed, &r.robot);
     let feeder_blocked = feeder_blocked(checker, smoothed, &r.robot);
     let feeder_colour = if feeder_blocked { colour::WARN } else { FEEDER };
@@ -302,6 +323,7 @@ pub fn track_picture(
             checker,
             &r.steps[i],
             &r.robot,
+            start,
             posture_colour(k as f64 / 7.0),
         );
     }
@@ -315,6 +337,7 @@ pub fn track_picture(
             checker,
             &r.steps[i],
             &r.robot,
+            start,
             posture_colour(at),
         );
         drawn.push(i);
@@ -341,7 +364,7 @@ pub fn track_picture(
         let (zlo, zhi) = (c - v2(half, half), c + v2(half, half));
         let mut zc = Canvas::view(map, zlo, zhi, INSET_SIDE_PX);
         draw_base(&mut zc);
-        draw_posture(&mut zc, checker, step, &r.robot, posture_colour(0.3));
+        draw_posture(&mut zc, checker, step, &r.robot, start, posture_colour(0.3));
         canvas.rect(zlo, zhi, 2.0, Rgb([0, 0, 0]));
         Inset {
             canvas: zc,
@@ -446,6 +469,7 @@ pub fn track_gif(
 ) -> Result<Vec<u8>, Failure> {
     let mut base = Canvas::with_side(map, 500.0);
     let curve: Vec<Vec2> = smoothed.samples.iter().map(|s| v2(s[1], s[2])).collect();
+    let start = checked_from(smoothed, r);
     smooth::draw_curve(&mut base, &curve, smoothed);
     let n = r.steps.len();
     let frames = 60.min(n);
@@ -462,7 +486,14 @@ pub fn track_gif(
             };
             let step = &r.steps[i];
             let mut canvas = base.clone();
-            draw_posture(&mut canvas, checker, step, &r.robot, posture_colour(0.3));
+            draw_posture(
+                &mut canvas,
+                checker,
+                step,
+                &r.robot,
+                start,
+                posture_colour(0.3),
+            );
             let rgba = image::DynamicImage::ImageRgb8(canvas.img).into_rgba8();
             let frame = Frame::from_parts(rgba, 0, 0, Delay::from_numer_denom_ms(80, 1));
             enc.encode_frame(frame)

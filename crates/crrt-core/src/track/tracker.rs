@@ -863,7 +863,7 @@ impl Context<'_> {
 /// line is the insertion channel, assumed clear: a start within a body-point spacing
 /// plus the radius of a wall would otherwise "touch" while the body is still in the
 /// channel. `start` None checks every capsule.
-pub(crate) fn checked_part(
+pub fn checked_part(
     a: Vec2,
     b: Vec2,
     s0: f64,
