@@ -502,3 +502,67 @@ pub fn track_gif(
     }
     Ok(bytes)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Red pixels of `canvas` in the world box `lo`..`hi`.
+    fn red_in(canvas: &Canvas, lo: Vec2, hi: Vec2) -> usize {
+        let ((vlo, vhi), s) = (canvas.bounds(), canvas.scale());
+        let h = (vhi.y - vlo.y) * s;
+        let (x0, x1) = ((lo.x - vlo.x) * s, (hi.x - vlo.x) * s);
+        let (y0, y1) = (h - (hi.y - vlo.y) * s, h - (lo.y - vlo.y) * s);
+        canvas
+            .img
+            .enumerate_pixels()
+            .filter(|&(x, y, p)| {
+                let (x, y) = (x as f64 + 0.5, y as f64 + 0.5);
+                *p == COLLIDING && x >= x0 && x <= x1 && y >= y0 && y <= y1
+            })
+            .count()
+    }
+
+    #[test]
+    fn the_body_on_the_feeder_line_is_drawn_red_only_when_the_feeder_is_checked() {
+        // A straight curve from 12 mm off two walls, a 10 mm body, and a small block on
+        // the curve 300 mm along: the steps from there on touch, while the body's last
+        // piece before the start passes within the radius of the left wall.
+        let (w, h) = (500, 400);
+        let mut cells = vec![false; w * h];
+        for y in 198..204 {
+            for x in 242..248 {
+                cells[(h - 1 - y) * w + x] = true;
+            }
+        }
+        let map = GridMap::new(w, h, 1.0, [0.0, 0.0], cells).unwrap();
+        let robot = Robot {
+            body_radius: 10.0,
+            ..Robot::default()
+        };
+        let traj = Trajectory::from_polyline(&[v2(12.0, 12.0), v2(480.0, 380.0)]).unwrap();
+        let checker = CollisionChecker::new(&map);
+        let params = TrackParams {
+            repair: false,
+            ..TrackParams::default()
+        };
+        let r = track(&traj, &checker, &robot, &params, &|_, _| true).unwrap();
+        let step = r
+            .steps
+            .iter()
+            .find(|s| s.touches() && s.s < robot.length())
+            .expect("a touching step while the body is fed in");
+        let corner = (v2(0.0, 0.0), v2(25.0, 25.0));
+        let block = (v2(230.0, 185.0), v2(260.0, 215.0));
+        let drawn = |start: Option<f64>| {
+            let mut canvas = Canvas::new(&map);
+            draw_posture(&mut canvas, &checker, step, &robot, start, Rgb([0, 0, 255]));
+            canvas
+        };
+        let unchecked = drawn(Some(traj.start()));
+        assert!(red_in(&unchecked, block.0, block.1) > 0);
+        assert_eq!(red_in(&unchecked, corner.0, corner.1), 0);
+        let checked = drawn(None);
+        assert!(red_in(&checked, corner.0, corner.1) > 0);
+    }
+}
