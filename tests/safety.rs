@@ -496,7 +496,7 @@ fn the_later_passes_run_where_some_round_touches_at_few_steps_though_the_kept_on
 {
     // `crrt bench safety --seed 5201`'s first map (30 obstacles): every round of the
     // turning radii touches with the body's axis reaching an obstacle (the full 10 mm
-    // radius deep), and the kept one, the first of those equally deep, touches at 78 of
+    // radius deep), and the kept one, the first of those equally deep, touches at 69 of
     // its 147 steps, over the 40 % beyond which the later passes are not tried. Another
     // round touches at fewer, so they are: the longer ramp's pass makes the map safe.
     use crrt_core::safety::SafetyParams;
@@ -510,7 +510,7 @@ fn the_later_passes_run_where_some_round_touches_at_few_steps_though_the_kept_on
     let t = first.track.as_ref().unwrap();
     check_verdict(&map, t);
     assert_eq!(t.summary.max_penetration_mm, 10.0);
-    assert_eq!((t.summary.colliding_steps, t.summary.steps), (78, 147));
+    assert_eq!((t.summary.colliding_steps, t.summary.steps), (69, 147));
     let (map, run) = bench_run(5201, 30);
     let t = run.track.as_ref().unwrap();
     check_good(&map, t);

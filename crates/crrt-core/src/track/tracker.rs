@@ -619,19 +619,17 @@ impl Context<'_> {
     }
 
     /// Index of the first body point the repair and the obstacle-aware swarm keep
-    /// clear: the near end of the first capsule the collision check tests (capsule k,
-    /// points k and k + 1, when point k + 1 is off the feeder line), or 0 with
-    /// `check_feeder`. The near end may lie on the feeder line (the collision check
-    /// tests that capsule from the start on, [`checked_part`]): asking it too keeps
-    /// the repaired body clear of a little more than the check asks.
+    /// clear: the first off the feeder line (targeting the trajectory's start or a
+    /// point after it, as [`checked_part`] tests the capsules from the start on), or 0
+    /// with `check_feeder`.
     fn first_checked(&self, problem: &StepProblem<'_>) -> usize {
         if self.params.check_feeder {
             return 0;
         }
         let start = self.traj.start() - 1e-9;
-        (1..problem.points())
+        (0..problem.points())
             .find(|&k| problem.target_s(k) >= start)
-            .map_or(problem.points(), |k| k - 1)
+            .unwrap_or(problem.points())
     }
 
     /// The obstacle-aware swarm of a touching step (the tracking swarm's settings,
