@@ -257,10 +257,21 @@ fn the_main_job_pushes_its_path_on_a_cluttered_scene_and_tracks_safely() {
             .map(|p| v2(p[0], p[1]))
             .collect();
         for k in 0..body.len() - 1 {
-            let on_feeder = step.s - length + d[k + 1] < -1e-9;
+            // Capsules on the feeder line are left out, one straddling the start is
+            // checked from the start on.
+            let (s0, s1) = (step.s - length + d[k], step.s - length + d[k + 1]);
+            if s1 < -1e-9 {
+                continue;
+            }
+            let (a, b) = (body[k], body[k + 1]);
+            let a = if s0 < -1e-9 {
+                a + (b - a) * (-s0 / (s1 - s0)).min(1.0)
+            } else {
+                a
+            };
             let r = R - crrt_core::track::CONTACT_TOLERANCE_MM - 1e-9;
             assert!(
-                on_feeder || capsule_clear_local(&map, body[k], body[k + 1], r),
+                capsule_clear_local(&map, a, b, r),
                 "step s = {}: capsule {k} touches",
                 step.s
             );
