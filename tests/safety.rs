@@ -7,46 +7,20 @@
 //! Soak: `CRRT_SOAK=1` runs the main job on 40 paper-style generated maps and checks
 //! the oracle on each.
 
-use crrt_core::geom::{Vec2, v2};
+use crrt_core::geom::v2;
 use crrt_core::map::{GridMap, MapGenParams, generate_map};
 use crrt_core::pipeline::{Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, TrackOptions};
 use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackResult};
-use crrt_suite::{capsule_clear_local, cli, rect_map};
+use crrt_suite::{capsule_clear_local, cli, first_touching_capsule, rect_map};
 
-/// The oracle: whether every capsule of every step's body whose far end lies at or
-/// beyond the trajectory's start (body arc position `s − ℓ + d_k ≥ 0`) clears the
-/// cells and the border with radius `r`, a capsule straddling the start from the
-/// start on (the point at the start's fraction of its span; the feeder line before
-/// it is the insertion channel).
+/// The oracle: whether every checked capsule of every step's body clears the cells and
+/// the border with radius `r` ([`first_touching_capsule`]: the feeder line left out up
+/// to the start).
 fn oracle_clear(map: &GridMap, t: &TrackResult, r: f64) -> Result<(), String> {
-    let layout = t.robot.body_layout().unwrap();
-    let d = layout.d();
-    let length = t.robot.length();
-    for step in &t.steps {
-        let body: Vec<Vec2> = step
-            .body
-            .as_ref()
-            .expect("body points")
-            .iter()
-            .map(|p| v2(p[0], p[1]))
-            .collect();
-        for k in 0..body.len() - 1 {
-            let (s0, s1) = (step.s - length + d[k], step.s - length + d[k + 1]);
-            if s1 < -1e-9 {
-                continue;
-            }
-            let (a, b) = (body[k], body[k + 1]);
-            let a = if s0 < -1e-9 {
-                a + (b - a) * (-s0 / (s1 - s0)).min(1.0)
-            } else {
-                a
-            };
-            if !capsule_clear_local(map, a, b, r) {
-                return Err(format!("step s = {}: capsule {k} touches", step.s));
-            }
-        }
+    match first_touching_capsule(map, t, r) {
+        Some((s, k)) => Err(format!("step s = {s}: capsule {k} touches")),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// Checks the verdict of `t` against the oracle both ways: safe ⇒ clear at

@@ -15,7 +15,9 @@ use crrt_core::safety::{
     Deviations, Keep, RoomMap, SAFETY_MM, TURN_WEIGHT, widen_path, widen_path_body,
 };
 use crrt_core::smooth::FilletCurve;
-use crrt_suite::{capsule_clear_local, fillet_arcs_clear, fillets_fit, rect_map};
+use crrt_suite::{
+    capsule_clear_local, fillet_arcs_clear, fillets_fit, first_touching_capsule, rect_map,
+};
 
 const R: f64 = 10.0;
 
@@ -244,37 +246,10 @@ fn the_main_job_pushes_its_path_on_a_cluttered_scene_and_tracks_safely() {
     assert!(fillets_fit(&run.plan.path, DEFAULT_MIN_TURN_RADIUS));
     let t = run.track.unwrap();
     assert!(t.summary.safe, "{:?}", t.safety_message());
-    // The oracle: every body capsule on the map keeps the radius (up to the contact
-    // tolerance), brute force.
-    let layout = t.robot.body_layout().unwrap();
-    let (d, length) = (layout.d(), t.robot.length());
-    for step in &t.steps {
-        let body: Vec<Vec2> = step
-            .body
-            .as_ref()
-            .expect("body points")
-            .iter()
-            .map(|p| v2(p[0], p[1]))
-            .collect();
-        for k in 0..body.len() - 1 {
-            // Capsules on the feeder line are left out, one straddling the start is
-            // checked from the start on.
-            let (s0, s1) = (step.s - length + d[k], step.s - length + d[k + 1]);
-            if s1 < -1e-9 {
-                continue;
-            }
-            let (a, b) = (body[k], body[k + 1]);
-            let a = if s0 < -1e-9 {
-                a + (b - a) * (-s0 / (s1 - s0)).min(1.0)
-            } else {
-                a
-            };
-            let r = R - crrt_core::track::CONTACT_TOLERANCE_MM - 1e-9;
-            assert!(
-                capsule_clear_local(&map, a, b, r),
-                "step s = {}: capsule {k} touches",
-                step.s
-            );
-        }
+    // The oracle: every checked body capsule keeps the radius (up to the contact
+    // tolerance), brute force, the feeder line left out up to the start.
+    let r = R - crrt_core::track::CONTACT_TOLERANCE_MM - 1e-9;
+    if let Some((s, k)) = first_touching_capsule(&map, &t, r) {
+        panic!("step s = {s}: capsule {k} touches");
     }
 }

@@ -114,6 +114,47 @@ pub fn capsule_clear_local(map: &GridMap, a: Vec2, b: Vec2, r: f64) -> bool {
     true
 }
 
+/// The first capsule of `t`'s stored bodies that does not clear the cells and the border
+/// with radius `r`, as (step's `s`, capsule index): the body on the feeder line is left
+/// out, capsules whose far end targets a point before the trajectory's start (body arc
+/// position `s − ℓ + d_k < 0`) entirely, one straddling the start from the start on (the
+/// point at the start's fraction of its span; the feeder line before it is the
+/// insertion channel). None if every checked capsule clears.
+pub fn first_touching_capsule(
+    map: &GridMap,
+    t: &crrt_core::track::TrackResult,
+    r: f64,
+) -> Option<(f64, usize)> {
+    let layout = t.robot.body_layout().unwrap();
+    let d = layout.d();
+    let length = t.robot.length();
+    for step in &t.steps {
+        let body: Vec<Vec2> = step
+            .body
+            .as_ref()
+            .expect("body points")
+            .iter()
+            .map(|p| v2(p[0], p[1]))
+            .collect();
+        for k in 0..body.len() - 1 {
+            let (s0, s1) = (step.s - length + d[k], step.s - length + d[k + 1]);
+            if s1 < -1e-9 {
+                continue;
+            }
+            let (a, b) = (body[k], body[k + 1]);
+            let a = if s0 < -1e-9 {
+                a + (b - a) * (-s0 / (s1 - s0)).min(1.0)
+            } else {
+                a
+            };
+            if !capsule_clear_local(map, a, b, r) {
+                return Some((step.s, k));
+            }
+        }
+    }
+    None
+}
+
 /// Unsigned turn (rad) at each interior vertex, by the law of cosines (not atan2).
 pub fn turns(path: &[Vec2]) -> Vec<f64> {
     path.windows(3)
