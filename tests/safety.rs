@@ -7,7 +7,7 @@
 //! Soak: `CRRT_SOAK=1` runs the main job on 40 paper-style generated maps and checks
 //! the oracle on each.
 
-use crrt_core::geom::v2;
+use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::{GridMap, MapGenParams, generate_map};
 use crrt_core::pipeline::{Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, TrackOptions};
 use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackResult};
@@ -138,19 +138,7 @@ fn a_start_two_mm_beyond_the_radius_from_two_walls_is_tracked_safely() {
     // the robot comes in along its feeder line, whose last body piece before the start
     // passes within the 10 mm radius of the left wall. That piece is in the insertion
     // channel; from the start on the body keeps clear.
-    let map = generate_map(&MapGenParams {
-        width: 1000,
-        height: 1000,
-        resolution: 1.0,
-        obstacles: Some(15),
-        start: Some(v2(12.0, 12.0)),
-        goal: Some(v2(988.0, 988.0)),
-        radius: 10.0,
-        min_turn_radius: None,
-        seed: 1031,
-    })
-    .unwrap()
-    .map;
+    let map = map_1000(1031, 15, Some(v2(12.0, 12.0)), Some(v2(988.0, 988.0)));
     let mut opts = options([12.0, 12.0], [988.0, 988.0], 10.0, 31);
     opts.robot = RobotOptions {
         sections: Some(3),
@@ -494,13 +482,24 @@ fn the_later_passes_run_where_some_round_touches_at_few_steps_though_the_kept_on
 /// The job `crrt bench safety` runs on its map of seed `seed` with `obstacles`
 /// obstacles (start (20, 20), goal (990, 990), 10 mm body, bodies kept).
 fn bench_job_map(seed: u64, obstacles: usize) -> GridMap {
+    map_1000(
+        seed,
+        obstacles,
+        Some(v2(20.0, 20.0)),
+        Some(v2(990.0, 990.0)),
+    )
+}
+
+/// A generated 1000 × 1000 map of 1 mm cells for the 10 mm body, as `crrt gen-map`
+/// draws it (start and goal None: the generator's own).
+fn map_1000(seed: u64, obstacles: usize, start: Option<Vec2>, goal: Option<Vec2>) -> GridMap {
     generate_map(&MapGenParams {
         width: 1000,
         height: 1000,
         resolution: 1.0,
         obstacles: Some(obstacles),
-        start: Some(v2(20.0, 20.0)),
-        goal: Some(v2(990.0, 990.0)),
+        start,
+        goal,
         radius: 10.0,
         min_turn_radius: None,
         seed,
@@ -946,19 +945,7 @@ fn a_safe_track_beyond_the_path_error_bound_is_kept_with_a_note() {
     // (With the longer ramp, the default, a round is safe within the bound.)
     use crrt_core::collision::CollisionChecker;
     use crrt_core::safety::SafetyParams;
-    let map = generate_map(&MapGenParams {
-        width: 1000,
-        height: 1000,
-        resolution: 1.0,
-        obstacles: Some(30),
-        start: None,
-        goal: None,
-        radius: 10.0,
-        min_turn_radius: None,
-        seed: 5,
-    })
-    .unwrap()
-    .map;
+    let map = map_1000(5, 30, None, None);
     let (start, goal) = (map.start.unwrap(), map.goal.unwrap());
     assert_eq!((start, goal), (v2(30.0, 30.0), v2(970.0, 970.0)));
     let checker = CollisionChecker::new(&map);

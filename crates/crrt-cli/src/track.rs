@@ -234,7 +234,8 @@ pub fn body_points(robot: &Robot, step: &crrt_core::track::TrackStep) -> Vec<Vec
 /// Where the collision check of `r`'s steps starts along the curve: the trajectory's
 /// start, or None where the feeder line is checked too (`check_feeder`).
 fn checked_from(smoothed: &SmoothResult, r: &TrackResult) -> Option<f64> {
-    (!r.params.check_feeder).then(|| smoothed.samples.first().map_or(0.0, |s| s[0]))
+    r.params
+        .checked_from(smoothed.samples.first().map_or(0.0, |s| s[0]))
 }
 
 fn posture_colour(t: f64) -> Rgb<u8> {

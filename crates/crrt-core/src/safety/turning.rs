@@ -191,7 +191,7 @@ pub(super) fn touching_segments(
     let robot = &track.robot;
     let layout = robot.body_layout()?;
     let length = robot.length();
-    let start = (!job.track.check_feeder).then(|| traj.start());
+    let start = job.track.checked_from(traj.start());
     let d = layout.d();
     for step in track.steps.iter().filter(|s| s.collision) {
         let base = Pose2 {

@@ -122,6 +122,13 @@ impl Default for TrackParams {
 }
 
 impl TrackParams {
+    /// Where the collision check starts along the curve whose first sample is at arc
+    /// length `curve_start`: there, unless `check_feeder` also checks the body on the
+    /// feeder line (`None`: the whole body). See [`crate::track::checked_part`].
+    pub fn checked_from(&self, curve_start: f64) -> Option<f64> {
+        (!self.check_feeder).then_some(curve_start)
+    }
+
     /// Checks every field; the error names the first bad one (swarm fields as
     /// `pso.<field>`).
     ///

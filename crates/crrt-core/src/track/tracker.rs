@@ -789,7 +789,7 @@ impl Context<'_> {
         let (robot, params) = (self.robot, self.params);
         let base = problem.base();
         let (errors, tip) = problem.errors_into(&bend, body)?;
-        let start = (!params.check_feeder).then(|| self.traj.start());
+        let start = params.checked_from(self.traj.start());
         // The checked part of capsule k, and whether it is the whole capsule.
         let part = |k: usize| {
             let (s0, s1) = (problem.target_s(k), problem.target_s(k + 1));
