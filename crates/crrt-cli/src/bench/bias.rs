@@ -23,7 +23,7 @@ use serde::Serialize;
 use super::BenchArgs;
 use super::{
     check_count, check_interrupt, check_out, fmt_opt, mean, median, paper_like_map, parse_list,
-    progress, write_json,
+    progress,
 };
 use crate::Failure;
 
@@ -193,14 +193,7 @@ fn fixed_map(png: &[u8], json: &str) -> Result<GridMap, Failure> {
 /// `crrt bench bias`.
 pub fn run(c: &BiasCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let report = super::in_pool(c.common.threads, || sweep(c))?;
-    if let Some(p) = &c.common.out {
-        write_json(p, &report)?;
-    }
-    print_report(&report, out);
-    if let Some(p) = &c.common.out {
-        let _ = writeln!(out, "-> {}", p.display());
-    }
-    Ok(())
+    super::publish(&report, c.common.out.as_deref(), out, print_report)
 }
 
 /// Runs the sweep.

@@ -184,6 +184,24 @@ pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), Fai
     write_atomic(path, text.as_bytes())
 }
 
+/// A bench's ending: `report` written as JSON to `path` (if given), printed by `print`,
+/// then a line naming the file.
+pub(crate) fn publish<R: Serialize>(
+    report: &R,
+    path: Option<&Path>,
+    out: &mut dyn Write,
+    print: impl FnOnce(&R, &mut dyn Write),
+) -> Result<(), Failure> {
+    if let Some(p) = path {
+        write_json(p, report)?;
+    }
+    print(report, out);
+    if let Some(p) = path {
+        let _ = writeln!(out, "-> {}", p.display());
+    }
+    Ok(())
+}
+
 /// Creates the `--save-maps` folder (and its parents) if it does not exist yet.
 pub(crate) fn create_save_dir(dir: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir).map_err(|e| {

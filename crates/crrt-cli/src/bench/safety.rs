@@ -30,9 +30,7 @@ use crrt_core::safety::{Effort, Job, LOW_TIP_WEIGHT, SafetyParams, Strategy, pla
 use crrt_core::track::{CONTACT_TOLERANCE_MM, TrackParams};
 use serde::Serialize;
 
-use super::{
-    GOAL, SIDE, START, check_count, check_interrupt, check_out, fmt_opt, median, write_json,
-};
+use super::{GOAL, SIDE, START, check_count, check_interrupt, check_out, fmt_opt, median};
 use crate::Failure;
 
 /// `crrt bench safety`.
@@ -259,14 +257,7 @@ pub fn endpoints(radius: f64) -> (Vec2, Vec2) {
 /// `crrt bench safety`.
 pub fn run(c: &SafetyCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let report = experiment(c)?;
-    if let Some(p) = &c.out {
-        write_json(p, &report)?;
-    }
-    print_report(&report, out);
-    if let Some(p) = &c.out {
-        let _ = writeln!(out, "-> {}", p.display());
-    }
-    Ok(())
+    super::publish(&report, c.out.as_deref(), out, print_report)
 }
 
 /// The obstacle count of map seed `seed`: uniform in 15..=40.

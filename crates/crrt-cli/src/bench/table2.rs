@@ -16,7 +16,7 @@ use serde::Serialize;
 use super::BenchArgs;
 use super::{
     GOAL, START, check_count, check_interrupt, check_out, fmt_opt, mean, median, ompl_log,
-    paper_like_map, pct_change, progress, save_map, strip_times, write_json,
+    paper_like_map, pct_change, progress, save_map, strip_times,
 };
 use crate::Failure;
 
@@ -420,16 +420,10 @@ fn row(name: &'static str, runs: &[Run]) -> Row {
 /// `crrt bench table2`.
 pub fn run(c: &Table2Cmd, out: &mut dyn Write) -> Result<(), Failure> {
     let (report, log) = super::in_pool(c.common.threads, || experiment(c))?;
-    if let Some(p) = &c.common.out {
-        write_json(p, &report)?;
-    }
     if let Some(p) = &c.ompl_log {
         crate::output::write_atomic(p, log.as_bytes())?;
     }
-    print_table(&report, out);
-    if let Some(p) = &c.common.out {
-        let _ = writeln!(out, "-> {}", p.display());
-    }
+    super::publish(&report, c.common.out.as_deref(), out, print_table)?;
     if let Some(p) = &c.ompl_log {
         let _ = writeln!(out, "-> {} (OMPL benchmark log)", p.display());
     }

@@ -28,7 +28,6 @@ use serde::Serialize;
 use super::BenchArgs;
 use super::{
     GOAL, START, check_count, check_interrupt, check_out, fmt_opt, mean, paper_like_map, progress,
-    write_json,
 };
 use crate::Failure;
 
@@ -217,14 +216,7 @@ fn range(xs: impl Iterator<Item = f64>) -> Option<[f64; 2]> {
 /// `crrt bench tracking`.
 pub fn run(c: &TrackingCmd, out: &mut dyn Write) -> Result<(), Failure> {
     let report = super::in_pool(c.common.threads, || experiment(c))?;
-    if let Some(p) = &c.common.out {
-        write_json(p, &report)?;
-    }
-    print_report(&report, out);
-    if let Some(p) = &c.common.out {
-        let _ = writeln!(out, "-> {}", p.display());
-    }
-    Ok(())
+    super::publish(&report, c.common.out.as_deref(), out, print_report)
 }
 
 fn experiment(c: &TrackingCmd) -> Result<TrackingReport, Failure> {
