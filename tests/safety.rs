@@ -1151,3 +1151,95 @@ fn a_touching_step_is_cleared_by_the_descent_from_its_clear_neighbours_posture()
         assert!(step.e_path > 10.0, "s = {s}: E_path {}", step.e_path);
     }
 }
+
+/// `Pipeline::run` of `options` on the generated map of the user-style sweep case
+/// (`scripts/user_sweep.py`): the track (checked against the oracle) and the notes.
+fn sweep_case(
+    map: &MapGenParams,
+    radius: f64,
+    robot: (usize, f64),
+    seed: u64,
+) -> (TrackResult, Vec<String>) {
+    let g = generate_map(map).unwrap().map;
+    let (s, e) = (map.start.unwrap(), map.goal.unwrap());
+    let mut opts = options([s.x, s.y], [e.x, e.y], radius, seed);
+    opts.robot = RobotOptions {
+        sections: Some(robot.0),
+        arc_length: Some(robot.1),
+        ..Default::default()
+    };
+    let run = Pipeline::new(&g, &opts)
+        .unwrap()
+        .run(&Hooks::default())
+        .unwrap();
+    let t = run.track.unwrap();
+    check_verdict(&g, &t);
+    (t, run.notes)
+}
+
+#[test]
+fn an_unsafe_track_touching_by_a_tight_start_says_the_start_has_no_room() {
+    // `scripts/user_sweep.py --seed 3`, case 41: `crrt gen-map --seed 3041 --width 800
+    // --height 600 --resolution 0.5 --radius 3 --start 5,5 --goal 395,295 --obstacles
+    // 30`, `crrt run --radius 3 --sections 5 --arc-length 200 --seed 41`. The start is
+    // 2 mm beyond the radius from two walls; the body point at the start sits about
+    // 9 mm from it, by the border.
+    let (t, notes) = sweep_case(
+        &MapGenParams {
+            width: 800,
+            height: 600,
+            resolution: 0.5,
+            obstacles: Some(30),
+            start: Some(v2(5.0, 5.0)),
+            goal: Some(v2(395.0, 295.0)),
+            radius: 3.0,
+            min_turn_radius: None,
+            seed: 3041,
+        },
+        3.0,
+        (5, 200.0),
+        41,
+    );
+    assert!(!t.summary.safe);
+    let c = t.steps[t.deepest_step().unwrap()].contact.unwrap();
+    let d = (v2(c.point[0], c.point[1]) - v2(5.0, 5.0)).norm();
+    assert!(d < 2.0 * 3.0 + crrt_core::safety::ENDPOINT_NEAR_MM, "{d}");
+    let note = notes
+        .iter()
+        .find(|n| n.contains("the deepest contact is"))
+        .unwrap_or_else(|| panic!("no endpoint note in {notes:?}"));
+    assert!(
+        note.contains(&format!("{d:.1} mm from the start"))
+            && note.contains("only 2.0 mm beyond the 3 mm body radius"),
+        "{note}"
+    );
+}
+
+#[test]
+fn an_unsafe_track_touching_far_from_a_tight_start_does_not_blame_it() {
+    // `scripts/user_sweep.py --seed 3`, case 52: the start is 2 mm beyond the radius
+    // from two walls too, but a 2 × 400 mm robot touches along the curve, far from it.
+    let (t, notes) = sweep_case(
+        &MapGenParams {
+            width: 600,
+            height: 800,
+            resolution: 1.0,
+            obstacles: Some(15),
+            start: Some(v2(7.0, 7.0)),
+            goal: Some(v2(593.0, 793.0)),
+            radius: 5.0,
+            min_turn_radius: None,
+            seed: 3052,
+        },
+        5.0,
+        (2, 400.0),
+        52,
+    );
+    assert!(!t.summary.safe);
+    let c = t.steps[t.deepest_step().unwrap()].contact.unwrap();
+    assert!((v2(c.point[0], c.point[1]) - v2(7.0, 7.0)).norm() > 100.0);
+    assert!(
+        !notes.iter().any(|n| n.contains("the deepest contact is")),
+        "{notes:?}"
+    );
+}

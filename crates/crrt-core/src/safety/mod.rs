@@ -139,6 +139,7 @@
 
 mod around;
 mod clearance;
+mod hint;
 mod keep;
 mod last_passes;
 mod params;
@@ -165,6 +166,7 @@ pub use shape::{
 use turning::*;
 
 pub use clearance::{ClearanceField, ramp_factor};
+pub use hint::{ENDPOINT_NEAR_MM, TIGHT_ENDPOINT_MM};
 pub use widen::{
     BODY_WEIGHT, BODY_WINDOW_MM, Deviations, Keep, MAX_SWEEPS, MOVES_MM, RoomMap, SAMPLE_MM,
     TURN_WEIGHT, Widened, widen_path, widen_path_body,
@@ -289,7 +291,7 @@ pub fn plan_smooth_track(
         cancel,
         room: room.as_ref().map(|m| (m, safety.room)),
     };
-    match safety.strategy {
+    let mut run = match safety.strategy {
         // The earlier policy, as it was: no pushing.
         Strategy::Uniform => uniform(
             job,
@@ -298,9 +300,13 @@ pub fn plan_smooth_track(
                 room: None,
                 ..hooks
             },
-        ),
-        Strategy::Ramped => ramped(job, safety, &hooks),
+        )?,
+        Strategy::Ramped => ramped(job, safety, &hooks)?,
+    };
+    if let Some(note) = run.track.as_ref().and_then(|t| hint::endpoint_note(job, t)) {
+        run.notes.push(note);
     }
+    Ok(run)
 }
 
 /// The earlier policy: radius + margin on the real map, else the bare radius.
