@@ -55,9 +55,9 @@ def case(rng: random.Random, binary: str, out: str, seed: int, i: int) -> dict:
            "--out-dir", os.path.join(d, "out")]
     try:
         p = subprocess.run([binary] + run, capture_output=True, text=True, timeout=600)
-        code, err = p.returncode, p.stderr
+        code, err, said = p.returncode, p.stderr, p.stdout
     except subprocess.TimeoutExpired:
-        code, err = "timeout", ""
+        code, err, said = "timeout", "", ""
     c.update(run=run, exit=code)
     track = os.path.join(d, "out", "track.json")
     safe = json.load(open(track))["summary"].get("safe") if os.path.exists(track) else None
@@ -65,6 +65,9 @@ def case(rng: random.Random, binary: str, out: str, seed: int, i: int) -> dict:
     c["bad"] = "panick" in err or code not in (0, 1, 2) or (code == 0 and safe is False)
     errors = [line for line in err.splitlines() if line.startswith("error")]
     c["message"] = errors[-1:]
+    if code == 1:
+        # What the run noted on its way (fallbacks, passes, a tight endpoint).
+        c["notes"] = [line for line in said.splitlines() if line.startswith("note:")]
     if not c["bad"]:
         shutil.rmtree(os.path.join(d, "out"), ignore_errors=True)
     return c
