@@ -133,3 +133,26 @@ def test_an_unsafe_run_warns_with_the_verdict_unless_contact_is_allowed(lab):
     assert not again.safe
     with pytest.warns(crrt.UnsafeTrackWarning):
         crrt.track(lab, quiet.smooth, preset="paper", timings=False, **FAST)
+
+
+def test_a_tight_start_is_named_by_run_and_by_track(cli, tmp_path):
+    # The user-style sweep's case of tests/safety.rs: the start 2 mm beyond the 3 mm
+    # body's radius from two walls, where the body touches. run() notes it; track() of
+    # the run's curve ends its warning with the same note (the CLI prints it).
+    path = tmp_path / "map.png"
+    proc = subprocess.run(
+        [str(cli), "gen-map", "--seed", "3041", "--width", "800", "--height", "600",
+         "--resolution", "0.5", "--radius", "3", "--start", "5,5", "--goal", "395,295",
+         "--obstacles", "30", "--out", str(path)],
+        capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    m = crrt.GridMap.from_file(path)
+    robot = crrt.Robot(sections=5, arc_length=200.0, body_radius=3.0)
+    with pytest.warns(crrt.UnsafeTrackWarning):
+        res = crrt.run(m, robot=robot, seed=41, radius=3.0, timings=False)
+    notes = [n for n in res.notes if "the deepest contact is" in n]
+    assert len(notes) == 1 and "from the start" in notes[0], res.notes
+    with pytest.warns(crrt.UnsafeTrackWarning) as caught:
+        again = crrt.track(m, res.smooth, robot, seed=41, timings=False)
+    assert again.to_json() == res.track.to_json()
+    assert str(caught[0].message).endswith(". Note: " + notes[0])

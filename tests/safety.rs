@@ -1243,3 +1243,70 @@ fn an_unsafe_track_touching_far_from_a_tight_start_does_not_blame_it() {
         "{notes:?}"
     );
 }
+
+#[test]
+fn crrt_run_and_crrt_track_name_a_tight_start() {
+    // The sweep case above through the CLI: `crrt run` notes it, and `crrt track` of
+    // its smooth.json prints the same note before it exits 1.
+    let dir = tempfile::tempdir().unwrap();
+    let at = |f: &str| dir.path().join(f).display().to_string();
+    let (map, out_dir) = (at("map.png"), at("out"));
+    let (code, _, err) = cli(&[
+        "gen-map",
+        "--seed",
+        "3041",
+        "--width",
+        "800",
+        "--height",
+        "600",
+        "--resolution",
+        "0.5",
+        "--radius",
+        "3",
+        "--start",
+        "5,5",
+        "--goal",
+        "395,295",
+        "--obstacles",
+        "30",
+        "--out",
+        &map,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let robot = [
+        "--radius",
+        "3",
+        "--sections",
+        "5",
+        "--arc-length",
+        "200",
+        "--seed",
+        "41",
+    ];
+    let mut run = vec!["run", "--map", &map, "--out-dir", &out_dir];
+    run.extend(robot);
+    let (code, out, err) = cli(&run);
+    assert_eq!(code, 1, "{err}");
+    let note = |out: &str| {
+        out.lines()
+            .find(|l| l.starts_with("note: whole-body safety: the deepest contact is"))
+            .map(str::to_owned)
+    };
+    let noted = note(&out).unwrap_or_else(|| panic!("no endpoint note in {out}"));
+    assert!(noted.contains("from the start"), "{noted}");
+    let (smooth, track_json) = (format!("{out_dir}/smooth.json"), at("track.json"));
+    let mut track = vec![
+        "track",
+        "--map",
+        &map,
+        "--smooth",
+        &smooth,
+        "--out",
+        &track_json,
+    ];
+    track.extend(robot);
+    let (code, out, err) = cli(&track);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("unsafe:"), "{err}");
+    assert_eq!(note(&out), Some(noted));
+}

@@ -108,16 +108,24 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Issues an `UnsafeTrackWarning` for an unsafe `track` unless `allow_contact` (the
-/// CLI's exit 1, or its note under `--allow-contact`).
-pub fn warn_if_unsafe(py: Python<'_>, track: &TrackResult, allow_contact: bool) -> PyResult<()> {
+/// CLI's exit 1, or its note under `--allow-contact`), ending with `note` if given (what
+/// the CLI prints as a note before it).
+pub fn warn_if_unsafe(
+    py: Python<'_>,
+    track: &TrackResult,
+    allow_contact: bool,
+    note: Option<String>,
+) -> PyResult<()> {
     let Some(m) = track.safety_message() else {
         return Ok(());
     };
     if allow_contact {
         return Ok(());
     }
+    let note = note.map_or(String::new(), |n| format!(". Note: {n}"));
     let text = format!(
-        "{m}; the track is returned with summary['safe'] False (allow_contact=True accepts it)"
+        "{m}; the track is returned with summary['safe'] False (allow_contact=True accepts \
+         it){note}"
     );
     let text = std::ffi::CString::new(text.replace('\0', " "))
         .unwrap_or_else(|_| c"unsafe track".to_owned());

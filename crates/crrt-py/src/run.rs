@@ -332,7 +332,8 @@ pub fn run(
     }
     let outcome = outcome?;
     if let Some(t) = &outcome.track {
-        warn_if_unsafe(py, t, allow_contact)?;
+        // The run's notes hold the endpoint note, if any.
+        warn_if_unsafe(py, t, allow_contact, None)?;
     }
     Ok(PyRunResult {
         plan: Py::new(

@@ -17,6 +17,7 @@ use crate::error::{param_err, py_err, warn_if_unsafe};
 use crate::kinematics::PyRobot;
 use crate::map::PyGridMap;
 use crate::smooth::PySmoothResult;
+use crrt_core::safety::endpoint_note;
 use pyo3::marker::Ungil;
 
 /// The outcome of :func:`track`: per feed step the tip position ``s``, the base pose,
@@ -356,8 +357,9 @@ crate::uint_arg!(opt patience_arg, "patience", usize);
 /// CLI's ``--no-repair``, can only turn repair off); another name raises
 /// :class:`InputError`. An unsafe track (``safe`` False, where ``crrt track`` exits 1)
 /// is returned with an :class:`UnsafeTrackWarning` naming how many steps touch, where
-/// and how deep; ``allow_contact=True`` (the CLI's ``--allow-contact``) accepts it
-/// without the warning.
+/// and how deep (ending with the note ``crrt track`` prints where the deepest contact
+/// lies by a start or goal with little room beyond the radius); ``allow_contact=True``
+/// (the CLI's ``--allow-contact``) accepts it without the warning.
 #[pyfunction]
 #[pyo3(signature = (
     map, trajectory, robot=None, *, radius=None, seed=0, feed_step=None, lambda_=None,
@@ -437,7 +439,12 @@ pub fn track(
     let source = map.get().map().source.clone();
     let mut result = outcome?;
     result.map = source;
-    warn_if_unsafe(py, &result, allow_contact)?;
+    let end = |s: f64| {
+        let p = traj.pose(s);
+        crrt_core::geom::v2(p.x, p.y)
+    };
+    let note = endpoint_note(&checker, end(traj.start()), end(traj.end()), &result);
+    warn_if_unsafe(py, &result, allow_contact, note)?;
     Ok(PyTrackResult { result })
 }
 

@@ -19,9 +19,15 @@ pub const TIGHT_ENDPOINT_MM: f64 = 5.0;
 pub const ENDPOINT_NEAR_MM: f64 = 20.0;
 
 /// The note, if `track` is unsafe and its deepest contact lies within two body radii
-/// plus [`ENDPOINT_NEAR_MM`] of the job's start or goal, whose room beyond the radius is
-/// below [`TIGHT_ENDPOINT_MM`].
-pub(super) fn endpoint_note(job: &Job<'_>, track: &TrackResult) -> Option<String> {
+/// plus [`ENDPOINT_NEAR_MM`] of `start` or `goal` (the curve's ends), whose room beyond
+/// the radius on `checker`'s map is below [`TIGHT_ENDPOINT_MM`]. `crrt run` adds it to
+/// its notes; `crrt track` prints it (Python: the `UnsafeTrackWarning` of `track`).
+pub fn endpoint_note(
+    checker: &CollisionChecker,
+    start: Vec2,
+    goal: Vec2,
+    track: &TrackResult,
+) -> Option<String> {
     if track.summary.safe {
         return None;
     }
@@ -30,13 +36,13 @@ pub(super) fn endpoint_note(job: &Job<'_>, track: &TrackResult) -> Option<String
     let at = v2(contact.point[0], contact.point[1]);
     let r = track.robot.body_radius;
     let near = 2.0 * r + ENDPOINT_NEAR_MM;
-    [("start", job.start), ("goal", job.goal)]
+    [("start", start), ("goal", goal)]
         .into_iter()
         .map(|(name, p)| (name, p, (at - p).norm()))
         .filter(|&(_, _, d)| d <= near)
         .min_by(|a, b| a.2.total_cmp(&b.2))
         .and_then(|(name, p, d)| {
-            let room = job.checker.clearance(p, r + TIGHT_ENDPOINT_MM) - r;
+            let room = checker.clearance(p, r + TIGHT_ENDPOINT_MM) - r;
             let why = if name == "start" {
                 "the body section straddling the start (part feeder line, part curve) \
                  can leave the curve by more than that where the curve turns soon after it"

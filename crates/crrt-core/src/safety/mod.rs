@@ -166,7 +166,7 @@ pub use shape::{
 use turning::*;
 
 pub use clearance::{ClearanceField, ramp_factor};
-pub use hint::{ENDPOINT_NEAR_MM, TIGHT_ENDPOINT_MM};
+pub use hint::{ENDPOINT_NEAR_MM, TIGHT_ENDPOINT_MM, endpoint_note};
 pub use widen::{
     BODY_WEIGHT, BODY_WINDOW_MM, Deviations, Keep, MAX_SWEEPS, MOVES_MM, RoomMap, SAMPLE_MM,
     TURN_WEIGHT, Widened, widen_path, widen_path_body,
@@ -303,7 +303,8 @@ pub fn plan_smooth_track(
         )?,
         Strategy::Ramped => ramped(job, safety, &hooks)?,
     };
-    if let Some(note) = run.track.as_ref().and_then(|t| hint::endpoint_note(job, t)) {
+    let note = |t: &TrackResult| endpoint_note(job.checker, job.start, job.goal, t);
+    if let Some(note) = run.track.as_ref().and_then(note) {
         run.notes.push(note);
     }
     Ok(run)
