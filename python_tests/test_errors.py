@@ -178,7 +178,7 @@ def test_no_solution_errors_name_the_radius_or_the_turn_limit():
     res = crrt.plan(crrt.GridMap(occ), (100.0, 700.0), (650.0, 120.0), radius=10.0)
     assert not res.success
     with pytest.raises(crrt.NoSolutionError,
-                       match="reachable for body radius 10 mm, but not with turns "
+                       match="reachable for body radius 10 mm, but no path with turns "
                              "of radius >= 143.24 mm"):
         res.raise_if_failed()
 

@@ -1150,7 +1150,10 @@ fn bench_safety_counts_maps_without_a_path_the_robot_can_turn_along_apart() {
     assert_eq!(report["turn_infeasible"], 1);
     assert!(report["safe_within_bound_pct"].is_null());
     let failure = run["failure"].as_str().unwrap();
-    assert!(failure.contains("not with turns of radius"), "{failure}");
+    assert!(
+        failure.contains("no path with turns of radius"),
+        "{failure}"
+    );
     let r = s(&dir.path().join("run"));
     let (code, _, err) = cli(&["run", "--map", &map, "--radius", "10", "--out-dir", &r]);
     assert_ne!(code, 0);

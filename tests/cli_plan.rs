@@ -332,7 +332,7 @@ fn gen_map_with_a_turning_radius_writes_a_map_the_default_robot_can_turn_through
     let (code, err) = plan_on(&[]);
     assert_ne!(code, 0);
     assert!(
-        err.contains("not with turns of radius >= 143.24 mm"),
+        err.contains("no path with turns of radius >= 143.24 mm"),
         "{err}"
     );
     let (code, err) = plan_on(&["--min-turn-radius", "143.24"]);

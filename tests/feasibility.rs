@@ -104,7 +104,7 @@ fn a_pocket_too_tight_to_turn_into_is_reported_with_the_turn_limit() {
         let reason = res.reason.unwrap();
         assert!(
             reason.contains(
-                "reachable for body radius 10 mm, but not with turns of radius >= 143.24 mm"
+                "reachable for body radius 10 mm, but no path with turns of radius >= 143.24 mm"
             ),
             "{reason}"
         );
@@ -245,7 +245,7 @@ fn the_reasons_reach_crrt_plan_and_crrt_run() {
             l_pocket(),
             "100,700",
             "650,120",
-            "reachable for body radius 10 mm, but not with turns of radius >= 143.24 mm",
+            "reachable for body radius 10 mm, but no path with turns of radius >= 143.24 mm",
             "turn-infeasible",
         ),
         (

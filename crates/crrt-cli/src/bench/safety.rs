@@ -157,7 +157,9 @@ pub struct MapRun {
     pub failure: Option<String>,
     /// Whether the run failed because the planner's heading lattice found no path with
     /// turns of the run's turning radius (the map admits a path for the body's width,
-    /// not one the robot can bend along; `crrt plan` ends with `turn-infeasible`).
+    /// but the planner found none the robot can bend along; `crrt plan` ends with
+    /// `turn-infeasible`). Not a proof: the lattice can miss a path between its bins
+    /// (map seed 2919 plans with `--run-seed-offset 1000`).
     pub turn_infeasible: bool,
     /// Whole-body safety of the track.
     pub safe: bool,

@@ -351,11 +351,12 @@ fn fallback(
             let res = lattice.resolution();
             Fallback::Fail(
                 format!(
-                    "the goal is reachable for body radius {r} mm, but not with turns of radius \
-                     >= {:.2} mm (R_min = L/θmax): a heading lattice over {:.0} mm x {:.0}° bins \
-                     (arcs of R_min){ends} finds no such path; the closest they come to the \
-                     goal is ({:.0}, {:.0}), {:.0} mm from it, so the passage or pocket there is \
-                     too tight to turn in",
+                    "the goal is reachable for body radius {r} mm, but no path with turns of \
+                     radius >= {:.2} mm (R_min = L/θmax) was found: a heading lattice over {:.0} \
+                     mm x {:.0}° bins (arcs of R_min){ends} finds none (a lattice can miss a path \
+                     that runs between its bins; another --seed may find one); the closest they \
+                     come to the goal is ({:.0}, {:.0}), {:.0} mm from it, so the passage or \
+                     pocket there is likely too tight to turn in",
                     turn.min_radius, res.cell, res.heading_deg, nearest.x, nearest.y, distance
                 ),
                 TURN_INFEASIBLE,
