@@ -41,21 +41,19 @@ pub fn endpoint_note(
         .map(|(name, p)| (name, p, (at - p).norm()))
         .filter(|&(_, _, d)| d <= near)
         .min_by(|a, b| a.2.total_cmp(&b.2))
-        .and_then(|(name, p, d)| {
-            let room = checker.clearance(p, r + TIGHT_ENDPOINT_MM) - r;
+        .map(|(name, p, d)| (name, d, checker.clearance(p, r + TIGHT_ENDPOINT_MM) - r))
+        .filter(|&(_, _, room)| room < TIGHT_ENDPOINT_MM)
+        .map(|(name, d, room)| {
             let why = if name == "start" {
                 "the body section straddling the start (part feeder line, part curve) \
                  can leave the curve by more than that where the curve turns soon after it"
             } else {
                 "the body can leave the curve by more than that where the curve turns near it"
             };
-            (room < TIGHT_ENDPOINT_MM).then(|| {
-                format!(
-                    "whole-body safety: the deepest contact is {d:.1} mm from the {name}, \
-                     which has only {room:.1} mm beyond the {r} mm body radius to the nearest \
-                     obstacle or the map border; {why}. A {name} farther from the walls gives \
-                     the body room"
-                )
-            })
+            format!(
+                "whole-body safety: the deepest contact is {d:.1} mm from the {name}, which \
+                 has only {room:.1} mm beyond the {r} mm body radius to the nearest obstacle \
+                 or the map border; {why}. A {name} farther from the walls gives the body room"
+            )
         })
 }
