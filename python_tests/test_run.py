@@ -137,8 +137,9 @@ def test_an_unsafe_run_warns_with_the_verdict_unless_contact_is_allowed(lab):
 
 def test_a_tight_start_is_named_by_run_and_by_track(cli, tmp_path):
     # The user-style sweep's case of tests/safety.rs: the start 2 mm beyond the 3 mm
-    # body's radius from two walls, where the body touches. run() notes it; track() of
-    # the run's curve ends its warning with the same note (the CLI prints it).
+    # body's radius from two walls, where the body touches. run() notes it and ends its
+    # warning with it; track() of the run's curve ends its warning with the same note
+    # (the CLI prints it).
     path = tmp_path / "map.png"
     proc = subprocess.run(
         [str(cli), "gen-map", "--seed", "3041", "--width", "800", "--height", "600",
@@ -148,10 +149,11 @@ def test_a_tight_start_is_named_by_run_and_by_track(cli, tmp_path):
     assert proc.returncode == 0, proc.stderr
     m = crrt.GridMap.from_file(path)
     robot = crrt.Robot(sections=5, arc_length=200.0, body_radius=3.0)
-    with pytest.warns(crrt.UnsafeTrackWarning):
+    with pytest.warns(crrt.UnsafeTrackWarning) as ran:
         res = crrt.run(m, robot=robot, seed=41, radius=3.0, timings=False)
     notes = [n for n in res.notes if "the deepest contact is" in n]
     assert len(notes) == 1 and "from the start" in notes[0], res.notes
+    assert str(ran[0].message).endswith(". Note: " + notes[0])
     with pytest.warns(crrt.UnsafeTrackWarning) as caught:
         again = crrt.track(m, res.smooth, robot, seed=41, timings=False)
     assert again.to_json() == res.track.to_json()

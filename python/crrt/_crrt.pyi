@@ -66,7 +66,9 @@ class NoSolutionError(CrrtError):
 
 class UnsafeTrackWarning(UserWarning):
     """A returned track whose body reaches into its clearance (summary['safe'] is
-    False); the message names how many steps touch, where and how deep.
+    False); the message names how many steps touch, where and how deep, and ends with
+    ``". Note: ..."`` where the deepest contact lies by a start or goal with little room
+    beyond the body radius (the note ``crrt run`` and ``crrt track`` print).
     ``allow_contact=True`` accepts such a track without the warning."""
 
 @final

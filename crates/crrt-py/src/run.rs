@@ -4,7 +4,7 @@
 use crrt_core::pipeline::{
     Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, SmoothOptions, Stage, TrackOptions,
 };
-use crrt_core::safety::Effort;
+use crrt_core::safety::{Effort, endpoint_note};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::de::DeserializeOwned;
@@ -332,8 +332,10 @@ pub fn run(
     }
     let outcome = outcome?;
     if let Some(t) = &outcome.track {
-        // The run's notes hold the endpoint note, if any.
-        warn_if_unsafe(py, t, allow_contact, None)?;
+        // The warning ends with the endpoint note, as track()'s does (it is among the
+        // run's notes too).
+        let note = endpoint_note(&checker, outcome.plan.start, outcome.plan.goal, t);
+        warn_if_unsafe(py, t, allow_contact, note)?;
     }
     Ok(PyRunResult {
         plan: Py::new(
