@@ -202,3 +202,57 @@ fn bad_plan_inputs() {
         );
     }
 }
+
+#[test]
+fn fillet_arcs_of_exactly_r_min_are_drawn_at_the_limit_not_beyond_it() {
+    // A fillet's arcs of R_min have |κ| = 1/R_min, which can round one step above
+    // θmax/L: the smoother does not count that as exceeding the limit, and the
+    // picture must not colour it magenta ("beyond the limit") either.
+    use crrt_core::planner::PlanResult;
+    use crrt_core::smooth::{SmoothResult, exceeds_curvature_limit};
+    let dir = tempfile::tempdir().unwrap();
+    let plan = plan_to(
+        dir.path(),
+        "lab.png",
+        &["--turn-constraint", "curvature", "--seed", "2"],
+    );
+    let out = dir.path().join("smooth.json");
+    let m = shipped_map("lab.png").display().to_string();
+    let (code, _, err) = cli(&[
+        "smooth",
+        "--map",
+        &m,
+        "--plan",
+        &plan,
+        "--method",
+        "fillet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let read = |p: &std::path::Path| std::fs::read_to_string(p).unwrap();
+    let smoothed = SmoothResult::from_json(&read(&out)).unwrap();
+    let limit = smoothed.curvature_limit;
+    assert!(smoothed.exceeds_limit.is_empty());
+    let at_limit = smoothed
+        .samples
+        .iter()
+        .filter(|s| s[4].abs() >= limit * (1.0 - 1e-12))
+        .count();
+    assert!(at_limit > 0, "the fillet has arcs of R_min");
+    assert!(
+        smoothed
+            .samples
+            .iter()
+            .all(|s| !exceeds_curvature_limit(s[4], limit))
+    );
+    let map = load_map(&shipped_map("lab.png"), None).unwrap();
+    let plan = PlanResult::from_json(&read(std::path::Path::new(&plan))).unwrap();
+    let pic = crrt_cli::smooth::smooth_picture(&map, &plan.path, &smoothed);
+    let count = |rgb: [u8; 3]| pic.canvas.img.pixels().filter(|p| p.0 == rgb).count();
+    assert_eq!(count([200, 0, 200]), 0, "no magenta along the curve");
+    assert!(count([220, 0, 30]) > 0, "the arcs at the limit are red");
+    // Beyond the limit stays magenta.
+    let beyond = crrt_cli::smooth::curvature_colour(1.01 * limit, limit);
+    assert_eq!(beyond.0, [200, 0, 200]);
+}

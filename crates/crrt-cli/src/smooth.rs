@@ -9,7 +9,7 @@ use crrt_core::geom::{Vec2, v2};
 use crrt_core::map::GridMap;
 use crrt_core::pipeline::{RobotOptions, SmoothOptions};
 use crrt_core::planner::PlanResult;
-use crrt_core::smooth::{SmoothResult, smooth_path};
+use crrt_core::smooth::{SmoothResult, exceeds_curvature_limit, smooth_path};
 use image::Rgb;
 
 use crate::args::MapArgs;
@@ -126,12 +126,13 @@ pub fn summary(r: &SmoothResult, path: &str, out: &mut dyn Write) {
 }
 
 /// Colour for |κ| relative to the limit: green (straight) through yellow to red at the
-/// limit, magenta beyond.
+/// limit, magenta beyond it (by the smoother's own test, so an arc of exactly `R_min`,
+/// whose |κ| may round one step above the limit, is red).
 pub fn curvature_colour(k: f64, limit: f64) -> Rgb<u8> {
-    let t = (k.abs() / limit).clamp(0.0, 1.5);
-    if t > 1.0 {
+    if exceeds_curvature_limit(k, limit) {
         return Rgb([200, 0, 200]);
     }
+    let t = (k.abs() / limit).clamp(0.0, 1.0);
     let (r, g) = if t < 0.5 {
         (2.0 * t, 1.0)
     } else {

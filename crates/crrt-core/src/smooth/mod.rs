@@ -43,7 +43,7 @@ pub use control::{ControlPolygon, m_candidates};
 pub use curve::{BsplineCurve, CurvePoint, TABLE_STEP};
 pub use fillet::{FilletCurve, FilletPiece, FilletWalker};
 pub use params::{SmoothMethod, SmoothParams};
-pub use result::SmoothResult;
+pub use result::{CURVATURE_LIMIT_TOL, SmoothResult, exceeds_curvature_limit};
 pub use sample::SmoothCurve;
 
 use crate::collision::CollisionChecker;

@@ -6,8 +6,24 @@ use super::SmoothMethod;
 use super::sample::SmoothCurve;
 
 /// Relative tolerance on the curvature limit (so an arc of exactly `R_min` does not
-/// "exceed" `1/R_min` by rounding).
-const LIMIT_TOL: f64 = 1e-9;
+/// "exceed" `1/R_min` by rounding): |κ| exceeds the limit where it is above
+/// `limit · (1 + CURVATURE_LIMIT_TOL)` ([`exceeds_curvature_limit`]).
+pub const CURVATURE_LIMIT_TOL: f64 = 1e-9;
+
+/// Whether |`kappa`| exceeds `limit` by more than the relative [`CURVATURE_LIMIT_TOL`],
+/// the test of [`SmoothResult::exceeds_limit`] (a fillet arc of exactly `R_min` has
+/// |κ| one rounding step above `θmax / L`: it does not exceed it).
+///
+/// ```
+/// use crrt_core::smooth::exceeds_curvature_limit;
+/// let limit = (2.0 * std::f64::consts::PI / 3.0) / 300.0;
+/// let r_min = 1.0 / limit;
+/// assert!(!exceeds_curvature_limit(1.0 / r_min, limit));
+/// assert!(exceeds_curvature_limit(1.001 * limit, limit));
+/// ```
+pub fn exceeds_curvature_limit(kappa: f64, limit: f64) -> bool {
+    kappa.abs() > limit * (1.0 + CURVATURE_LIMIT_TOL)
+}
 
 /// The outcome of smoothing, serialised as `smooth.json` (stable keys of SPEC §7 plus
 /// the extra keys documented here).
@@ -98,7 +114,7 @@ impl ResultParts<'_> {
             method: self.curve.method(),
             exceeds_limit: self
                 .curve
-                .exceeding(self.curvature_limit * (1.0 + LIMIT_TOL)),
+                .exceeding(self.curvature_limit * (1.0 + CURVATURE_LIMIT_TOL)),
             samples: pts
                 .iter()
                 .map(|p| [p.s, p.pos.x, p.pos.y, p.heading, p.curvature])
