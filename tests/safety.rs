@@ -1216,6 +1216,50 @@ fn an_unsafe_track_touching_by_a_tight_start_says_the_start_has_no_room() {
 }
 
 #[test]
+fn a_start_with_less_room_than_the_body_leaves_the_curve_by_is_named_too() {
+    // `scripts/user_sweep.py --seed 5`, case 43: `crrt gen-map --seed 5043 --width 1500
+    // --height 1000 --resolution 0.5 --radius 8 --start 18,18 --goal 732,482
+    // --obstacles 50`, `crrt run --radius 8 --sections 5 --arc-length 200 --seed 43`.
+    // The start keeps 10 mm beyond the radius (more than the 5 mm below which the note
+    // always speaks), but the body point targeting the start sits 20 mm from it,
+    // outside the map: the section straddling the start.
+    let (t, notes) = sweep_case(
+        &MapGenParams {
+            width: 1500,
+            height: 1000,
+            resolution: 0.5,
+            obstacles: Some(50),
+            start: Some(v2(18.0, 18.0)),
+            goal: Some(v2(732.0, 482.0)),
+            radius: 8.0,
+            min_turn_radius: None,
+            seed: 5043,
+        },
+        8.0,
+        (5, 200.0),
+        43,
+    );
+    assert!(!t.summary.safe);
+    let step = &t.steps[t.deepest_step().unwrap()];
+    let c = step.contact.unwrap();
+    // Its target on the curve is the start itself, so its deviation is its distance.
+    let target_s = step.s - t.summary.robot_length_mm + c.along_mm;
+    assert!(target_s.abs() < 1e-6, "{target_s}");
+    let d = (v2(c.point[0], c.point[1]) - v2(18.0, 18.0)).norm();
+    assert!(d > 10.0 + crrt_core::safety::TIGHT_ENDPOINT_MM, "{d}");
+    let note = notes
+        .iter()
+        .find(|n| n.contains("the deepest contact is"))
+        .unwrap_or_else(|| panic!("no endpoint note in {notes:?}"));
+    assert!(
+        note.contains(&format!("{d:.1} mm from the start"))
+            && note.contains("only 10.0 mm beyond the 8 mm body radius")
+            && note.contains(&format!("the body is {d:.1} mm off the curve there")),
+        "{note}"
+    );
+}
+
+#[test]
 fn an_unsafe_track_touching_far_from_a_tight_start_does_not_blame_it() {
     // `scripts/user_sweep.py --seed 3`, case 52: the start is 2 mm beyond the radius
     // from two walls too, but a 2 × 400 mm robot touches along the curve, far from it.

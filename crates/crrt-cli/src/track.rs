@@ -115,23 +115,15 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     if let Some(w) = feeder_warning(&checker, &smoothed, &result) {
         let _ = writeln!(out, "warning: {w}");
     }
-    if let Some(n) = endpoint_note_of(&checker, &smoothed, &result) {
+    if let Some(n) = endpoint_note(
+        &checker,
+        &Trajectory::from_smooth_result(&smoothed)?,
+        &result,
+    ) {
         let _ = writeln!(out, "note: {n}");
     }
     summary(&result, &c.out.display().to_string(), out);
     verdict(&result, c.allow_contact, out)
-}
-
-/// [`crrt_core::safety::endpoint_note`] for the curve's two ends (`crrt run` makes it one
-/// of its notes).
-fn endpoint_note_of(
-    checker: &CollisionChecker,
-    smoothed: &SmoothResult,
-    r: &TrackResult,
-) -> Option<String> {
-    let at = |s: &[f64]| v2(s[1], s[2]);
-    let (first, last) = (smoothed.samples.first()?, smoothed.samples.last()?);
-    endpoint_note(checker, at(first), at(last), r)
 }
 
 /// The exit rule of whole-body safety (SPEC §6): a track that is not safe fails with

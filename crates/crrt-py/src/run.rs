@@ -5,6 +5,7 @@ use crrt_core::pipeline::{
     Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, SmoothOptions, Stage, TrackOptions,
 };
 use crrt_core::safety::{Effort, endpoint_note};
+use crrt_core::track::Trajectory;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::de::DeserializeOwned;
@@ -334,7 +335,13 @@ pub fn run(
     if let Some(t) = &outcome.track {
         // The warning ends with the endpoint note, as track()'s does (it is among the
         // run's notes too).
-        let note = endpoint_note(&checker, outcome.plan.start, outcome.plan.goal, t);
+        let note = match &outcome.smooth {
+            Some(smooth) if !t.summary.safe => {
+                let traj = Trajectory::from_smooth_result(smooth).map_err(py_err)?;
+                endpoint_note(&checker, &traj, t)
+            }
+            _ => None,
+        };
         warn_if_unsafe(py, t, allow_contact, note)?;
     }
     Ok(PyRunResult {

@@ -439,11 +439,7 @@ pub fn track(
     let source = map.get().map().source.clone();
     let mut result = outcome?;
     result.map = source;
-    let end = |s: f64| {
-        let p = traj.pose(s);
-        crrt_core::geom::v2(p.x, p.y)
-    };
-    let note = endpoint_note(&checker, end(traj.start()), end(traj.end()), &result);
+    let note = endpoint_note(&checker, &traj, &result);
     warn_if_unsafe(py, &result, allow_contact, note)?;
     Ok(PyTrackResult { result })
 }

@@ -1,31 +1,33 @@
 //! A note for the user where an unsafe track's deepest contact sits by an endpoint that
-//! keeps little room beyond the body radius: the commonest cause on users' maps (a start
-//! a few mm beyond the radius from two walls), and one the user can change.
+//! keeps too little room beyond the body radius: the commonest cause on users' maps (a
+//! start a few mm beyond the radius from two walls), and one the user can change.
 //!
 //! A body section straddling the start is part feeder line, part curve; one constant
-//! curvature cannot be both, so the body leaves the curve there by several mm when the
-//! curve turns soon after the start (BENCHMARKS.md, "Where the unsafe maps touch"). An
-//! endpoint with less room than that cannot keep the body clear whatever is planned.
+//! curvature cannot be both, so the body leaves the curve there by several mm, often
+//! 20 mm and more, when the curve turns soon after the start (BENCHMARKS.md, "Where the
+//! unsafe maps touch"). An endpoint with less room than that cannot keep the body clear
+//! whatever is planned.
 
 use super::*;
 
 /// Endpoint room (mm beyond the body radius to the nearest obstacle or the map border)
-/// below which [`endpoint_note`] speaks: less than the body's usual deviation where a
-/// section straddles the start.
+/// below which [`endpoint_note`] speaks whatever the body's deviation at the contact:
+/// less than the body's usual deviation where a section straddles the start.
 pub const TIGHT_ENDPOINT_MM: f64 = 5.0;
 
 /// How near (mm, beyond two body radii) an endpoint the deepest contact must lie for
 /// [`endpoint_note`] to name that endpoint.
 pub const ENDPOINT_NEAR_MM: f64 = 20.0;
 
-/// The note, if `track` is unsafe and its deepest contact lies within two body radii
-/// plus [`ENDPOINT_NEAR_MM`] of `start` or `goal` (the curve's ends), whose room beyond
-/// the radius on `checker`'s map is below [`TIGHT_ENDPOINT_MM`]. `crrt run` adds it to
-/// its notes; `crrt track` prints it (Python: the `UnsafeTrackWarning` of `track`).
+/// The note, if `track` (of the curve `traj`) is unsafe and its deepest contact lies
+/// within two body radii plus [`ENDPOINT_NEAR_MM`] of the curve's start or end, whose
+/// room beyond the radius on `checker`'s map is below [`TIGHT_ENDPOINT_MM`] or below the
+/// body's deviation there (the contact point's distance from its target on the curve,
+/// which lies on the feeder line before the start). `crrt run` adds it to its notes;
+/// `crrt track` prints it (Python: the `UnsafeTrackWarning`s of `run` and `track`).
 pub fn endpoint_note(
     checker: &CollisionChecker,
-    start: Vec2,
-    goal: Vec2,
+    traj: &Trajectory,
     track: &TrackResult,
 ) -> Option<String> {
     if track.summary.safe {
@@ -34,26 +36,33 @@ pub fn endpoint_note(
     let step = &track.steps[track.deepest_step()?];
     let contact = step.contact?;
     let at = v2(contact.point[0], contact.point[1]);
+    let target = traj
+        .eval(step.s - track.summary.robot_length_mm + contact.along_mm)
+        .0;
+    let deviation = (at - target).norm();
     let r = track.robot.body_radius;
     let near = 2.0 * r + ENDPOINT_NEAR_MM;
-    [("start", start), ("goal", goal)]
+    let needed = TIGHT_ENDPOINT_MM.max(deviation);
+    let end = |s: f64| traj.eval(s).0;
+    [("start", end(traj.start())), ("goal", end(traj.end()))]
         .into_iter()
         .map(|(name, p)| (name, p, (at - p).norm()))
         .filter(|&(_, _, d)| d <= near)
         .min_by(|a, b| a.2.total_cmp(&b.2))
-        .map(|(name, p, d)| (name, d, checker.clearance(p, r + TIGHT_ENDPOINT_MM) - r))
-        .filter(|&(_, _, room)| room < TIGHT_ENDPOINT_MM)
+        .map(|(name, p, d)| (name, d, checker.clearance(p, r + needed) - r))
+        .filter(|&(_, _, room)| room < needed)
         .map(|(name, d, room)| {
             let why = if name == "start" {
                 "the body section straddling the start (part feeder line, part curve) \
-                 can leave the curve by more than that where the curve turns soon after it"
+                 leaves the curve where the curve turns soon after it"
             } else {
-                "the body can leave the curve by more than that where the curve turns near it"
+                "the body leaves the curve where the curve turns near it"
             };
             format!(
                 "whole-body safety: the deepest contact is {d:.1} mm from the {name}, which \
                  has only {room:.1} mm beyond the {r} mm body radius to the nearest obstacle \
-                 or the map border; {why}. A {name} farther from the walls gives the body room"
+                 or the map border, and the body is {deviation:.1} mm off the curve there; \
+                 {why}. A {name} farther from the walls gives the body room"
             )
         })
 }

@@ -303,8 +303,10 @@ pub fn plan_smooth_track(
         )?,
         Strategy::Ramped => ramped(job, safety, &hooks)?,
     };
-    let note = |t: &TrackResult| endpoint_note(job.checker, job.start, job.goal, t);
-    if let Some(note) = run.track.as_ref().and_then(note) {
+    if let (Some(smooth), Some(t)) = (&run.smooth, &run.track)
+        && !t.summary.safe
+        && let Some(note) = endpoint_note(job.checker, &Trajectory::from_smooth_result(smooth)?, t)
+    {
         run.notes.push(note);
     }
     Ok(run)
