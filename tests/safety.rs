@@ -269,10 +269,17 @@ fn the_verdict_matches_the_oracle_on_a_touching_track() {
     // The picture rings every touching step's deepest point (dark red, 140/0/0), none
     // for the 5 mm body the curve was smoothed for, which tracks it safely.
     let (touching_png, clear_png) = (p("touching.png"), p("clear.png"));
-    let args = track_args(&["--allow-contact", "--png", &touching_png]);
+    let (touching_gif, clear_gif) = (p("touching.gif"), p("clear.gif"));
+    let args = track_args(&[
+        "--allow-contact",
+        "--png",
+        &touching_png,
+        "--gif",
+        &touching_gif,
+    ]);
     let (code, _, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert_eq!(code, 0, "{err}");
-    let mut args = track_args(&["--png", &clear_png]);
+    let mut args = track_args(&["--png", &clear_png, "--gif", &clear_gif]);
     let r = args.iter().position(|a| a == "--radius").unwrap();
     args[r + 1] = "5".to_string();
     let (code, _, err) = cli(&args.iter().map(String::as_str).collect::<Vec<_>>());
@@ -283,6 +290,37 @@ fn the_verdict_matches_the_oracle_on_a_touching_track() {
     };
     assert!(rings(&touching_png) > 0);
     assert_eq!(rings(&clear_png), 0);
+    // Each GIF frame has a caption strip (34 px) with the verdict, red where the track
+    // is not safe, and the step shown ("touching" in red on a touching step).
+    let captions = |f: &str| -> Vec<(usize, usize)> {
+        use image::AnimationDecoder;
+        let file = std::io::BufReader::new(std::fs::File::open(f).unwrap());
+        let frames = image::codecs::gif::GifDecoder::new(file)
+            .unwrap()
+            .into_frames()
+            .collect_frames()
+            .unwrap();
+        frames
+            .iter()
+            .map(|fr| {
+                let img = fr.buffer();
+                let count = |rgb: [u8; 3]| {
+                    (0..34)
+                        .flat_map(|y| (0..img.width()).map(move |x| (x, y)))
+                        .filter(|&(x, y)| img.get_pixel(x, y).0[..3] == rgb)
+                        .count()
+                };
+                (count([200, 20, 20]), count([20, 20, 25]))
+            })
+            .collect()
+    };
+    let (bad, good) = (captions(&touching_gif), captions(&clear_gif));
+    assert!(bad.len() >= 2 && good.len() >= 2);
+    assert!(bad.iter().all(|&(red, ink)| red > 0 && ink > 0), "{bad:?}");
+    assert!(
+        good.iter().all(|&(red, ink)| red == 0 && ink > 0),
+        "{good:?}"
+    );
 }
 
 #[test]

@@ -18,6 +18,7 @@ use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, Rgb};
 
 use crate::args::MapArgs;
+use crate::font::{draw_text, text_width};
 use crate::output::{Output, check_outputs, write_files};
 use crate::render::{Canvas, Inset, Picture, Swatch, colour, length_text};
 use crate::{Failure, common, interrupt, smooth};
@@ -503,13 +504,45 @@ pub fn track_gif(
                 start,
                 posture_colour(0.3),
             );
-            let rgba = image::DynamicImage::ImageRgb8(canvas.img).into_rgba8();
+            let img = gif_frame(&canvas.img, r, i);
+            let rgba = image::DynamicImage::ImageRgb8(img).into_rgba8();
             let frame = Frame::from_parts(rgba, 0, 0, Delay::from_numer_denom_ms(80, 1));
             enc.encode_frame(frame)
                 .map_err(|e| Failure::input(format!("cannot encode GIF: {e}")))?;
         }
     }
     Ok(bytes)
+}
+
+/// Height (px) of the caption strip above each GIF frame: two lines of the 5 × 7 font.
+const GIF_CAPTION_PX: u32 = 34;
+
+/// A GIF frame: the drawn map view under a caption with the run's verdict (as the track
+/// picture's title gives it) and the step shown, "touching" in red where it touches.
+fn gif_frame(view: &image::RgbImage, r: &TrackResult, i: usize) -> image::RgbImage {
+    let (w, h) = (view.width(), view.height());
+    let mut img = image::RgbImage::from_pixel(w, h + GIF_CAPTION_PX, colour::PAPER);
+    image::imageops::replace(&mut img, view, 0, GIF_CAPTION_PX as i64);
+    let verdict = format!("track: {}", r.verdict());
+    let ink = if r.summary.safe {
+        colour::INK
+    } else {
+        colour::WARN
+    };
+    draw_text(&mut img, 6, 5, &verdict, 1, ink);
+    let step = &r.steps[i];
+    let at = format!(
+        "step {} of {}, tip at s = {}",
+        i + 1,
+        r.steps.len(),
+        length_text(step.s, false)
+    );
+    draw_text(&mut img, 6, 19, &at, 1, colour::INK);
+    if step.touches() {
+        let x = 6 + text_width(&at, 1) as i64 + 6;
+        draw_text(&mut img, x, 19, "touching", 1, colour::WARN);
+    }
+    img
 }
 
 #[cfg(test)]
