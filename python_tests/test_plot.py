@@ -35,6 +35,7 @@ def test_plan_smooth_and_postures_pictures(lab, tmp_path):
 
     tr = crrt.track(lab, sm, feed_step=100.0, particles=8, pso_iterations=10)
     ax = crrt.plot.tracking(lab, tr, smooth_result=sm)
+    assert ax.get_title() == "track: " + tr.verdict
     ax.figure.savefig(tmp_path / "track.png", dpi=50)
     crrt.plot.errors(tr)
 
@@ -63,6 +64,8 @@ def test_tracking_rings_each_touching_steps_deepest_point():
         tr = crrt.track(m, samples, radius=15.0, repair=False, feed_step=40.0, particles=12,
                         pso_iterations=25)
     ax = crrt.plot.tracking(m, tr)
+    assert not tr.safe
+    assert ax.get_title() == "track: " + tr.verdict and tr.verdict.startswith("NOT SAFE: ")
     (rings,) = [ln for ln in ax.lines if ln.get_label() == "deepest point of a touching step"]
     want = tr.contact[tr.touching]
     assert len(want) > 0

@@ -223,8 +223,9 @@ def tracking(
     :class:`crrt.TrackResult` with their tips (bodies recomputed from each step's base
     and bends when the result holds none); steps touching beyond the contact tolerance
     (``result.touching``) are drawn in red, and each one's deepest point
-    (``result.contact``) is ringed in dark red. ``every``
-    thins the postures (default: about 20)."""
+    (``result.contact``) is ringed in dark red. The title gives the verdict
+    (``"track: " + result.verdict``, red when not safe), as ``crrt track``'s picture
+    does. ``every`` thins the postures (default: about 20)."""
     ax = map(grid, ax)
     if smooth_result is not None:
         trajectory(smooth_result.samples, ax, curvature_limit=smooth_result.curvature_limit,
@@ -245,6 +246,8 @@ def tracking(
         ax.plot(c[:, 0], c[:, 1], "o", markerfacecolor="none", markeredgecolor="darkred",
                 markersize=6, label="deepest point of a touching step")
     ax.plot(result.tip[:, 0], result.tip[:, 1], ".", color="k", markersize=2)
+    ax.set_title("track: " + result.verdict, color="black" if result.safe else "tab:red",
+                 fontsize="medium")
     return ax
 
 
