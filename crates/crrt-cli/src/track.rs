@@ -116,11 +116,9 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     if let Some(w) = feeder_warning(&checker, &smoothed, &result) {
         let _ = writeln!(out, "warning: {w}");
     }
-    if let Some(n) = endpoint_note(
-        &checker,
-        &Trajectory::from_smooth_result(&smoothed)?,
-        &result,
-    ) {
+    if let Ok(traj) = Trajectory::from_smooth_result(&smoothed)
+        && let Some(n) = endpoint_note(&checker, &traj, &result)
+    {
         let _ = writeln!(out, "note: {n}");
     }
     summary(&result, &c.out.display().to_string(), out);

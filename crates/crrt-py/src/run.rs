@@ -336,10 +336,9 @@ pub fn run(
         // The warning ends with the endpoint note, as track()'s does (it is among the
         // run's notes too).
         let note = match &outcome.smooth {
-            Some(smooth) if !t.summary.safe => {
-                let traj = Trajectory::from_smooth_result(smooth).map_err(py_err)?;
-                endpoint_note(&checker, &traj, t)
-            }
+            Some(smooth) if !t.summary.safe => Trajectory::from_smooth_result(smooth)
+                .ok()
+                .and_then(|traj| endpoint_note(&checker, &traj, t)),
             _ => None,
         };
         warn_if_unsafe(py, t, allow_contact, note)?;

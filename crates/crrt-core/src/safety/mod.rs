@@ -303,9 +303,13 @@ pub fn plan_smooth_track(
         )?,
         Strategy::Ramped => ramped(job, safety, &hooks)?,
     };
+    // The kept track was tracked on this curve, so its trajectory is rebuilt as `crrt
+    // track` rebuilds it; the note is only a note, so a curve that will not rebuild
+    // (none is known) goes without it.
     if let (Some(smooth), Some(t)) = (&run.smooth, &run.track)
         && !t.summary.safe
-        && let Some(note) = endpoint_note(job.checker, &Trajectory::from_smooth_result(smooth)?, t)
+        && let Ok(traj) = Trajectory::from_smooth_result(smooth)
+        && let Some(note) = endpoint_note(job.checker, &traj, t)
     {
         run.notes.push(note);
     }
