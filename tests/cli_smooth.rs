@@ -15,6 +15,13 @@ fn plan_to(dir: &std::path::Path, map: &str, extra: &[&str]) -> String {
     out
 }
 
+/// `crrt smooth --map map --plan plan --method method --out out`.
+fn smooth_args<'a>(map: &'a str, plan: &'a str, method: &'a str, out: &'a str) -> Vec<&'a str> {
+    vec![
+        "smooth", "--map", map, "--plan", plan, "--method", method, "--out", out,
+    ]
+}
+
 #[test]
 fn smooth_output_is_clear_and_consistent() {
     let dir = tempfile::tempdir().unwrap();
@@ -32,19 +39,9 @@ fn smooth_output_is_clear_and_consistent() {
         let out = dir.path().join("smooth.json");
         let png = dir.path().join("smooth.png");
         let m = shipped_map(name).display().to_string();
-        let (code, _, err) = cli(&[
-            "smooth",
-            "--map",
-            &m,
-            "--plan",
-            &plan,
-            "--method",
-            method,
-            "--out",
-            out.to_str().unwrap(),
-            "--png",
-            png.to_str().unwrap(),
-        ]);
+        let mut args = smooth_args(&m, &plan, method, out.to_str().unwrap());
+        args.extend(["--png", png.to_str().unwrap()]);
+        let (code, _, err) = cli(&args);
         assert_eq!(code, 0, "{name} {method}: {err}");
         assert!(png.is_file());
         let v: serde_json::Value =
@@ -121,17 +118,7 @@ fn fillet_of_an_angle_plan_is_refused() {
     let out = dir.path().join("s.json");
     let m = shipped_map("bugtrap.png").display().to_string();
     assert_bad_input(
-        &[
-            "smooth",
-            "--map",
-            &m,
-            "--plan",
-            &plan,
-            "--method",
-            "fillet",
-            "--out",
-            out.to_str().unwrap(),
-        ],
+        &smooth_args(&m, &plan, "fillet", out.to_str().unwrap()),
         "curvature",
         &out,
     );
@@ -218,17 +205,7 @@ fn fillet_arcs_of_exactly_r_min_are_drawn_at_the_limit_not_beyond_it() {
     );
     let out = dir.path().join("smooth.json");
     let m = shipped_map("lab.png").display().to_string();
-    let (code, _, err) = cli(&[
-        "smooth",
-        "--map",
-        &m,
-        "--plan",
-        &plan,
-        "--method",
-        "fillet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = cli(&smooth_args(&m, &plan, "fillet", out.to_str().unwrap()));
     assert_eq!(code, 0, "{err}");
     let read = |p: &std::path::Path| std::fs::read_to_string(p).unwrap();
     let smoothed = SmoothResult::from_json(&read(&out)).unwrap();

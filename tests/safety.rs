@@ -1190,108 +1190,115 @@ fn a_touching_step_is_cleared_by_the_descent_from_its_clear_neighbours_posture()
     }
 }
 
-/// `Pipeline::run` of `options` on the generated map of the user-style sweep case
-/// (`scripts/user_sweep.py`): the track (checked against the oracle) and the notes.
-fn sweep_case(
-    map: &MapGenParams,
-    radius: f64,
-    robot: (usize, f64),
-    seed: u64,
-) -> (TrackResult, Vec<String>) {
-    let g = generate_map(map).unwrap().map;
+/// `Pipeline::run` on the generated map of a user-style sweep case
+/// (`scripts/user_sweep.py`), given as the case's `crrt gen-map` and `crrt run` flags
+/// (`--radius`, `--sections`, `--arc-length`, `--seed`): the track (checked against the
+/// oracle) and the notes.
+fn sweep_case(gen_flags: &str, run_flags: &str) -> (TrackResult, Vec<String>) {
+    use std::collections::HashMap;
+    fn flags(args: &str) -> HashMap<&str, &str> {
+        let words: Vec<&str> = args.split_whitespace().collect();
+        words.chunks(2).map(|w| (w[0], w[1])).collect()
+    }
+    let point = |v: &str| {
+        let (x, y) = v.split_once(',').unwrap();
+        v2(x.parse().unwrap(), y.parse().unwrap())
+    };
+    let (g, r) = (flags(gen_flags), flags(run_flags));
+    let num = |f: &HashMap<&str, &str>, k: &str| -> f64 { f[k].parse().unwrap() };
+    let map = MapGenParams {
+        width: num(&g, "--width") as usize,
+        height: num(&g, "--height") as usize,
+        resolution: num(&g, "--resolution"),
+        obstacles: g.get("--obstacles").map(|v| v.parse().unwrap()),
+        start: Some(point(g["--start"])),
+        goal: Some(point(g["--goal"])),
+        radius: num(&g, "--radius"),
+        min_turn_radius: None,
+        seed: num(&g, "--seed") as u64,
+    };
+    let grid = generate_map(&map).unwrap().map;
     let (s, e) = (map.start.unwrap(), map.goal.unwrap());
-    let mut opts = options([s.x, s.y], [e.x, e.y], radius, seed);
+    let mut opts = options(
+        [s.x, s.y],
+        [e.x, e.y],
+        num(&r, "--radius"),
+        num(&r, "--seed") as u64,
+    );
     opts.robot = RobotOptions {
-        sections: Some(robot.0),
-        arc_length: Some(robot.1),
+        sections: Some(num(&r, "--sections") as usize),
+        arc_length: Some(num(&r, "--arc-length")),
         ..Default::default()
     };
-    let run = Pipeline::new(&g, &opts)
+    let run = Pipeline::new(&grid, &opts)
         .unwrap()
         .run(&Hooks::default())
         .unwrap();
     let t = run.track.unwrap();
-    check_verdict(&g, &t);
+    check_verdict(&grid, &t);
     (t, run.notes)
 }
 
-#[test]
-fn an_unsafe_track_touching_by_a_tight_start_says_the_start_has_no_room() {
-    // `scripts/user_sweep.py --seed 3`, case 41: `crrt gen-map --seed 3041 --width 800
-    // --height 600 --resolution 0.5 --radius 3 --start 5,5 --goal 395,295 --obstacles
-    // 30`, `crrt run --radius 3 --sections 5 --arc-length 200 --seed 41`. The start is
-    // 2 mm beyond the radius from two walls; the body point at the start sits about
-    // 9 mm from it, by the border.
-    let (t, notes) = sweep_case(
-        &MapGenParams {
-            width: 800,
-            height: 600,
-            resolution: 0.5,
-            obstacles: Some(30),
-            start: Some(v2(5.0, 5.0)),
-            goal: Some(v2(395.0, 295.0)),
-            radius: 3.0,
-            min_turn_radius: None,
-            seed: 3041,
-        },
-        3.0,
-        (5, 200.0),
-        41,
-    );
+/// The unsafe track of a sweep case ([`sweep_case`]) whose deepest contact lies by the
+/// start `start`: that contact's distance from the start, its target's arc length on
+/// the curve, and the run's endpoint note.
+fn noted_start(gen_flags: &str, run_flags: &str, start: Vec2) -> (f64, f64, String) {
+    let (t, notes) = sweep_case(gen_flags, run_flags);
     assert!(!t.summary.safe);
-    let c = t.steps[t.deepest_step().unwrap()].contact.unwrap();
-    let d = (v2(c.point[0], c.point[1]) - v2(5.0, 5.0)).norm();
-    assert!(d < 2.0 * 3.0 + crrt_core::safety::ENDPOINT_NEAR_MM, "{d}");
+    let step = &t.steps[t.deepest_step().unwrap()];
+    let c = step.contact.unwrap();
+    let d = (v2(c.point[0], c.point[1]) - start).norm();
+    assert!(
+        d < 2.0 * t.robot.body_radius + crrt_core::safety::ENDPOINT_NEAR_MM,
+        "{d}"
+    );
     let note = notes
         .iter()
         .find(|n| n.contains("the deepest contact is"))
         .unwrap_or_else(|| panic!("no endpoint note in {notes:?}"));
     assert!(
-        note.contains(&format!("{d:.1} mm from the start"))
-            && note.contains("only 2.0 mm beyond the 3 mm body radius"),
+        note.contains(&format!("{d:.1} mm from the start")),
+        "{note}"
+    );
+    (
+        d,
+        step.s - t.summary.robot_length_mm + c.along_mm,
+        note.clone(),
+    )
+}
+
+#[test]
+fn an_unsafe_track_touching_by_a_tight_start_says_the_start_has_no_room() {
+    // `scripts/user_sweep.py --seed 3`, case 41 (its `crrt gen-map` and `crrt run`
+    // flags): the start is 2 mm beyond the radius from two walls; the body point at the
+    // start sits about 9 mm from it, by the border.
+    let (_, _, note) = noted_start(
+        "--seed 3041 --width 800 --height 600 --resolution 0.5 --radius 3 --start 5,5 --goal 395,295 --obstacles 30",
+        "--radius 3 --sections 5 --arc-length 200 --seed 41",
+        v2(5.0, 5.0),
+    );
+    assert!(
+        note.contains("only 2.0 mm beyond the 3 mm body radius"),
         "{note}"
     );
 }
 
 #[test]
 fn a_start_with_less_room_than_the_body_leaves_the_curve_by_is_named_too() {
-    // `scripts/user_sweep.py --seed 5`, case 43: `crrt gen-map --seed 5043 --width 1500
-    // --height 1000 --resolution 0.5 --radius 8 --start 18,18 --goal 732,482
-    // --obstacles 50`, `crrt run --radius 8 --sections 5 --arc-length 200 --seed 43`.
-    // The start keeps 10 mm beyond the radius (more than the 5 mm below which the note
-    // always speaks), but the body point targeting the start sits 20 mm from it,
-    // outside the map: the section straddling the start.
-    let (t, notes) = sweep_case(
-        &MapGenParams {
-            width: 1500,
-            height: 1000,
-            resolution: 0.5,
-            obstacles: Some(50),
-            start: Some(v2(18.0, 18.0)),
-            goal: Some(v2(732.0, 482.0)),
-            radius: 8.0,
-            min_turn_radius: None,
-            seed: 5043,
-        },
-        8.0,
-        (5, 200.0),
-        43,
+    // `scripts/user_sweep.py --seed 5`, case 43 (its `crrt gen-map` and `crrt run`
+    // flags). The start keeps 10 mm beyond the radius (more than the 5 mm below which
+    // the note always speaks), but the body point targeting the start sits 20 mm from
+    // it, outside the map: the section straddling the start.
+    let (d, target_s, note) = noted_start(
+        "--seed 5043 --width 1500 --height 1000 --resolution 0.5 --radius 8 --start 18,18 --goal 732,482 --obstacles 50",
+        "--radius 8 --sections 5 --arc-length 200 --seed 43",
+        v2(18.0, 18.0),
     );
-    assert!(!t.summary.safe);
-    let step = &t.steps[t.deepest_step().unwrap()];
-    let c = step.contact.unwrap();
     // Its target on the curve is the start itself, so its deviation is its distance.
-    let target_s = step.s - t.summary.robot_length_mm + c.along_mm;
     assert!(target_s.abs() < 1e-6, "{target_s}");
-    let d = (v2(c.point[0], c.point[1]) - v2(18.0, 18.0)).norm();
     assert!(d > 10.0 + crrt_core::safety::TIGHT_ENDPOINT_MM, "{d}");
-    let note = notes
-        .iter()
-        .find(|n| n.contains("the deepest contact is"))
-        .unwrap_or_else(|| panic!("no endpoint note in {notes:?}"));
     assert!(
-        note.contains(&format!("{d:.1} mm from the start"))
-            && note.contains("only 10.0 mm beyond the 8 mm body radius")
+        note.contains("only 10.0 mm beyond the 8 mm body radius")
             && note.contains(&format!("the body is {d:.1} mm off the curve there")),
         "{note}"
     );
@@ -1302,20 +1309,8 @@ fn an_unsafe_track_touching_far_from_a_tight_start_does_not_blame_it() {
     // `scripts/user_sweep.py --seed 3`, case 52: the start is 2 mm beyond the radius
     // from two walls too, but a 2 × 400 mm robot touches along the curve, far from it.
     let (t, notes) = sweep_case(
-        &MapGenParams {
-            width: 600,
-            height: 800,
-            resolution: 1.0,
-            obstacles: Some(15),
-            start: Some(v2(7.0, 7.0)),
-            goal: Some(v2(593.0, 793.0)),
-            radius: 5.0,
-            min_turn_radius: None,
-            seed: 3052,
-        },
-        5.0,
-        (2, 400.0),
-        52,
+        "--seed 3052 --width 600 --height 800 --resolution 1.0 --radius 5 --start 7,7 --goal 593,793 --obstacles 15",
+        "--radius 5 --sections 2 --arc-length 400 --seed 52",
     );
     assert!(!t.summary.safe);
     let c = t.steps[t.deepest_step().unwrap()].contact.unwrap();
