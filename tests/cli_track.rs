@@ -452,3 +452,47 @@ fn track_on_runs_own_trajectory_reproduces_runs_track() {
     assert_eq!(code, 0, "{err}");
     assert!(read(&again).get("planning_clearance").is_none());
 }
+
+#[test]
+fn gif_frames_of_a_thin_map_are_widened_to_their_caption_and_all_one_size() {
+    // A map 60 mm wide and 900 mm tall: its 500 px view is 33 px wide, far narrower
+    // than the verdict's caption; every frame is widened to the widest caption.
+    use crrt_core::collision::CollisionChecker;
+    use crrt_core::geom::v2;
+    use crrt_core::kinematics::Robot;
+    use crrt_core::smooth::{SmoothParams, smooth_path};
+    use crrt_core::track::{TrackParams, Trajectory, track};
+    use image::AnimationDecoder;
+    let map = crrt_suite::rect_map(60, 900, &[]);
+    let checker = CollisionChecker::new(&map);
+    let path = [v2(30.0, 20.0), v2(30.0, 880.0)];
+    let params = SmoothParams {
+        radius: 5.0,
+        ..SmoothParams::default()
+    };
+    let (_, smoothed) = smooth_path(&path, &checker, &params).unwrap();
+    let robot = Robot {
+        body_radius: 5.0,
+        ..Robot::default()
+    };
+    let traj = Trajectory::from_smooth_result(&smoothed).unwrap();
+    let tracked = track(&traj, &checker, &robot, &TrackParams::default(), &|_, _| {
+        true
+    })
+    .unwrap();
+    let gif = crrt_cli::track::track_gif(&map, &checker, &smoothed, &tracked).unwrap();
+    let frames = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(gif))
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap();
+    assert!(frames.len() >= 2);
+    let (w, h) = frames[0].buffer().dimensions();
+    assert!(
+        frames.iter().all(|f| f.buffer().dimensions() == (w, h)),
+        "frames of one size"
+    );
+    let caption = format!("track: {}", tracked.verdict());
+    assert!(w as usize >= 6 * caption.len(), "{w} px for {caption:?}");
+    assert!(h > 500, "the 500 px view under the caption: {h}");
+}

@@ -9,7 +9,7 @@ use crrt_core::geom::{Vec2, v2};
 use crrt_core::kinematics::{Pose2, Robot};
 use crrt_core::map::GridMap;
 use crrt_core::pipeline::{RobotOptions, TrackOptions};
-use crrt_core::safety::endpoint_note;
+use crrt_core::safety::endpoint_note_of_smooth;
 use crrt_core::smooth::SmoothResult;
 use crrt_core::track::{
     CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackStep, Trajectory, checked_part, track,
@@ -116,9 +116,7 @@ pub fn exec(c: &TrackCmd, out: &mut dyn Write) -> Result<(), Failure> {
     if let Some(w) = feeder_warning(&checker, &smoothed, &result) {
         let _ = writeln!(out, "warning: {w}");
     }
-    if let Ok(traj) = Trajectory::from_smooth_result(&smoothed)
-        && let Some(n) = endpoint_note(&checker, &traj, &result)
-    {
+    if let Some(n) = endpoint_note_of_smooth(&checker, &smoothed, &result) {
         let _ = writeln!(out, "note: {n}");
     }
     summary(&result, &c.out.display().to_string(), out);
@@ -486,12 +484,17 @@ pub fn track_gif(
         let mut enc = GifEncoder::new_with_speed(&mut bytes, 20);
         enc.set_repeat(Repeat::Infinite)
             .map_err(|e| Failure::input(format!("cannot encode GIF: {e}")))?;
-        for k in 0..frames {
-            let i = if frames > 1 {
-                k * (n - 1) / (frames - 1)
-            } else {
-                0
-            };
+        let shown: Vec<usize> = (0..frames)
+            .map(|k| {
+                if frames > 1 {
+                    k * (n - 1) / (frames - 1)
+                } else {
+                    0
+                }
+            })
+            .collect();
+        let width = gif_width(&base.img, r, &shown);
+        for &i in &shown {
             let step = &r.steps[i];
             let mut canvas = base.clone();
             draw_posture(
@@ -502,7 +505,7 @@ pub fn track_gif(
                 start,
                 posture_colour(0.3),
             );
-            let img = gif_frame(&canvas.img, r, i);
+            let img = gif_frame(&canvas.img, width, r, i);
             let rgba = image::DynamicImage::ImageRgb8(img).into_rgba8();
             let frame = Frame::from_parts(rgba, 0, 0, Delay::from_numer_denom_ms(80, 1));
             enc.encode_frame(frame)
@@ -515,28 +518,46 @@ pub fn track_gif(
 /// Height (px) of the caption strip above each GIF frame: two lines of the 5 × 7 font.
 const GIF_CAPTION_PX: u32 = 34;
 
-/// A GIF frame: the drawn map view under a caption with the run's verdict (as the track
-/// picture's title gives it) and the step shown, "touching" in red where it touches.
-fn gif_frame(view: &image::RgbImage, r: &TrackResult, i: usize) -> image::RgbImage {
-    let (w, h) = (view.width(), view.height());
-    let mut img = image::RgbImage::from_pixel(w, h + GIF_CAPTION_PX, colour::PAPER);
+/// The caption lines of GIF frame `i`: the run's verdict (as the track picture's title
+/// gives it) and the step shown.
+fn gif_caption(r: &TrackResult, i: usize) -> (String, String) {
+    let at = format!(
+        "step {} of {}, tip at s = {}",
+        i + 1,
+        r.steps.len(),
+        length_text(r.steps[i].s, false)
+    );
+    (format!("track: {}", r.verdict()), at)
+}
+
+/// Width (px) of the GIF's frames: the view's, or the widest caption's where the view
+/// is narrower (a tall, thin map), so that every frame has the same size.
+fn gif_width(view: &image::RgbImage, r: &TrackResult, shown: &[usize]) -> u32 {
+    let widest = shown
+        .iter()
+        .map(|&i| {
+            let (verdict, at) = gif_caption(r, i);
+            text_width(&verdict, 1).max(text_width(&format!("{at} touching"), 1))
+        })
+        .max()
+        .unwrap_or(0);
+    view.width().max(widest + 12)
+}
+
+/// A GIF frame `width` px wide: the drawn map view under its caption ([`gif_caption`]),
+/// the verdict red when the track is not safe, "touching" in red where step `i` touches.
+fn gif_frame(view: &image::RgbImage, width: u32, r: &TrackResult, i: usize) -> image::RgbImage {
+    let (verdict, at) = gif_caption(r, i);
+    let mut img = image::RgbImage::from_pixel(width, view.height() + GIF_CAPTION_PX, colour::PAPER);
     image::imageops::replace(&mut img, view, 0, GIF_CAPTION_PX as i64);
-    let verdict = format!("track: {}", r.verdict());
     let ink = if r.summary.safe {
         colour::INK
     } else {
         colour::WARN
     };
     draw_text(&mut img, 6, 5, &verdict, 1, ink);
-    let step = &r.steps[i];
-    let at = format!(
-        "step {} of {}, tip at s = {}",
-        i + 1,
-        r.steps.len(),
-        length_text(step.s, false)
-    );
     draw_text(&mut img, 6, 19, &at, 1, colour::INK);
-    if step.touches() {
+    if r.steps[i].touches() {
         let x = 6 + text_width(&at, 1) as i64 + 6;
         draw_text(&mut img, x, 19, "touching", 1, colour::WARN);
     }

@@ -4,8 +4,7 @@
 use crrt_core::pipeline::{
     Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, SmoothOptions, Stage, TrackOptions,
 };
-use crrt_core::safety::{Effort, endpoint_note};
-use crrt_core::track::Trajectory;
+use crrt_core::safety::{Effort, endpoint_note_of_smooth};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::de::DeserializeOwned;
@@ -335,12 +334,10 @@ pub fn run(
     if let Some(t) = &outcome.track {
         // The warning ends with the endpoint note, as track()'s does (it is among the
         // run's notes too).
-        let note = match &outcome.smooth {
-            Some(smooth) if !t.summary.safe => Trajectory::from_smooth_result(smooth)
-                .ok()
-                .and_then(|traj| endpoint_note(&checker, &traj, t)),
-            _ => None,
-        };
+        let note = outcome
+            .smooth
+            .as_ref()
+            .and_then(|s| endpoint_note_of_smooth(&checker, s, t));
         warn_if_unsafe(py, t, allow_contact, note)?;
     }
     Ok(PyRunResult {

@@ -66,3 +66,18 @@ pub fn endpoint_note(
             )
         })
 }
+
+/// [`endpoint_note`] for the curve of `smooth`, whose trajectory is rebuilt as `crrt
+/// track` rebuilds it (the track was made on it); `None` for a safe track, or where the
+/// curve will not rebuild (none is known): the note is only a note.
+pub fn endpoint_note_of_smooth(
+    checker: &CollisionChecker,
+    smooth: &SmoothResult,
+    track: &TrackResult,
+) -> Option<String> {
+    if track.summary.safe {
+        return None;
+    }
+    let traj = Trajectory::from_smooth_result(smooth).ok()?;
+    endpoint_note(checker, &traj, track)
+}

@@ -166,7 +166,7 @@ pub use shape::{
 use turning::*;
 
 pub use clearance::{ClearanceField, ramp_factor};
-pub use hint::{ENDPOINT_NEAR_MM, TIGHT_ENDPOINT_MM, endpoint_note};
+pub use hint::{ENDPOINT_NEAR_MM, TIGHT_ENDPOINT_MM, endpoint_note, endpoint_note_of_smooth};
 pub use widen::{
     BODY_WEIGHT, BODY_WINDOW_MM, Deviations, Keep, MAX_SWEEPS, MOVES_MM, RoomMap, SAMPLE_MM,
     TURN_WEIGHT, Widened, widen_path, widen_path_body,
@@ -303,13 +303,8 @@ pub fn plan_smooth_track(
         )?,
         Strategy::Ramped => ramped(job, safety, &hooks)?,
     };
-    // The kept track was tracked on this curve, so its trajectory is rebuilt as `crrt
-    // track` rebuilds it; the note is only a note, so a curve that will not rebuild
-    // (none is known) goes without it.
     if let (Some(smooth), Some(t)) = (&run.smooth, &run.track)
-        && !t.summary.safe
-        && let Ok(traj) = Trajectory::from_smooth_result(smooth)
-        && let Some(note) = endpoint_note(job.checker, &traj, t)
+        && let Some(note) = endpoint_note_of_smooth(job.checker, smooth, t)
     {
         run.notes.push(note);
     }
