@@ -427,6 +427,15 @@ fn track_plot_draws_tendon_lengths_and_errors_over_s() {
     assert!(img.pixels().any(|p| p.0 == [31, 119, 180]));
     assert!(img.pixels().any(|p| p.0 == [214, 39, 40]));
     let r: crrt_core::track::TrackResult = serde_json::from_value(v).unwrap();
+    // The title leads with the verdict, drawn red when the track is not safe.
+    let (title, scale) = crrt_cli::plot::track_plot_title(&r);
+    assert_eq!(scale, 2, "{title}");
+    assert!(
+        title.starts_with(&format!("track: {}; ", r.verdict())),
+        "{title}"
+    );
+    let red = |y: u32| (0..img.width()).any(|x| img.get_pixel(x, y).0 == [200, 20, 20]);
+    assert_eq!((0..40).any(red), !r.summary.safe, "{title}");
     let panels = crrt_cli::plot::track_panels(&r);
     assert_eq!(panels[0].series.len(), 3 * r.robot.sections);
     for (j, step) in r.steps.iter().enumerate() {

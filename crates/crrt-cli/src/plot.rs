@@ -89,6 +89,26 @@ const PANEL_H: u32 = 300;
 const LEFT: i64 = 90;
 const RIGHT: i64 = 260;
 
+/// The plot's title and its font scale: the run's verdict first (as the track
+/// picture's title gives it; drawn red when the track is not safe), then the largest
+/// errors as far as they fit the width in the large font.
+pub fn track_plot_title(r: &TrackResult) -> (String, u32) {
+    let verdict = format!("track: {}", r.verdict());
+    let s = &r.summary;
+    let titles = [
+        format!(
+            "{verdict}; max path error {:.2} mm, max tip error {:.2} mm",
+            s.max_e_path_mm, s.max_e_tip_mm
+        ),
+        format!("{verdict}; max path error {:.2} mm", s.max_e_path_mm),
+        verdict.clone(),
+    ];
+    titles
+        .into_iter()
+        .find(|t| text_width(t, 2) + 20 <= W)
+        .map_or((verdict, 1), |t| (t, 2))
+}
+
 /// The plot of a track as PNG bytes.
 pub fn track_plot(r: &TrackResult) -> Result<Vec<u8>, Failure> {
     let panels = track_panels(r);
@@ -100,11 +120,13 @@ pub fn track_plot(r: &TrackResult) -> Result<Vec<u8>, Failure> {
         .collect();
     let height = 40 + panels.len() as u32 * (PANEL_H + 70);
     let mut img = RgbImage::from_pixel(W, height, colour::PAPER);
-    let title = format!(
-        "track over s: {} steps, {} sections, max path error {:.2} mm, max tip error {:.2} mm",
-        r.summary.steps, r.robot.sections, r.summary.max_e_path_mm, r.summary.max_e_tip_mm
-    );
-    draw_text(&mut img, 10, 12, &title, 2, colour::INK);
+    let (title, scale) = track_plot_title(r);
+    let ink = if r.summary.safe {
+        colour::INK
+    } else {
+        colour::WARN
+    };
+    draw_text(&mut img, 10, 12, &title, scale, ink);
     let (x0, x1) = r
         .steps
         .iter()
