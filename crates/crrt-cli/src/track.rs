@@ -493,8 +493,9 @@ pub fn track_gif(
                 }
             })
             .collect();
-        let width = gif_width(&base.img, r, &shown);
-        for &i in &shown {
+        let captions: Vec<(String, String)> = shown.iter().map(|&i| gif_caption(r, i)).collect();
+        let width = gif_width(&base.img, &captions);
+        for (&i, caption) in shown.iter().zip(&captions) {
             let step = &r.steps[i];
             let mut canvas = base.clone();
             draw_posture(
@@ -505,7 +506,7 @@ pub fn track_gif(
                 start,
                 posture_colour(0.3),
             );
-            let img = gif_frame(&canvas.img, width, r, i);
+            let img = gif_frame(&canvas.img, width, caption, r.summary.safe, step.touches());
             let rgba = image::DynamicImage::ImageRgb8(img).into_rgba8();
             let frame = Frame::from_parts(rgba, 0, 0, Delay::from_numer_denom_ms(80, 1));
             enc.encode_frame(frame)
@@ -532,33 +533,31 @@ fn gif_caption(r: &TrackResult, i: usize) -> (String, String) {
 
 /// Width (px) of the GIF's frames: the view's, or the widest caption's where the view
 /// is narrower (a tall, thin map), so that every frame has the same size.
-fn gif_width(view: &image::RgbImage, r: &TrackResult, shown: &[usize]) -> u32 {
-    let widest = shown
+fn gif_width(view: &image::RgbImage, captions: &[(String, String)]) -> u32 {
+    let widest = captions
         .iter()
-        .map(|&i| {
-            let (verdict, at) = gif_caption(r, i);
-            text_width(&verdict, 1).max(text_width(&format!("{at} touching"), 1))
-        })
+        .map(|(verdict, at)| text_width(verdict, 1).max(text_width(&format!("{at} touching"), 1)))
         .max()
         .unwrap_or(0);
     view.width().max(widest + 12)
 }
 
 /// A GIF frame `width` px wide: the drawn map view under its caption ([`gif_caption`]),
-/// the verdict red when the track is not safe, "touching" in red where step `i` touches.
-fn gif_frame(view: &image::RgbImage, width: u32, r: &TrackResult, i: usize) -> image::RgbImage {
-    let (verdict, at) = gif_caption(r, i);
+/// the verdict red when the track is not safe, "touching" in red where the step touches.
+fn gif_frame(
+    view: &image::RgbImage,
+    width: u32,
+    (verdict, at): &(String, String),
+    safe: bool,
+    touches: bool,
+) -> image::RgbImage {
     let mut img = image::RgbImage::from_pixel(width, view.height() + GIF_CAPTION_PX, colour::PAPER);
     image::imageops::replace(&mut img, view, 0, GIF_CAPTION_PX as i64);
-    let ink = if r.summary.safe {
-        colour::INK
-    } else {
-        colour::WARN
-    };
-    draw_text(&mut img, 6, 5, &verdict, 1, ink);
-    draw_text(&mut img, 6, 19, &at, 1, colour::INK);
-    if r.steps[i].touches() {
-        let x = 6 + text_width(&at, 1) as i64 + 6;
+    let ink = if safe { colour::INK } else { colour::WARN };
+    draw_text(&mut img, 6, 5, verdict, 1, ink);
+    draw_text(&mut img, 6, 19, at, 1, colour::INK);
+    if touches {
+        let x = 6 + text_width(at, 1) as i64 + 6;
         draw_text(&mut img, x, 19, "touching", 1, colour::WARN);
     }
     img

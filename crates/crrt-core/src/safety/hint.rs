@@ -37,7 +37,7 @@ pub fn endpoint_note(
     let contact = step.contact?;
     let at = v2(contact.point[0], contact.point[1]);
     let target = traj
-        .eval(step.s - track.summary.robot_length_mm + contact.along_mm)
+        .eval(step.target_s(track.summary.robot_length_mm, contact.along_mm))
         .0;
     let deviation = (at - target).norm();
     let r = track.robot.body_radius;

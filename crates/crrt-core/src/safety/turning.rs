@@ -201,7 +201,7 @@ pub(super) fn touching_segments(
         };
         let pts = layout.planar(base, &step.bend)?;
         for (k, w) in pts.windows(2).enumerate() {
-            let (s0, s_k) = (step.s - length + d[k], step.s - length + d[k + 1]);
+            let (s0, s_k) = (step.target_s(length, d[k]), step.target_s(length, d[k + 1]));
             if let Some((a, b, _)) = checked_part(w[0], w[1], s0, s_k, start) {
                 visit(s_k, a, b);
             }

@@ -140,6 +140,13 @@ pub struct Contact {
 }
 
 impl TrackStep {
+    /// Arc length along the trajectory of the target of the body point `d` mm from the
+    /// base (d_k of Eqs. 13–15; `Contact::along_mm`) for a robot `robot_length` mm long:
+    /// `s − ℓ + d`, before the curve's start on the feeder line (as the tracker computes it).
+    pub fn target_s(&self, robot_length: f64, d: f64) -> f64 {
+        self.s - robot_length + d
+    }
+
     /// Whether the body touches beyond [`CONTACT_TOLERANCE_MM`]: what makes a step, and
     /// so a track, unsafe (`collision` also flags a touch within the tolerance).
     pub fn touches(&self) -> bool {
