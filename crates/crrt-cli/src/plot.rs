@@ -86,6 +86,8 @@ pub fn track_panels(r: &TrackResult) -> Vec<Panel> {
 
 const W: u32 = 1100;
 const PANEL_H: u32 = 300;
+/// Vertical pitch of the panels: a panel, its axis labels and the next one's title.
+const PANEL_PITCH: u32 = PANEL_H + 86;
 const LEFT: i64 = 90;
 const RIGHT: i64 = 260;
 
@@ -118,7 +120,7 @@ pub fn track_plot(r: &TrackResult) -> Result<Vec<u8>, Failure> {
         .filter(|s| s.touches())
         .map(|s| s.s)
         .collect();
-    let height = 40 + panels.len() as u32 * (PANEL_H + 70);
+    let height = 60 + panels.len() as u32 * PANEL_PITCH - 26;
     let mut img = RgbImage::from_pixel(W, height, colour::PAPER);
     let (title, scale) = track_plot_title(r);
     let ink = if r.summary.safe {
@@ -141,7 +143,7 @@ pub fn track_plot(r: &TrackResult) -> Result<Vec<u8>, Failure> {
         (0.0, 1.0)
     };
     for (k, panel) in panels.iter().enumerate() {
-        let top = 60 + k as i64 * (PANEL_H + 70) as i64;
+        let top = 60 + (k as u32 * PANEL_PITCH) as i64;
         draw_panel(&mut img, panel, top, (x0, x1), &colliding);
     }
     encode(&img)

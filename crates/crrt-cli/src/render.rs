@@ -12,7 +12,7 @@ use crrt_core::map::GridMap;
 use image::{ImageFormat, Rgb, RgbImage};
 
 use crate::Failure;
-use crate::font::{HEIGHT, draw_text, text_width};
+use crate::font::{DEPTH, HEIGHT, draw_text, text_width};
 
 /// Colours used across pictures.
 pub mod colour {
@@ -160,7 +160,7 @@ impl Canvas {
     /// `text` beside world point `p` (offset by `(dx, dy)` pixels), on a white box.
     pub fn label(&mut self, p: Vec2, dx: f64, dy: f64, text: &str, c: Rgb<u8>) {
         let (x, y) = self.to_px(p);
-        let (w, h) = (text_width(text, 2) as i64, (2 * HEIGHT) as i64);
+        let (w, h) = (text_width(text, 2) as i64, (2 * (HEIGHT + DEPTH)) as i64);
         // Keep the label inside the picture.
         let x = ((x + dx) as i64).clamp(2, (self.img.width() as i64 - w - 2).max(2));
         let y = ((y + dy) as i64).clamp(2, (self.img.height() as i64 - h - 2).max(2));
@@ -399,6 +399,8 @@ pub struct Picture {
 const LEFT: u32 = 90;
 const PANEL: u32 = 290;
 const BOTTOM: u32 = 56;
+/// Height of the scale bar (label and bar) at the panel's foot.
+const SCALE_BAR_H: u32 = 30;
 
 impl Picture {
     /// A picture of `canvas` titled `title` with the map's legend entries (obstacle, and
@@ -437,7 +439,6 @@ impl Picture {
         let height = (top + ph + BOTTOM).max(top + panel_h + 10);
         let mut img = RgbImage::from_pixel(width, height, colour::PAPER);
         image::imageops::replace(&mut img, plot, LEFT as i64, top as i64);
-        self.scale_bar(&mut img, top);
         self.frame_and_axes(&mut img, top);
         let scale = if text_width(&self.title, 2) + 20 <= width {
             2
@@ -485,7 +486,7 @@ impl Picture {
         if let Some(i) = &self.inset {
             h += i.canvas.img.height() + 40;
         }
-        h
+        h + SCALE_BAR_H
     }
 
     fn frame_and_axes(&self, img: &mut RgbImage, top: u32) {
@@ -520,25 +521,28 @@ impl Picture {
         let xl = format!("x ({unit})");
         let w = text_width(&xl, 2) as i64;
         draw_text(img, l + pw / 2 - w / 2, t + ph + 34, &xl, 2, ink);
-        draw_text(img, 6, t - 18, &format!("y ({unit})"), 2, ink);
+        // Above the frame's left edge, clear of the top tick's label.
+        draw_text(img, l, t - 24, &format!("y ({unit})"), 2, ink);
     }
 
-    fn scale_bar(&self, img: &mut RgbImage, top: u32) {
+    /// The scale bar at `(x, y)` in the panel beside the map (inside the frame it hid
+    /// the map's corner, where the robot enters on most maps): a nice length of about
+    /// a fifth of the view, short enough for the panel.
+    fn scale_bar(&self, img: &mut RgbImage, x: i64, y: i64) {
         let c = &self.canvas;
         let (lo, hi) = c.bounds();
-        let len_mm = nice_step((hi.x - lo.x) / 5.0);
-        let len_px = (len_mm * c.px_per_mm).round() as i64;
+        let fits = f64::from(PANEL - 60) / c.px_per_mm;
+        let len_mm = nice_floor(((hi.x - lo.x) / 5.0).min(fits));
+        let len_px = (len_mm * c.px_per_mm).round().max(2.0) as i64;
         let label = if self.in_metres() {
             format!("{} m", trim_num(len_mm / 1000.0))
         } else {
             format!("{} mm", trim_num(len_mm))
         };
-        let (x, y) = (LEFT as i64 + 12, top as i64 + c.img.height() as i64 - 40);
-        let w = len_px.max(text_width(&label, 2) as i64);
-        fill(img, x - 6, y - 6, w + 12, 34, colour::PAPER);
-        fill(img, x, y + 18, len_px, 5, colour::INK);
-        fill(img, x, y + 14, 2, 9, colour::INK);
-        fill(img, x + len_px - 2, y + 14, 2, 9, colour::INK);
+        let x = x + 4;
+        fill(img, x, y + 22, len_px, 5, colour::INK);
+        fill(img, x, y + 18, 2, 9, colour::INK);
+        fill(img, x + len_px - 2, y + 18, 2, 9, colour::INK);
         draw_text(img, x, y, &label, 2, colour::INK);
     }
 
@@ -582,7 +586,9 @@ impl Picture {
             fill(img, x - 1, y - 1, 1, h + 2, colour::INK);
             fill(img, x + w, y - 1, 1, h + 2, colour::INK);
             draw_text(img, x, y + h + 8, &inset.caption, 1, colour::INK);
+            y += h + 40;
         }
+        self.scale_bar(img, x, y);
     }
 }
 
@@ -597,6 +603,19 @@ pub fn nice_step(raw: f64) -> f64 {
         .map(|m| m * p)
         .find(|&s| s >= raw * (1.0 - 1e-9))
         .unwrap_or(10.0 * p)
+}
+
+/// The largest 1, 2 or 5 × 10^k at most `raw` (1 for a `raw` that is not positive).
+pub fn nice_floor(raw: f64) -> f64 {
+    if !(raw.is_finite() && raw > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(raw.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|&s| s <= raw * (1.0 + 1e-9))
+        .unwrap_or(p)
 }
 
 /// Tick positions (mm) that are multiples of `step` in `lo..=hi`, labelled in units
@@ -642,6 +661,10 @@ mod tests {
         assert_eq!(nice_step(130.0), 200.0);
         assert_eq!(nice_step(4000.0), 5000.0);
         assert_eq!(nice_step(2000.0), 2000.0);
+        assert_eq!(nice_floor(130.0), 100.0);
+        assert_eq!(nice_floor(460.0), 200.0);
+        assert_eq!(nice_floor(2000.0), 2000.0);
+        assert_eq!(nice_floor(0.7), 0.5);
         let t = ticks(-1200.0, 2100.0, 1000.0, 1000.0);
         let labels: Vec<&str> = t.iter().map(|(_, l)| l.as_str()).collect();
         assert_eq!(labels, ["-1", "0", "1", "2"]);
@@ -758,5 +781,30 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_frame_shows_the_whole_map_and_the_scale_bar_stands_beside_it() {
+        // A 1000 x 1000 mm map with one obstacle: inside the frame the picture is the
+        // canvas, pixel for pixel (the scale bar once covered its lower-left corner,
+        // where most runs enter the map), and the scale bar's ink lies in the panel.
+        let occupied: Vec<bool> = (0..100 * 100)
+            .map(|i| i % 100 > 70 && i / 100 < 20)
+            .collect();
+        let map = GridMap::new(100, 100, 10.0, [0.0, 0.0], occupied).unwrap();
+        let canvas = Canvas::new(&map);
+        let want = canvas.img.clone();
+        let img = Picture::new(canvas, &map, "t").render();
+        let top = 62;
+        let inside = image::imageops::crop_imm(&img, LEFT, top, want.width(), want.height());
+        assert!(inside.to_image() == want, "the map's frame is drawn over");
+        let panel_x = LEFT + want.width() + 20;
+        let bar_rows = (top..img.height()).filter(|&y| {
+            (panel_x..img.width())
+                .filter(|&x| *img.get_pixel(x, y) == colour::INK)
+                .count()
+                > 150
+        });
+        assert!(bar_rows.count() >= 5, "no scale bar in the panel");
     }
 }
