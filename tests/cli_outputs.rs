@@ -187,6 +187,48 @@ fn feeder_line_through_a_wall_is_warned_about_and_checked_on_request() {
     assert!(t["summary"]["colliding_steps"].as_u64().unwrap() > 0);
 }
 
+/// The bug trap's start (550, 400) lies inside a U (walls x in [400, 700], y in [200,
+/// 600], open at x = 400) too small for the default robot to turn around in, so the line
+/// behind the start, where the body is fed in, runs back through one of the U's walls,
+/// an island. That is a failed track, not a safe one (a wall reaching the border, as on
+/// tb3_sandbox above, is the entry port).
+#[test]
+fn a_feeder_line_through_an_island_is_an_unsafe_track_that_names_the_feeder() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = shipped_map("bugtrap.png").display().to_string();
+    let d = dir.path().display().to_string();
+    let mut args = vec!["run", "--map", &m, "--out-dir", &d];
+    args.extend(FAST);
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 1, "{out}\n{err}");
+    assert!(err.contains("unsafe"), "{err}");
+    assert!(
+        out.contains("does not reach the map's border")
+            && out.contains("deepest contact is on the feeder line"),
+        "{out}"
+    );
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("track.json")).unwrap())
+            .unwrap();
+    assert_eq!(t["summary"]["safe"], false);
+    // The deepest contact is by one of the U's walls (maps/make_maps.py), within the
+    // 15 mm body radius of them.
+    let deepest = t["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .max_by(|a, b| {
+            let p = |s: &serde_json::Value| s["penetration_mm"].as_f64().unwrap();
+            p(a).total_cmp(&p(b))
+        })
+        .unwrap();
+    let p = &deepest["contact"]["point"];
+    let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+    let by_the_u = (385.0..=715.0).contains(&x) && (185.0..=615.0).contains(&y);
+    let inside = (415.0..=655.0).contains(&x) && (245.0..=555.0).contains(&y);
+    assert!(by_the_u && !inside, "{deepest}");
+}
+
 #[test]
 fn pictures_carry_titles_verdicts_units_legends_and_an_inset_when_the_robot_is_small() {
     use crrt_core::collision::CollisionChecker;

@@ -12,7 +12,8 @@ use crrt_core::pipeline::{RobotOptions, TrackOptions};
 use crrt_core::safety::endpoint_note_of_smooth;
 use crrt_core::smooth::SmoothResult;
 use crrt_core::track::{
-    CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackStep, Trajectory, checked_part, track,
+    CONTACT_TOLERANCE_MM, TrackParams, TrackResult, TrackStep, Trajectory, checked_part,
+    feeder_part, track,
 };
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, Rgb};
@@ -149,37 +150,71 @@ pub fn feeder_line(smoothed: &SmoothResult, robot: &Robot) -> Option<(Vec2, Vec2
     Some((start - back, start))
 }
 
-/// Whether the body on the feeder line touches an obstacle of the map (leaving the map
-/// is not counted: the robot may be fed in from outside).
-pub fn feeder_blocked(checker: &CollisionChecker, smoothed: &SmoothResult, robot: &Robot) -> bool {
-    let Some((a, b)) = feeder_line(smoothed, robot) else {
-        return false;
-    };
-    let r2 = robot.body_radius * robot.body_radius;
-    checker
-        .rectangles()
-        .any(|(lo, hi)| segment_box_dist2(a, b, lo, hi) < r2)
+/// What the feeder line (with the body radius) crosses inside the map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FeederCrossing {
+    /// No obstacle (leaving the map is not counted: the robot is fed in from outside).
+    Nothing,
+    /// Only walls that reach the map's border: taken as the port the robot is fed in
+    /// through, not checked unless `--check-feeder`.
+    Wall,
+    /// An island (an obstacle that does not reach the border): the tracker counts the
+    /// body there as touching.
+    Island,
 }
 
-/// A warning when the feeder line crosses an obstacle or leaves the map while the
-/// tracker was told to assume it clear (no `--check-feeder`).
+/// What the body on the feeder line would cross: [`FeederCrossing`].
+pub fn feeder_crossing(
+    checker: &CollisionChecker,
+    smoothed: &SmoothResult,
+    robot: &Robot,
+) -> FeederCrossing {
+    let Some((a, b)) = feeder_line(smoothed, robot) else {
+        return FeederCrossing::Nothing;
+    };
+    let r = robot.body_radius;
+    if checker.island_clearance(a, b, r) < r {
+        return FeederCrossing::Island;
+    }
+    let r2 = r * r;
+    if checker
+        .rectangles()
+        .any(|(lo, hi)| segment_box_dist2(a, b, lo, hi) < r2)
+    {
+        FeederCrossing::Wall
+    } else {
+        FeederCrossing::Nothing
+    }
+}
+
+/// A warning when the feeder line crosses an obstacle: an island (which counts), or a
+/// wall reaching the map's border while the tracker was told to take it as the entry
+/// port (no `--check-feeder`).
 pub fn feeder_warning(
     checker: &CollisionChecker,
     smoothed: &SmoothResult,
     r: &TrackResult,
 ) -> Option<String> {
-    if !feeder_blocked(checker, smoothed, &r.robot) {
-        return None;
-    }
+    let what = match feeder_crossing(checker, smoothed, &r.robot) {
+        FeederCrossing::Nothing => return None,
+        _ if r.params.check_feeder => {
+            "crosses an obstacle; its steps count as colliding (--check-feeder)"
+        }
+        FeederCrossing::Island => {
+            "crosses an obstacle inside the map that does not reach the map's border; the \
+             body there counts as touching (a robot fed in through the start cannot lie \
+             across it: move the start, or turn the curve's first direction with \
+             --start-heading)"
+        }
+        FeederCrossing::Wall => {
+            "crosses a wall that reaches the map's border; it is taken as the port the \
+             robot is fed in through and not checked (use --check-feeder to check it)"
+        }
+    };
     Some(format!(
         "the feeder line (the {:.0} mm straight behind the start, where the body is fed in) \
-         crosses an obstacle; {}",
+         {what}",
         r.robot.length(),
-        if r.params.check_feeder {
-            "its steps count as colliding (--check-feeder)"
-        } else {
-            "it is assumed clear and not checked (use --check-feeder to check it)"
-        }
     ))
 }
 
@@ -274,14 +309,23 @@ fn draw_posture(
     for (k, w) in pts.windows(2).enumerate() {
         // Red where the body reaches into its clearance beyond the contact tolerance
         // (a step touching only within it is safe and drawn as such).
-        let part = match (d.get(k), d.get(k + 1)) {
-            (Some(&d0), Some(&d1)) => checked_part(w[0], w[1], base_s + d0, base_s + d1, start),
-            _ => Some((w[0], w[1], true)),
+        // On the feeder line, where only islands count (`feeder_part`).
+        let (part, feeder) = match (d.get(k), d.get(k + 1)) {
+            (Some(&d0), Some(&d1)) => {
+                let (s0, s1) = (base_s + d0, base_s + d1);
+                (
+                    checked_part(w[0], w[1], s0, s1, start),
+                    feeder_part(w[0], w[1], s0, s1, start),
+                )
+            }
+            _ => (Some((w[0], w[1], true)), None),
         };
+        let drawn_radius = radius - CONTACT_TOLERANCE_MM;
         let hit = step.touches()
-            && part.is_some_and(|(a, b, _)| {
-                !checker.segment_free(a, b, radius - CONTACT_TOLERANCE_MM)
-            });
+            && (part.is_some_and(|(a, b, _)| !checker.segment_free(a, b, drawn_radius))
+                || feeder.is_some_and(|(a, b, _)| {
+                    checker.island_clearance(a, b, drawn_radius) < drawn_radius
+                }));
         canvas.line(w[0], w[1], width, if hit { COLLIDING } else { c });
     }
     canvas.polyline(&pts, 1.0, Rgb([255, 255, 255]));
@@ -305,8 +349,12 @@ pub fn track_picture(
     let curve: Vec<Vec2> = smoothed.samples.iter().map(|s| v2(s[1], s[2])).collect();
     let start = checked_from(smoothed, r);
     let feeder = feeder_line(smoothed, &r.robot);
-    let feeder_blocked = feeder_blocked(checker, smoothed, &r.robot);
-    let feeder_colour = if feeder_blocked { colour::WARN } else { FEEDER };
+    let crossing = feeder_crossing(checker, smoothed, &r.robot);
+    let feeder_colour = if crossing == FeederCrossing::Nothing {
+        FEEDER
+    } else {
+        colour::WARN
+    };
     let draw_base = |canvas: &mut Canvas| {
         smooth::draw_curve(canvas, &curve, smoothed);
         if let Some((a, b)) = feeder {
@@ -393,14 +441,20 @@ pub fn track_picture(
         s.max_e_path_pct,
         length_text(s.max_e_tip_mm, false),
     );
-    if feeder_blocked {
-        pic.warnings.push(if r.params.check_feeder {
-            "the feeder line crosses an obstacle (checked: --check-feeder)".to_string()
-        } else {
-            "the feeder line crosses an obstacle and is NOT checked (use --check-feeder)"
-                .to_string()
-        });
-    }
+    let warning = match crossing {
+        FeederCrossing::Nothing => None,
+        _ if r.params.check_feeder => {
+            Some("the feeder line crosses an obstacle (checked: --check-feeder)")
+        }
+        FeederCrossing::Island => {
+            Some("the feeder line crosses an obstacle inside the map: the body there touches")
+        }
+        FeederCrossing::Wall => Some(
+            "the feeder line crosses a wall at the map's edge, taken as the entry port and \
+             NOT checked (use --check-feeder)",
+        ),
+    };
+    pic.warnings.extend(warning.map(str::to_string));
     smooth::curve_legend(&mut pic, smoothed);
     pic.legend.extend([
         (

@@ -15,6 +15,7 @@
 mod buckets;
 mod distance_grid;
 mod edt;
+mod islands;
 mod rects;
 
 pub use distance_grid::DistanceGrid;
@@ -52,6 +53,9 @@ pub struct CollisionChecker {
     cells: (usize, usize, f64),
     /// The sampled clearance, built on first use.
     grid: OnceLock<DistanceGrid>,
+    /// For each obstacle, whether it is part of an island, and whether any is
+    /// (`islands.rs`), on first use.
+    islands: OnceLock<(Vec<bool>, bool)>,
 }
 
 /// `cells` (rows of `width`) with the order of its rows reversed: a map's cells (top row
@@ -106,6 +110,7 @@ impl CollisionChecker {
             buckets,
             cells: (map.width(), map.height(), map.resolution()),
             grid: OnceLock::new(),
+            islands: OnceLock::new(),
         }
     }
 
@@ -223,10 +228,17 @@ impl CollisionChecker {
     /// false; returns false if it did.
     #[inline]
     fn near(&self, min: Vec2, max: Vec2, mut f: impl FnMut(Vec2, Vec2) -> bool) -> bool {
-        let mut each = |i: usize| {
+        self.near_index(min, max, |i| {
             let (lo, hi) = self.bounds(i);
             !meets(lo, hi, min, max) || f(lo, hi)
-        };
+        })
+    }
+
+    /// [`CollisionChecker::near`]'s candidates by index: calls `f(i)` for each obstacle
+    /// the buckets (or the BVH) list for the box `[min, max]`, which includes every
+    /// obstacle meeting it, until `f` returns false; returns false if it did.
+    #[inline]
+    fn near_index(&self, min: Vec2, max: Vec2, mut each: impl FnMut(usize) -> bool) -> bool {
         if let Some(all) = self.buckets.visit(min, max, &mut each) {
             return all;
         }

@@ -487,7 +487,9 @@ pub struct TrackOptions {
     #[cfg_attr(feature = "clap", arg(skip))]
     pub refine: Option<bool>,
     /// Also check the body on the feeder line, the straight run behind the trajectory's
-    /// start where the robot is fed in (default off: the feeder is assumed clear).
+    /// start where the robot is fed in, against walls that reach the map's border and
+    /// the border itself (default off: it is checked against islands only, obstacles
+    /// that do not reach the border; the walls are the port it comes in through).
     #[cfg_attr(
         feature = "clap",
         arg(

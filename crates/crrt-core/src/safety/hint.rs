@@ -23,7 +23,9 @@ pub const ENDPOINT_NEAR_MM: f64 = 20.0;
 /// within two body radii plus [`ENDPOINT_NEAR_MM`] of the curve's start or end, whose
 /// room beyond the radius on `checker`'s map is below [`TIGHT_ENDPOINT_MM`] or below the
 /// body's deviation there (the contact point's distance from its target on the curve,
-/// which lies on the feeder line before the start). `crrt run` adds it to its notes;
+/// which lies on the feeder line before the start); or, where the deepest contact is on
+/// the feeder line itself (an island across it, [`crate::track::feeder_part`]), a note
+/// saying so. `crrt run` adds it to its notes;
 /// `crrt track` prints it (Python: the `UnsafeTrackWarning`s of `run` and `track`).
 pub fn endpoint_note(
     checker: &CollisionChecker,
@@ -36,9 +38,22 @@ pub fn endpoint_note(
     let step = &track.steps[track.deepest_step()?];
     let contact = step.contact?;
     let at = v2(contact.point[0], contact.point[1]);
-    let target = traj
-        .eval(step.target_s(track.summary.robot_length_mm, contact.along_mm))
-        .0;
+    let target_s = step.target_s(track.summary.robot_length_mm, contact.along_mm);
+    if target_s < traj.start() - 1e-9 && !track.params.check_feeder {
+        // On the feeder line, where only islands count (`track::feeder_part`).
+        return Some(format!(
+            "whole-body safety: the deepest contact is on the feeder line, {:.0} mm behind \
+             the start at ({:.1}, {:.1}): the straight behind the start, along the curve's \
+             first direction, where the body is fed in, crosses an obstacle inside the map \
+             that does not reach the map's border, and a robot fed in through the start \
+             cannot lie across it. A start whose line behind it is clear, or a \
+             --start-heading that turns the curve's first direction, avoids it",
+            traj.start() - target_s,
+            at.x,
+            at.y
+        ));
+    }
+    let target = traj.eval(target_s).0;
     let deviation = (at - target).norm();
     let r = track.robot.body_radius;
     let near = 2.0 * r + ENDPOINT_NEAR_MM;

@@ -40,5 +40,7 @@ mod tests;
 pub use params::{DEFAULT_PATIENCE, DEFAULT_REPAIR_BOUND_PCT, MAX_STEPS, TrackParams};
 pub use result::{CONTACT_TOLERANCE_MM, Contact, TrackResult, TrackStep, TrackSummary};
 pub(crate) use tracker::{Budget, screen_with};
-pub use tracker::{SCREEN_AWARE_MAX_STEPS, SCREEN_REPAIR_MAX_STEPS, checked_part, screen, track};
+pub use tracker::{
+    SCREEN_AWARE_MAX_STEPS, SCREEN_REPAIR_MAX_STEPS, checked_part, feeder_part, screen, track,
+};
 pub use trajectory::{CONSISTENCY_TOLERANCE, CURVE_SAMPLE_STEP, MAX_SAMPLE_TURN, Trajectory};

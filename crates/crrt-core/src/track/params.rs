@@ -86,9 +86,11 @@ pub struct TrackParams {
     /// max path error (Table III); 0 keeps only the body-radius rule.
     pub repair_bound_pct: f64,
     /// Also check the part of the body that is still on the feeder line (whose targets
-    /// lie before the trajectory's start) against obstacles and the map border. It is
-    /// the insertion channel, usually outside the map, so it is not checked by default
-    /// (a capsule reaching past the start is checked from the start on). Default false.
+    /// lie before the trajectory's start) against every obstacle and the map border.
+    /// It is the insertion channel, usually outside the map, so by default it is
+    /// checked against islands only, obstacles that do not reach the map's border
+    /// ([`crate::track::feeder_part`]; a capsule reaching past the start is checked
+    /// from the start on). Default false.
     pub check_feeder: bool,
     /// Measure the run time (`summary.time_s`); false writes 0 so that identical runs
     /// give byte-identical output. Default true.

@@ -264,23 +264,53 @@ fn obstacles_near_the_body_set_the_collision_flag() {
 }
 
 #[test]
-fn the_feeder_line_is_checked_only_on_request() {
+fn the_feeder_line_keeps_clear_of_islands_and_passes_walls_at_the_border() {
     let robot = Robot::default();
-    // The trajectory starts at x = 1400; its feeder line runs back through an obstacle
-    // at x = 900 and leaves the map at x = 140 − 1260 < 0 for the first steps.
+    // The trajectory starts at x = 1400; its feeder line runs back through x = 900
+    // and leaves the map at x = 140 − 1260 < 0 for the first steps.
     let traj = Trajectory::from_polyline(&[v2(1400.0, 200.0), v2(1900.0, 200.0)]).unwrap();
-    let map = map_with(2000, 400, &[[900, 195, 910, 205]]);
     let params = TrackParams {
         repair: false,
         ..fast(100.0)
     };
-    assert_eq!(run(&traj, &map, &robot, &params).summary.colliding_steps, 0);
     let checked = TrackParams {
         check_feeder: true,
-        ..params
+        ..params.clone()
     };
-    let r = run(&traj, &map, &robot, &checked);
+    // A wall across the map at x = 900 (it reaches the border): the port the robot is
+    // fed in through, checked only on request.
+    let wall = map_with(2000, 400, &[[900, 0, 910, 400]]);
+    assert_eq!(
+        run(&traj, &wall, &robot, &params).summary.colliding_steps,
+        0
+    );
+    let r = run(&traj, &wall, &robot, &checked);
     assert_eq!(r.summary.colliding_steps, r.steps.len());
+    // An island on the feeder line (a block clear of the border): no robot fed in
+    // through the start can lie across it, so every step touches, there.
+    let island = map_with(2000, 400, &[[900, 195, 910, 205]]);
+    let r = run(&traj, &island, &robot, &params);
+    assert_eq!(r.summary.colliding_steps, r.steps.len());
+    assert!(!r.summary.safe);
+    for st in &r.steps {
+        let c = st.contact.expect("a touching step names its contact");
+        assert!((880.0..=930.0).contains(&c.point[0]), "{c:?}");
+        assert!(
+            st.s - robot.length() + c.along_mm < traj.start(),
+            "{c:?} is on the feeder"
+        );
+        assert!(
+            (st.penetration_mm - robot.body_radius).abs() < 1e-6,
+            "{}",
+            st.penetration_mm
+        );
+    }
+    // The island moved off the line by more than the radius: clear again.
+    let aside = map_with(2000, 400, &[[900, 240, 910, 250]]);
+    assert_eq!(
+        run(&traj, &aside, &robot, &params).summary.colliding_steps,
+        0
+    );
     // Without the obstacle the feeder still leaves nothing to flag here (x ≥ 140).
     let r = run(&traj, &free_map(2000, 400), &robot, &checked);
     assert_eq!(r.summary.colliding_steps, 0);

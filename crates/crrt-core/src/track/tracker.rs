@@ -796,28 +796,48 @@ impl Context<'_> {
             checked_part(body[k], body[k + 1], s0, s1, start)
         };
         let r = robot.body_radius;
-        let collision = (0..body.len().saturating_sub(1))
+        // The part of capsule k on the feeder line, which keeps clear of islands only
+        // (obstacles that do not reach the map's border, [`feeder_part`]).
+        let feeder = |k: usize| {
+            let (s0, s1) = (problem.target_s(k), problem.target_s(k + 1));
+            feeder_part(body[k], body[k + 1], s0, s1, start)
+        };
+        let pieces = body.len().saturating_sub(1);
+        let collision = (0..pieces)
             .filter_map(part)
-            .any(|(a, b, _)| !self.checker.segment_free(a, b, r));
+            .any(|(a, b, _)| !self.checker.segment_free(a, b, r))
+            || (0..pieces)
+                .filter_map(feeder)
+                .any(|(a, b, _)| self.checker.island_clearance(a, b, r) < r);
         // The depth (and where it is) is measured only where the exact test found
-        // contact: the first checked capsule reaching deepest, and its end nearer an
-        // obstacle (its far end where the capsule straddles the start).
+        // contact: the first capsule reaching deepest, and its end nearer an obstacle
+        // (its far end where the capsule straddles the start; on the feeder line, the
+        // end nearer an island, its near end where it straddles the start).
         let (penetration_mm, contact) = if collision {
-            let mut deepest: Option<(f64, usize, bool)> = None;
-            for k in 0..body.len() - 1 {
+            let mut deepest: Option<(f64, usize)> = None;
+            let mut deeper = |depth: f64, j: usize| {
+                if deepest.is_none_or(|(d, _)| depth > d) {
+                    deepest = Some((depth, j));
+                }
+            };
+            for k in 0..pieces {
+                if let Some((a, b, whole)) = feeder(k) {
+                    let depth = r - self.checker.island_clearance(a, b, r);
+                    if depth > 0.0 {
+                        let island = |p: Vec2| self.checker.island_clearance(p, p, r);
+                        let nearer_b = whole && island(body[k + 1]) < island(body[k]);
+                        deeper(depth, if nearer_b { k + 1 } else { k });
+                    }
+                }
                 let Some((a, b, whole)) = part(k) else {
                     continue;
                 };
                 let depth = r - self.checker.segment_clearance(a, b, r);
-                if deepest.is_none_or(|(d, _, _)| depth > d) {
-                    deepest = Some((depth, k, whole));
-                }
+                let nearer_b = self.checker.clearance(b, r) < self.checker.clearance(a, r);
+                deeper(depth, if nearer_b || !whole { k + 1 } else { k });
             }
             match deepest {
-                Some((depth, k, whole)) => {
-                    let (a, b) = (body[k], body[k + 1]);
-                    let nearer_b = self.checker.clearance(b, r) < self.checker.clearance(a, r);
-                    let j = if nearer_b || !whole { k + 1 } else { k };
+                Some((depth, j)) => {
                     let p = body[j];
                     let contact = Contact {
                         point: [p.x, p.y],
@@ -879,6 +899,33 @@ pub fn checked_part(
     }
     let t = ((start - s0) / (s1 - s0)).clamp(0.0, 1.0);
     Some((a + (b - a) * t, b, false))
+}
+
+/// The part of the body capsule `a`–`b` (its ends targeting `s0` ≤ `s1`) on the feeder
+/// line before `start`, which [`checked_part`] leaves out, with whether it is the whole
+/// capsule: none if `a` targets `start` or a point after it (or `start` is None:
+/// everything is checked), the whole capsule if `b` targets a point before `start` (by
+/// more than 1e-9 mm), else the part from `a` to the point at the start's fraction of
+/// the targets' span. The collision check keeps it clear of islands (obstacles that do
+/// not reach the map's border, [`CollisionChecker::island_clearance`]): the robot is fed
+/// in from outside along the feeder line, through walls that reach the border, and it
+/// cannot lie across an island.
+pub fn feeder_part(
+    a: Vec2,
+    b: Vec2,
+    s0: f64,
+    s1: f64,
+    start: Option<f64>,
+) -> Option<(Vec2, Vec2, bool)> {
+    let start = start?;
+    if s0 >= start - 1e-9 {
+        return None;
+    }
+    if s1 < start - 1e-9 {
+        return Some((a, b, true));
+    }
+    let t = ((start - s0) / (s1 - s0)).clamp(0.0, 1.0);
+    Some((a, a + (b - a) * t, false))
 }
 
 /// Most body points a result may store (steps × points per body, with `include_body`).
