@@ -1387,3 +1387,46 @@ fn crrt_run_and_crrt_track_name_a_tight_start() {
     assert!(err.contains("unsafe:"), "{err}");
     assert_eq!(note(&out), Some(noted));
 }
+
+#[test]
+fn a_start_mid_map_gets_a_curve_whose_line_behind_the_start_misses_the_islands() {
+    // A cluttered map with the start in the middle (`crrt gen-map --seed 7018 …`,
+    // `crrt run --radius 10 --seed 18`): the first rounds' curves start toward the goal
+    // and the straight behind the start, where the body is fed in, crosses obstacles
+    // inside the map. The feeder pass plans curves that start along directions with a
+    // clear line behind the start, and keeps a safe one.
+    let (t, notes) = sweep_case(
+        "--seed 7018 --width 1000 --height 1000 --resolution 1.0 --radius 10 --start 500,450 --goal 980,980 --obstacles 30",
+        "--radius 10 --sections 4 --arc-length 300 --seed 18",
+    );
+    assert!(t.summary.safe, "{:?}", t.summary);
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("touched on the feeder line") && n.contains("one of them kept")),
+        "{notes:?}"
+    );
+    // The kept curve's first direction: the first step's base lies on the line behind
+    // the start, which keeps the radius from every island.
+    let map = generate_map(&MapGenParams {
+        width: 1000,
+        height: 1000,
+        resolution: 1.0,
+        obstacles: Some(30),
+        start: Some(v2(500.0, 450.0)),
+        goal: Some(v2(980.0, 980.0)),
+        radius: 10.0,
+        min_turn_radius: None,
+        seed: 7018,
+    })
+    .unwrap()
+    .map;
+    let checker = crrt_core::collision::CollisionChecker::new(&map);
+    let base = t.steps[0].base;
+    let r = t.robot.body_radius;
+    assert!(
+        checker.island_clearance(v2(base[0], base[1]), v2(500.0, 450.0), r) >= r,
+        "{base:?}"
+    );
+    assert!(t.steps.iter().all(|s| !s.collision));
+}

@@ -41,6 +41,12 @@
 //!    first radius with a good round, so the result is that of trying them in turn
 //!    (above R_min the planner runs its heading lattice before the tree,
 //!    [`PlannerParams::lattice_first`]: there most plans whose tree stalls find no path);
+//!    Where the best of those rounds' full tracks touches on the feeder line (the
+//!    straight behind the start, where the body is fed in, crosses an island:
+//!    [`crate::track::feeder_part`]) and the job leaves the start heading free, the
+//!    module `feeder` plans more rounds whose curves start along directions with a
+//!    clear line behind the start (a straight lead-in of one turning radius, at R_min
+//!    and 1.5 × R_min, up to three directions each) and keeps the better;
 //! 7. keeps the best round: the rounds ranked by their screens (safe with the path
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
@@ -139,6 +145,7 @@
 
 mod around;
 mod clearance;
+mod feeder;
 mod hint;
 mod keep;
 mod last_passes;
@@ -151,6 +158,7 @@ mod widen;
 
 pub use around::AROUND_DISC;
 use around::around_contacts;
+use feeder::{feeder_rounds, touches_on_feeder};
 pub use keep::FULL_TRACKS;
 use keep::*;
 use last_passes::last_passes;
@@ -546,6 +554,35 @@ fn ramped_on(
         .iter()
         .any(|r| later_passes_may_help(&r.track.summary, max_touching));
     let first = choice.pick(job, hooks, rounds, bound)?;
+    // The body touched on the feeder line: rounds whose curves start along directions
+    // with a clear line behind the start (the module `feeder`).
+    let first = if curvature
+        && job.planner.start_heading.is_none()
+        && !job.track.check_feeder
+        && touches_on_feeder(&first.track, first.round.traj.start())
+    {
+        let more = feeder_rounds(job, hooks, &initial, &at.shared)?;
+        let n = more.len();
+        let p = if more.is_empty() {
+            first
+        } else {
+            better_of(first, choice.pick(job, hooks, more, bound)?, bound)
+        };
+        notes.push(format!(
+            "whole-body safety: the body touched on the feeder line (an obstacle inside \
+             the map across the straight behind the start); {n} more rounds with the curve \
+             starting along directions whose line behind the start is clear (a straight \
+             lead-in of one turning radius){}",
+            if p.chosen + 1 > p.rounds - n {
+                ", one of them kept"
+            } else {
+                ", none kept"
+            }
+        ));
+        p
+    } else {
+        first
+    };
     let t = &first.track.summary;
     let gave_up = safety.later_passes_on()
         && !is_good(t, bound)

@@ -1,0 +1,178 @@
+//! The feeder pass (beyond the paper; after step 6 of the [module docs](super)): where
+//! the kept track touches on the feeder line — the straight behind the start, along the
+//! curve's first direction, lies across an island ([`crate::track::feeder_part`]) — no
+//! curve starting in that direction can be safe, and the planner does not choose the
+//! first direction with the body behind the start in mind. This pass picks directions
+//! whose line behind the start keeps clear of islands and plans rounds whose curve
+//! starts along them: a straight lead-in of one turning radius from the start, then the
+//! plan from its end with that start heading (so the lead-in takes the fillet there).
+
+use super::*;
+use crate::planner::plan_with_distances;
+
+/// Directions tried around the start (3° apart).
+const BINS: usize = 120;
+
+/// Room (mm) beyond the body radius the feeder line of a direction keeps from islands:
+/// the body on it deviates from it a little while it is fed in. (On 20 cluttered maps
+/// with the start mid-map, 3 mm and 120 directions left more to try than 10 mm and 72:
+/// 16 of the 20 runs safe against 15; BENCHMARKS.md, "The feeder line and islands".)
+const ROOM_MM: f64 = 3.0;
+
+/// Most directions tried (the middles of the widest clear runs of bins, nearest the
+/// goal's direction first).
+const HEADINGS: usize = 3;
+
+/// Turning radii of the pass's rounds, as multiples of the job's R_min.
+const FACTORS: [f64; 2] = [1.0, 1.5];
+
+/// Whether `t` (of a curve starting at arc length `start_s`) touches on the feeder line:
+/// some touching step's contact targets a point before the start.
+pub(super) fn touches_on_feeder(t: &TrackResult, start_s: f64) -> bool {
+    let length = t.summary.robot_length_mm;
+    t.steps.iter().any(|st| {
+        st.touches()
+            && st
+                .contact
+                .is_some_and(|c| st.target_s(length, c.along_mm) < start_s - 1e-9)
+    })
+}
+
+/// Directions (rad) from `start` whose line behind it (`length` mm) keeps the radius
+/// `r` plus [`ROOM_MM`] from islands and whose lead-in (`lead` mm ahead) keeps `r` from
+/// everything on `checker`: the middle of each run of such bins, the runs ordered by
+/// the distance of their middle from `toward`'s direction, at most [`HEADINGS`].
+fn clear_headings(
+    checker: &CollisionChecker,
+    start: Vec2,
+    r: f64,
+    length: f64,
+    lead: f64,
+    toward: f64,
+) -> Vec<f64> {
+    let dir = |k: usize| {
+        let h = -PI + (k as f64 + 0.5) * 2.0 * PI / BINS as f64;
+        (h, v2(h.cos(), h.sin()))
+    };
+    let need = r + ROOM_MM;
+    let clear: Vec<bool> = (0..BINS)
+        .map(|k| {
+            let (_, u) = dir(k);
+            checker.island_clearance(start - u * length, start, need) >= need
+                && checker.segment_free(start, start + u * lead, r)
+        })
+        .collect();
+    if clear.iter().all(|&c| c) {
+        return Vec::new(); // nothing to steer around
+    }
+    // Runs of clear bins, around the circle from a blocked bin.
+    let Some(first_blocked) = clear.iter().position(|&c| !c) else {
+        return Vec::new();
+    };
+    let mut runs: Vec<(usize, usize)> = Vec::new(); // (first bin, length)
+    let mut k = 0;
+    while k < BINS {
+        let i = (first_blocked + k) % BINS;
+        if clear[i] {
+            let mut n = 0;
+            while k + n < BINS && clear[(first_blocked + k + n) % BINS] {
+                n += 1;
+            }
+            runs.push((i, n));
+            k += n;
+        } else {
+            k += 1;
+        }
+    }
+    let mut mids: Vec<f64> = runs
+        .iter()
+        .map(|&(i, n)| {
+            let (h0, _) = dir(i);
+            wrap_angle(h0 + (n as f64 - 1.0) * 0.5 * 2.0 * PI / BINS as f64)
+        })
+        .collect();
+    mids.sort_by(|a, b| {
+        let off = |h: f64| wrap_angle(h - toward).abs();
+        off(*a).total_cmp(&off(*b))
+    });
+    mids.truncate(HEADINGS);
+    mids
+}
+
+/// The pass's rounds for `job` (its start heading free) on the planning map of the
+/// initial field (`shared`, `initial`): for each direction of [`clear_headings`] and
+/// each turning radius of [`FACTORS`], the plan from the lead-in's end with that start
+/// heading, the start put in front, smoothed and screened (no push: it would move the
+/// lead-in). Rounds that find no path or no clear curve are left out.
+pub(super) fn feeder_rounds(
+    job: &Job<'_>,
+    hooks: &RoundHooks<'_>,
+    initial: &ClearanceField,
+    shared: &SharedGrown,
+) -> Result<Vec<Round>> {
+    let r = job.planner.radius;
+    let grown = shared.get(Pristine::Initial, initial, job.map)?;
+    let planning = Planning::from(&*grown);
+    let toward = (job.goal - job.start).y.atan2((job.goal - job.start).x);
+    let no_push = RoundHooks {
+        room: None,
+        ..*hooks
+    };
+    let mut rounds = Vec::new();
+    for &f in &FACTORS {
+        let at = with_turn_radius(job, f);
+        let lead = at.planner.min_turn_radius;
+        let headings = clear_headings(job.checker, job.start, r, job.robot.length(), lead, toward);
+        for (k, &h) in headings.iter().enumerate() {
+            let u = v2(h.cos(), h.sin());
+            let entry = job.start + u * lead;
+            if !planning.checker.segment_free(job.start, entry, r) {
+                continue;
+            }
+            let params = PlannerParams {
+                start_heading: Some(h),
+                seed: job.planner.seed.wrapping_add(k as u64),
+                lattice_from_goal: false,
+                lattice_first: f > 1.0,
+                ..at.planner.clone()
+            };
+            (hooks.on_stage)(Stage::Plan);
+            let mut plan = match plan_with_distances(
+                planning.map,
+                planning.checker,
+                entry,
+                job.goal,
+                &params,
+                hooks.cancel,
+                planning.distances,
+            ) {
+                Ok(p) if p.success => p,
+                Ok(_) | Err(CrrtError::InvalidPoint { .. }) => continue,
+                Err(e) => return Err(e),
+            };
+            plan.path.insert(0, job.start);
+            plan.raw_path.insert(0, job.start);
+            plan.stats.path_length_mm = polyline_length(&plan.path);
+            plan.stats.max_turn_rad = max_turn(&plan.path);
+            let params = PlannerParams {
+                start_heading: None,
+                ..params
+            };
+            if let Ok(round) = round_on(
+                &at,
+                planning.checker,
+                params,
+                initial.max_extra(),
+                &no_push,
+                None,
+                plan,
+            )? {
+                rounds.push(Round {
+                    turn_factor: f,
+                    ..round
+                });
+            }
+        }
+    }
+    Ok(rounds)
+}
