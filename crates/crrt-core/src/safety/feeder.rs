@@ -103,13 +103,14 @@ fn clear_headings(
 /// initial field (`shared`, `initial`): for each direction of [`clear_headings`] and
 /// each turning radius of [`FACTORS`], the plan from the lead-in's end with that start
 /// heading, the start put in front, smoothed and screened (no push: it would move the
-/// lead-in). Rounds that find no path or no clear curve are left out.
+/// lead-in). Rounds that find no path or no clear curve are left out. Also returns how
+/// many directions were clear (at either radius).
 pub(super) fn feeder_rounds(
     job: &Job<'_>,
     hooks: &RoundHooks<'_>,
     initial: &ClearanceField,
     shared: &SharedGrown,
-) -> Result<Vec<Round>> {
+) -> Result<(Vec<Round>, usize)> {
     let r = job.planner.radius;
     let grown = shared.get(Pristine::Initial, initial, job.map)?;
     let planning = Planning::from(&*grown);
@@ -119,10 +120,12 @@ pub(super) fn feeder_rounds(
         ..*hooks
     };
     let mut rounds = Vec::new();
+    let mut directions = 0;
     for &f in &FACTORS {
         let at = with_turn_radius(job, f);
         let lead = at.planner.min_turn_radius;
         let headings = clear_headings(job.checker, job.start, r, job.robot.length(), lead, toward);
+        directions = directions.max(headings.len());
         for (k, &h) in headings.iter().enumerate() {
             let u = v2(h.cos(), h.sin());
             let entry = job.start + u * lead;
@@ -174,5 +177,5 @@ pub(super) fn feeder_rounds(
             }
         }
     }
-    Ok(rounds)
+    Ok((rounds, directions))
 }
