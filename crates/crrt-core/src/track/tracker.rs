@@ -57,8 +57,9 @@ const STEP_SLACK: f64 = 1e-6;
 ///   consecutive body points is tested with
 ///   [`CollisionChecker::segment_free`] (obstacles and the map border), except the
 ///   body on the feeder line unless `check_feeder` is set: capsules whose far end
-///   targets the trajectory's start or a point before it are skipped, and one that
-///   straddles the start is tested from the start on ([`checked_part`]).
+///   targets the trajectory's start or a point before it are tested against islands
+///   only (obstacles that do not reach the map's border, [`feeder_part`]), and one
+///   that straddles the start is tested in full from the start on ([`checked_part`]).
 /// - Deterministic: the same inputs give the same result, bit for bit, for any rayon
 ///   thread count and with `parallel` on or off (only `summary.time_s` varies; it is 0
 ///   with `timings` off). With `parallel`, the steps' swarms run concurrently on the
@@ -878,9 +879,9 @@ impl Context<'_> {
 /// before `start` (by more than 1e-9 mm), the whole capsule if `a` targets `start` or
 /// a point after it, and otherwise the part from the point at the start's fraction of
 /// the targets' span to `b` (the disc at `b` where `b` targets the start). The feeder
-/// line is the insertion channel, assumed clear: a start within a body-point spacing
-/// plus the radius of a wall would otherwise "touch" while the body is still in the
-/// channel. `start` None checks every capsule.
+/// line is the insertion channel, checked against islands only ([`feeder_part`]): a
+/// start within a body-point spacing plus the radius of a wall would otherwise "touch"
+/// while the body is still in the channel. `start` None checks every capsule.
 pub fn checked_part(
     a: Vec2,
     b: Vec2,
