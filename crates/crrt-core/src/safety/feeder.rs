@@ -4,7 +4,7 @@
 //! curve starting in that direction can be safe, and the planner does not choose the
 //! first direction with the body behind the start in mind. This pass picks directions
 //! whose line behind the start keeps clear of islands and plans rounds whose curve
-//! starts along them: a straight lead-in of one turning radius from the start, then the
+//! starts along them: a straight lead-in of up to one turning radius from the start, then the
 //! plan from its end with that start heading (so the lead-in takes the fillet there).
 
 use super::*;
@@ -16,7 +16,8 @@ const BINS: usize = 120;
 /// Room (mm) beyond the body radius the feeder line of a direction keeps from islands:
 /// the body on it deviates from it a little while it is fed in. (On 20 cluttered maps
 /// with the start mid-map, 3 mm and 120 directions left more to try than 10 mm and 72:
-/// 16 of the 20 runs safe against 15; BENCHMARKS.md, "The feeder line and islands".)
+/// 16 of the 20 runs safe against 15, before the shorter lead-in; BENCHMARKS.md, "The
+/// feeder line and islands".)
 const ROOM_MM: f64 = 3.0;
 
 /// Most directions tried (the middles of the widest clear runs of bins, nearest the
@@ -25,6 +26,11 @@ const HEADINGS: usize = 3;
 
 /// Turning radii of the pass's rounds, as multiples of the job's R_min.
 const FACTORS: [f64; 2] = [1.0, 1.5];
+
+/// Lengths of the lead-in tried, as shares of the turning radius: a full radius leaves
+/// room for the fillet of a turn up to 90° at its end; a shorter one reaches past
+/// obstacles near the start (turns up to 2·atan(0.6) ≈ 62°).
+const LEADS: [f64; 2] = [1.0, 0.6];
 
 /// Whether `t` (of a curve starting at arc length `start_s`) touches on the feeder line:
 /// some touching step's contact targets a point before the start.
@@ -39,11 +45,12 @@ pub(super) fn touches_on_feeder(t: &TrackResult, start_s: f64) -> bool {
 }
 
 /// Directions (rad) from `start` whose line behind it (`length` mm) keeps the radius
-/// `r` plus [`ROOM_MM`] from islands and whose lead-in (`lead` mm ahead) keeps `r` from
-/// everything on `checker`: the middle of each run of such bins, the runs ordered by
+/// `r` plus [`ROOM_MM`] from islands on `checker` (the real map) and whose lead-in
+/// (`lead` mm ahead) keeps `r` from everything on `planning` (the planning map): the middle of each run of such bins, the runs ordered by
 /// the distance of their middle from `toward`'s direction, at most [`HEADINGS`].
 fn clear_headings(
     checker: &CollisionChecker,
+    planning: &CollisionChecker,
     start: Vec2,
     r: f64,
     length: f64,
@@ -59,7 +66,7 @@ fn clear_headings(
         .map(|k| {
             let (_, u) = dir(k);
             checker.island_clearance(start - u * length, start, need) >= need
-                && checker.segment_free(start, start + u * lead, r)
+                && planning.segment_free(start, start + u * lead, r)
         })
         .collect();
     if clear.iter().all(|&c| c) {
@@ -121,17 +128,25 @@ pub(super) fn feeder_rounds(
     };
     let mut rounds = Vec::new();
     let mut directions = 0;
-    for &f in &FACTORS {
+    for (&f, &share) in FACTORS
+        .iter()
+        .flat_map(|f| LEADS.iter().map(move |l| (f, l)))
+    {
         let at = with_turn_radius(job, f);
-        let lead = at.planner.min_turn_radius;
-        let headings = clear_headings(job.checker, job.start, r, job.robot.length(), lead, toward);
+        let lead = share * at.planner.min_turn_radius;
+        let headings = clear_headings(
+            job.checker,
+            planning.checker,
+            job.start,
+            r,
+            job.robot.length(),
+            lead,
+            toward,
+        );
         directions = directions.max(headings.len());
         for (k, &h) in headings.iter().enumerate() {
             let u = v2(h.cos(), h.sin());
             let entry = job.start + u * lead;
-            if !planning.checker.segment_free(job.start, entry, r) {
-                continue;
-            }
             let params = PlannerParams {
                 start_heading: Some(h),
                 seed: job.planner.seed.wrapping_add(k as u64),

@@ -45,8 +45,8 @@
 //!    straight behind the start, where the body is fed in, crosses an island:
 //!    [`crate::track::feeder_part`]) and the job leaves the start heading free, the
 //!    module `feeder` plans more rounds whose curves start along directions with a
-//!    clear line behind the start (a straight lead-in of one turning radius, at R_min
-//!    and 1.5 × R_min, up to three directions each) and keeps the better;
+//!    clear line behind the start (a straight lead-in of one or 0.6 turning radius, at
+//!    R_min and 1.5 × R_min, up to three directions each) and keeps the better;
 //! 7. keeps the best round: the rounds ranked by their screens (safe with the path
 //!    error within bound, else safe, else the shallowest contact), the best tracked in
 //!    full ([`crate::track::track`], so the kept track is the tracker's own and `crrt
@@ -577,13 +577,13 @@ fn ramped_on(
         } else if n == 0 {
             format!(
                 "{directions} direction(s) from the start have a clear line behind it, but no \
-                 curve starting along one (a straight lead-in of one turning radius, then a \
-                 plan with that heading) was found"
+                 curve starting along one (a straight lead-in of up to one turning radius, \
+                 then a plan with that heading) was found"
             )
         } else {
             format!(
                 "{n} more rounds with curves starting along {directions} direction(s) whose \
-                 line behind the start is clear (a straight lead-in of one turning radius), \
+                 line behind the start is clear (a straight lead-in of up to one turning radius), \
                  {}",
                 if p.chosen + 1 > p.rounds - n {
                     "one of them kept"
