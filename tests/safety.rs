@@ -1430,3 +1430,51 @@ fn a_start_mid_map_gets_a_curve_whose_line_behind_the_start_misses_the_islands()
     );
     assert!(t.steps.iter().all(|s| !s.collision));
 }
+
+#[test]
+fn crrt_run_writes_the_feeder_pass_plan_from_the_users_start() {
+    // The map above through the CLI: plan.json's start and first node are the start
+    // asked for (the lead-in's end is the second node), and the run exits 0.
+    let dir = tempfile::tempdir().unwrap();
+    let at = |f: &str| dir.path().join(f).display().to_string();
+    let (map, out) = (at("map.png"), at("out"));
+    let (code, _, err) = cli(&[
+        "gen-map",
+        "--seed",
+        "7018",
+        "--obstacles",
+        "30",
+        "--radius",
+        "10",
+        "--start",
+        "500,450",
+        "--goal",
+        "980,980",
+        "--out",
+        &map,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, stdout, err) = cli(&[
+        "run",
+        "--map",
+        &map,
+        "--radius",
+        "10",
+        "--seed",
+        "18",
+        "--out-dir",
+        &out,
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    assert!(stdout.contains("touched on the feeder line"), "{stdout}");
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/plan.json")).unwrap())
+            .unwrap();
+    assert_eq!(plan["start"], serde_json::json!([500.0, 450.0]));
+    assert_eq!(plan["path"][0], serde_json::json!([500.0, 450.0]));
+    let h = plan["params"]["start_heading"].as_f64().unwrap();
+    let (a, b) = (&plan["path"][0], &plan["path"][1]);
+    let dir_ab = (b[1].as_f64().unwrap() - a[1].as_f64().unwrap())
+        .atan2(b[0].as_f64().unwrap() - a[0].as_f64().unwrap());
+    assert!((dir_ab - h).abs() < 1e-9, "{dir_ab} vs {h}");
+}

@@ -168,6 +168,9 @@ pub(super) fn feeder_rounds(
                 Ok(_) | Err(CrrtError::InvalidPoint { .. }) => continue,
                 Err(e) => return Err(e),
             };
+            // The plan is the user's: from the start (its tree grows from the lead-in's
+            // end, the first edge is the lead-in).
+            plan.start = job.start;
             plan.path.insert(0, job.start);
             plan.raw_path.insert(0, job.start);
             plan.stats.path_length_mm = polyline_length(&plan.path);
