@@ -1477,4 +1477,19 @@ fn crrt_run_writes_the_feeder_pass_plan_from_the_users_start() {
     let dir_ab = (b[1].as_f64().unwrap() - a[1].as_f64().unwrap())
         .atan2(b[0].as_f64().unwrap() - a[0].as_f64().unwrap());
     assert!((dir_ab - h).abs() < 1e-9, "{dir_ab} vs {h}");
+    // The stats count the lead-in too.
+    let nodes = plan["path"].as_array().unwrap().len();
+    assert_eq!(plan["stats"]["path_nodes"], nodes);
+    let raw: Vec<(f64, f64)> = plan["raw_path"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+        .collect();
+    let raw_length: f64 = raw
+        .windows(2)
+        .map(|w| ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt())
+        .sum();
+    let stat = plan["stats"]["raw_path_length_mm"].as_f64().unwrap();
+    assert!((stat - raw_length).abs() < 1e-6, "{stat} vs {raw_length}");
 }

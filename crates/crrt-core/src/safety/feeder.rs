@@ -174,6 +174,8 @@ pub(super) fn feeder_rounds(
             plan.path.insert(0, job.start);
             plan.raw_path.insert(0, job.start);
             plan.stats.path_length_mm = polyline_length(&plan.path);
+            plan.stats.raw_path_length_mm = polyline_length(&plan.raw_path);
+            plan.stats.path_nodes = plan.path.len();
             plan.stats.max_turn_rad = max_turn(&plan.path);
             let params = PlannerParams {
                 start_heading: None,
