@@ -9,6 +9,7 @@
 
 use super::*;
 use crate::planner::plan_with_distances;
+use crate::track::TrackStep;
 
 /// Directions tried around the start (3° apart).
 const BINS: usize = 120;
@@ -32,16 +33,19 @@ const FACTORS: [f64; 2] = [1.0, 1.5];
 /// obstacles near the start (turns up to 2·atan(0.6) ≈ 62°).
 const LEADS: [f64; 2] = [1.0, 0.6];
 
+/// Whether step `st` of `t` (of a curve starting at arc length `start_s`) has its
+/// contact on the feeder line: the contact targets a point before the start.
+pub(super) fn on_feeder(t: &TrackResult, st: &TrackStep, start_s: f64) -> bool {
+    st.contact
+        .is_some_and(|c| st.target_s(t.summary.robot_length_mm, c.along_mm) < start_s - 1e-9)
+}
+
 /// Whether `t` (of a curve starting at arc length `start_s`) touches on the feeder line:
-/// some touching step's contact targets a point before the start.
+/// some touching step's contact is on it ([`on_feeder`]).
 pub(super) fn touches_on_feeder(t: &TrackResult, start_s: f64) -> bool {
-    let length = t.summary.robot_length_mm;
-    t.steps.iter().any(|st| {
-        st.touches()
-            && st
-                .contact
-                .is_some_and(|c| st.target_s(length, c.along_mm) < start_s - 1e-9)
-    })
+    t.steps
+        .iter()
+        .any(|st| st.touches() && on_feeder(t, st, start_s))
 }
 
 /// Directions (rad) from `start` whose line behind it (`length` mm) keeps the radius
@@ -112,7 +116,7 @@ fn clear_headings(
 /// heading, the start put in front, smoothed and screened (no push: it would move the
 /// lead-in). Rounds that find no path or no clear curve are left out. Also returns how
 /// many directions were clear (at either radius).
-pub(super) fn feeder_rounds(
+fn feeder_rounds(
     job: &Job<'_>,
     hooks: &RoundHooks<'_>,
     initial: &ClearanceField,
@@ -198,4 +202,55 @@ pub(super) fn feeder_rounds(
         }
     }
     Ok((rounds, directions))
+}
+
+/// The pass where `first` (the best of the turning radii's rounds, fully tracked)
+/// touches on the feeder line: [`feeder_rounds`], the better of their best and `first`
+/// kept, and a note in `notes` on what it found.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn feeder_pass(
+    job: &Job<'_>,
+    hooks: &RoundHooks<'_>,
+    initial: &ClearanceField,
+    shared: &SharedGrown,
+    choice: Choice,
+    first: Picked,
+    bound: f64,
+    notes: &mut Vec<String>,
+) -> Result<Picked> {
+    let (more, directions) = feeder_rounds(job, hooks, initial, shared)?;
+    let n = more.len();
+    let p = if more.is_empty() {
+        first
+    } else {
+        better_of(first, choice.pick(job, hooks, more, bound)?, bound)
+    };
+    let what = if directions == 0 {
+        "no direction from the start has a line behind it that keeps the body radius from \
+         the obstacles inside the map (with a clear lead-in ahead), so no curve from this \
+         start can be fed in clear: a start with a clear line behind it is needed"
+            .to_string()
+    } else if n == 0 {
+        format!(
+            "{directions} direction(s) from the start have a clear line behind it, but no \
+             curve starting along one (a straight lead-in of up to one turning radius, then \
+             a plan with that heading) was found"
+        )
+    } else {
+        let kept = if p.chosen + 1 > p.rounds - n {
+            "one of them kept"
+        } else {
+            "none kept"
+        };
+        format!(
+            "{n} more rounds with curves starting along {directions} direction(s) whose line \
+             behind the start is clear (a straight lead-in of up to one turning radius), \
+             {kept}"
+        )
+    };
+    notes.push(format!(
+        "whole-body safety: the body touched on the feeder line (an obstacle inside the map \
+         across the straight behind the start); {what}"
+    ));
+    Ok(p)
 }

@@ -39,7 +39,7 @@ pub fn endpoint_note(
     let contact = step.contact?;
     let at = v2(contact.point[0], contact.point[1]);
     let target_s = step.target_s(track.summary.robot_length_mm, contact.along_mm);
-    if target_s < traj.start() - 1e-9 && !track.params.check_feeder {
+    if on_feeder(track, step, traj.start()) && !track.params.check_feeder {
         // On the feeder line, where only islands count (`track::feeder_part`).
         return Some(format!(
             "whole-body safety: the deepest contact is on the feeder line, {:.0} mm behind \

@@ -158,7 +158,7 @@ mod widen;
 
 pub use around::AROUND_DISC;
 use around::around_contacts;
-use feeder::{feeder_rounds, touches_on_feeder};
+use feeder::{feeder_pass, on_feeder, touches_on_feeder};
 pub use keep::FULL_TRACKS;
 use keep::*;
 use last_passes::last_passes;
@@ -561,42 +561,9 @@ fn ramped_on(
         && !job.track.check_feeder
         && touches_on_feeder(&first.track, first.round.traj.start())
     {
-        let (more, directions) = feeder_rounds(job, hooks, &initial, &at.shared)?;
-        let n = more.len();
-        let p = if more.is_empty() {
-            first
-        } else {
-            better_of(first, choice.pick(job, hooks, more, bound)?, bound)
-        };
-        let what = if directions == 0 {
-            "no direction from the start has a line behind it that keeps the body radius \
-             from the obstacles inside the map (with a clear lead-in ahead), so no curve \
-             from this start can be fed in clear: a start with a clear line behind it is \
-             needed"
-                .to_string()
-        } else if n == 0 {
-            format!(
-                "{directions} direction(s) from the start have a clear line behind it, but no \
-                 curve starting along one (a straight lead-in of up to one turning radius, \
-                 then a plan with that heading) was found"
-            )
-        } else {
-            format!(
-                "{n} more rounds with curves starting along {directions} direction(s) whose \
-                 line behind the start is clear (a straight lead-in of up to one turning radius), \
-                 {}",
-                if p.chosen + 1 > p.rounds - n {
-                    "one of them kept"
-                } else {
-                    "none kept"
-                }
-            )
-        };
-        notes.push(format!(
-            "whole-body safety: the body touched on the feeder line (an obstacle inside \
-             the map across the straight behind the start); {what}"
-        ));
-        p
+        feeder_pass(
+            job, hooks, &initial, &at.shared, choice, first, bound, &mut notes,
+        )?
     } else {
         first
     };

@@ -889,17 +889,35 @@ pub fn checked_part(
     s1: f64,
     start: Option<f64>,
 ) -> Option<(Vec2, Vec2, bool)> {
+    match split_at_start(s0, s1, start) {
+        Split::Checked => Some((a, b, true)),
+        Split::Feeder => None,
+        Split::At(t) => Some((a + (b - a) * t, b, false)),
+    }
+}
+
+/// Where a capsule whose ends target `s0` ≤ `s1` lies against the start (`start`, None:
+/// everything is checked): [`checked_part`] and [`feeder_part`] from one test.
+enum Split {
+    /// From the start on (or everything checked).
+    Checked,
+    /// Wholly before the start (by more than 1e-9 mm), on the feeder line.
+    Feeder,
+    /// Straddling the start, at this fraction of the way from `a` to `b`.
+    At(f64),
+}
+
+fn split_at_start(s0: f64, s1: f64, start: Option<f64>) -> Split {
     let Some(start) = start else {
-        return Some((a, b, true));
+        return Split::Checked;
     };
     if s1 < start - 1e-9 {
-        return None;
+        Split::Feeder
+    } else if s0 >= start - 1e-9 {
+        Split::Checked
+    } else {
+        Split::At(((start - s0) / (s1 - s0)).clamp(0.0, 1.0))
     }
-    if s0 >= start - 1e-9 {
-        return Some((a, b, true));
-    }
-    let t = ((start - s0) / (s1 - s0)).clamp(0.0, 1.0);
-    Some((a + (b - a) * t, b, false))
 }
 
 /// The part of the body capsule `a`–`b` (its ends targeting `s0` ≤ `s1`) on the feeder
@@ -918,15 +936,11 @@ pub fn feeder_part(
     s1: f64,
     start: Option<f64>,
 ) -> Option<(Vec2, Vec2, bool)> {
-    let start = start?;
-    if s0 >= start - 1e-9 {
-        return None;
+    match split_at_start(s0, s1, start) {
+        Split::Checked => None,
+        Split::Feeder => Some((a, b, true)),
+        Split::At(t) => Some((a, a + (b - a) * t, false)),
     }
-    if s1 < start - 1e-9 {
-        return Some((a, b, true));
-    }
-    let t = ((start - s0) / (s1 - s0)).clamp(0.0, 1.0);
-    Some((a, a + (b - a) * t, false))
 }
 
 /// Most body points a result may store (steps × points per body, with `include_body`).
