@@ -73,12 +73,15 @@ fn clear_headings(
                 && planning.segment_free(start, start + u * lead, r)
         })
         .collect();
-    if clear.iter().all(|&c| c) {
-        return Vec::new(); // nothing to steer around
-    }
-    // Runs of clear bins, around the circle from a blocked bin.
+    // Runs of clear bins, around the circle from a blocked bin; where none is blocked,
+    // the bin nearest `toward`.
     let Some(first_blocked) = clear.iter().position(|&c| !c) else {
-        return Vec::new();
+        let nearest = (0..BINS).map(|k| dir(k).0).min_by(|a, b| {
+            wrap_angle(a - toward)
+                .abs()
+                .total_cmp(&wrap_angle(b - toward).abs())
+        });
+        return nearest.into_iter().collect();
     };
     let mut runs: Vec<(usize, usize)> = Vec::new(); // (first bin, length)
     let mut k = 0;
@@ -253,4 +256,33 @@ pub(super) fn feeder_pass(
          across the straight behind the start); {what}"
     ));
     Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_open_start_offers_the_direction_nearest_the_goal_and_a_blocked_one_none() {
+        // An empty 1 m square: every direction's line behind the start is clear.
+        let free = GridMap::new(100, 100, 10.0, [0.0, 0.0], vec![false; 100 * 100]).unwrap();
+        let c = CollisionChecker::new(&free);
+        let start = v2(500.0, 500.0);
+        let h = clear_headings(&c, &c, start, 10.0, 1260.0, 143.0, 0.7);
+        assert_eq!(h.len(), 1);
+        assert!((h[0] - 0.7).abs() <= PI / BINS as f64, "{h:?}");
+        // A ring of islands 100 mm around the start blocks every line behind it.
+        let cells: Vec<bool> = (0..100 * 100)
+            .map(|i| {
+                let (x, y) = (
+                    (i % 100) as f64 * 10.0 + 5.0,
+                    (99 - i / 100) as f64 * 10.0 + 5.0,
+                );
+                ((v2(x, y) - start).norm() - 100.0).abs() < 10.0
+            })
+            .collect();
+        let ring = GridMap::new(100, 100, 10.0, [0.0, 0.0], cells).unwrap();
+        let c = CollisionChecker::new(&ring);
+        assert!(clear_headings(&c, &c, start, 10.0, 1260.0, 50.0, 0.7).is_empty());
+    }
 }
