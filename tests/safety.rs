@@ -814,6 +814,34 @@ fn every_halving_of_the_margin_is_tried_before_the_bare_radius() {
 }
 
 #[test]
+fn a_bare_radius_track_touching_along_most_of_the_curve_skips_the_curve_shaping() {
+    // `crrt bench safety --seed 13401`'s map 9 (map seed 13409, 26 obstacles): no path
+    // keeps even 1.25 mm beyond the body, so the bare radius plans its one round, whose
+    // track touches at 127 of its 164 steps. As after the turning radii's rounds, the
+    // curve shaping is not tried on a track touching at more than 40 % of its steps;
+    // the exhaustive effort (no such limit) tries it, and it does not save the map.
+    use crrt_core::safety::SafetyParams;
+    let (map, run) = bench_run(13409, 26);
+    assert_note(&run, "no path keeps any margin");
+    assert_note(&run, "the curve shaping was not tried");
+    let t = run.track.as_ref().unwrap();
+    check_verdict(&map, t);
+    assert!(!t.summary.safe);
+    assert!(t.summary.colliding_steps as f64 > 0.4 * t.summary.steps as f64);
+    let every = SafetyParams {
+        later_passes_max_touching: 1.0,
+        ..SafetyParams::default()
+    };
+    let (_, tried) = bench_run_with(13409, 26, &every);
+    assert!(
+        !tried.notes.iter().any(|n| n.contains("was not tried")),
+        "{:?}",
+        tried.notes
+    );
+    assert!(!tried.track.unwrap().summary.safe);
+}
+
+#[test]
 fn a_graze_in_the_last_steps_is_repaired_with_the_tip_on_a_goal_that_only_just_keeps_the_radius() {
     // `crrt bench safety --seed 301`'s map 12 (map seed 313, 37 obstacles): the goal
     // (990, 990) keeps exactly the 10 mm radius from the border, and in the last two

@@ -57,7 +57,9 @@
 //!    the run keeps it and says so: steps 8–12 made no such track safe on the bench's
 //!    maps. (The kept round is the shallowest; where every round's body axis reaches
 //!    an obstacle, all equally deep, it may touch along most of the curve while
-//!    another touches at a few steps, and then the later passes run.)
+//!    another touches at a few steps, and then the later passes run.) The same holds
+//!    where no path keeps any margin and the bare radius plans the one round: its
+//!    curve is not reshaped (step 12) where its track touches at more than that.
 //! 8. where that full track is not safe within the bound, does 1–5 again at 1.5 ×
 //!    R_min with the planner's start heading fixed to turns of the first round's
 //!    curve's ([`SafetyParams::start_headings`]: ±0.3 rad; the first edge
@@ -537,7 +539,25 @@ fn ramped_on(
             "no path keeps any margin around the {r} mm body; planning with the body radius \
              alone (the body may touch obstacles)"
         ));
-        return Ok((bare(job, safety, notes, hooks)?, false));
+        let mut run = bare(job, safety, notes, hooks)?;
+        // As after the rounds below: a track touching along most of the curve is one
+        // the curve shaping (the one later pass here) made safe on none of the maps.
+        let gave_up = safety.shape
+            && run.track.as_ref().is_some_and(|t| {
+                !is_good(&t.summary, safety.max_e_path_pct)
+                    && !later_passes_may_help(&t.summary, safety.later_passes_max_touching)
+            });
+        if let Some(t) = run.track.as_ref().filter(|_| gave_up) {
+            run.notes.push(format!(
+                "whole-body safety: the track touches at {} of its {} steps, more than {} % \
+                 of them; the curve shaping was not tried, as it made no such track safe on \
+                 the bench's maps (the exhaustive effort tries it)",
+                t.summary.colliding_steps,
+                t.summary.steps,
+                100.0 * safety.later_passes_max_touching
+            ));
+        }
+        return Ok((run, gave_up));
     }
     let h0 = rounds[0].traj.pose(rounds[0].traj.start()).heading;
     let f = safety.start_heading_turn;
