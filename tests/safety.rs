@@ -1264,6 +1264,13 @@ fn sweep_case(gen_flags: &str, run_flags: &str) -> (TrackResult, Vec<String>) {
         .unwrap();
     let t = run.track.unwrap();
     check_verdict(&grid, &t);
+    // The endpoint note, for front ends' warnings, is the one among the notes.
+    let noted: Vec<&String> = run
+        .notes
+        .iter()
+        .filter(|n| n.contains("the deepest contact is"))
+        .collect();
+    assert_eq!(noted, run.endpoint_note.iter().collect::<Vec<_>>());
     (t, run.notes)
 }
 

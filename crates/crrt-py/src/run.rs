@@ -4,7 +4,7 @@
 use crrt_core::pipeline::{
     Hooks, Pipeline, PlanOptions, RobotOptions, RunOptions, SmoothOptions, Stage, TrackOptions,
 };
-use crrt_core::safety::{Effort, endpoint_note_of_smooth};
+use crrt_core::safety::Effort;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::de::DeserializeOwned;
@@ -334,11 +334,7 @@ pub fn run(
     if let Some(t) = &outcome.track {
         // The warning ends with the endpoint note, as track()'s does (it is among the
         // run's notes too).
-        let note = outcome
-            .smooth
-            .as_ref()
-            .and_then(|s| endpoint_note_of_smooth(&checker, s, t));
-        warn_if_unsafe(py, t, allow_contact, note)?;
+        warn_if_unsafe(py, t, allow_contact, outcome.endpoint_note.clone())?;
     }
     Ok(PyRunResult {
         plan: Py::new(

@@ -142,6 +142,9 @@ pub struct RunResult {
     pub track: Option<TrackResult>,
     /// What the run decided on the user's behalf (e.g. dropping the margin).
     pub notes: Vec<String>,
+    /// Of `notes`, the one naming a tight endpoint or the feeder line as the cause of
+    /// the deepest contact ([`crate::safety::endpoint_note`]), if any.
+    pub endpoint_note: Option<String>,
     /// Largest distance (mm) the kept round pushed a path node into free space
     /// (`plan.path` is then the pushed path); 0 if none.
     pub pushed_mm: f64,
@@ -308,6 +311,7 @@ impl<'m> Pipeline<'m> {
             smooth: done.smooth,
             track: done.track,
             notes: done.notes,
+            endpoint_note: done.endpoint_note,
             pushed_mm: done.pushed_mm,
             failure: done.failure,
         })

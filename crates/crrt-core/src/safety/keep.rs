@@ -146,6 +146,7 @@ pub(super) fn kept(job: &Job<'_>, p: Picked, mut notes: Vec<String>) -> SafeRun 
         rounds: n,
         chosen: p.chosen,
         notes,
+        endpoint_note: None,
         failure: None,
     }
 }
@@ -171,6 +172,7 @@ pub(super) fn missed(m: Missed, notes: Vec<String>) -> SafeRun {
         rounds: 0,
         chosen: 0,
         notes,
+        endpoint_note: None,
         failure: Some(failure),
     }
 }

@@ -261,6 +261,10 @@ pub struct SafeRun {
     pub chosen: usize,
     /// Notes for the user (fallbacks, rounds).
     pub notes: Vec<String>,
+    /// Of `notes`, the one naming a tight endpoint or the feeder line as the cause of
+    /// the deepest contact ([`endpoint_note`]), for front ends that end their warning
+    /// with it.
+    pub endpoint_note: Option<String>,
     /// Why the run stopped before tracking (no path, no clear curve); `None` when it
     /// tracked.
     pub failure: Option<String>,
@@ -316,7 +320,8 @@ pub fn plan_smooth_track(
     if let (Some(smooth), Some(t)) = (&run.smooth, &run.track)
         && let Some(note) = endpoint_note_of_smooth(job.checker, smooth, t)
     {
-        run.notes.push(note);
+        run.notes.push(note.clone());
+        run.endpoint_note = Some(note);
     }
     Ok(run)
 }
