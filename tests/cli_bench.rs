@@ -832,6 +832,53 @@ fn bench_safety_counts_the_runs_over_the_time_bound_from_the_runs_times() {
 }
 
 #[test]
+fn bench_safety_counts_the_tight_maps_where_no_path_keeps_the_margin_at_r_min() {
+    // Map seeds 13015 and 13016: a path keeps the 10 mm margin on the first; on the
+    // second none keeps 10, 5 or 2.5 mm at R_min, one keeps 1.25 mm (the run's notes
+    // say each halving), and its track is safe within the bound.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("t.json");
+    let fs = s(&f);
+    let args = [
+        "bench",
+        "safety",
+        "--maps",
+        "2",
+        "--seed",
+        "13015",
+        "--no-timings",
+        "--out",
+        &fs,
+    ];
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    let report = read(&f);
+    let runs = report["runs"].as_array().unwrap();
+    for r in runs {
+        let halved = r["notes"].as_array().unwrap().iter().any(|n| {
+            n.as_str()
+                .unwrap()
+                .contains("no path keeps the 10 mm tracking margin")
+        });
+        assert_eq!(halved, r["margin_mm"].as_f64().unwrap() < 10.0, "{r}");
+    }
+    assert_eq!(runs[0]["margin_mm"], 10.0);
+    assert_eq!(runs[1]["margin_mm"], 1.25);
+    assert_eq!(report["tight"], 1);
+    let good = |r: &Value| r["safe"] == true && r["max_e_path_pct"].as_f64().unwrap() <= 2.51;
+    assert!(good(&runs[1]), "{}", runs[1]);
+    assert_eq!(report["tight_safe_within_bound"], 1);
+    assert!(
+        out.contains(
+            "tight maps (no path keeps the 10 mm margin at R_min): 1, of which safe with max \
+             path error <= 2.51 %: 1; other maps: "
+        ),
+        "{out}"
+    );
+    assert!(out.contains("margin 1.25 mm"), "{out}");
+}
+
+#[test]
 fn bench_safety_reports_every_map_and_its_switches_reach_the_report() {
     // Map seeds 2 and 3 (`crrt bench safety --seed 1`'s maps 1 and 2): each run's
     // verdict, message and counts agree with the summary; `--no-open-lattice` and

@@ -801,6 +801,7 @@ fn every_halving_of_the_margin_is_tried_before_the_bare_radius() {
     // run fell back to the bare radius saying that no path keeps any margin.
     let (map, run) = bench_run(312, 34);
     assert_eq!(run.extra_clearance_mm, 2.5, "{:?}", run.notes);
+    assert_eq!(run.margin_mm, 2.5, "{:?}", run.notes);
     assert_note(&run, "trying 2.5 mm");
     assert!(
         !run.notes
@@ -823,6 +824,7 @@ fn a_bare_radius_track_touching_along_most_of_the_curve_skips_the_curve_shaping(
     use crrt_core::safety::SafetyParams;
     let (map, run) = bench_run(13409, 26);
     assert_note(&run, "no path keeps any margin");
+    assert_eq!(run.margin_mm, 0.0);
     assert_note(&run, "the curve shaping was not tried");
     let t = run.track.as_ref().unwrap();
     check_verdict(&map, t);

@@ -180,6 +180,9 @@ pub struct MapRun {
     pub rounds: usize,
     /// Largest extra clearance planned with in the chosen round (mm).
     pub extra_clearance_mm: f64,
+    /// The largest margin (mm) a path kept at R_min (`SafeRun::margin_mm`): below
+    /// the job's margin, a tight map.
+    pub margin_mm: f64,
     /// The track's safety message (`None` when safe).
     pub message: Option<String>,
     /// The run's notes, as `crrt run` prints them (which pass, turning radius and start
@@ -239,6 +242,11 @@ pub struct SafetyReport {
     /// run on 2 cores (wall-clock time: it moves between machines and batches; 0 with
     /// `--no-timings`).
     pub runs_over_time_bound: usize,
+    /// Completed runs on tight maps: no path kept the full margin at R_min
+    /// (`margin_mm` below the margin).
+    pub tight: usize,
+    /// Of those, safe with the max path error within the bound.
+    pub tight_safe_within_bound: usize,
     /// Every map.
     pub runs: Vec<MapRun>,
 }
@@ -392,6 +400,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
             max_e_tip_pct: 0.0,
             rounds: 0,
             extra_clearance_mm: 0.0,
+            margin_mm: 0.0,
             message: None,
             notes: Vec::new(),
             time_s: 0.0,
@@ -418,6 +427,7 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
                         run.max_e_tip_pct = s.max_e_tip_pct;
                         run.rounds = done.rounds;
                         run.extra_clearance_mm = done.extra_clearance_mm;
+                        run.margin_mm = done.margin_mm;
                         run.message = track.safety_message();
                     }
                     _ => {
@@ -448,6 +458,14 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         .filter(|r| r.max_e_path_pct <= safety.max_e_path_pct)
         .count();
     let turnable = runs.len() - turn_infeasible;
+    let tight: Vec<&&MapRun> = done
+        .iter()
+        .filter(|r| r.margin_mm < safety.margin)
+        .collect();
+    let tight_safe_within_bound = tight
+        .iter()
+        .filter(|r| r.safe && r.max_e_path_pct <= safety.max_e_path_pct)
+        .count();
     Ok(SafetyReport {
         maps: c.maps,
         seed: c.seed,
@@ -474,6 +492,8 @@ fn experiment(c: &SafetyCmd) -> Result<SafetyReport, Failure> {
         mean_time_s: super::mean(times()),
         max_time_s: times().reduce(f64::max),
         runs_over_time_bound: times().filter(|&t| t > RUN_TIME_BOUND_S).count(),
+        tight: tight.len(),
+        tight_safe_within_bound,
         runs,
     })
 }
@@ -574,6 +594,19 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
         r.runs_over_time_bound,
         RUN_TIME_BOUND_S,
     );
+    if r.tight > 0 {
+        let _ = writeln!(
+            out,
+            "tight maps (no path keeps the {} mm margin at R_min): {}, of which safe with max \
+             path error <= {} %: {}; other maps: {} of {}",
+            r.safety.margin,
+            r.tight,
+            r.safety.max_e_path_pct,
+            r.tight_safe_within_bound,
+            r.safe_within_bound - r.tight_safe_within_bound,
+            r.completed - r.tight,
+        );
+    }
     for m in &r.runs {
         let _ = writeln!(
             out,
@@ -584,13 +617,14 @@ fn print_report(r: &SafetyReport, out: &mut dyn Write) {
             match &m.failure {
                 Some(f) => format!("failed: {f}"),
                 None => format!(
-                    "{} {:>3}/{:>3} touching, depth {:5.2} mm, e_path {:.2} %, rounds {}, extra {:.1} mm, {:.3} s",
+                    "{} {:>3}/{:>3} touching, depth {:5.2} mm, e_path {:.2} %, rounds {}, margin {:.2} mm, extra {:.1} mm, {:.3} s",
                     if m.safe { "safe  " } else { "UNSAFE" },
                     m.touching_steps,
                     m.steps,
                     m.max_penetration_mm,
                     m.max_e_path_pct,
                     m.rounds,
+                    m.margin_mm,
                     m.extra_clearance_mm,
                     m.time_s
                 ),

@@ -250,6 +250,12 @@ pub struct SafeRun {
     pub track: Option<TrackResult>,
     /// The largest extra clearance (mm) the chosen round planned with.
     pub extra_clearance_mm: f64,
+    /// The largest margin (mm) a path kept at the job's own turning radius (the first
+    /// of [`SafetyParams::turn_radii`]): the job's margin where one did, a halving of it
+    /// where none did, 0 where none kept any (the bare radius) or none was found there.
+    /// Below the margin, the map's passages are tighter than the margin asks (on the
+    /// bench's maps, most unsafe answers are there).
+    pub margin_mm: f64,
     /// Largest distance (mm) the chosen round pushed a planned path node into free
     /// space ([`widen_path`]; `plan.path` is then the pushed path, `plan.raw_path` the
     /// tree's); 0 if none.
@@ -539,6 +545,12 @@ fn ramped_on(
         shared: SharedGrown::default(),
     };
     let good = at.run(&turnings, true, &mut rounds, &mut notes)?;
+    // The largest margin a path kept at the job's own turning radius.
+    let at_first = rounds
+        .iter()
+        .filter(|r| r.turn_factor == factors[0])
+        .map(|r| r.margin)
+        .fold(0.0, f64::max);
     if rounds.is_empty() {
         notes.push(format!(
             "no path keeps any margin around the {r} mm body; planning with the body radius \
@@ -646,6 +658,7 @@ fn ramped_on(
     {
         notes.append(&mut run.notes);
         run.notes = notes;
+        run.margin_mm = at_first;
         return Ok((run, false));
     }
     if !gave_up
@@ -654,9 +667,12 @@ fn ramped_on(
     {
         notes.append(&mut run.notes);
         run.notes = notes;
+        run.margin_mm = at_first;
         return Ok((run, false));
     }
-    Ok((kept(job, p, notes), gave_up))
+    let mut run = kept(job, p, notes);
+    run.margin_mm = at_first;
+    Ok((run, gave_up))
 }
 
 /// Whether `job` plans with the `curvature` turn test (curves of bounded curvature,

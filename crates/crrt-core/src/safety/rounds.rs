@@ -26,6 +26,8 @@ pub(super) struct Round {
     pub(super) planned: Vec<Vec2>,
     /// Its turning radius as a multiple of the job's ([`SafetyParams::turn_radii`]).
     pub(super) turn_factor: f64,
+    /// The margin (mm) of the field it planned on, before any raise near contacts.
+    pub(super) margin: f64,
 }
 
 /// How a round ended without a track.
@@ -290,5 +292,6 @@ pub(super) fn round_on(
         pushed,
         planned: optimised,
         turn_factor: 1.0,
+        margin: extra,
     }))
 }

@@ -73,6 +73,7 @@ pub(super) fn ramped_at(
         ) {
             Ok(Ok(done)) => Some(Round {
                 turn_factor: at.factor,
+                margin,
                 ..done
             }),
             Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => None,
@@ -132,6 +133,7 @@ pub(super) fn ramped_at(
                 ) {
                     Ok(Ok(again)) => agains.push(Round {
                         turn_factor: at.factor,
+                        margin,
                         ..again
                     }),
                     Ok(Err(_)) | Err(CrrtError::InvalidPoint { .. }) => break,
@@ -164,6 +166,7 @@ pub(super) fn ramped_at(
                     good = is_good(s, safety.max_e_path_pct);
                     rounds.push(Round {
                         turn_factor: at.factor,
+                        margin,
                         ..open
                     });
                 }
