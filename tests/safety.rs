@@ -1342,6 +1342,34 @@ fn a_start_with_less_room_than_the_body_leaves_the_curve_by_is_named_too() {
 }
 
 #[test]
+fn a_contact_whose_target_is_the_start_names_the_start_however_far_the_body_strays() {
+    // `scripts/user_sweep.py --seed 8`, case 45: a 2 x 400 mm robot, 8 mm body, the
+    // start 2 mm beyond the radius from two walls. The deepest contact is the body
+    // point targeting the start itself, 38.7 mm from it outside the map: farther from
+    // the start than two radii plus 20 mm, but its target is the start, so the note
+    // names the start.
+    let (t, notes) = sweep_case(
+        "--seed 8045 --width 1000 --height 800 --resolution 0.5 --radius 8 --start 10,10 --goal 490.0,390.0 --obstacles 15",
+        "--radius 8 --sections 2 --arc-length 400 --seed 45",
+    );
+    assert!(!t.summary.safe);
+    let step = &t.steps[t.deepest_step().unwrap()];
+    let c = step.contact.unwrap();
+    let d = (v2(c.point[0], c.point[1]) - v2(10.0, 10.0)).norm();
+    assert!(d > 2.0 * 8.0 + crrt_core::safety::ENDPOINT_NEAR_MM, "{d}");
+    assert!(step.target_s(t.summary.robot_length_mm, c.along_mm).abs() < 1e-6);
+    let note = notes
+        .iter()
+        .find(|n| n.contains("the deepest contact is"))
+        .unwrap_or_else(|| panic!("no endpoint note in {notes:?}"));
+    assert!(
+        note.contains(&format!("{d:.1} mm from the start"))
+            && note.contains("only 2.0 mm beyond the 8 mm body radius"),
+        "{note}"
+    );
+}
+
+#[test]
 fn an_unsafe_track_touching_far_from_a_tight_start_does_not_blame_it() {
     // `scripts/user_sweep.py --seed 3`, case 52: the start is 2 mm beyond the radius
     // from two walls too, but a 2 × 400 mm robot touches along the curve, far from it.

@@ -19,8 +19,9 @@ pub const TIGHT_ENDPOINT_MM: f64 = 5.0;
 /// [`endpoint_note`] to name that endpoint.
 pub const ENDPOINT_NEAR_MM: f64 = 20.0;
 
-/// The note, if `track` (of the curve `traj`) is unsafe and its deepest contact lies
-/// within two body radii plus [`ENDPOINT_NEAR_MM`] of the curve's start or end, whose
+/// The note, if `track` (of the curve `traj`) is unsafe and its deepest contact, or
+/// that contact's target on the curve, lies within two body radii plus
+/// [`ENDPOINT_NEAR_MM`] of the curve's start or end, whose
 /// room beyond the radius on `checker`'s map is below [`TIGHT_ENDPOINT_MM`] or below the
 /// body's deviation there (the contact point's distance from its target on the curve,
 /// which lies on the feeder line before the start); or, where the deepest contact is on
@@ -59,12 +60,14 @@ pub fn endpoint_note(
     let near = 2.0 * r + ENDPOINT_NEAR_MM;
     let needed = TIGHT_ENDPOINT_MM.max(deviation);
     let end = |s: f64| traj.eval(s).0;
+    // Near an endpoint: the contact, or the point of the curve it should be on (where
+    // the body leaves the curve by more than the contact's distance from the endpoint).
+    let off = |p: Vec2| (at - p).norm().min((target - p).norm());
     [("start", end(traj.start())), ("goal", end(traj.end()))]
         .into_iter()
-        .map(|(name, p)| (name, p, (at - p).norm()))
-        .filter(|&(_, _, d)| d <= near)
-        .min_by(|a, b| a.2.total_cmp(&b.2))
-        .map(|(name, p, d)| (name, d, checker.clearance(p, r + needed) - r))
+        .filter(|&(_, p)| off(p) <= near)
+        .min_by(|a, b| off(a.1).total_cmp(&off(b.1)))
+        .map(|(name, p)| (name, (at - p).norm(), checker.clearance(p, r + needed) - r))
         .filter(|&(_, _, room)| room < needed)
         .map(|(name, d, room)| {
             let why = if name == "start" {
