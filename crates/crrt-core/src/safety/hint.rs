@@ -19,9 +19,10 @@ pub const TIGHT_ENDPOINT_MM: f64 = 5.0;
 /// [`endpoint_note`] to name that endpoint.
 pub const ENDPOINT_NEAR_MM: f64 = 20.0;
 
-/// The note, if `track` (of the curve `traj`) is unsafe and its deepest contact, or
-/// that contact's target on the curve, lies within two body radii plus
-/// [`ENDPOINT_NEAR_MM`] of the curve's start or end, whose
+/// The note, if `track` (of the curve `traj`) is unsafe and its deepest contact (or, by
+/// an endpoint with less than [`TIGHT_ENDPOINT_MM`] of room, that contact's target on
+/// the curve) lies within two body radii plus [`ENDPOINT_NEAR_MM`] of the curve's start
+/// or end, whose
 /// room beyond the radius on `checker`'s map is below [`TIGHT_ENDPOINT_MM`] or below the
 /// body's deviation there (the contact point's distance from its target on the curve,
 /// which lies on the feeder line before the start); or, where the deepest contact is on
@@ -60,14 +61,24 @@ pub fn endpoint_note(
     let near = 2.0 * r + ENDPOINT_NEAR_MM;
     let needed = TIGHT_ENDPOINT_MM.max(deviation);
     let end = |s: f64| traj.eval(s).0;
-    // Near an endpoint: the contact, or the point of the curve it should be on (where
-    // the body leaves the curve by more than the contact's distance from the endpoint).
-    let off = |p: Vec2| (at - p).norm().min((target - p).norm());
+    // Near an endpoint: the contact; or, by an endpoint with less than
+    // TIGHT_ENDPOINT_MM of room, the point of the curve it should be on (the body may
+    // stray farther from the curve there than the contact's distance allows).
     [("start", end(traj.start())), ("goal", end(traj.end()))]
         .into_iter()
-        .filter(|&(_, p)| off(p) <= near)
-        .min_by(|a, b| off(a.1).total_cmp(&off(b.1)))
-        .map(|(name, p)| (name, (at - p).norm(), checker.clearance(p, r + needed) - r))
+        .map(|(name, p)| {
+            let room = checker.clearance(p, r + needed) - r;
+            let tight = room < TIGHT_ENDPOINT_MM;
+            let off = if tight {
+                (at - p).norm().min((target - p).norm())
+            } else {
+                (at - p).norm()
+            };
+            (name, p, off, room)
+        })
+        .filter(|&(_, _, off, _)| off <= near)
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(name, p, _, room)| (name, (at - p).norm(), room))
         .filter(|&(_, _, room)| room < needed)
         .map(|(name, d, room)| {
             let why = if name == "start" {
