@@ -434,6 +434,14 @@ fn later_passes_may_help(s: &TrackSummary, max_touching: f64) -> bool {
     s.colliding_steps as f64 <= max_touching * s.steps as f64
 }
 
+/// Whether a best track with summary `s` is one the later passes are not tried on: not
+/// safe within the bound, and touching at more than
+/// [`SafetyParams::later_passes_max_touching`] of its steps.
+fn past_later_passes(safety: &SafetyParams, s: &TrackSummary) -> bool {
+    !is_good(s, safety.max_e_path_pct)
+        && !later_passes_may_help(s, safety.later_passes_max_touching)
+}
+
 /// `job` planning and smoothing with turns of `factor` × its radius (and the
 /// smoother's curvature limit divided by `factor`).
 fn with_turn_radius<'a>(job: &Job<'a>, factor: f64) -> Job<'a> {
@@ -560,10 +568,10 @@ fn ramped_on(
         // As after the rounds below: a track touching along most of the curve is one
         // the curve shaping (the one later pass here) made safe on none of the maps.
         let gave_up = safety.shape
-            && run.track.as_ref().is_some_and(|t| {
-                !is_good(&t.summary, safety.max_e_path_pct)
-                    && !later_passes_may_help(&t.summary, safety.later_passes_max_touching)
-            });
+            && run
+                .track
+                .as_ref()
+                .is_some_and(|t| past_later_passes(safety, &t.summary));
         if let Some(t) = run.track.as_ref().filter(|_| gave_up) {
             run.notes.push(format!(
                 "whole-body safety: the track touches at {} of its {} steps, more than {} % \
@@ -605,10 +613,7 @@ fn ramped_on(
         first
     };
     let t = &first.track.summary;
-    let gave_up = safety.later_passes_on()
-        && !is_good(t, bound)
-        && !later_passes_may_help(t, max_touching)
-        && !some_may;
+    let gave_up = safety.later_passes_on() && past_later_passes(safety, t) && !some_may;
     if gave_up {
         notes.push(format!(
             "whole-body safety: the best round's track touches at {} of its {} steps, and \
@@ -651,26 +656,26 @@ fn ramped_on(
             better_of(first, choice.pick(job, hooks, more, bound)?, bound)
         }
     };
-    if safety.around_contacts
-        && !gave_up
-        && !is_good(&p.track.summary, bound)
-        && let Some(mut run) = around_contacts(job, safety, hooks, helpers, &p)?
-    {
-        notes.append(&mut run.notes);
-        run.notes = notes;
-        run.margin_mm = at_first;
-        return Ok((run, false));
-    }
-    if !gave_up
-        && !is_good(&p.track.summary, bound)
-        && let Some(mut run) = last_passes(job, safety, hooks, helpers, choice, p.rounds)?
-    {
-        notes.append(&mut run.notes);
-        run.notes = notes;
-        run.margin_mm = at_first;
-        return Ok((run, false));
-    }
-    let mut run = kept(job, p, notes);
+    // The later passes' own runs, where they ran and kept a track; else the best round.
+    let go_on = !gave_up && !is_good(&p.track.summary, bound);
+    let around = if go_on && safety.around_contacts {
+        around_contacts(job, safety, hooks, helpers, &p)?
+    } else {
+        None
+    };
+    let later = if go_on && around.is_none() {
+        last_passes(job, safety, hooks, helpers, choice, p.rounds)?
+    } else {
+        None
+    };
+    let (mut run, gave_up) = match around.or(later) {
+        Some(mut run) => {
+            notes.append(&mut run.notes);
+            run.notes = notes;
+            (run, false)
+        }
+        None => (kept(job, p, notes), gave_up),
+    };
     run.margin_mm = at_first;
     Ok((run, gave_up))
 }
